@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.22)
+project(hxdem VERSION 0.1.0 LANGUAGES CXX)
+
+# One build for everything: the engine (pure C++), the proto/case library, the
+# server and local runner, the client, tests and benchmarks.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(HXDEM_NATIVE "Tune the engine for this CPU (-march=native)" OFF)
+option(HXDEM_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(HXDEM_WERROR "Treat warnings as errors" OFF)
+
+set(HXDEM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+if(HXDEM_WERROR)
+  list(APPEND HXDEM_WARNINGS -Werror)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED)
+find_package(Threads REQUIRED)
+
+# Dependencies point inward: engine <- server (and local runner); proto <- server, client.
+foreach(dir engine proto server client bench)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+
+if(HXDEM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

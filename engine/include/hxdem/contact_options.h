@@ -1,0 +1,32 @@
+// Options that select the contact laws.
+#pragma once
+
+namespace hxdem {
+
+// How the normal force behaves just before separation.
+//  kAttractiveTail: the damped normal force may turn slightly attractive as the
+//    spheres separate (the spring-dashpot result). The coefficient of
+//    restitution then equals the input e exactly for Hertz-Mindlin damping.
+//  kClipped: F_n >= 0 (no attraction). Contact ends earlier, so the measured
+//    restitution is larger than the input: e_in 0.5 gives about 0.55.
+enum class RestitutionMode { kAttractiveTail, kClipped };
+
+// Rolling resistance.
+//  kConstantTorque: the paper's eq. (6), EDEM "standard"/type A: on each sphere
+//    tau = -mu_r |F_n| r_c w/|w|, with r_c its centre-to-contact distance and w
+//    its own angular velocity. LIGGGHTS's "cdt" instead uses the relative
+//    angular velocity of the pair and only the elastic part of F_n.
+//  kEpsd: elastic-plastic spring-dashpot (Ai et al. 2011, EDEM type C):
+//    an incremental rolling spring k_r = 2.25 k_n mu_r^2 R*^2 on the relative
+//    rolling rotation, capped at mu_r R* |F_n|, with viscous damping. It holds
+//    beds at rest without the chatter of the constant torque.
+//  kNone: no rolling resistance.
+enum class RollingModel { kConstantTorque, kEpsd, kNone };
+
+struct ContactOptions {
+  RestitutionMode restitution_mode = RestitutionMode::kAttractiveTail;
+  RollingModel rolling_model = RollingModel::kConstantTorque;
+  double epsd_damping_ratio = 0.3;  // eta_r / eta_r,crit for kEpsd [-]
+};
+
+}  // namespace hxdem

@@ -1,0 +1,152 @@
+// The DEM simulation: particles, walls, contact laws, neighbour search and the
+// velocity-Verlet integrator.
+//
+// One step, in named stages (see Simulation::Step):
+//   1. IntegrateFirstHalf   v += a dt/2, w += alpha dt/2, x += v dt; walls move
+//   2. UpdateNeighbours     rebuild the Verlet list if any particle moved more
+//                           than skin/2 since the last build (history carried over)
+//   3. PairForces           Hertz-Mindlin (+ rolling) per listed pair, into a
+//                           per-pair buffer (each pair written by one thread)
+//   4. WallForces           per listed particle-wall pair
+//   5. GatherForces         per particle, sum its pair and wall buffers in list
+//                           order: fixed order, so results are bitwise identical
+//                           for any thread count
+//   6. IntegrateSecondHalf  v += a dt/2, w += alpha dt/2
+//
+// Thread safety: a Simulation is used by one thread at a time; it uses OpenMP
+// internally.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "hxdem/contact_options.h"
+#include "hxdem/material.h"
+#include "hxdem/particles.h"
+#include "hxdem/status.h"
+#include "hxdem/vec.h"
+#include "hxdem/walls.h"
+
+namespace hxdem {
+
+struct SimulationOptions {
+  Vec3 gravity = Vec3(0.0, 0.0, -9.81);  // [m/s^2]
+  double dt = 0.0;               // time step [s]; 0: dt_fraction x Rayleigh time
+  double dt_fraction = 0.2;      // of the smallest particle Rayleigh time
+  bool force_dt = false;         // accept a dt above the Rayleigh time
+  double skin = 0.0;             // Verlet skin [m]; 0: 0.1 x smallest diameter
+  int resort_every_rebuilds = 20;  // spatial re-sort period (0: never)
+  int threads = 0;               // OpenMP threads; 0: all
+  ContactOptions contact;
+  PeriodicBox box;
+};
+
+// One contact's history, in a form independent of particle order: the spring
+// vectors are oriented for the force on the particle with the smaller id (for
+// walls, on the particle).
+struct ContactHistory {
+  int64_t a = 0;  // smaller particle id
+  int64_t b = 0;  // larger particle id, or -(wall index + 1) for a wall contact
+  Vec3 tangential = Vec3::Zero();  // tangential spring displacement [m]
+  Vec3 rolling = Vec3::Zero();     // EPSD rolling spring torque [N m]
+};
+
+// Complete state of a simulation as plain data: restoring it into a
+// Simulation built with the same options, materials and walls continues the
+// run bitwise identically.
+struct SimulationState {
+  ParticleStore particles;
+  std::vector<Vec3> x_at_build;  // positions at the last neighbour-list build
+  std::vector<ContactHistory> contacts;
+  std::vector<Vec3> wall_points;  // current point of each wall (moving walls)
+  std::vector<Vec3> wall_velocities;
+  double time = 0.0;
+  int64_t step = 0;
+  int64_t builds = 0;
+  uint64_t rng_state = 0;  // the caller's random stream, carried along
+};
+
+// Counters for benchmarks and progress.
+struct SimulationStats {
+  int64_t steps = 0;
+  int64_t neighbour_builds = 0;
+  int64_t pair_entries = 0;    // Verlet-list entries (pairs within cutoff + skin)
+  int64_t active_contacts = 0; // at the last step
+  size_t bytes = 0;            // engine memory held for particles and lists
+};
+
+class Simulation {
+ public:
+  Simulation(MaterialTable materials, SimulationOptions options);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  ParticleStore& particles() { return particles_; }
+  const ParticleStore& particles() const { return particles_; }
+  std::vector<Wall>& walls() { return walls_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  const MaterialTable& materials() const { return materials_; }
+  const SimulationOptions& options() const { return options_; }
+
+  // Call after adding particles and walls (and after changing either): checks
+  // the setup, resolves the time step and builds the neighbour list.
+  // Fails with a message naming the problem, e.g. a dt above the Rayleigh time.
+  Status Prepare();
+
+  // Advances n steps. REQUIRES: Prepare() succeeded.
+  void Step(int64_t n = 1);
+
+  double time() const { return time_; }
+  int64_t step_count() const { return step_; }
+  double dt() const { return dt_; }
+  double rayleigh_time() const { return rayleigh_; }
+  SimulationStats stats() const;
+
+  // Sets a wall's prescribed velocity (e.g. start the baffle).
+  void SetWallVelocity(int wall, const Vec3& v) { walls_[wall].velocity = v; }
+
+  // Total kinetic energy (translational + rotational) [J] and the largest
+  // particle speed [m/s]. Deterministic (fixed-order reduction).
+  double KineticEnergy() const;
+  double MaxSpeed() const;
+
+  SimulationState SaveState(uint64_t rng_state = 0) const;
+  // REQUIRES: same materials, options and wall list as the saving simulation.
+  Status RestoreState(const SimulationState& s);
+
+  // Current contact histories (for tests and checkpoints).
+  std::vector<ContactHistory> Contacts() const;
+  // Forces the neighbour list to be rebuilt before the next force evaluation.
+  void RequestRebuild() { force_rebuild_ = true; }
+
+ private:
+  struct Impl;
+  void IntegrateFirstHalf();
+  void UpdateNeighbours();
+  void BuildLists(bool carry_history);
+  void PairForces();
+  void WallForces();
+  void GatherForces();
+  void IntegrateSecondHalf();
+  void ComputeForces();
+  void Resort();
+
+  MaterialTable materials_;
+  SimulationOptions options_;
+  ParticleStore particles_;
+  std::vector<Wall> walls_;
+  std::unique_ptr<Impl> impl_;
+  double time_ = 0.0;
+  int64_t step_ = 0;
+  int64_t builds_ = 0;
+  double dt_ = 0.0;
+  double rayleigh_ = 0.0;
+  bool prepared_ = false;
+  bool force_rebuild_ = false;
+};
+
+}  // namespace hxdem

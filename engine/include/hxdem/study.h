@@ -1,0 +1,247 @@
+// The heat-exchanger study: fill, settle, tag the tracer layer, discharge, and
+// the analyses computed while the run proceeds.
+//
+// Coordinates: x across the width (0..width), y along the tubes (depth,
+// periodic by default), z up; the outlet is z = 0 and the inlet z = height.
+// Time scaling: the baffle moves K times faster than the physical speed; every
+// reported time is simulated time x K and every velocity simulated velocity / K.
+//
+// This header is the contract between the engine and its users (local runner,
+// server): plain data in, plain data out, no I/O.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "hxdem/contact_options.h"
+#include "hxdem/material.h"
+#include "hxdem/status.h"
+#include "hxdem/vec.h"
+
+namespace hxdem {
+
+struct Rect {  // an axis-aligned rectangle in the x-z plane [m]
+  double x0 = 0, x1 = 0, z0 = 0, z1 = 0;
+};
+
+// A named set of rectangles (a flow region or a voidage area).
+struct NamedArea {
+  std::string name;
+  std::vector<Rect> rects;
+};
+
+struct TubeSpec {
+  double x = 0, z = 0;  // centre [m]
+  double radius = 0;    // [m]
+};
+
+// A size class of a polydisperse mixture: diameter [m] and number fraction.
+struct SizeClass {
+  double diameter = 0.04;
+  double number_fraction = 1.0;
+};
+
+struct StudyConfig {
+  // Materials: index 0 particles, index 1 walls (paper Table 1 by default).
+  MaterialTable materials = MaterialTable::PaperDefaults();
+  int particle_material = 0;
+  int wall_material = 1;
+  std::vector<SizeClass> sizes = {SizeClass{}};  // monodisperse 40 mm default
+
+  // Exchanger geometry [m].
+  double width = 3.0;
+  double height = 0.81;        // outlet z = 0 to inlet z = height
+  double depth = 0.20;
+  bool periodic_depth = true;  // if false, flat walls at y = 0 and y = depth
+  double fill_height = 1.81;   // bed filled up to this z (storage above the inlet)
+  double wall_top = 0.0;       // side walls reach this z; 0: 1.1 x fill_height
+  double outlet_extension = 0.3;  // side walls continue this far below z = 0
+  std::vector<TubeSpec> tubes;
+
+  // Baffle: a plane across the width, moving down during discharge.
+  double baffle_z0 = 0.0;       // initial position [m]
+  double baffle_speed = 6e-4;   // physical speed, downward [m/s]
+  double time_scale = 1.0;      // K >= 1
+
+  // Tracer layer: particles whose centres lie in [tracer_z0, tracer_z1] at the
+  // start of discharge.
+  double tracer_z0 = 0.77;
+  double tracer_z1 = 0.81;
+  int tracked_particles = 8;  // trajectories recorded for this many tracers
+
+  // Numerics.
+  double dt = 0.0;            // [s]; 0: dt_fraction x Rayleigh time
+  double dt_fraction = 0.2;
+  bool force_dt = false;
+  ContactOptions contact;
+  uint64_t seed = 1;
+  int threads = 0;            // 0: all cores
+
+  // Settling: the bed is at rest when the kinetic energy per particle is below
+  // settle_ke_per_particle [J] and the largest speed below
+  // settle_speed_fraction x (baffle_speed x K). Fails after settle_max_time.
+  double settle_ke_per_particle = 1e-7;
+  double settle_speed_fraction = 0.5;
+  double settle_max_time = 10.0;  // simulated seconds
+  double settle_check_interval = 0.02;  // simulated seconds between checks
+
+  // Discharge ends when every tracer has crossed z = 0, or after this physical
+  // time [s] (then the result counts the tracers that did not leave).
+  double max_physical_time = 4000.0;
+
+  // Analyses.
+  std::vector<double> rt_bin_edges;  // x edges of the RT profile bins [m]; empty: automatic
+  std::vector<std::string> rt_bin_labels;  // one per bin (optional)
+  double field_dx = 0.04, field_dz = 0.04;  // velocity / solid-fraction grid [m]
+  double field_z0 = 0.0, field_z1 = 0.0;    // grid extent in z; z1 0: height
+  // The steady part of discharge for time averages, as fractions of the
+  // discharge duration (by baffle travel): averages over [start, end].
+  double average_start_fraction = 0.1;
+  double average_end_fraction = 0.9;
+  double sample_interval_physical = 2.0;  // [s] between field / flux samples
+  std::vector<NamedArea> regions;  // flow regions (BL, FAR, MFRC, ...); empty: none
+  std::vector<NamedArea> voidage_areas;
+  double slow_cell_threshold = 0.1;  // data-driven regions: |vz| < (1 - t) x bulk
+  std::vector<double> pattern_times_physical;  // tracer-layer snapshots at these times [s]
+  std::vector<double> flux_planes_z;           // mass-balance planes; empty: automatic
+  int64_t max_particles = 200000;              // refuse fills above this
+};
+
+enum class Phase { kQueued, kFilling, kSettling, kDischarging, kAnalysing, kWriting, kDone };
+const char* PhaseName(Phase p);
+
+struct Progress {
+  Phase phase = Phase::kQueued;
+  double sim_time = 0.0;       // simulated time since the phase began [s]
+  double physical_time = 0.0;  // discharge time x K [s]
+  int64_t step = 0;            // total steps so far
+  double fraction = 0.0;       // of the whole study, 0..1
+  double eta_seconds = -1.0;   // wall time left, <0 unknown
+  double particle_steps_per_second = 0.0;
+  int64_t particles = 0;
+  int64_t tracers_out = 0;
+  int64_t tracers_total = 0;
+};
+
+// Called from the simulation thread at most every ~0.2 s of wall time.
+using ProgressObserver = std::function<void(const Progress&)>;
+
+struct TracerResidence {
+  int64_t id = 0;
+  double x0 = 0.0;       // x at the start of discharge [m]
+  double time = 0.0;     // physical residence time [s] (NaN if it did not leave)
+  double rt = 0.0;       // time / mean time
+};
+
+struct RtBin {
+  std::string label;
+  double x0 = 0, x1 = 0;
+  int64_t count = 0;
+  double mean = 0, min = 0, max = 0;  // RT statistics of the tracers starting in the bin
+};
+
+// Coarse-grained fields on a regular x-z grid, averaged over depth and over
+// the steady part of the discharge. Cell (i, k) is at index k * nx + i.
+struct FieldGrid {
+  int nx = 0, nz = 0;
+  double x0 = 0, z0 = 0, dx = 0, dz = 0;
+  std::vector<double> vx, vz;            // mass-weighted mean velocity, physical [m/s]
+  std::vector<double> solid_fraction;    // time-averaged [-]
+  std::vector<int32_t> slow_cell;        // 1 where |vz| < (1 - threshold) x bulk
+  int64_t samples = 0;
+};
+
+struct RegionVelocity {
+  std::string name;
+  double vx = 0, vz = 0;        // mass-weighted mean, physical [m/s]
+  double area = 0;              // rectangle area in the x-z plane [m^2]
+  double solid_fraction = 0;
+};
+
+struct VoidageResult {
+  std::string name;
+  double voidage = 0;     // 1 - solid fraction, time-averaged [-]
+  double std_error = 0;   // standard error of the time average [-]
+  int64_t samples = 0;
+};
+
+struct FluxCheck {
+  double z = 0;                // plane height [m]
+  double measured = 0;         // solids volume flux through the plane, physical [m^3/s]
+  double expected = 0;         // baffle flux: speed x width x depth x solid fraction below
+  double relative_error = 0;
+};
+
+struct PatternSnapshot {
+  double physical_time = 0;
+  std::vector<int64_t> ids;
+  std::vector<Vec3> positions;
+};
+
+struct Trajectory {
+  int64_t id = 0;
+  std::vector<double> physical_time;
+  std::vector<Vec3> positions;
+};
+
+struct RunStatistics {
+  int64_t particles = 0;
+  int64_t steps = 0;
+  int64_t settle_steps = 0;
+  int64_t discharge_steps = 0;
+  double dt = 0;
+  double rayleigh_time = 0;
+  double time_scale = 1;
+  double settle_time = 0;             // simulated [s]
+  double discharge_physical_time = 0; // [s]
+  double wall_seconds = 0;
+  double particle_steps_per_second = 0;
+  int threads = 1;
+  std::string engine_version;
+};
+
+struct FinalParticles {  // state at the end of the run
+  std::vector<int64_t> id;
+  std::vector<Vec3> position, velocity;
+  std::vector<double> radius;
+  std::vector<uint32_t> tags;
+};
+
+struct StudyResult {
+  RunStatistics stats;
+  int64_t tracers_total = 0;
+  int64_t tracers_out = 0;
+  double mean_residence_time = 0;  // physical [s]
+  std::vector<TracerResidence> tracers;
+  std::vector<RtBin> rt_profile;
+  FieldGrid field;
+  std::vector<RegionVelocity> regions;
+  std::vector<VoidageResult> voidages;
+  std::vector<FluxCheck> flux;
+  std::vector<PatternSnapshot> patterns;
+  std::vector<Trajectory> trajectories;
+  FinalParticles final_state;
+};
+
+// Checks the configuration (geometry, materials, numerics) and returns every
+// problem found, each naming the field and a fix. Empty: valid.
+std::vector<std::string> CheckStudyConfig(const StudyConfig& c);
+
+// Runs the whole study on this thread. `stop` (may be null) is polled at least
+// every ~0.2 s of wall time; when it becomes true the study returns
+// Status::Cancelled. `observer` (may be empty) receives progress.
+Result<StudyResult> RunStudy(const StudyConfig& config, const ProgressObserver& observer,
+                             const std::atomic<bool>* stop);
+
+// Default region and voidage-area definitions of REPRODUCTION.md, derived from
+// the geometry (tube columns found from the tubes' x positions).
+std::vector<NamedArea> DefaultRegions(const StudyConfig& c, double boundary_layer_width,
+                                      double far_half_width);
+std::vector<NamedArea> DefaultVoidageAreas(const StudyConfig& c);
+
+const char* EngineVersion();
+
+}  // namespace hxdem

@@ -1,0 +1,8 @@
+// Basic vector type used throughout the engine (metres, m/s, N, ...: SI).
+#pragma once
+
+#include <Eigen/Core>
+
+namespace hxdem {
+using Vec3 = Eigen::Vector3d;
+}  // namespace hxdem
