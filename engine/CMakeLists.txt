@@ -6,9 +6,6 @@ add_library(hxdem_engine
   src/walls.cc
   src/simulation.cc
   src/neighbor_list.cc
-  src/study.cc
-  src/study_geometry.cc
-  src/analysis.cc
 )
 target_include_directories(hxdem_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -7,11 +7,11 @@
 //                           than skin/2 since the last build (history carried over)
 //   3. PairForces           Hertz-Mindlin (+ rolling) per listed pair, into a
 //                           per-pair buffer (each pair written by one thread)
-//   4. WallForces           per listed particle-wall pair
-//   5. GatherForces         per particle, sum its pair and wall buffers in list
-//                           order: fixed order, so results are bitwise identical
-//                           for any thread count
-//   6. IntegrateSecondHalf  v += a dt/2, w += alpha dt/2
+//   4. GatherAndWallForces  per particle: sum its pair buffers in list order,
+//                           then its particle-wall contacts. Fixed order, no
+//                           atomics: results are bitwise identical for any
+//                           thread count
+//   5. IntegrateSecondHalf  v += a dt/2, w += alpha dt/2
 //
 // Thread safety: a Simulation is used by one thread at a time; it uses OpenMP
 // internally.
@@ -62,6 +62,7 @@ struct SimulationState {
   std::vector<Vec3> x_at_build;  // positions at the last neighbour-list build
   std::vector<ContactHistory> contacts;
   std::vector<Vec3> wall_points;  // current point of each wall (moving walls)
+  std::vector<Vec3> wall_points_at_build;
   std::vector<Vec3> wall_velocities;
   double time = 0.0;
   int64_t step = 0;
@@ -127,13 +128,11 @@ class Simulation {
   struct Impl;
   void IntegrateFirstHalf();
   void UpdateNeighbours();
-  void BuildLists(bool carry_history);
+  void BuildLists(std::vector<ContactHistory> history);
   void PairForces();
-  void WallForces();
-  void GatherForces();
+  void GatherAndWallForces();
   void IntegrateSecondHalf();
-  void ComputeForces();
-  void Resort();
+  void WrapPeriodic();
 
   MaterialTable materials_;
   SimulationOptions options_;

@@ -1,0 +1,62 @@
+// Cell grid and Verlet pair list (internal).
+//
+// The grid's cells are at least (largest diameter + skin) wide, so every pair
+// closer than r_i + r_j + skin lies in neighbouring cells. The list is a half
+// list in CSR form: particle i owns the pairs (i, j) with j > i, ordered by
+// neighbour cell then cell content; the order depends only on the positions
+// and particle order, never on the thread count. A reverse index lists, for
+// each particle, the pairs it is the second member of, so forces can be
+// gathered per particle in a fixed order without atomics.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "hxdem/vec.h"
+#include "hxdem/walls.h"
+
+namespace hxdem::internal {
+
+// Minimum-image displacement along periodic axes.
+struct Periodicity {
+  bool on[3] = {false, false, false};
+  double length[3] = {0, 0, 0};
+  double inv_length[3] = {0, 0, 0};
+  explicit Periodicity(const PeriodicBox& box);
+  Periodicity() = default;
+  void MinimumImage(Vec3& d) const {
+    for (int a = 0; a < 3; ++a) {
+      if (on[a]) d[a] -= length[a] * std::nearbyint(d[a] * inv_length[a]);
+    }
+  }
+};
+
+struct CellGrid {
+  Vec3 lo = Vec3::Zero();
+  double cell[3] = {1, 1, 1};
+  int n[3] = {1, 1, 1};
+  std::vector<int32_t> cell_start;  // size ncells + 1
+  std::vector<int32_t> items;       // particle indices grouped by cell
+  int CellOf(const Vec3& x) const;
+  int64_t ncells() const { return int64_t(n[0]) * n[1] * n[2]; }
+};
+
+// Builds the grid over `x` (bounding box, or the periodic box along periodic axes).
+void BuildCellGrid(const std::vector<Vec3>& x, double min_cell, const PeriodicBox& box,
+                   CellGrid& grid);
+
+struct PairList {
+  std::vector<int32_t> start;  // size n + 1: pairs of owner i are [start[i], start[i+1])
+  std::vector<int32_t> j;      // partner index (> owner)
+  std::vector<int32_t> rev_start;  // size n + 1
+  std::vector<int32_t> rev_pair;   // pair indices where the particle is the partner
+  size_t size() const { return j.size(); }
+};
+
+void BuildPairList(const std::vector<Vec3>& x, const std::vector<double>& radius, double skin,
+                   const Periodicity& per, const CellGrid& grid, PairList& list);
+
+// Permutation that orders particles by cell (spatial locality).
+std::vector<int32_t> CellOrder(const std::vector<Vec3>& x, const CellGrid& grid);
+
+}  // namespace hxdem::internal

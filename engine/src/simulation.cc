@@ -1,0 +1,544 @@
+#include "hxdem/simulation.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "contact_hertz_mindlin.h"
+#include "neighbor_list.h"
+#include "rolling_friction.h"
+
+namespace hxdem {
+
+using internal::ContactCoeffs;
+
+// Lists and per-contact data. Design note: contact history is stored with the
+// Verlet-list entry (one slot per listed pair), and carried across rebuilds by
+// particle ids (ContactHistory), so it survives re-sorting and periodic wraps.
+struct Simulation::Impl {
+  internal::Periodicity per;
+  internal::CellGrid grid;
+  internal::PairList pairs;
+  std::vector<Vec3> pair_xi;     // tangential spring, oriented for the owner
+  std::vector<Vec3> pair_mr;     // EPSD rolling torque on the owner (empty unless EPSD)
+  std::vector<Vec3> pair_f;      // force on the owner this step
+  std::vector<Vec3> pair_ti;     // torque on the owner
+  std::vector<Vec3> pair_tj;     // torque on the partner
+  std::vector<int32_t> wall_start;  // particle-wall list, CSR by particle
+  std::vector<int32_t> wall_id;
+  std::vector<Vec3> wall_xi;
+  std::vector<Vec3> wall_mr;
+  std::vector<Vec3> x_build;        // positions at the last build
+  std::vector<Vec3> wall_point_build;
+  std::vector<ContactCoeffs> coeffs;  // [material a * kMax + material b]
+  double skin = 0;
+  double rmax = 0;
+};
+
+namespace {
+
+constexpr int kMax = MaterialTable::kMax;
+
+// Fixed-order parallel sum: blocks of 4096 summed in parallel, then serially.
+template <typename F>
+double DeterministicSum(size_t n, F term) {
+  constexpr size_t kBlock = 4096;
+  const size_t nb = (n + kBlock - 1) / kBlock;
+  std::vector<double> part(nb, 0.0);
+#pragma omp parallel for schedule(static)
+  for (size_t b = 0; b < nb; ++b) {
+    double s = 0.0;
+    const size_t end = std::min(n, (b + 1) * kBlock);
+    for (size_t i = b * kBlock; i < end; ++i) s += term(i);
+    part[b] = s;
+  }
+  double total = 0.0;
+  for (double s : part) total += s;
+  return total;
+}
+
+bool HistoryLess(const ContactHistory& x, const ContactHistory& y) {
+  return x.a != y.a ? x.a < y.a : x.b < y.b;
+}
+
+const ContactHistory* FindHistory(const std::vector<ContactHistory>& h, int64_t a, int64_t b) {
+  ContactHistory key;
+  key.a = a;
+  key.b = b;
+  auto it = std::lower_bound(h.begin(), h.end(), key, HistoryLess);
+  if (it != h.end() && it->a == a && it->b == b) return &*it;
+  return nullptr;
+}
+
+}  // namespace
+
+Simulation::Simulation(MaterialTable materials, SimulationOptions options)
+    : materials_(std::move(materials)), options_(std::move(options)), impl_(new Impl) {}
+
+Simulation::~Simulation() = default;
+
+Status Simulation::Prepare() {
+  if (Status s = materials_.Validate(); !s.ok()) return s;
+  if (options_.threads > 0) omp_set_num_threads(options_.threads);
+  const size_t n = particles_.size();
+  for (size_t i = 0; i < n; ++i) {
+    if (particles_.material[i] < 0 || particles_.material[i] >= materials_.size()) {
+      return Status::InvalidArgument("particle " + std::to_string(particles_.id[i]) +
+                                     ": material index out of range");
+    }
+    if (!(particles_.radius[i] > 0)) {
+      return Status::InvalidArgument("particle " + std::to_string(particles_.id[i]) +
+                                     ": radius must be > 0 m");
+    }
+  }
+  for (size_t w = 0; w < walls_.size(); ++w) {
+    if (walls_[w].material < 0 || walls_[w].material >= materials_.size()) {
+      return Status::InvalidArgument("walls[" + std::to_string(w) + "] (" + walls_[w].name +
+                                     "): material index out of range");
+    }
+  }
+  // Pair coefficients for every material pair.
+  impl_->coeffs.assign(kMax * kMax, ContactCoeffs{});
+  for (int a = 0; a < materials_.size(); ++a) {
+    for (int b = 0; b < materials_.size(); ++b) {
+      PairCoefficients pc =
+          ComputePairCoefficients(materials_.material(a), materials_.material(b), materials_.pair(a, b));
+      impl_->coeffs[a * kMax + b] = {pc.e_star, pc.g_star, -2.0 * std::sqrt(5.0 / 6.0) * pc.beta,
+                                     pc.friction, pc.rolling};
+    }
+  }
+  // Time step: the smallest Rayleigh time over particles.
+  double rmin = std::numeric_limits<double>::max(), rmax = 0.0;
+  rayleigh_ = std::numeric_limits<double>::max();
+  for (size_t i = 0; i < n; ++i) {
+    rmin = std::min(rmin, particles_.radius[i]);
+    rmax = std::max(rmax, particles_.radius[i]);
+    rayleigh_ = std::min(rayleigh_, RayleighTime(materials_.material(particles_.material[i]),
+                                                 particles_.radius[i]));
+  }
+  if (n == 0) {
+    rmin = rmax = 0.0;
+    rayleigh_ = 0.0;
+  }
+  if (options_.dt > 0.0) {
+    dt_ = options_.dt;
+    if (n > 0 && dt_ > rayleigh_ && !options_.force_dt) {
+      return Status::InvalidArgument(
+          "dt = " + std::to_string(dt_) + " s exceeds the Rayleigh time " + std::to_string(rayleigh_) +
+          " s of the smallest particle: the explicit scheme would be unstable. Use a smaller dt (or "
+          "dt_fraction, default 0.2 of the Rayleigh time), or set force_dt to accept it");
+    }
+  } else {
+    if (!(options_.dt_fraction > 0.0 && options_.dt_fraction <= 1.0) && !options_.force_dt) {
+      return Status::InvalidArgument("dt_fraction must lie in (0, 1] of the Rayleigh time");
+    }
+    if (n == 0) return Status::FailedPrecondition("no particles: add particles before Prepare()");
+    dt_ = options_.dt_fraction * rayleigh_;
+  }
+  impl_->rmax = rmax;
+  impl_->skin = options_.skin > 0.0 ? options_.skin : 0.2 * rmin;
+  impl_->per = internal::Periodicity(options_.box);
+  for (int a = 0; a < 3; ++a) {
+    if (!options_.box.periodic[a]) continue;
+    const double len = options_.box.hi[a] - options_.box.lo[a];
+    const double need = 2.0 * (2.0 * rmax + impl_->skin);
+    if (!(len >= need)) {
+      return Status::InvalidArgument(
+          "periodic length along axis " + std::to_string(a) + " is " + std::to_string(len) +
+          " m; it must be at least 2 x (largest diameter + skin) = " + std::to_string(need) +
+          " m so that a particle meets each neighbour once: enlarge the periodic box");
+    }
+  }
+  // Prepare may be called again after a change of particles or walls: keep
+  // the histories of contacts that still exist.
+  std::vector<ContactHistory> history = Contacts();
+  WrapPeriodic();
+  prepared_ = true;
+  impl_->x_build = particles_.x;
+  BuildLists(std::move(history));
+  PairForces();
+  GatherAndWallForces();
+  return Status::Ok();
+}
+
+void Simulation::WrapPeriodic() {
+  const internal::Periodicity& per = impl_->per;
+  const int64_t n = static_cast<int64_t>(particles_.size());
+  for (int64_t i = 0; i < n; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      if (!per.on[a]) continue;
+      double& c = particles_.x[i][a];
+      c -= per.length[a] * std::floor((c - options_.box.lo[a]) * per.inv_length[a]);
+    }
+  }
+}
+
+void Simulation::BuildLists(std::vector<ContactHistory> old) {
+  Impl& m = *impl_;
+  const size_t n = particles_.size();
+  internal::BuildCellGrid(m.x_build, 2.0 * m.rmax + m.skin, options_.box, m.grid);
+  internal::BuildPairList(m.x_build, particles_.radius, m.skin, m.per, m.grid, m.pairs);
+  const size_t np = m.pairs.size();
+  const bool epsd = options_.contact.rolling_model == RollingModel::kEpsd;
+  m.pair_xi.assign(np, Vec3::Zero());
+  m.pair_mr.assign(epsd ? np : 0, Vec3::Zero());
+  m.pair_f.assign(np, Vec3::Zero());
+  m.pair_ti.assign(np, Vec3::Zero());
+  m.pair_tj.assign(np, Vec3::Zero());
+  // Particle-wall candidates: gap below the skin.
+  m.wall_start.assign(n + 1, 0);
+  m.wall_id.clear();
+  const ParticleStore& p = particles_;
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3& x = m.x_build[i];
+    for (size_t w = 0; w < walls_.size(); ++w) {
+      const Wall& wall = walls_[w];
+      double gap;
+      if (wall.kind == WallKind::kPlane) {
+        bool inside = true;
+        for (int a = 0; a < 3; ++a) {
+          inside &= x[a] >= wall.lo[a] - m.skin && x[a] <= wall.hi[a] + m.skin;
+        }
+        if (!inside) continue;
+        gap = (x - wall.point).dot(wall.normal) - p.radius[i];
+        if (gap < -2.0 * p.radius[i]) continue;  // far behind the plane: not this wall's side
+      } else {
+        const double dx = x[0] - wall.center[0], dz = x[2] - wall.center[2];
+        gap = std::sqrt(dx * dx + dz * dz) - wall.radius - p.radius[i];
+      }
+      if (gap < m.skin) m.wall_id.push_back(static_cast<int32_t>(w));
+    }
+    m.wall_start[i + 1] = static_cast<int32_t>(m.wall_id.size());
+  }
+  m.wall_xi.assign(m.wall_id.size(), Vec3::Zero());
+  m.wall_mr.assign(epsd ? m.wall_id.size() : 0, Vec3::Zero());
+  m.wall_point_build.clear();
+  for (const Wall& w : walls_) m.wall_point_build.push_back(w.point);
+  if (old.empty()) return;
+  std::sort(old.begin(), old.end(), HistoryLess);
+  // Carry history by ids; orientation is for the smaller id (pairs) or the particle (walls).
+#pragma omp parallel for schedule(static)
+  for (size_t i = 0; i < n; ++i) {
+    for (int32_t k = m.pairs.start[i]; k < m.pairs.start[i + 1]; ++k) {
+      const int64_t a = p.id[i], b = p.id[m.pairs.j[k]];
+      const ContactHistory* h = a < b ? FindHistory(old, a, b) : FindHistory(old, b, a);
+      if (!h) continue;
+      const double sign = a < b ? 1.0 : -1.0;
+      m.pair_xi[k] = sign * h->tangential;
+      if (epsd) m.pair_mr[k] = sign * h->rolling;
+    }
+    for (int32_t k = m.wall_start[i]; k < m.wall_start[i + 1]; ++k) {
+      const ContactHistory* h = FindHistory(old, p.id[i], -int64_t(m.wall_id[k]) - 1);
+      if (!h) continue;
+      m.wall_xi[k] = h->tangential;
+      if (epsd) m.wall_mr[k] = h->rolling;
+    }
+  }
+}
+
+std::vector<ContactHistory> Simulation::Contacts() const {
+  const Impl& m = *impl_;
+  std::vector<ContactHistory> out;
+  if (!prepared_) return out;
+  const ParticleStore& p = particles_;
+  const bool epsd = !m.pair_mr.empty();
+  const size_t n = std::min(p.size(), m.pairs.start.empty() ? 0 : m.pairs.start.size() - 1);
+  for (size_t i = 0; i < n; ++i) {
+    for (int32_t k = m.pairs.start[i]; k < m.pairs.start[i + 1]; ++k) {
+      const Vec3 mr = epsd ? m.pair_mr[k] : Vec3::Zero();
+      if (m.pair_xi[k].isZero(0.0) && mr.isZero(0.0)) continue;
+      const int64_t a = p.id[i], b = p.id[m.pairs.j[k]];
+      const double sign = a < b ? 1.0 : -1.0;
+      out.push_back({std::min(a, b), std::max(a, b), sign * m.pair_xi[k], sign * mr});
+    }
+    for (int32_t k = m.wall_start[i]; k < m.wall_start[i + 1]; ++k) {
+      const Vec3 mr = epsd ? m.wall_mr[k] : Vec3::Zero();
+      if (m.wall_xi[k].isZero(0.0) && mr.isZero(0.0)) continue;
+      out.push_back({p.id[i], -int64_t(m.wall_id[k]) - 1, m.wall_xi[k], mr});
+    }
+  }
+  return out;
+}
+
+void Simulation::Step(int64_t nsteps) {
+  for (int64_t s = 0; s < nsteps; ++s) {
+    IntegrateFirstHalf();
+    UpdateNeighbours();
+    PairForces();
+    GatherAndWallForces();
+    IntegrateSecondHalf();
+    time_ += dt_;
+    ++step_;
+  }
+}
+
+void Simulation::IntegrateFirstHalf() {
+  ParticleStore& p = particles_;
+  const double h = 0.5 * dt_, dt = dt_;
+  const Vec3 g = options_.gravity;
+  const int64_t n = static_cast<int64_t>(p.size());
+#pragma omp parallel for schedule(static)
+  for (int64_t i = 0; i < n; ++i) {
+    p.v[i] += (p.f[i] * p.inv_mass[i] + g) * h;
+    p.w[i] += p.t[i] * (p.inv_inertia[i] * h);
+    p.x[i] += p.v[i] * dt;
+  }
+  for (Wall& w : walls_) {
+    if (w.kind == WallKind::kPlane) w.point += w.velocity * dt;
+  }
+}
+
+void Simulation::UpdateNeighbours() {
+  Impl& m = *impl_;
+  const ParticleStore& p = particles_;
+  double wall_move = 0.0;
+  for (size_t w = 0; w < walls_.size(); ++w) {
+    wall_move = std::max(wall_move, (walls_[w].point - m.wall_point_build[w]).norm());
+  }
+  double max2 = 0.0;
+  const int64_t n = static_cast<int64_t>(p.size());
+#pragma omp parallel for schedule(static) reduction(max : max2)
+  for (int64_t i = 0; i < n; ++i) max2 = std::max(max2, (p.x[i] - m.x_build[i]).squaredNorm());
+  const double half = 0.5 * m.skin;
+  if (!force_rebuild_ && std::sqrt(max2) + wall_move < half) return;
+  force_rebuild_ = false;
+  std::vector<ContactHistory> history = Contacts();
+  WrapPeriodic();
+  ++builds_;
+  if (options_.resort_every_rebuilds > 0 && builds_ % options_.resort_every_rebuilds == 0) {
+    internal::BuildCellGrid(particles_.x, 2.0 * m.rmax + m.skin, options_.box, m.grid);
+    particles_.Permute(internal::CellOrder(particles_.x, m.grid));
+  }
+  m.x_build = particles_.x;
+  BuildLists(std::move(history));
+}
+
+void Simulation::PairForces() {
+  Impl& m = *impl_;
+  ParticleStore& p = particles_;
+  const double dt = dt_;
+  const ContactOptions& co = options_.contact;
+  const bool epsd = co.rolling_model == RollingModel::kEpsd;
+  const bool ctorque = co.rolling_model == RollingModel::kConstantTorque;
+  const int64_t n = static_cast<int64_t>(p.size());
+
+  // Stage: pair forces, one slot per listed pair.
+#pragma omp parallel for schedule(dynamic, 256)
+  for (int64_t i = 0; i < n; ++i) {
+    const Vec3 xi = p.x[i];
+    const double ri = p.radius[i];
+    const int mi = p.material[i];
+    for (int32_t k = m.pairs.start[i]; k < m.pairs.start[i + 1]; ++k) {
+      const int32_t j = m.pairs.j[k];
+      Vec3 d = xi - p.x[j];
+      m.per.MinimumImage(d);
+      const double r2 = d.squaredNorm();
+      const double rs = ri + p.radius[j];
+      if (r2 >= rs * rs) {
+        m.pair_xi[k].setZero();
+        if (epsd) m.pair_mr[k].setZero();
+        m.pair_f[k].setZero();
+        m.pair_ti[k].setZero();
+        m.pair_tj[k].setZero();
+        continue;
+      }
+      const double dist = std::sqrt(r2);
+      const Vec3 nrm = d / dist;
+      const double delta = rs - dist;
+      const double ci = ri - 0.5 * delta, cj = p.radius[j] - 0.5 * delta;
+      const Vec3 vrel = p.v[i] - p.v[j] - ci * p.w[i].cross(nrm) - cj * p.w[j].cross(nrm);
+      const double r_eff = ri * p.radius[j] / rs;
+      const double m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j]);
+      const ContactCoeffs& c = m.coeffs[mi * kMax + p.material[j]];
+      const internal::NormalTangentialForce nt = internal::HertzMindlin(
+          nrm, delta, vrel, r_eff, m_eff, c, co.restitution_mode, dt, m.pair_xi[k]);
+      const Vec3 ft = nt.force - nt.fn * nrm;
+      const Vec3 nxft = nrm.cross(ft);
+      Vec3 ti = -ci * nxft, tj = -cj * nxft;
+      const double fabs_n = std::abs(nt.fn);
+      if (ctorque) {
+        ti += internal::ConstantTorque(c.rolling, fabs_n, ci, p.w[i]);
+        tj += internal::ConstantTorque(c.rolling, fabs_n, cj, p.w[j]);
+      } else if (epsd) {
+        const double ii = 1.0 / p.inv_inertia[i] + ci * ci / p.inv_mass[i];
+        const double ij = 1.0 / p.inv_inertia[j] + cj * cj / p.inv_mass[j];
+        const Vec3 mr = internal::Epsd(c.rolling, fabs_n, nt.sn, r_eff, 1.0 / (1.0 / ii + 1.0 / ij),
+                                       co.epsd_damping_ratio, nrm, p.w[i] - p.w[j], dt, m.pair_mr[k]);
+        ti += mr;
+        tj -= mr;
+      }
+      m.pair_f[k] = nt.force;
+      m.pair_ti[k] = ti;
+      m.pair_tj[k] = tj;
+    }
+  }
+
+}
+
+void Simulation::GatherAndWallForces() {
+  Impl& m = *impl_;
+  ParticleStore& p = particles_;
+  const double dt = dt_;
+  const ContactOptions& co = options_.contact;
+  const bool epsd = co.rolling_model == RollingModel::kEpsd;
+  const bool ctorque = co.rolling_model == RollingModel::kConstantTorque;
+  const int64_t n = static_cast<int64_t>(p.size());
+#pragma omp parallel for schedule(static)
+  for (int64_t i = 0; i < n; ++i) {
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    for (int32_t k = m.pairs.start[i]; k < m.pairs.start[i + 1]; ++k) {
+      f += m.pair_f[k];
+      t += m.pair_ti[k];
+    }
+    for (int32_t q = m.pairs.rev_start[i]; q < m.pairs.rev_start[i + 1]; ++q) {
+      const int32_t k = m.pairs.rev_pair[q];
+      f -= m.pair_f[k];
+      t += m.pair_tj[k];
+    }
+    const Vec3 xi = p.x[i];
+    const double ri = p.radius[i];
+    for (int32_t k = m.wall_start[i]; k < m.wall_start[i + 1]; ++k) {
+      const Wall& wall = walls_[m.wall_id[k]];
+      Vec3 nrm;
+      double delta;
+      if (wall.kind == WallKind::kPlane) {
+        bool inside = true;
+        for (int a = 0; a < 3; ++a) inside &= xi[a] >= wall.lo[a] && xi[a] <= wall.hi[a];
+        const double dist = (xi - wall.point).dot(wall.normal);
+        delta = ri - dist;
+        if (!inside || dist <= -ri) delta = -1.0;
+        nrm = wall.normal;
+      } else {
+        const double dx = xi[0] - wall.center[0], dz = xi[2] - wall.center[2];
+        const double dist = std::sqrt(dx * dx + dz * dz);
+        delta = wall.radius + ri - dist;
+        nrm = Vec3(dx / dist, 0.0, dz / dist);
+      }
+      if (delta <= 0.0) {
+        m.wall_xi[k].setZero();
+        if (epsd) m.wall_mr[k].setZero();
+        continue;
+      }
+      const double ci = ri - delta;  // centre to contact point (the wall does not deform)
+      const Vec3 vrel = p.v[i] - wall.velocity - ci * p.w[i].cross(nrm);
+      const double m_eff = 1.0 / p.inv_mass[i];
+      const ContactCoeffs& c = m.coeffs[p.material[i] * kMax + wall.material];
+      const internal::NormalTangentialForce nt = internal::HertzMindlin(
+          nrm, delta, vrel, ri, m_eff, c, co.restitution_mode, dt, m.wall_xi[k]);
+      const Vec3 ft = nt.force - nt.fn * nrm;
+      f += nt.force;
+      t += -ci * nrm.cross(ft);
+      const double fabs_n = std::abs(nt.fn);
+      if (ctorque) {
+        t += internal::ConstantTorque(c.rolling, fabs_n, ci, p.w[i]);
+      } else if (epsd) {
+        const double ii = 1.0 / p.inv_inertia[i] + ci * ci * m_eff;
+        t += internal::Epsd(c.rolling, fabs_n, nt.sn, ri, ii, co.epsd_damping_ratio, nrm, p.w[i], dt,
+                            m.wall_mr[k]);
+      }
+    }
+    p.f[i] = f;
+    p.t[i] = t;
+  }
+}
+
+void Simulation::IntegrateSecondHalf() {
+  ParticleStore& p = particles_;
+  const double h = 0.5 * dt_;
+  const Vec3 g = options_.gravity;
+  const int64_t n = static_cast<int64_t>(p.size());
+#pragma omp parallel for schedule(static)
+  for (int64_t i = 0; i < n; ++i) {
+    p.v[i] += (p.f[i] * p.inv_mass[i] + g) * h;
+    p.w[i] += p.t[i] * (p.inv_inertia[i] * h);
+  }
+}
+
+}  // namespace hxdem
+
+namespace hxdem {
+
+double Simulation::KineticEnergy() const {
+  const ParticleStore& p = particles_;
+  return DeterministicSum(p.size(), [&p](size_t i) {
+    return 0.5 * (p.v[i].squaredNorm() / p.inv_mass[i] + p.w[i].squaredNorm() / p.inv_inertia[i]);
+  });
+}
+
+double Simulation::MaxSpeed() const {
+  const ParticleStore& p = particles_;
+  double m2 = 0.0;
+  const int64_t n = static_cast<int64_t>(p.size());
+#pragma omp parallel for schedule(static) reduction(max : m2)
+  for (int64_t i = 0; i < n; ++i) m2 = std::max(m2, p.v[i].squaredNorm());
+  return std::sqrt(m2);
+}
+
+SimulationStats Simulation::stats() const {
+  const Impl& m = *impl_;
+  SimulationStats s;
+  s.steps = step_;
+  s.neighbour_builds = builds_;
+  s.pair_entries = static_cast<int64_t>(m.pairs.size());
+  int64_t active = 0;
+  for (const Vec3& f : m.pair_f) active += f.isZero(0.0) ? 0 : 1;
+  s.active_contacts = active;
+  const size_t n = particles_.size();
+  const size_t np = m.pairs.size();
+  const size_t nw = m.wall_id.size();
+  s.bytes = n * (5 * sizeof(Vec3) + 3 * sizeof(double) + sizeof(int64_t) + 2 * sizeof(int32_t)) +
+            n * sizeof(Vec3) /* x_build */ + 4 * (n + 1) * sizeof(int32_t) /* CSR starts */ +
+            np * (2 * sizeof(int32_t) + 4 * sizeof(Vec3)) + m.pair_mr.size() * sizeof(Vec3) +
+            nw * (sizeof(int32_t) + sizeof(Vec3)) + m.wall_mr.size() * sizeof(Vec3) +
+            (m.grid.cell_start.size() + m.grid.items.size()) * sizeof(int32_t);
+  return s;
+}
+
+SimulationState Simulation::SaveState(uint64_t rng_state) const {
+  SimulationState s;
+  s.particles = particles_;
+  s.x_at_build = impl_->x_build;
+  s.wall_points_at_build = impl_->wall_point_build;
+  s.contacts = Contacts();
+  for (const Wall& w : walls_) {
+    s.wall_points.push_back(w.point);
+    s.wall_velocities.push_back(w.velocity);
+  }
+  s.time = time_;
+  s.step = step_;
+  s.builds = builds_;
+  s.rng_state = rng_state;
+  return s;
+}
+
+Status Simulation::RestoreState(const SimulationState& s) {
+  if (!prepared_) return Status::FailedPrecondition("RestoreState: call Prepare() first");
+  if (s.wall_points.size() != walls_.size() || s.wall_velocities.size() != walls_.size()) {
+    return Status::InvalidArgument("RestoreState: the state has " + std::to_string(s.wall_points.size()) +
+                                   " walls, this simulation " + std::to_string(walls_.size()) +
+                                   ": restore into a simulation built from the same case");
+  }
+  if (s.x_at_build.size() != s.particles.size() || s.wall_points_at_build.size() != walls_.size()) {
+    return Status::InvalidArgument("RestoreState: x_at_build and particles differ in size");
+  }
+  particles_ = s.particles;
+  impl_->x_build = s.x_at_build;
+  time_ = s.time;
+  step_ = s.step;
+  builds_ = s.builds;
+  // Rebuild the lists exactly as they were: from the particle and wall
+  // positions of the last build, so the lists, and with them the order of
+  // every force sum and the next rebuild, match the uninterrupted run.
+  for (size_t w = 0; w < walls_.size(); ++w) walls_[w].point = s.wall_points_at_build[w];
+  BuildLists(s.contacts);
+  for (size_t w = 0; w < walls_.size(); ++w) {
+    walls_[w].point = s.wall_points[w];
+    walls_[w].velocity = s.wall_velocities[w];
+  }
+  return Status::Ok();
+}
+
+}  // namespace hxdem
