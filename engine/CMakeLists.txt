@@ -6,6 +6,9 @@ add_library(hxdem_engine
   src/walls.cc
   src/simulation.cc
   src/neighbor_list.cc
+  src/analysis.cc
+  src/study_geometry.cc
+  src/study.cc
 )
 target_include_directories(hxdem_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -58,7 +58,7 @@ struct StudyConfig {
   bool periodic_depth = true;  // if false, flat walls at y = 0 and y = depth
   double fill_height = 1.81;   // bed filled up to this z (storage above the inlet)
   double wall_top = 0.0;       // side walls reach this z; 0: 1.1 x fill_height
-  double outlet_extension = 0.3;  // side walls continue this far below z = 0
+  double outlet_extension = 0.0;  // side walls continue this far below z = 0; 0: without end
   std::vector<TubeSpec> tubes;
 
   // Baffle: a plane across the width, moving down during discharge.

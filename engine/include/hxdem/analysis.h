@@ -1,0 +1,88 @@
+// Analyses computed while a study runs: coarse-grained velocity and solid
+// fraction fields, region velocities, voidage in areas, residence times,
+// solids flux through planes. Plain data in and out; no I/O.
+//
+// Weights: a particle contributes to an x-z area (a rectangle extended over
+// the whole depth) with the volume of its sphere inside that prism, computed
+// by SphereRectVolume. Velocities are mass-weighted with those volumes
+// (v = sum m v phi / sum m phi, phi = volume inside / particle volume);
+// solid fraction is the solid volume inside over the prism volume.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "hxdem/particles.h"
+#include "hxdem/study.h"
+
+namespace hxdem {
+
+// Volume [m^3] of the sphere (centre c, radius r) inside the prism
+// x0 <= x <= x1, z0 <= z <= z1 (any y). The area of the disc slice between two
+// vertical lines is analytic; the integral over z uses composite
+// Gauss-Legendre quadrature (relative error below 1e-6 for a sphere cut by the
+// rectangle's edges; exact to rounding for a sphere fully inside).
+double SphereRectVolume(const Vec3& c, double r, const Rect& rect);
+
+// Time-averaged fields on a regular x-z grid.
+class FieldAccumulator {
+ public:
+  FieldAccumulator(int nx, int nz, double x0, double z0, double dx, double dz, double depth);
+  // Adds one sample. `velocity_scale` converts simulated to physical velocity (1/K).
+  void Sample(const ParticleStore& p, double velocity_scale);
+  // Averages; `slow_threshold` marks cells whose |vz| is below (1 - t) x the
+  // bulk |vz| (the mass-weighted mean over cells with solid fraction > 0.3).
+  FieldGrid Finish(double slow_threshold) const;
+  int64_t samples() const { return samples_; }
+
+ private:
+  int nx_, nz_;
+  double x0_, z0_, dx_, dz_, depth_;
+  std::vector<double> m_, mvx_, mvz_, vol_;
+  int64_t samples_ = 0;
+};
+
+// Mass-weighted velocity and solid fraction over named areas, per sample, so
+// that a time average and its standard error can be reported.
+class AreaAccumulator {
+ public:
+  AreaAccumulator(std::vector<NamedArea> areas, double depth);
+  void Sample(const ParticleStore& p, double velocity_scale);
+  std::vector<RegionVelocity> Velocities() const;
+  // Voidage 1 - solid fraction: mean over samples and the standard error from
+  // 10 batch means (samples are correlated in time).
+  std::vector<VoidageResult> Voidages() const;
+  const std::vector<NamedArea>& areas() const { return areas_; }
+
+ private:
+  std::vector<NamedArea> areas_;
+  std::vector<double> area_m2_;
+  double depth_;
+  std::vector<double> m_, mvx_, mvz_;
+  std::vector<std::vector<double>> solid_;  // per area, per sample
+};
+
+// RT profile: bins by initial x, statistics of RT = t / mean t over tracers
+// that left. REQUIRES: edges sorted, labels empty or edges.size() - 1 long.
+std::vector<RtBin> RtProfile(const std::vector<TracerResidence>& tracers,
+                             const std::vector<double>& edges, const std::vector<std::string>& labels);
+
+// Counts solid volume crossing horizontal planes (downward positive).
+class FluxCounter {
+ public:
+  explicit FluxCounter(std::vector<double> planes_z) : z_(std::move(planes_z)), volume_(z_.size(), 0.0) {}
+  // Compares each particle's z with its z at the previous call (by index:
+  // REQUIRES the particle order to be the same as at the previous call, so
+  // call Reset after a re-sort; the study keys by id instead).
+  void Crossings(const std::vector<double>& z_before, const std::vector<double>& z_after,
+                 const std::vector<double>& volume);
+  const std::vector<double>& planes() const { return z_; }
+  const std::vector<double>& volume() const { return volume_; }
+
+ private:
+  std::vector<double> z_;
+  std::vector<double> volume_;
+};
+
+}  // namespace hxdem

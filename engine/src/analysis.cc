@@ -1,0 +1,299 @@
+#include "hxdem/analysis.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace hxdem {
+
+namespace {
+
+// 8-point Gauss-Legendre nodes and weights on [-1, 1].
+constexpr double kGlX[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
+                            -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
+                            0.7966664774136267,  0.9602898564975363};
+constexpr double kGlW[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
+                            0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
+                            0.2223810344533745, 0.1012285362903763};
+
+// Integral of the chord 2 sqrt(rho^2 - s^2) from -rho to s (clamped).
+double ChordIntegral(double s, double rho) {
+  if (s <= -rho) return 0.0;
+  if (s >= rho) return M_PI * rho * rho;
+  return s * std::sqrt(rho * rho - s * s) + rho * rho * std::asin(s / rho) + 0.5 * M_PI * rho * rho;
+}
+
+// Area of the disc of radius rho (centre at 0) between x = a and x = b.
+double DiscStripArea(double a, double b, double rho) {
+  return ChordIntegral(b, rho) - ChordIntegral(a, rho);
+}
+
+}  // namespace
+
+double SphereRectVolume(const Vec3& c, double r, const Rect& rect) {
+  if (rect.x1 <= c[0] - r || rect.x0 >= c[0] + r || rect.z1 <= c[2] - r || rect.z0 >= c[2] + r) {
+    return 0.0;
+  }
+  const double a = rect.x0 - c[0], b = rect.x1 - c[0];
+  // Substituting z - zc = r sin(t) makes the integrand smooth except where the
+  // slice circle touches a vertical edge (cos t = |edge| / r): split there.
+  const double ta = std::asin(std::clamp((rect.z0 - c[2]) / r, -1.0, 1.0));
+  const double tb = std::asin(std::clamp((rect.z1 - c[2]) / r, -1.0, 1.0));
+  double cuts[6] = {ta, 0, 0, 0, 0, 0};
+  int nc = 1;
+  for (double e : {a, b}) {
+    if (std::abs(e) < r) {
+      const double t = std::acos(std::abs(e) / r);
+      for (double s : {-t, t}) {
+        if (s > ta && s < tb) cuts[nc++] = s;
+      }
+    }
+  }
+  cuts[nc++] = tb;
+  std::sort(cuts, cuts + nc);
+  double volume = 0.0;
+  for (int k = 0; k + 1 < nc; ++k) {
+    const double lo = cuts[k], hi = cuts[k + 1];
+    if (hi <= lo) continue;
+    const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+    double sum = 0.0;
+    for (int q = 0; q < 8; ++q) {
+      const double t = mid + half * kGlX[q];
+      const double rho = r * std::cos(t);
+      sum += kGlW[q] * DiscStripArea(a, b, rho) * rho;  // dz = r cos t dt = rho dt
+    }
+    volume += sum * half;
+  }
+  return volume;
+}
+
+FieldAccumulator::FieldAccumulator(int nx, int nz, double x0, double z0, double dx, double dz,
+                                   double depth)
+    : nx_(nx), nz_(nz), x0_(x0), z0_(z0), dx_(dx), dz_(dz), depth_(depth),
+      m_(size_t(nx) * nz, 0.0), mvx_(m_.size(), 0.0), mvz_(m_.size(), 0.0), vol_(m_.size(), 0.0) {}
+
+void FieldAccumulator::Sample(const ParticleStore& p, double velocity_scale) {
+  // Overlaps are computed in parallel into fixed slots, then summed serially
+  // in particle order: the result does not depend on the thread count.
+  constexpr int kSlots = 16;
+  const int64_t n = static_cast<int64_t>(p.size());
+  std::vector<int32_t> cell(size_t(n) * kSlots, -1);
+  std::vector<double> vol(size_t(n) * kSlots, 0.0);
+#pragma omp parallel for schedule(dynamic, 512)
+  for (int64_t i = 0; i < n; ++i) {
+    const Vec3& x = p.x[i];
+    const double r = p.radius[i];
+    const int ix0 = std::max(0, static_cast<int>(std::floor((x[0] - r - x0_) / dx_)));
+    const int ix1 = std::min(nx_ - 1, static_cast<int>(std::floor((x[0] + r - x0_) / dx_)));
+    const int iz0 = std::max(0, static_cast<int>(std::floor((x[2] - r - z0_) / dz_)));
+    const int iz1 = std::min(nz_ - 1, static_cast<int>(std::floor((x[2] + r - z0_) / dz_)));
+    int s = 0;
+    for (int kz = iz0; kz <= iz1; ++kz) {
+      for (int kx = ix0; kx <= ix1 && s < kSlots; ++kx) {
+        const Rect rc{x0_ + kx * dx_, x0_ + (kx + 1) * dx_, z0_ + kz * dz_, z0_ + (kz + 1) * dz_};
+        const double v = SphereRectVolume(x, r, rc);
+        if (v <= 0.0) continue;
+        cell[i * kSlots + s] = kz * nx_ + kx;
+        vol[i * kSlots + s] = v;
+        ++s;
+      }
+    }
+  }
+  for (int64_t i = 0; i < n; ++i) {
+    const double density = 1.0 / (p.inv_mass[i] * (4.0 / 3.0 * M_PI * std::pow(p.radius[i], 3)));
+    for (int s = 0; s < kSlots; ++s) {
+      const int32_t c = cell[i * kSlots + s];
+      if (c < 0) break;
+      const double mw = density * vol[i * kSlots + s];
+      m_[c] += mw;
+      mvx_[c] += mw * p.v[i][0] * velocity_scale;
+      mvz_[c] += mw * p.v[i][2] * velocity_scale;
+      vol_[c] += vol[i * kSlots + s];
+    }
+  }
+  ++samples_;
+}
+
+FieldGrid FieldAccumulator::Finish(double slow_threshold) const {
+  FieldGrid g;
+  g.nx = nx_;
+  g.nz = nz_;
+  g.x0 = x0_;
+  g.z0 = z0_;
+  g.dx = dx_;
+  g.dz = dz_;
+  g.samples = samples_;
+  const size_t nc = m_.size();
+  g.vx.assign(nc, 0.0);
+  g.vz.assign(nc, 0.0);
+  g.solid_fraction.assign(nc, 0.0);
+  g.slow_cell.assign(nc, 0);
+  const double cell_volume = dx_ * dz_ * depth_;
+  double bulk_m = 0.0, bulk_mvz = 0.0;
+  for (size_t c = 0; c < nc; ++c) {
+    if (m_[c] > 0.0) {
+      g.vx[c] = mvx_[c] / m_[c];
+      g.vz[c] = mvz_[c] / m_[c];
+    }
+    g.solid_fraction[c] = samples_ > 0 ? vol_[c] / (cell_volume * samples_) : 0.0;
+    if (g.solid_fraction[c] > 0.3) {
+      bulk_m += m_[c];
+      bulk_mvz += mvz_[c];
+    }
+  }
+  const double bulk = bulk_m > 0.0 ? std::abs(bulk_mvz / bulk_m) : 0.0;
+  for (size_t c = 0; c < nc; ++c) {
+    g.slow_cell[c] = (m_[c] > 0.0 && std::abs(g.vz[c]) < (1.0 - slow_threshold) * bulk) ? 1 : 0;
+  }
+  return g;
+}
+
+AreaAccumulator::AreaAccumulator(std::vector<NamedArea> areas, double depth)
+    : areas_(std::move(areas)), depth_(depth), m_(areas_.size(), 0.0), mvx_(areas_.size(), 0.0),
+      mvz_(areas_.size(), 0.0), solid_(areas_.size()) {
+  for (const NamedArea& a : areas_) {
+    double s = 0.0;
+    for (const Rect& r : a.rects) s += (r.x1 - r.x0) * (r.z1 - r.z0);
+    area_m2_.push_back(s);
+  }
+}
+
+void AreaAccumulator::Sample(const ParticleStore& p, double velocity_scale) {
+  const int64_t n = static_cast<int64_t>(p.size());
+  const size_t na = areas_.size();
+  // Per particle and area, volume inside; then a serial sum in particle order.
+  std::vector<double> vol(size_t(n) * na, 0.0);
+#pragma omp parallel for schedule(dynamic, 512)
+  for (int64_t i = 0; i < n; ++i) {
+    for (size_t a = 0; a < na; ++a) {
+      double v = 0.0;
+      for (const Rect& r : areas_[a].rects) v += SphereRectVolume(p.x[i], p.radius[i], r);
+      vol[i * na + a] = v;
+    }
+  }
+  std::vector<double> solid(na, 0.0);
+  for (int64_t i = 0; i < n; ++i) {
+    const double density = 1.0 / (p.inv_mass[i] * (4.0 / 3.0 * M_PI * std::pow(p.radius[i], 3)));
+    for (size_t a = 0; a < na; ++a) {
+      const double v = vol[i * na + a];
+      if (v <= 0.0) continue;
+      m_[a] += density * v;
+      mvx_[a] += density * v * p.v[i][0] * velocity_scale;
+      mvz_[a] += density * v * p.v[i][2] * velocity_scale;
+      solid[a] += v;
+    }
+  }
+  for (size_t a = 0; a < na; ++a) {
+    solid_[a].push_back(area_m2_[a] > 0 ? solid[a] / (area_m2_[a] * depth_) : 0.0);
+  }
+}
+
+std::vector<RegionVelocity> AreaAccumulator::Velocities() const {
+  std::vector<RegionVelocity> out;
+  for (size_t a = 0; a < areas_.size(); ++a) {
+    RegionVelocity r;
+    r.name = areas_[a].name;
+    r.area = area_m2_[a];
+    if (m_[a] > 0.0) {
+      r.vx = mvx_[a] / m_[a];
+      r.vz = mvz_[a] / m_[a];
+    }
+    double s = 0.0;
+    for (double f : solid_[a]) s += f;
+    r.solid_fraction = solid_[a].empty() ? 0.0 : s / solid_[a].size();
+    out.push_back(r);
+  }
+  return out;
+}
+
+std::vector<VoidageResult> AreaAccumulator::Voidages() const {
+  std::vector<VoidageResult> out;
+  for (size_t a = 0; a < areas_.size(); ++a) {
+    const std::vector<double>& s = solid_[a];
+    VoidageResult v;
+    v.name = areas_[a].name;
+    v.samples = static_cast<int64_t>(s.size());
+    if (s.empty()) {
+      out.push_back(v);
+      continue;
+    }
+    double mean = 0.0;
+    for (double f : s) mean += f;
+    mean /= s.size();
+    v.voidage = 1.0 - mean;
+    // Batch means: 10 consecutive batches (fewer if there are few samples).
+    const size_t nb = std::min<size_t>(10, s.size());
+    if (nb >= 2) {
+      std::vector<double> bm(nb, 0.0);
+      std::vector<size_t> cnt(nb, 0);
+      for (size_t k = 0; k < s.size(); ++k) {
+        const size_t b = k * nb / s.size();
+        bm[b] += s[k];
+        ++cnt[b];
+      }
+      double var = 0.0;
+      for (size_t b = 0; b < nb; ++b) {
+        bm[b] /= cnt[b];
+        var += (bm[b] - mean) * (bm[b] - mean);
+      }
+      var /= (nb - 1);
+      v.std_error = std::sqrt(var / nb);
+    }
+    out.push_back(v);
+  }
+  return out;
+}
+
+std::vector<RtBin> RtProfile(const std::vector<TracerResidence>& tracers,
+                             const std::vector<double>& edges, const std::vector<std::string>& labels) {
+  std::vector<RtBin> bins;
+  for (size_t b = 0; b + 1 < edges.size(); ++b) {
+    RtBin bin;
+    bin.label = b < labels.size() ? labels[b] : ("bin " + std::to_string(b + 1));
+    bin.x0 = edges[b];
+    bin.x1 = edges[b + 1];
+    bin.min = std::numeric_limits<double>::infinity();
+    bin.max = -std::numeric_limits<double>::infinity();
+    bins.push_back(bin);
+  }
+  std::vector<double> sum(bins.size(), 0.0);
+  for (const TracerResidence& t : tracers) {
+    if (!std::isfinite(t.rt)) continue;
+    auto it = std::upper_bound(edges.begin(), edges.end(), t.x0);
+    if (it == edges.begin()) continue;
+    size_t b = static_cast<size_t>(it - edges.begin()) - 1;
+    if (b >= bins.size()) {
+      if (t.x0 == edges.back() && !bins.empty()) b = bins.size() - 1; else continue;
+    }
+    RtBin& bin = bins[b];
+    ++bin.count;
+    sum[b] += t.rt;
+    bin.min = std::min(bin.min, t.rt);
+    bin.max = std::max(bin.max, t.rt);
+  }
+  for (size_t b = 0; b < bins.size(); ++b) {
+    if (bins[b].count > 0) {
+      bins[b].mean = sum[b] / bins[b].count;
+    } else {
+      bins[b].min = bins[b].max = bins[b].mean = std::numeric_limits<double>::quiet_NaN();
+    }
+  }
+  return bins;
+}
+
+void FluxCounter::Crossings(const std::vector<double>& z_before, const std::vector<double>& z_after,
+                            const std::vector<double>& volume) {
+  for (size_t k = 0; k < z_.size(); ++k) {
+    const double zp = z_[k];
+    double v = 0.0;
+    for (size_t i = 0; i < z_before.size(); ++i) {
+      if (z_before[i] >= zp && z_after[i] < zp) v += volume[i];
+      else if (z_before[i] < zp && z_after[i] >= zp) v -= volume[i];
+    }
+    volume_[k] += v;
+  }
+}
+
+}  // namespace hxdem

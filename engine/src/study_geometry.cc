@@ -1,0 +1,173 @@
+// Geometry of the heat-exchanger study: the checks on a StudyConfig and the
+// default flow regions and voidage areas of REPRODUCTION.md.
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "hxdem/study.h"
+#include "study_internal.h"
+
+namespace hxdem {
+
+const char* PhaseName(Phase p) {
+  switch (p) {
+    case Phase::kQueued: return "queued";
+    case Phase::kFilling: return "filling";
+    case Phase::kSettling: return "settling";
+    case Phase::kDischarging: return "discharging";
+    case Phase::kAnalysing: return "analysing";
+    case Phase::kWriting: return "writing";
+    case Phase::kDone: return "done";
+  }
+  return "unknown";
+}
+
+const char* EngineVersion() {
+#ifdef HXDEM_VERSION
+  return "hxdem-engine " HXDEM_VERSION;
+#else
+  return "hxdem-engine dev";
+#endif
+}
+
+namespace internal {
+
+double MaxDiameter(const StudyConfig& c) {
+  double d = 0.0;
+  for (const SizeClass& s : c.sizes) d = std::max(d, s.diameter);
+  return d;
+}
+
+double MeanSphereVolume(const StudyConfig& c) {
+  double v = 0.0, w = 0.0;
+  for (const SizeClass& s : c.sizes) {
+    v += s.number_fraction * M_PI / 6.0 * s.diameter * s.diameter * s.diameter;
+    w += s.number_fraction;
+  }
+  return w > 0 ? v / w : 0.0;
+}
+
+std::vector<double> TubeColumns(const StudyConfig& c) {
+  std::vector<double> xs;
+  for (const TubeSpec& t : c.tubes) {
+    bool seen = false;
+    for (double x : xs) seen |= std::abs(x - t.x) < 1e-3;
+    if (!seen) xs.push_back(t.x);
+  }
+  std::sort(xs.begin(), xs.end());
+  return xs;
+}
+
+}  // namespace internal
+
+std::vector<std::string> CheckStudyConfig(const StudyConfig& c) {
+  std::vector<std::string> e;
+  auto fmt = [](double v) {
+    std::ostringstream o;
+    o << v;
+    return o.str();
+  };
+  if (Status s = c.materials.Validate(); !s.ok()) e.push_back(s.message());
+  if (c.sizes.empty()) e.push_back("sizes: no particle size given; set a diameter");
+  double frac = 0.0;
+  for (size_t i = 0; i < c.sizes.size(); ++i) {
+    if (!(c.sizes[i].diameter > 0)) e.push_back("sizes[" + std::to_string(i) + "].diameter must be > 0 m");
+    if (!(c.sizes[i].number_fraction >= 0)) {
+      e.push_back("sizes[" + std::to_string(i) + "].number_fraction must be >= 0");
+    }
+    frac += c.sizes[i].number_fraction;
+  }
+  if (!c.sizes.empty() && std::abs(frac - 1.0) > 1e-6) {
+    e.push_back("sizes: number fractions sum to " + fmt(frac) + "; make them sum to 1");
+  }
+  const double d = internal::MaxDiameter(c);
+  if (!(c.width > d)) e.push_back("width " + fmt(c.width) + " m must exceed the largest diameter " + fmt(d) + " m");
+  if (!(c.depth > d)) e.push_back("depth " + fmt(c.depth) + " m must exceed the largest diameter " + fmt(d) + " m");
+  if (!(c.height > 0)) e.push_back("height must be > 0 m");
+  if (!(c.fill_height > c.baffle_z0 + d)) {
+    e.push_back("fill_height " + fmt(c.fill_height) + " m leaves no room for one particle above the baffle at z = " +
+                fmt(c.baffle_z0) + " m");
+  }
+  if (!(c.time_scale >= 1.0)) e.push_back("time_scale K = " + fmt(c.time_scale) + " must be >= 1");
+  if (!(c.baffle_speed > 0)) e.push_back("baffle_speed must be > 0 m/s");
+  if (!(c.tracer_z1 > c.tracer_z0)) e.push_back("tracer band: tracer_z1 must exceed tracer_z0");
+  for (size_t i = 0; i < c.tubes.size(); ++i) {
+    const TubeSpec& t = c.tubes[i];
+    const std::string w = "tubes[" + std::to_string(i) + "]";
+    if (!(t.radius > 0)) e.push_back(w + ": radius must be > 0 m");
+    if (t.x - t.radius < 0) {
+      e.push_back(w + ": centre x=" + fmt(t.x) + " m with radius " + fmt(t.radius) +
+                  " m crosses the left wall at x=0");
+    }
+    if (t.x + t.radius > c.width) {
+      e.push_back(w + ": centre x=" + fmt(t.x) + " m with radius " + fmt(t.radius) +
+                  " m crosses the right wall at x=" + fmt(c.width) + " m");
+    }
+    if (t.z - t.radius < c.baffle_z0) e.push_back(w + ": reaches below the baffle; move it up");
+    for (size_t j = 0; j < i; ++j) {
+      const TubeSpec& u = c.tubes[j];
+      if (std::hypot(t.x - u.x, t.z - u.z) < t.radius + u.radius) {
+        e.push_back(w + ": overlaps tubes[" + std::to_string(j) + "]; move them apart");
+      }
+    }
+  }
+  if (c.periodic_depth && !(c.depth >= 2.0 * 1.1 * d)) {
+    e.push_back("depth " + fmt(c.depth) + " m is periodic and must be at least 2.2 x the largest diameter (" +
+                fmt(2.2 * d) + " m)");
+  }
+  return e;
+}
+
+std::vector<NamedArea> DefaultRegions(const StudyConfig& c, double bl, double far) {
+  const double z0 = 0.0, z1 = c.height;
+  std::vector<NamedArea> out;
+  out.push_back({"BL", {{0.0, bl, z0, z1}, {c.width - bl, c.width, z0, z1}}});
+  const std::vector<double> cols = internal::TubeColumns(c);
+  if (cols.empty()) {
+    out.push_back({"MFR", {{bl, c.width - bl, z0, z1}}});
+    return out;
+  }
+  NamedArea far_area{"FAR", {}};
+  for (double x : cols) far_area.rects.push_back({x - far, x + far, z0, z1});
+  out.push_back(far_area);
+  out.push_back({"MFRL", {{bl, cols.front() - far, z0, z1}}});
+  for (size_t k = 0; k + 1 < cols.size(); ++k) {
+    const std::string name = cols.size() == 2 ? "MFRC" : "MFRC" + std::to_string(k + 1);
+    out.push_back({name, {{cols[k] + far, cols[k + 1] - far, z0, z1}}});
+  }
+  out.push_back({"MFRR", {{cols.back() + far, c.width - bl, z0, z1}}});
+  return out;
+}
+
+std::vector<NamedArea> DefaultVoidageAreas(const StudyConfig& c) {
+  std::vector<NamedArea> out;
+  const double d = internal::MaxDiameter(c);
+  double zlow = 1e300;
+  for (const TubeSpec& t : c.tubes) zlow = std::min(zlow, t.z);
+  NamedArea below{"below lower tubes", {}}, beside{"beside lower tubes", {}};
+  for (const TubeSpec& t : c.tubes) {
+    if (std::abs(t.z - zlow) > 1e-3) continue;
+    const double bottom = t.z - t.radius;
+    below.rects.push_back({t.x - t.radius, t.x + t.radius, bottom - 1.5 * d, bottom});
+    beside.rects.push_back({t.x - t.radius - 2.0 * d, t.x - t.radius, bottom, t.z + t.radius});
+    beside.rects.push_back({t.x + t.radius, t.x + t.radius + 2.0 * d, bottom, t.z + t.radius});
+  }
+  if (!below.rects.empty()) {
+    out.push_back(below);
+    out.push_back(beside);
+  }
+  // Major flow regions: the middle half of each region between columns and walls.
+  NamedArea major{"major flow regions", {}};
+  std::vector<double> bounds = {0.0};
+  for (double x : internal::TubeColumns(c)) bounds.push_back(x);
+  bounds.push_back(c.width);
+  for (size_t k = 0; k + 1 < bounds.size(); ++k) {
+    const double mid = 0.5 * (bounds[k] + bounds[k + 1]);
+    const double half = 0.2 * (bounds[k + 1] - bounds[k]);
+    major.rects.push_back({mid - half, mid + half, 0.25 * c.height, 0.75 * c.height});
+  }
+  out.push_back(major);
+  return out;
+}
+
+}  // namespace hxdem
