@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(hxdem VERSION 0.1.0 LANGUAGES CXX)
+project(hxdem VERSION 0.1.0 LANGUAGES CXX C)  # C: FindHDF5 probes with the C compiler
 
 # One build for everything: the engine (pure C++), the proto/case library, the
 # server and local runner, the client, tests and benchmarks.

@@ -52,7 +52,10 @@ double SphereRectVolume(const Vec3& c, double r, const Rect& rect) {
     }
   }
   cuts[nc++] = tb;
-  std::sort(cuts, cuts + nc);
+  // Insertion sort of at most 6 values (std::sort trips -Warray-bounds here).
+  for (int i = 1; i < nc; ++i) {
+    for (int j = i; j > 0 && cuts[j] < cuts[j - 1]; --j) std::swap(cuts[j], cuts[j - 1]);
+  }
   double volume = 0.0;
   for (int k = 0; k + 1 < nc; ++k) {
     const double lo = cuts[k], hi = cuts[k + 1];

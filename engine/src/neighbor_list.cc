@@ -67,7 +67,7 @@ namespace {
 int NeighbourCells(const CellGrid& g, const Periodicity& per, int cx, int cy, int cz,
                    int32_t* out) {
   int count = 0;
-  int ax[3][3], an[3];
+  int ax[3][3] = {}, an[3] = {};
   const int c[3] = {cx, cy, cz};
   for (int a = 0; a < 3; ++a) {
     an[a] = 0;
@@ -93,12 +93,12 @@ int NeighbourCells(const CellGrid& g, const Periodicity& per, int cx, int cy, in
 }  // namespace
 
 void BuildPairList(const std::vector<Vec3>& x, const std::vector<double>& radius, double skin,
-                   const Periodicity& per, const CellGrid& grid, PairList& list) {
+                   const Periodicity& per, const CellGrid& grid, int threads, PairList& list) {
   const int n = static_cast<int>(x.size());
   list.start.assign(n + 1, 0);
   // Each thread handles a contiguous block of owners and keeps its entries;
   // blocks are concatenated in owner order, so the list is thread-count independent.
-  const int nthreads = omp_get_max_threads();
+  const int nthreads = std::max(1, threads);
   std::vector<std::vector<int32_t>> partial(nthreads);
 #pragma omp parallel num_threads(nthreads)
   {

@@ -54,7 +54,7 @@ struct PairList {
 };
 
 void BuildPairList(const std::vector<Vec3>& x, const std::vector<double>& radius, double skin,
-                   const Periodicity& per, const CellGrid& grid, PairList& list);
+                   const Periodicity& per, const CellGrid& grid, int threads, PairList& list);
 
 // Permutation that orders particles by cell (spatial locality).
 std::vector<int32_t> CellOrder(const std::vector<Vec3>& x, const CellGrid& grid);

@@ -44,11 +44,11 @@ constexpr int kMax = MaterialTable::kMax;
 
 // Fixed-order parallel sum: blocks of 4096 summed in parallel, then serially.
 template <typename F>
-double DeterministicSum(size_t n, F term) {
+double DeterministicSum(size_t n, int threads, F term) {
   constexpr size_t kBlock = 4096;
   const size_t nb = (n + kBlock - 1) / kBlock;
   std::vector<double> part(nb, 0.0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads)
   for (size_t b = 0; b < nb; ++b) {
     double s = 0.0;
     const size_t end = std::min(n, (b + 1) * kBlock);
@@ -82,8 +82,12 @@ Simulation::~Simulation() = default;
 
 Status Simulation::Prepare() {
   if (Status s = materials_.Validate(); !s.ok()) return s;
-  if (options_.threads > 0) omp_set_num_threads(options_.threads);
   const size_t n = particles_.size();
+  {
+    const int max_threads = options_.threads > 0 ? options_.threads : omp_get_num_procs();
+    const int per = std::max(1, options_.min_particles_per_thread);
+    threads_ = std::clamp(static_cast<int>(n / per), 1, std::max(1, max_threads));
+  }
   for (size_t i = 0; i < n; ++i) {
     if (particles_.material[i] < 0 || particles_.material[i] >= materials_.size()) {
       return Status::InvalidArgument("particle " + std::to_string(particles_.id[i]) +
@@ -180,7 +184,7 @@ void Simulation::BuildLists(std::vector<ContactHistory> old) {
   Impl& m = *impl_;
   const size_t n = particles_.size();
   internal::BuildCellGrid(m.x_build, 2.0 * m.rmax + m.skin, options_.box, m.grid);
-  internal::BuildPairList(m.x_build, particles_.radius, m.skin, m.per, m.grid, m.pairs);
+  internal::BuildPairList(m.x_build, particles_.radius, m.skin, m.per, m.grid, threads_, m.pairs);
   const size_t np = m.pairs.size();
   const bool epsd = options_.contact.rolling_model == RollingModel::kEpsd;
   m.pair_xi.assign(np, Vec3::Zero());
@@ -220,7 +224,7 @@ void Simulation::BuildLists(std::vector<ContactHistory> old) {
   if (old.empty()) return;
   std::sort(old.begin(), old.end(), HistoryLess);
   // Carry history by ids; orientation is for the smaller id (pairs) or the particle (walls).
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads_)
   for (size_t i = 0; i < n; ++i) {
     for (int32_t k = m.pairs.start[i]; k < m.pairs.start[i + 1]; ++k) {
       const int64_t a = p.id[i], b = p.id[m.pairs.j[k]];
@@ -280,7 +284,7 @@ void Simulation::IntegrateFirstHalf() {
   const double h = 0.5 * dt_, dt = dt_;
   const Vec3 g = options_.gravity;
   const int64_t n = static_cast<int64_t>(p.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads_)
   for (int64_t i = 0; i < n; ++i) {
     p.v[i] += (p.f[i] * p.inv_mass[i] + g) * h;
     p.w[i] += p.t[i] * (p.inv_inertia[i] * h);
@@ -300,7 +304,7 @@ void Simulation::UpdateNeighbours() {
   }
   double max2 = 0.0;
   const int64_t n = static_cast<int64_t>(p.size());
-#pragma omp parallel for schedule(static) reduction(max : max2)
+#pragma omp parallel for schedule(static) reduction(max : max2) num_threads(threads_)
   for (int64_t i = 0; i < n; ++i) max2 = std::max(max2, (p.x[i] - m.x_build[i]).squaredNorm());
   const double half = 0.5 * m.skin;
   if (!force_rebuild_ && std::sqrt(max2) + wall_move < half) return;
@@ -326,7 +330,7 @@ void Simulation::PairForces() {
   const int64_t n = static_cast<int64_t>(p.size());
 
   // Stage: pair forces, one slot per listed pair.
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
   for (int64_t i = 0; i < n; ++i) {
     const Vec3 xi = p.x[i];
     const double ri = p.radius[i];
@@ -386,7 +390,7 @@ void Simulation::GatherAndWallForces() {
   const bool epsd = co.rolling_model == RollingModel::kEpsd;
   const bool ctorque = co.rolling_model == RollingModel::kConstantTorque;
   const int64_t n = static_cast<int64_t>(p.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads_)
   for (int64_t i = 0; i < n; ++i) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     for (int32_t k = m.pairs.start[i]; k < m.pairs.start[i + 1]; ++k) {
@@ -450,7 +454,7 @@ void Simulation::IntegrateSecondHalf() {
   const double h = 0.5 * dt_;
   const Vec3 g = options_.gravity;
   const int64_t n = static_cast<int64_t>(p.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads_)
   for (int64_t i = 0; i < n; ++i) {
     p.v[i] += (p.f[i] * p.inv_mass[i] + g) * h;
     p.w[i] += p.t[i] * (p.inv_inertia[i] * h);
@@ -463,7 +467,7 @@ namespace hxdem {
 
 double Simulation::KineticEnergy() const {
   const ParticleStore& p = particles_;
-  return DeterministicSum(p.size(), [&p](size_t i) {
+  return DeterministicSum(p.size(), threads_, [&p](size_t i) {
     return 0.5 * (p.v[i].squaredNorm() / p.inv_mass[i] + p.w[i].squaredNorm() / p.inv_inertia[i]);
   });
 }
@@ -472,7 +476,7 @@ double Simulation::MaxSpeed() const {
   const ParticleStore& p = particles_;
   double m2 = 0.0;
   const int64_t n = static_cast<int64_t>(p.size());
-#pragma omp parallel for schedule(static) reduction(max : m2)
+#pragma omp parallel for schedule(static) reduction(max : m2) num_threads(threads_)
   for (int64_t i = 0; i < n; ++i) m2 = std::max(m2, p.v[i].squaredNorm());
   return std::sqrt(m2);
 }

@@ -70,6 +70,9 @@ void AddWalls(const StudyConfig& c, double wall_top, Simulation& sim) {
   right.hi = left.hi;
   w.push_back(left);
   w.push_back(right);
+  // A lid closes the box: no particle can leave it, so the neighbour grid
+  // stays bounded even if a settling particle bounces high.
+  w.push_back(Wall::Plane("lid", Vec3(0, 0, wall_top), -Vec3::UnitZ(), c.wall_material));
   if (!c.periodic_depth) {
     Wall front = Wall::Plane("front wall", Vec3(0, 0, 0), Vec3::UnitY(), c.wall_material);
     Wall back = Wall::Plane("back wall", Vec3(0, c.depth, 0), -Vec3::UnitY(), c.wall_material);
@@ -178,7 +181,7 @@ Result<StudyResult> RunStudy(const StudyConfig& c, const ProgressObserver& obser
   report.Maybe(prog, true);
   Result<double> top = Fill(c, rng, sim);
   if (!top.ok()) return top.status();
-  const double wall_top = std::max(c.wall_top > 0 ? c.wall_top : 0.0, top.value() + d);
+  const double wall_top = std::max(c.wall_top > 0 ? c.wall_top : 0.0, top.value() + 2.0 * d);
   AddWalls(c, wall_top, sim);
   if (Status s = sim.Prepare(); !s.ok()) return s;
   const int64_t n = static_cast<int64_t>(sim.particles().size());

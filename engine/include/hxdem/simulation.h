@@ -39,7 +39,11 @@ struct SimulationOptions {
   bool force_dt = false;         // accept a dt above the Rayleigh time
   double skin = 0.0;             // Verlet skin [m]; 0: 0.1 x smallest diameter
   int resort_every_rebuilds = 20;  // spatial re-sort period (0: never)
-  int threads = 0;               // OpenMP threads; 0: all
+  int threads = 0;               // OpenMP threads; 0: all cores
+  // Below this many particles per thread, fewer threads are used: fork/join
+  // and barriers cost more than they save on small systems, and far more
+  // when the machine is oversubscribed. Results do not depend on it.
+  int min_particles_per_thread = 1000;
   ContactOptions contact;
   PeriodicBox box;
 };
@@ -105,6 +109,7 @@ class Simulation {
   int64_t step_count() const { return step_; }
   double dt() const { return dt_; }
   double rayleigh_time() const { return rayleigh_; }
+  int threads() const { return threads_; }
   SimulationStats stats() const;
 
   // Sets a wall's prescribed velocity (e.g. start the baffle).
@@ -142,6 +147,7 @@ class Simulation {
   double time_ = 0.0;
   int64_t step_ = 0;
   int64_t builds_ = 0;
+  int threads_ = 1;  // resolved in Prepare()
   double dt_ = 0.0;
   double rayleigh_ = 0.0;
   bool prepared_ = false;

@@ -1,0 +1,12 @@
+# hxdem-bench: engine throughput on a settled paper-case bed (not a test; it
+# prints figures). See bench/README.md.
+add_executable(hxdem-bench
+  main.cc
+  bench_flags.cc
+  slab_bed.cc
+)
+target_link_libraries(hxdem-bench PRIVATE hxdem_engine)
+target_compile_options(hxdem-bench PRIVATE ${HXDEM_WARNINGS})
+if(HXDEM_NATIVE)
+  target_compile_options(hxdem-bench PRIVATE -march=native)
+endif()

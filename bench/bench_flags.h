@@ -1,0 +1,32 @@
+// Command-line flags of hxdem-bench.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "hxdem/status.h"
+
+namespace hxdem::bench {
+
+struct BenchFlags {
+  int64_t base_particles = 12000;  // the reference bed (3.0 m x 0.2 m slab)
+  std::vector<int64_t> sizes = {5000, 20000, 80000};  // scaling sweep
+  int64_t steps = 2000;            // timed steps per repetition
+  int repeats = 3;                 // timings per figure; the median is quoted
+  int threads = 0;                 // "all threads" count; 0: omp_get_num_procs()
+  double settle_s = 0.3;           // settling time simulated, every bed [s]
+  double settle_dt_fraction = 0.2; // of the Rayleigh time, while settling
+  double dt = 2e-5;                // timing time step [s]
+  bool quick = false;
+  bool help = false;
+};
+
+// Parses --steps N, --sizes a,b,c, --threads N, --repeats N, --base N,
+// --settle S, --quick, --help. --quick replaces the defaults
+// by a small smoke run (under a minute); explicit flags still apply after it.
+Result<BenchFlags> ParseBenchFlags(int argc, const char* const* argv);
+
+std::string BenchUsage();
+
+}  // namespace hxdem::bench

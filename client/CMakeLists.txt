@@ -1,0 +1,39 @@
+# The `hxdem` command-line client. It depends on the generated protos and the
+# case library only, never on the engine (see docs in client/README.md).
+
+# Proto-free building blocks (argument parsing, progress bar, tables, SHA-256):
+# a library of their own so their unit tests build even before the protos do.
+add_library(hxdem_cli_core STATIC
+  args.cc
+  progress_bar.cc
+  request_id.cc
+  sha256.cc
+  text_table.cc
+)
+target_include_directories(hxdem_cli_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(hxdem_cli_core PRIVATE ${HXDEM_WARNINGS})
+
+if(TARGET hxdem_proto AND TARGET hxdem_case)
+  # Everything that speaks the protocol; `main.cc` alone stays out so the
+  # formatters can be unit-tested.
+  add_library(hxdem_cli STATIC
+    grpc_session.cc
+    job_format.cc
+    results_format.cc
+    help.cc
+    command_submit.cc
+    command_jobs.cc
+    command_watch.cc
+    command_results.cc
+    command_fetch.cc
+    command_validate.cc
+    run.cc
+  )
+  target_include_directories(hxdem_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(hxdem_cli PUBLIC hxdem_cli_core hxdem_proto hxdem_case)
+  target_compile_options(hxdem_cli PRIVATE ${HXDEM_WARNINGS})
+
+  add_executable(hxdem main.cc)
+  target_link_libraries(hxdem PRIVATE hxdem_cli)
+  target_compile_options(hxdem PRIVATE ${HXDEM_WARNINGS})
+endif()

@@ -1,0 +1,342 @@
+#include "args.h"
+
+#include <charconv>
+#include <cstddef>
+#include <limits>
+#include <map>
+#include <string_view>
+
+namespace hxdem::cli {
+namespace {
+
+struct OptionSpec {
+  std::string_view name;  // without the leading "--"
+  bool takes_value;
+};
+
+struct CommandSpec {
+  std::string_view name;
+  std::vector<OptionSpec> options;
+  std::vector<std::string_view> positionals;  // names, for messages
+};
+
+const std::vector<CommandSpec>& Commands() {
+  static const std::vector<CommandSpec> kCommands = {
+      {"help", {}, {}},
+      {"submit",
+       {{"label", true}, {"priority", true}, {"request-id", true}, {"watch", false}},
+       {"CASE.json"}},
+      {"list", {{"state", true}, {"label", true}, {"page-size", true}, {"page-token", true}, {"all", false}},
+       {}},
+      {"status", {}, {"JOB_ID"}},
+      {"watch", {}, {"JOB_ID"}},
+      {"cancel", {}, {"JOB_ID"}},
+      {"results", {{"format", true}}, {"JOB_ID"}},
+      {"fetch", {{"out", true}}, {"JOB_ID"}},
+      {"validate", {}, {"CASE.json"}},
+  };
+  return kCommands;
+}
+
+const CommandSpec* FindCommand(std::string_view name) {
+  for (const CommandSpec& c : Commands()) {
+    if (c.name == name) return &c;
+  }
+  return nullptr;
+}
+
+const OptionSpec* FindOption(const CommandSpec& c, std::string_view name) {
+  for (const OptionSpec& o : c.options) {
+    if (o.name == name) return &o;
+  }
+  return nullptr;
+}
+
+// The command line split into its parts, before per-command interpretation.
+struct RawArgs {
+  const CommandSpec* command = nullptr;
+  std::vector<std::string> positionals;  // after the command name
+  std::multimap<std::string, std::string> options;
+  std::vector<std::string> option_order;  // names as seen, for repeated-option checks
+  bool help = false;
+  std::optional<std::string> server;
+};
+
+std::string HelpHint(const CommandSpec* c) {
+  if (c == nullptr || c->name == "help") return "run `hxdem --help` for usage";
+  return "run `hxdem " + std::string(c->name) + " --help` for usage";
+}
+
+std::string CommandList() {
+  std::string s;
+  for (const CommandSpec& c : Commands()) {
+    if (!s.empty()) s += ", ";
+    s += c.name;
+  }
+  return s;
+}
+
+std::optional<CliError> SplitArgs(const std::vector<std::string>& args, RawArgs* raw) {
+  bool options_ended = false;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& tok = args[i];
+    const bool looks_like_option = !options_ended && tok.size() > 1 && tok[0] == '-';
+    if (!looks_like_option) {
+      if (raw->command == nullptr) {
+        raw->command = FindCommand(tok);
+        if (raw->command == nullptr) {
+          return CliError::Usage("unknown command '" + tok + "'; commands are: " + CommandList() + " (" +
+                                 HelpHint(nullptr) + ")");
+        }
+      } else {
+        raw->positionals.push_back(tok);
+      }
+      continue;
+    }
+    if (tok == "--") {
+      options_ended = true;
+      continue;
+    }
+    if (tok == "-h" || tok == "--help") {
+      raw->help = true;
+      continue;
+    }
+    if (tok.rfind("--", 0) != 0) {
+      return CliError::Usage("unknown option '" + tok + "' (options are spelled --name); " +
+                             HelpHint(raw->command));
+    }
+    std::string name = tok.substr(2);
+    std::optional<std::string> value;
+    if (const size_t eq = name.find('='); eq != std::string::npos) {
+      value = name.substr(eq + 1);
+      name.resize(eq);
+    }
+    bool takes_value = false;
+    if (name == "server") {
+      takes_value = true;
+    } else if (raw->command == nullptr) {
+      return CliError::Usage("option --" + name + " must come after the command name; " + HelpHint(nullptr));
+    } else if (const OptionSpec* spec = FindOption(*raw->command, name); spec != nullptr) {
+      takes_value = spec->takes_value;
+    } else {
+      return CliError::Usage("unknown option --" + name + " for `hxdem " + std::string(raw->command->name) +
+                             "`; " + HelpHint(raw->command));
+    }
+    if (takes_value && !value) {
+      if (i + 1 >= args.size()) {
+        return CliError::Usage("option --" + name + " needs a value; " + HelpHint(raw->command));
+      }
+      value = args[++i];
+    }
+    if (!takes_value && value) {
+      return CliError::Usage("option --" + name + " takes no value (drop '=" + *value + "')");
+    }
+    if (name == "server") {
+      raw->server = *value;
+    } else {
+      raw->options.emplace(name, value.value_or(""));
+      raw->option_order.push_back(name);
+    }
+  }
+  return std::nullopt;
+}
+
+bool Has(const RawArgs& raw, const std::string& name) { return raw.options.count(name) > 0; }
+
+// The value of a non-repeatable option. REQUIRES: CheckNoRepeats passed.
+std::optional<std::string> Value(const RawArgs& raw, const std::string& name) {
+  const auto it = raw.options.find(name);
+  if (it == raw.options.end()) return std::nullopt;
+  return it->second;
+}
+
+// Every option except --label may be given once: a second --priority is more
+// likely a mistake than an intended override.
+std::optional<CliError> CheckNoRepeats(const RawArgs& raw) {
+  for (const std::string& name : raw.option_order) {
+    if (name != "label" && raw.options.count(name) > 1) {
+      return CliError::Usage("option --" + name + " given more than once; give it once");
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<CliError> ParseInt(const std::string& name, const std::string& text, int32_t lo, int32_t hi,
+                                 int32_t* out) {
+  int32_t v = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+  if (text.empty() || ec != std::errc() || ptr != end || v < lo || v > hi) {
+    return CliError::Usage("--" + name + " must be an integer in [" + std::to_string(lo) + ", " +
+                           std::to_string(hi) + "], got '" + text + "'");
+  }
+  *out = v;
+  return std::nullopt;
+}
+
+std::optional<CliError> Labels(const RawArgs& raw, std::vector<Label>* out) {
+  const auto range = raw.options.equal_range("label");
+  for (auto it = range.first; it != range.second; ++it) {
+    std::optional<Label> l = ParseLabel(it->second);
+    if (!l) {
+      return CliError::Usage("--label must be key=value with a non-empty key, got '" + it->second + "'");
+    }
+    out->push_back(std::move(*l));
+  }
+  return std::nullopt;
+}
+
+// Exactly the declared positionals, or a message naming what is missing/extra.
+std::optional<CliError> Positionals(const RawArgs& raw) {
+  const CommandSpec& c = *raw.command;
+  if (raw.positionals.size() < c.positionals.size()) {
+    return CliError::Usage("`hxdem " + std::string(c.name) + "` needs " +
+                           std::string(c.positionals[raw.positionals.size()]) + "; " + HelpHint(&c));
+  }
+  if (raw.positionals.size() > c.positionals.size()) {
+    return CliError::Usage("unexpected argument '" + raw.positionals[c.positionals.size()] + "' for `hxdem " +
+                           std::string(c.name) + "`; " + HelpHint(&c));
+  }
+  return std::nullopt;
+}
+
+std::variant<CommandArgs, CliError> Interpret(const RawArgs& raw) {
+  const std::string_view name = raw.command->name;
+  if (name == "help") {
+    if (raw.positionals.size() > 1) return CliError::Usage("`hxdem help` takes at most one command name");
+    HelpArgs h;
+    if (!raw.positionals.empty()) {
+      if (FindCommand(raw.positionals[0]) == nullptr) {
+        return CliError::Usage("no help for unknown command '" + raw.positionals[0] + "'; commands are: " +
+                               CommandList());
+      }
+      h.topic = raw.positionals[0];
+    }
+    return h;
+  }
+  if (auto e = Positionals(raw)) return *e;
+  if (auto e = CheckNoRepeats(raw)) return *e;
+  const std::string first = raw.positionals.empty() ? "" : raw.positionals[0];
+  if (name == "submit") {
+    SubmitArgs s;
+    s.case_path = first;
+    if (auto e = Labels(raw, &s.labels)) return *e;
+    if (auto v = Value(raw, "priority")) {
+      int32_t p = 0;
+      if (auto e = ParseInt("priority", *v, std::numeric_limits<int32_t>::min(),
+                              std::numeric_limits<int32_t>::max(), &p)) return *e;
+      s.priority = p;
+    }
+    s.request_id = Value(raw, "request-id").value_or("");
+    if (Has(raw, "request-id") && s.request_id.empty()) {
+      return CliError::Usage("--request-id must not be empty; omit it to have one generated");
+    }
+    s.watch = Has(raw, "watch");
+    return s;
+  }
+  if (name == "list") {
+    ListArgs l;
+    l.state = Value(raw, "state").value_or("");
+    if (auto e = Labels(raw, &l.labels)) return *e;
+    if (auto v = Value(raw, "page-size")) {
+      if (auto e = ParseInt("page-size", *v, 1, 1000, &l.page_size)) return *e;
+    }
+    l.page_token = Value(raw, "page-token").value_or("");
+    l.all = Has(raw, "all");
+    if (l.all && Has(raw, "page-token")) {
+      return CliError::Usage("--all and --page-token exclude each other: --all starts from the first page");
+    }
+    return l;
+  }
+  if (name == "status") return StatusArgs{first};
+  if (name == "watch") return WatchArgs{first};
+  if (name == "cancel") return CancelArgs{first};
+  if (name == "results") {
+    ResultsArgs r;
+    r.job_id = first;
+    const std::string f = Value(raw, "format").value_or("table");
+    if (f == "table") {
+      r.format = OutputFormat::kTable;
+    } else if (f == "json") {
+      r.format = OutputFormat::kJson;
+    } else if (f == "csv") {
+      r.format = OutputFormat::kCsv;
+    } else {
+      return CliError::Usage("--format must be table, json or csv, got '" + f + "'");
+    }
+    return r;
+  }
+  if (name == "fetch") {
+    FetchArgs f;
+    f.job_id = first;
+    f.out_path = Value(raw, "out").value_or("");
+    if (f.out_path.empty()) {
+      return CliError::Usage("`hxdem fetch` needs --out FILE.h5 (where to write the artifact)");
+    }
+    return f;
+  }
+  return ValidateArgs{first};  // the only command left
+}
+
+}  // namespace
+
+std::optional<Label> ParseLabel(const std::string& text) {
+  const size_t eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) return std::nullopt;
+  return Label{text.substr(0, eq), text.substr(eq + 1)};
+}
+
+std::string CheckServerAddress(const std::string& address) {
+  const size_t colon = address.rfind(':');
+  if (address.empty() || colon == std::string::npos || colon == 0) {
+    return "server address '" + address + "' must be HOST:PORT, e.g. 127.0.0.1:50051";
+  }
+  const std::string host = address.substr(0, colon);
+  if (host.find(':') != std::string::npos && (host.front() != '[' || host.back() != ']')) {
+    return "server address '" + address + "': write an IPv6 host in brackets, e.g. [::1]:50051";
+  }
+  const std::string port = address.substr(colon + 1);
+  int p = 0;
+  const auto [ptr, ec] = std::from_chars(port.data(), port.data() + port.size(), p);
+  if (port.empty() || ec != std::errc() || ptr != port.data() + port.size() || p < 1 || p > 65535) {
+    return "server address '" + address + "': port must be a number in 1..65535";
+  }
+  return "";
+}
+
+std::variant<CommandLine, CliError> ParseCommandLine(const std::vector<std::string>& args,
+                                                     const char* env_server) {
+  RawArgs raw;
+  if (auto e = SplitArgs(args, &raw)) return *e;
+
+  CommandLine cl;
+  if (raw.server) {
+    cl.server = *raw.server;
+    if (std::string why = CheckServerAddress(cl.server); !why.empty()) return CliError::Usage("--server: " + why);
+  } else if (env_server != nullptr && *env_server != '\0') {
+    cl.server = env_server;
+    if (std::string why = CheckServerAddress(cl.server); !why.empty()) {
+      return CliError::Usage("HXDEM_SERVER: " + why);
+    }
+  } else {
+    cl.server = kDefaultServer;
+  }
+
+  if (raw.command == nullptr) {
+    // Bare `hxdem` or `hxdem --help`: the overview. Bare `hxdem` is still a
+    // usage error so that scripts notice, but it shows the same text.
+    if (!raw.help) return CliError::Usage("");
+    cl.args = HelpArgs{};
+    return cl;
+  }
+  if (raw.help) {
+    cl.args = HelpArgs{raw.command->name == "help" ? "" : std::string(raw.command->name)};
+    return cl;
+  }
+  std::variant<CommandArgs, CliError> typed = Interpret(raw);
+  if (auto* e = std::get_if<CliError>(&typed)) return *e;
+  cl.args = std::get<CommandArgs>(std::move(typed));
+  return cl;
+}
+
+}  // namespace hxdem::cli

@@ -1,0 +1,97 @@
+// Command-line parsing for `hxdem`: argv in, a typed CommandLine out.
+//
+// Parsing is pure (no I/O, no environment reads: the HXDEM_SERVER value is
+// passed in) so that every rule here is unit-tested. Any problem is a
+// CliError with ExitCode::kUsage whose message names the offending argument
+// and what to write instead.
+//
+// Grammar: hxdem [--server HOST:PORT] COMMAND [ARGS] [OPTIONS]
+//   Options may appear before or after positionals, as `--name value` or
+//   `--name=value`; `--server` is accepted anywhere; `-h`/`--help` anywhere
+//   asks for help on the command; `--` ends option parsing.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "cli_error.h"
+
+namespace hxdem::cli {
+
+inline constexpr char kDefaultServer[] = "127.0.0.1:50051";
+
+using Label = std::pair<std::string, std::string>;  // key, value
+
+struct HelpArgs {
+  std::string topic;  // command to explain; empty: the overview
+};
+
+struct SubmitArgs {
+  std::string case_path;
+  std::vector<Label> labels;
+  std::optional<int32_t> priority;
+  std::string request_id;  // empty: the client generates one
+  bool watch = false;
+};
+
+struct ListArgs {
+  std::string state;  // as typed; mapped to the proto enum by the command
+  std::vector<Label> labels;
+  int32_t page_size = 0;  // 0: the server's default
+  std::string page_token;
+  bool all = false;  // follow next_page_token to the end
+};
+
+struct StatusArgs {
+  std::string job_id;
+};
+
+struct WatchArgs {
+  std::string job_id;
+};
+
+struct CancelArgs {
+  std::string job_id;
+};
+
+enum class OutputFormat { kTable, kJson, kCsv };
+
+struct ResultsArgs {
+  std::string job_id;
+  OutputFormat format = OutputFormat::kTable;
+};
+
+struct FetchArgs {
+  std::string job_id;
+  std::string out_path;  // final file; the download goes to out_path + ".part"
+};
+
+struct ValidateArgs {
+  std::string case_path;
+};
+
+using CommandArgs = std::variant<HelpArgs, SubmitArgs, ListArgs, StatusArgs, WatchArgs, CancelArgs,
+                                 ResultsArgs, FetchArgs, ValidateArgs>;
+
+struct CommandLine {
+  std::string server;  // HOST:PORT, resolved: --server, then HXDEM_SERVER, then the default
+  CommandArgs args;
+};
+
+// Parses argv[1..] (program name excluded). `env_server` is the value of
+// HXDEM_SERVER, or null when unset.
+std::variant<CommandLine, CliError> ParseCommandLine(const std::vector<std::string>& args,
+                                                     const char* env_server);
+
+// Checks HOST:PORT (port 1..65535; IPv6 hosts in brackets). Returns an error
+// message naming the problem, or empty when the address is acceptable.
+std::string CheckServerAddress(const std::string& address);
+
+// Parses "key=value" (key non-empty). Returns nullopt on a malformed label.
+std::optional<Label> ParseLabel(const std::string& text);
+
+}  // namespace hxdem::cli

@@ -1,0 +1,100 @@
+// `hxdem status`, `hxdem list`, `hxdem cancel`: one unary call each.
+
+#include <vector>
+
+#include "commands.h"
+#include "job_format.h"
+
+namespace hxdem::cli {
+
+CommandStatus RunStatus(const StatusArgs& args, Session& session, const Io& io) {
+  grpc::ClientContext ctx;
+  session.PrepareUnary(&ctx);
+  hxdem::v1::GetJobRequest request;
+  request.set_job_id(args.job_id);
+  hxdem::v1::Job job;
+  const grpc::Status status = session.stub().GetJob(&ctx, request, &job);
+  if (!status.ok()) return session.ErrorFrom(status, RpcKind::kOther, "look up job " + args.job_id);
+  io.out << FormatJobDetail(job);
+  return std::nullopt;
+}
+
+CommandStatus RunList(const ListArgs& args, Session& session, const Io& io) {
+  hxdem::v1::ListJobsRequest request;
+  if (!args.state.empty()) {
+    const std::optional<hxdem::v1::JobState> state = ParseJobState(args.state);
+    if (!state) {
+      return CliError::Usage("--state must be one of " + JobStateChoices() + ", got '" + args.state + "'");
+    }
+    request.set_state(*state);
+  }
+  for (const Label& l : args.labels) (*request.mutable_labels())[l.first] = l.second;
+  request.set_page_size(args.page_size);
+  request.set_page_token(args.page_token);
+
+  std::vector<hxdem::v1::Job> jobs;
+  std::string next_token;
+  // --all follows the tokens to the last page; otherwise one page.
+  for (;;) {
+    grpc::ClientContext ctx;
+    session.PrepareUnary(&ctx);
+    hxdem::v1::ListJobsResponse response;
+    const grpc::Status status = session.stub().ListJobs(&ctx, request, &response);
+    if (!status.ok()) return session.ErrorFrom(status, RpcKind::kOther, "list jobs");
+    jobs.insert(jobs.end(), response.jobs().begin(), response.jobs().end());
+    next_token = response.next_page_token();
+    if (!args.all || next_token.empty()) break;
+    request.set_page_token(next_token);
+  }
+  if (jobs.empty()) {
+    io.err << "hxdem: no jobs match\n";
+    return std::nullopt;
+  }
+  io.out << FormatJobTable(jobs);
+  if (!next_token.empty()) {
+    io.err << "hxdem: more jobs: `hxdem list --page-token " << next_token << "` (same filters), or --all\n";
+  }
+  return std::nullopt;
+}
+
+CommandStatus RunCancel(const CancelArgs& args, Session& session, const Io& io) {
+  grpc::ClientContext ctx;
+  session.PrepareUnary(&ctx);
+  hxdem::v1::CancelJobRequest request;
+  request.set_job_id(args.job_id);
+  hxdem::v1::Job job;
+  const grpc::Status status = session.stub().CancelJob(&ctx, request, &job);
+  if (!status.ok()) return session.ErrorFrom(status, RpcKind::kOther, "cancel job " + args.job_id);
+  if (job.state() == hxdem::v1::JOB_STATE_CANCELLED) {
+    io.out << "job " << job.id() << " CANCELLED\n";
+  } else if (IsTerminal(job.state())) {
+    io.out << "job " << job.id() << " had already finished: " << JobStateName(job.state()) << '\n';
+  } else {
+    io.out << "job " << job.id() << " cancel requested; it is " << JobStateName(job.state())
+           << " and stops within about a second\n";
+  }
+  return std::nullopt;
+}
+
+CliError NotReadyError(const std::string& job_id, const grpc::Status& refusal, Session& session) {
+  grpc::ClientContext ctx;
+  session.PrepareUnary(&ctx);
+  hxdem::v1::GetJobRequest request;
+  request.set_job_id(job_id);
+  hxdem::v1::Job job;
+  if (!session.stub().GetJob(&ctx, request, &job).ok()) {
+    return {ExitCode::kServerError, refusal.error_message()};
+  }
+  switch (job.state()) {
+    case hxdem::v1::JOB_STATE_FAILED:
+      return {ExitCode::kJobFailed, "job " + job_id + " FAILED, so it has no results: " + job.error()};
+    case hxdem::v1::JOB_STATE_CANCELLED:
+      return {ExitCode::kJobCancelled, "job " + job_id + " was CANCELLED, so it has no results"};
+    default:
+      return {ExitCode::kServerError, "job " + job_id + " is " + JobStateName(job.state()) +
+                                          "; results are available once it has SUCCEEDED (wait with `hxdem watch " +
+                                          job_id + "`)"};
+  }
+}
+
+}  // namespace hxdem::cli

@@ -1,0 +1,98 @@
+// `hxdem watch ID`: follow a job's progress until it ends.
+
+#include <chrono>
+
+#include "commands.h"
+#include "job_format.h"
+#include "progress_bar.h"
+
+namespace hxdem::cli {
+namespace {
+
+double NowSeconds() {
+  using Clock = std::chrono::steady_clock;
+  return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+}
+
+// What the bar shows for a whole Job (sent first, on state changes and last).
+ProgressSnapshot SnapshotOfJob(const hxdem::v1::Job& job) {
+  if (job.has_progress()) return ToSnapshot(job.progress());
+  ProgressSnapshot s;
+  s.phase = job.state() == hxdem::v1::JOB_STATE_QUEUED ? "queued" : PhaseName(hxdem::v1::PHASE_UNSPECIFIED);
+  return s;
+}
+
+// The command's outcome for a job that has ended.
+CommandStatus Outcome(const hxdem::v1::Job& job, ProgressBar* bar) {
+  switch (job.state()) {
+    case hxdem::v1::JOB_STATE_SUCCEEDED: {
+      std::string msg = "job " + job.id() + " SUCCEEDED";
+      if (job.finished_unix_ms() > 0 && job.started_unix_ms() > 0) {
+        msg += " in " + FormatDuration((job.finished_unix_ms() - job.started_unix_ms()) / 1000.0);
+      }
+      bar->Finish(msg + "; see `hxdem results " + job.id() + "`");
+      return std::nullopt;
+    }
+    case hxdem::v1::JOB_STATE_FAILED:
+      bar->Finish("");
+      return CliError{ExitCode::kJobFailed,
+                      "job " + job.id() + " FAILED: " + (job.error().empty() ? "no reason given" : job.error())};
+    case hxdem::v1::JOB_STATE_CANCELLED:
+      bar->Finish("");
+      return CliError{ExitCode::kJobCancelled, "job " + job.id() + " was CANCELLED"};
+    default:
+      bar->Finish("");
+      return CliError{ExitCode::kServerError, "the watch of job " + job.id() + " ended while the job is " +
+                                                  JobStateName(job.state()) + "; run `hxdem watch " + job.id() +
+                                                  "` again"};
+  }
+}
+
+}  // namespace
+
+CommandStatus WatchUntilDone(const std::string& job_id, Session& session, const Io& io) {
+  grpc::ClientContext ctx;
+  session.PrepareStream(&ctx);
+  hxdem::v1::WatchJobRequest request;
+  request.set_job_id(job_id);
+  std::unique_ptr<grpc::ClientReader<hxdem::v1::JobEvent>> reader = session.stub().WatchJob(&ctx, request);
+
+  ProgressBar bar(io.out, io.out_is_terminal);
+  hxdem::v1::Job last;  // the latest whole Job seen
+  bool have_job = false;
+  hxdem::v1::JobEvent event;
+  while (reader->Read(&event)) {
+    if (event.has_job()) {
+      last = event.job();
+      have_job = true;
+      if (IsTerminal(last.state())) break;
+      bar.Update(SnapshotOfJob(last), NowSeconds());
+    } else if (event.has_progress()) {
+      bar.Update(ToSnapshot(event.progress()), NowSeconds());
+    }
+  }
+  if (have_job && IsTerminal(last.state())) {
+    ctx.TryCancel();  // the server ends the stream itself; do not wait on it
+    (void)reader->Finish();
+    return Outcome(last, &bar);
+  }
+  const grpc::Status status = reader->Finish();
+  bar.Finish("");
+  if (!status.ok()) return session.ErrorFrom(status, RpcKind::kOther, "watch job " + job_id);
+
+  // The stream ended cleanly without a terminal Job: ask once more.
+  grpc::ClientContext get_ctx;
+  session.PrepareUnary(&get_ctx);
+  hxdem::v1::GetJobRequest get;
+  get.set_job_id(job_id);
+  hxdem::v1::Job job;
+  const grpc::Status got = session.stub().GetJob(&get_ctx, get, &job);
+  if (!got.ok()) return session.ErrorFrom(got, RpcKind::kOther, "look up job " + job_id);
+  return Outcome(job, &bar);
+}
+
+CommandStatus RunWatch(const WatchArgs& args, Session& session, const Io& io) {
+  return WatchUntilDone(args.job_id, session, io);
+}
+
+}  // namespace hxdem::cli

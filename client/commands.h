@@ -1,0 +1,55 @@
+// The `hxdem` subcommands. Each takes its parsed arguments, talks to the
+// server through a Session (validate alone works offline) and writes its
+// normal output to io.out. A command returns nullopt on success or the
+// CliError that main reports on stderr and turns into the exit code; no
+// command exits the process or lets an exception escape.
+#pragma once
+
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "args.h"
+#include "cli_error.h"
+#include "grpc_session.h"
+#include "hxdem/case/case_file.h"
+
+namespace hxdem::cli {
+
+struct Io {
+  std::ostream& out;
+  std::ostream& err;   // notes for a human (e.g. "queued job ..."); errors go back as CliError
+  bool out_is_terminal = false;
+};
+
+using CommandStatus = std::optional<CliError>;
+
+// Prints the new job's id on stdout; with --watch then follows it like `watch`.
+CommandStatus RunSubmit(const SubmitArgs& args, Session& session, const Io& io);
+CommandStatus RunList(const ListArgs& args, Session& session, const Io& io);
+CommandStatus RunStatus(const StatusArgs& args, Session& session, const Io& io);
+CommandStatus RunCancel(const CancelArgs& args, Session& session, const Io& io);
+// Ends when the job does: ok for SUCCEEDED, kJobFailed (with the reason) or kJobCancelled.
+CommandStatus RunWatch(const WatchArgs& args, Session& session, const Io& io);
+CommandStatus RunResults(const ResultsArgs& args, Session& session, const Io& io);
+CommandStatus RunFetch(const FetchArgs& args, Session& session, const Io& io);
+// Offline: the same checks the server makes, with the default limits.
+CommandStatus RunValidate(const ValidateArgs& args, const Io& io);
+
+// Shared by submit --watch and watch.
+CommandStatus WatchUntilDone(const std::string& job_id, Session& session, const Io& io);
+
+// Reads and parses a case file (no range checks): kUsage when the file cannot
+// be opened, kInvalidCase listing every parse problem.
+CommandStatus LoadCase(const std::string& path, hxdem::v1::Case* out);
+
+// kInvalidCase: "PATH is not a valid case (N problems):" then one line each.
+CliError InvalidCaseError(const std::string& path, const std::vector<casefile::Violation>& violations);
+
+// When results or an artifact are refused (FAILED_PRECONDITION), looks the job
+// up to say why in exit-code terms: kJobFailed with the reason, kJobCancelled,
+// or kServerError naming the state and what to do.
+CliError NotReadyError(const std::string& job_id, const grpc::Status& refusal, Session& session);
+
+}  // namespace hxdem::cli

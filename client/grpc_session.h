@@ -1,0 +1,69 @@
+// Session: the client's connection to one hxdemd, and the one place where
+// gRPC outcomes become CliErrors (exit code + message).
+//
+// Every call made through a Session is fail-fast (wait_for_ready false): when
+// nothing listens at the address the call fails within the connect deadline
+// instead of waiting for a server to appear. Unary calls also carry a
+// deadline (default 10 s); streams carry none (a watch may last hours) but
+// still fail fast on connect.
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include <grpcpp/grpcpp.h>
+
+#include "cli_error.h"
+#include "hxdem/v1/service.grpc.pb.h"
+
+namespace hxdem::cli {
+
+// What the failed call was doing; changes how some codes are read.
+enum class RpcKind {
+  kSubmit,  // INVALID_ARGUMENT means an invalid case (exit 2)
+  kOther,   // INVALID_ARGUMENT without BadRequest details is a usage error (exit 1)
+};
+
+class Session {
+ public:
+  // Does not connect yet (gRPC connects on the first call).
+  // REQUIRES: `address` passed CheckServerAddress.
+  explicit Session(std::string address,
+                   std::chrono::milliseconds unary_deadline = std::chrono::seconds(10));
+
+  const std::string& address() const { return address_; }
+  hxdem::v1::Simulations::Stub& stub() { return *stub_; }
+
+  // Prepares `ctx` for a unary call: deadline, fail fast.
+  void PrepareUnary(grpc::ClientContext* ctx) const;
+  // Prepares `ctx` for a server stream: fail fast, no overall deadline.
+  void PrepareStream(grpc::ClientContext* ctx) const;
+
+  // The error for a failed call. `action` names what was attempted, e.g.
+  // "submit the case", for the message.
+  CliError ErrorFrom(const grpc::Status& status, RpcKind kind, const std::string& action) const;
+
+ private:
+  std::string address_;
+  std::chrono::milliseconds unary_deadline_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<hxdem::v1::Simulations::Stub> stub_;
+};
+
+// Pure mapping behind Session::ErrorFrom (unit-tested without a server):
+//   UNAVAILABLE, DEADLINE_EXCEEDED -> kUnreachable, naming the address and how to fix it
+//   NOT_FOUND -> kNotFound; INVALID_ARGUMENT -> kInvalidCase (every BadRequest
+//   violation, one per line) or kUsage (see RpcKind); anything else -> kServerError.
+CliError MapRpcError(const grpc::Status& status, RpcKind kind, const std::string& action,
+                     const std::string& address);
+
+// The BadRequest field violations in a status's binary details, one
+// "field: description" per line; empty when there are none.
+std::string FormatBadRequest(const grpc::Status& status);
+
+// A short reason for a connection failure taken from gRPC's message, e.g.
+// "connection refused"; "" when the message gives none.
+std::string ConnectFailureReason(const std::string& grpc_message);
+
+}  // namespace hxdem::cli

@@ -1,0 +1,121 @@
+#include "help.h"
+
+namespace hxdem::cli {
+namespace {
+
+constexpr char kOverview[] = R"(hxdem: submit and follow moving-bed heat-exchanger DEM studies on an hxdemd server.
+
+usage: hxdem [--server HOST:PORT] COMMAND [ARGS] [OPTIONS]
+
+commands:
+  submit CASE.json    queue a study (prints the job id); --watch to follow it
+  list                jobs, newest first, filtered by state and labels
+  status ID           one job: state, progress, times
+  watch ID            a live progress bar until the job ends
+  cancel ID           stop a queued or running job
+  results ID          residence times, region velocities, voidages, mass balance
+  fetch ID --out F    download the job's HDF5 result file (checksum verified)
+  validate CASE.json  check a case file offline, with the server's rules
+  help [COMMAND]      this text, or a command's
+
+global options:
+  --server HOST:PORT  the hxdemd to talk to; default $HXDEM_SERVER, else 127.0.0.1:50051
+  -h, --help          help (after a command: that command's help)
+
+exit codes:
+  0  ok
+  1  usage error (bad command line)
+  2  invalid case (every violation listed, from the local check or the server)
+  3  job failed (the reason is printed)
+  4  job cancelled
+  5  server unreachable
+  6  not found (unknown job id)
+  7  other server error
+)";
+
+constexpr char kSubmit[] = R"(usage: hxdem submit CASE.json [--label k=v]... [--priority N] [--request-id ID] [--watch]
+
+Reads CASE.json (a hxdem.v1.Case in protobuf JSON; see proto/hxdem/v1/case.proto),
+sends it to the server, which validates it and queues a job, and prints the job id.
+
+  --label k=v       tag the job (repeatable); `hxdem list --label k=v` filters on it
+  --priority N      higher runs first (default 0)
+  --request-id ID   idempotency key; default: a fresh random one. Unreachable-server
+                    errors are retried with the same id, so a retry never queues twice
+  --watch           then follow the job like `hxdem watch` (exit 0, 3 or 4 as it ends)
+)";
+
+constexpr char kList[] = R"(usage: hxdem list [--state S] [--label k=v]... [--page-size N] [--page-token T | --all]
+
+Lists jobs, newest first.
+
+  --state S         only jobs in state S: queued, running, succeeded, failed, cancelled
+  --label k=v       only jobs carrying this label (repeatable: all must match)
+  --page-size N     jobs per page, 1..1000 (default: the server's, 50)
+  --page-token T    continue from a previous page (with the same filters)
+  --all             every page
+)";
+
+constexpr char kStatus[] = R"(usage: hxdem status ID
+
+Shows the job: state, failure reason, progress (phase, percent, ETA, tracers),
+labels, case hash and times. Exit 0 whatever the job's state; 6 for an unknown id.
+)";
+
+constexpr char kWatch[] = R"(usage: hxdem watch ID
+
+Follows the job until it ends: phase, percent done, ETA and tracers out/total.
+On a terminal the line is redrawn in place; otherwise (a pipe or a log) a plain
+line is printed at most every 2 s and at every phase change.
+Exit 0 when the job SUCCEEDED, 3 when it FAILED (the reason is printed), 4 when
+it was CANCELLED.
+)";
+
+constexpr char kCancel[] = R"(usage: hxdem cancel ID
+
+Cancels the job: a queued job never starts; a running one stops within about a
+second. A finished job is left as it is.
+)";
+
+constexpr char kResults[] = R"(usage: hxdem results ID [--format table|json|csv]
+
+The results of a SUCCEEDED job.
+  table (default)   readable: RT profile across the width, region velocities
+                    (1e-4 m/s), voidages (%), mass balance, run statistics incl. K
+  json              JobResults in protobuf's JSON mapping (SI units)
+  csv               one value per row: section,item,quantity,value,unit (SI units)
+Exit 3 if the job failed, 4 if it was cancelled, 7 while it is still running.
+)";
+
+constexpr char kFetch[] = R"(usage: hxdem fetch ID --out FILE.h5
+
+Downloads the job's HDF5 result file to FILE.h5.part, checks its size and
+SHA-256 against the server's, then renames it to FILE.h5. A failed download
+leaves neither file behind.
+)";
+
+constexpr char kValidate[] = R"(usage: hxdem validate CASE.json
+
+Checks the case file offline with the same rules (and the default limits) the
+server applies. Exit 0 when valid; 2 with one line per problem otherwise.
+)";
+
+constexpr char kHelp[] = R"(usage: hxdem help [COMMAND]
+)";
+
+}  // namespace
+
+std::string HelpText(const std::string& topic) {
+  if (topic == "submit") return kSubmit;
+  if (topic == "list") return kList;
+  if (topic == "status") return kStatus;
+  if (topic == "watch") return kWatch;
+  if (topic == "cancel") return kCancel;
+  if (topic == "results") return kResults;
+  if (topic == "fetch") return kFetch;
+  if (topic == "validate") return kValidate;
+  if (topic == "help") return kHelp;
+  return kOverview;
+}
+
+}  // namespace hxdem::cli

@@ -1,0 +1,16 @@
+// hxdem: the command-line client of the hxdem simulation service.
+// Everything but the process boundary lives in RunCli (run.h).
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "run.h"
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  return hxdem::cli::RunCli(args, std::getenv("HXDEM_SERVER"), std::cout, std::cerr, isatty(STDOUT_FILENO) == 1);
+}

@@ -1,0 +1,170 @@
+#include "results_format.h"
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include <google/protobuf/util/json_util.h>
+
+#include "text_table.h"
+
+namespace hxdem::cli {
+namespace {
+
+using hxdem::v1::JobResults;
+
+// The paper reports velocities in units of 1e-4 m/s.
+constexpr double kVelocityUnit = 1e-4;  // [m/s]
+
+std::string Title(const std::string& t) { return t + "\n"; }
+
+std::string BinLabel(const hxdem::v1::RtBin& b, int index) {
+  return b.label().empty() ? "bin " + std::to_string(index + 1) : b.label();
+}
+
+std::string RelativePercent(double fraction) {
+  return std::isfinite(fraction) ? FormatFixed(100.0 * fraction, 2) + "%" : "n/a";
+}
+
+}  // namespace
+
+std::string FormatResultsTable(const JobResults& r) {
+  std::string out;
+  out += "Results of job " + r.job_id();
+  if (!r.stats().case_hash().empty()) out += " (case " + r.stats().case_hash() + ")";
+  out += "\n\n";
+
+  out += Title("Residence time: mean " + FormatFixed(r.mean_residence_time(), 1) + " s physical, " +
+               std::to_string(r.tracers_out()) + "/" + std::to_string(r.tracers_total()) +
+               " tracers out; RT = t / mean");
+  TextTable rt({"bin", "x0 [m]", "x1 [m]", "tracers", "mean RT", "min RT", "max RT"});
+  for (int i = 0; i < r.rt_profile_size(); ++i) {
+    const auto& b = r.rt_profile(i);
+    rt.AddRow({BinLabel(b, i), FormatFixed(b.x0(), 3), FormatFixed(b.x1(), 3), std::to_string(b.count()),
+               FormatFixed(b.mean(), 3), FormatFixed(b.min(), 3), FormatFixed(b.max(), 3)});
+  }
+  out += rt.empty() ? "(no RT profile)\n" : rt.Render();
+  out += '\n';
+
+  out += Title("Region velocities (physical, 1e-4 m/s; vz < 0 is downward)");
+  TextTable reg({"region", "vx", "vz", "solid fraction", "area [m^2]"});
+  for (const auto& g : r.regions()) {
+    reg.AddRow({g.name(), FormatFixed(g.vx() / kVelocityUnit, 2), FormatFixed(g.vz() / kVelocityUnit, 2),
+                FormatFixed(g.solid_fraction(), 3), FormatFixed(g.area(), 4)});
+  }
+  out += reg.empty() ? "(no regions)\n" : reg.Render();
+  out += '\n';
+
+  out += Title("Voidage (time-averaged, %)");
+  TextTable vo({"area", "voidage", "std error", "samples"});
+  for (const auto& v : r.voidages()) {
+    vo.AddRow({v.name(), FormatFixed(100.0 * v.voidage(), 1) + "%", FormatFixed(100.0 * v.std_error(), 2) + "%",
+               std::to_string(v.samples())});
+  }
+  out += vo.empty() ? "(no voidage areas)\n" : vo.Render();
+  out += '\n';
+
+  out += Title("Mass balance (solids volume flux through horizontal planes, physical)");
+  TextTable mb({"z [m]", "measured [m^3/s]", "expected [m^3/s]", "error"});
+  for (const auto& m : r.mass_balance()) {
+    char measured[32], expected[32];
+    std::snprintf(measured, sizeof measured, "%.4e", m.measured());
+    std::snprintf(expected, sizeof expected, "%.4e", m.expected());
+    mb.AddRow({FormatFixed(m.z(), 3), measured, expected, RelativePercent(m.relative_error())});
+  }
+  out += mb.empty() ? "(no flux planes)\n" : mb.Render();
+  out += '\n';
+
+  const auto& s = r.stats();
+  out += Title("Run statistics");
+  TextTable st({"quantity", "value"});
+  st.AddRow({"particles", std::to_string(s.particles())});
+  st.AddRow({"time scale K [-]", FormatSignificant(s.time_scale(), 6)});
+  st.AddRow({"time step dt [s]", FormatSignificant(s.dt(), 4)});
+  st.AddRow({"Rayleigh time [s]", FormatSignificant(s.rayleigh_time(), 4)});
+  st.AddRow({"steps (settle + discharge)", std::to_string(s.steps()) + " (" + std::to_string(s.settle_steps()) +
+                                                " + " + std::to_string(s.discharge_steps()) + ")"});
+  st.AddRow({"settle time [s simulated]", FormatFixed(s.settle_time(), 3)});
+  st.AddRow({"discharge time [s physical]", FormatFixed(s.discharge_physical_time(), 1)});
+  st.AddRow({"wall time [s]", FormatFixed(s.wall_time(), 1)});
+  char rate[32];
+  std::snprintf(rate, sizeof rate, "%.3e", s.particle_steps_per_second());
+  st.AddRow({"particle-steps per second", rate});
+  st.AddRow({"threads", std::to_string(s.threads())});
+  if (!s.engine_version().empty()) st.AddRow({"engine", s.engine_version()});
+  if (r.has_artifact()) {
+    st.AddRow({"artifact", r.artifact().filename() + " (" + std::to_string(r.artifact().size()) + " bytes)"});
+  }
+  out += st.Render();
+  return out;
+}
+
+std::string FormatResultsCsv(const JobResults& r) {
+  std::string out = CsvLine({"section", "item", "quantity", "value", "unit"});
+  auto row = [&out](const std::string& section, const std::string& item, const std::string& quantity,
+                    const std::string& value, const std::string& unit) {
+    out += CsvLine({section, item, quantity, value, unit});
+  };
+  auto num = [](double v) { return FormatExact(v); };
+  auto integer = [](int64_t v) { return std::to_string(v); };
+
+  row("summary", "", "mean_residence_time", num(r.mean_residence_time()), "s");
+  row("summary", "", "tracers_total", integer(r.tracers_total()), "");
+  row("summary", "", "tracers_out", integer(r.tracers_out()), "");
+  for (int i = 0; i < r.rt_profile_size(); ++i) {
+    const auto& b = r.rt_profile(i);
+    const std::string item = BinLabel(b, i);
+    row("rt_profile", item, "x0", num(b.x0()), "m");
+    row("rt_profile", item, "x1", num(b.x1()), "m");
+    row("rt_profile", item, "count", integer(b.count()), "");
+    row("rt_profile", item, "mean_rt", num(b.mean()), "");
+    row("rt_profile", item, "min_rt", num(b.min()), "");
+    row("rt_profile", item, "max_rt", num(b.max()), "");
+  }
+  for (const auto& g : r.regions()) {
+    row("region", g.name(), "vx", num(g.vx()), "m/s");
+    row("region", g.name(), "vz", num(g.vz()), "m/s");
+    row("region", g.name(), "solid_fraction", num(g.solid_fraction()), "");
+    row("region", g.name(), "area", num(g.area()), "m^2");
+  }
+  for (const auto& v : r.voidages()) {
+    row("voidage", v.name(), "voidage", num(v.voidage()), "");
+    row("voidage", v.name(), "std_error", num(v.std_error()), "");
+    row("voidage", v.name(), "samples", integer(v.samples()), "");
+  }
+  for (int i = 0; i < r.mass_balance_size(); ++i) {
+    const auto& m = r.mass_balance(i);
+    const std::string item = "z=" + num(m.z());
+    row("mass_balance", item, "z", num(m.z()), "m");
+    row("mass_balance", item, "measured", num(m.measured()), "m^3/s");
+    row("mass_balance", item, "expected", num(m.expected()), "m^3/s");
+    row("mass_balance", item, "relative_error", num(m.relative_error()), "");
+  }
+  const auto& s = r.stats();
+  row("stats", "", "particles", integer(s.particles()), "");
+  row("stats", "", "steps", integer(s.steps()), "");
+  row("stats", "", "settle_steps", integer(s.settle_steps()), "");
+  row("stats", "", "discharge_steps", integer(s.discharge_steps()), "");
+  row("stats", "", "dt", num(s.dt()), "s");
+  row("stats", "", "rayleigh_time", num(s.rayleigh_time()), "s");
+  row("stats", "", "time_scale", num(s.time_scale()), "");
+  row("stats", "", "settle_time", num(s.settle_time()), "s");
+  row("stats", "", "discharge_physical_time", num(s.discharge_physical_time()), "s");
+  row("stats", "", "wall_time", num(s.wall_time()), "s");
+  row("stats", "", "particle_steps_per_second", num(s.particle_steps_per_second()), "1/s");
+  row("stats", "", "threads", integer(s.threads()), "");
+  return out;
+}
+
+std::string FormatResultsJson(const JobResults& r) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = true;
+  // Zeros are results too (e.g. vx = 0): print them rather than omit them.
+  options.always_print_primitive_fields = true;
+  std::string json;
+  if (!google::protobuf::util::MessageToJsonString(r, &json, options).ok()) return "";
+  if (json.empty() || json.back() != '\n') json += '\n';
+  return json;
+}
+
+}  // namespace hxdem::cli

@@ -1,0 +1,66 @@
+#include "run.h"
+
+#include <sstream>
+#include <type_traits>
+#include <variant>
+
+#include "args.h"
+#include "commands.h"
+#include "help.h"
+
+namespace hxdem::cli {
+
+void PrintError(std::ostream& err, const std::string& message) {
+  std::istringstream lines(message);
+  std::string line;
+  bool first = true;
+  while (std::getline(lines, line)) {
+    err << (first ? "hxdem: " : "  ") << line << '\n';
+    first = false;
+  }
+  err.flush();
+}
+
+int RunCli(const std::vector<std::string>& args, const char* env_server, std::ostream& out, std::ostream& err,
+           bool out_is_terminal) {
+  std::variant<CommandLine, CliError> parsed = ParseCommandLine(args, env_server);
+  if (auto* e = std::get_if<CliError>(&parsed)) {
+    if (e->message.empty()) {
+      err << HelpText("");  // bare `hxdem`
+    } else {
+      PrintError(err, e->message);
+    }
+    return ToInt(e->code);
+  }
+  const CommandLine& cl = std::get<CommandLine>(parsed);
+  const Io io{out, err, out_is_terminal};
+
+  if (const auto* help = std::get_if<HelpArgs>(&cl.args)) {
+    out << HelpText(help->topic);
+    return ToInt(ExitCode::kOk);
+  }
+  if (const auto* v = std::get_if<ValidateArgs>(&cl.args)) {
+    const CommandStatus s = RunValidate(*v, io);
+    if (s) PrintError(err, s->message);
+    return ToInt(s ? s->code : ExitCode::kOk);
+  }
+
+  Session session(cl.server);
+  const CommandStatus s = std::visit(
+      [&](const auto& a) -> CommandStatus {
+        using T = std::decay_t<decltype(a)>;
+        if constexpr (std::is_same_v<T, SubmitArgs>) return RunSubmit(a, session, io);
+        if constexpr (std::is_same_v<T, ListArgs>) return RunList(a, session, io);
+        if constexpr (std::is_same_v<T, StatusArgs>) return RunStatus(a, session, io);
+        if constexpr (std::is_same_v<T, WatchArgs>) return RunWatch(a, session, io);
+        if constexpr (std::is_same_v<T, CancelArgs>) return RunCancel(a, session, io);
+        if constexpr (std::is_same_v<T, ResultsArgs>) return RunResults(a, session, io);
+        if constexpr (std::is_same_v<T, FetchArgs>) return RunFetch(a, session, io);
+        return std::nullopt;  // help and validate were handled above
+      },
+      cl.args);
+  if (s) PrintError(err, s->message);
+  return ToInt(s ? s->code : ExitCode::kOk);
+}
+
+}  // namespace hxdem::cli

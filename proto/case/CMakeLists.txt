@@ -1,0 +1,17 @@
+# hxdem_case: parse, validate, serialize and hash case files. Depends on the
+# generated protos only, never on the engine (the client links it for
+# `hxdem validate`).
+add_library(hxdem_case STATIC
+  case_defaults.cc
+  case_estimates.cc
+  case_hash.cc
+  case_json.cc
+  case_validation.cc
+  case_validation_geometry.cc
+  tube_layout.cc
+)
+target_include_directories(hxdem_case PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hxdem_case PUBLIC hxdem_proto)
+target_compile_options(hxdem_case PRIVATE ${HXDEM_WARNINGS})
+set_target_properties(hxdem_case PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,16 @@
+// Helpers shared by the estimates and the validator; not part of the API.
+#pragma once
+
+#include "hxdem/v1/case.pb.h"
+
+namespace hxdem::casefile {
+
+// Rayleigh time of the smallest particle, pi R sqrt(rho/G) / (0.1631 nu +
+// 0.8766) [s]; 0 if the material or size is not positive.
+double RayleighTimeOfCase(const hxdem::v1::Case& c);
+// The explicit dt, else dt_fraction x Rayleigh time [s].
+double TimeStepOfCase(const hxdem::v1::Case& c);
+// Expected simulated discharge time [s] (see EstimateStepCount).
+double ExpectedDischargeTime(const hxdem::v1::Case& c);
+
+}  // namespace hxdem::casefile

@@ -1,0 +1,318 @@
+// ValidateCase: every check except the geometry (case_validation_geometry.cc).
+//
+// All checks run on the case with defaults applied, and none stops early, so
+// one call lists every problem. Comparisons are written so that NaN fails
+// none of them; CheckFinite reports non-finite numbers once.
+#include <cmath>
+#include <algorithm>
+#include <cstdio>
+#include <set>
+#include <string>
+
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/message.h>
+
+#include "case_estimates_internal.h"
+#include "case_validation_internal.h"
+#include "hxdem/case/case_defaults.h"
+
+namespace hxdem::casefile {
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.6g", v);
+  std::string s = buf;
+  if (std::isfinite(v) && s.find_first_of(".eE") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string Count(int64_t n) {
+  std::string digits = std::to_string(n < 0 ? -n : n);
+  std::string out;
+  for (size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) out += ',';
+    out += digits[i];
+  }
+  return n < 0 ? "-" + out : out;
+}
+
+void CheckFinite(const google::protobuf::Message& m, const std::string& prefix, ViolationList* out) {
+  using google::protobuf::FieldDescriptor;
+  const auto* desc = m.GetDescriptor();
+  const auto* refl = m.GetReflection();
+  for (int f = 0; f < desc->field_count(); ++f) {
+    const FieldDescriptor* field = desc->field(f);
+    const std::string path = prefix.empty() ? field->json_name() : prefix + "." + field->json_name();
+    auto report = [&](const std::string& p, double v) {
+      if (!std::isfinite(v)) out->Add(p, "must be a finite number, got " + Num(v) + "; give a real value");
+    };
+    if (field->is_repeated()) {
+      const int n = refl->FieldSize(m, field);
+      for (int i = 0; i < n; ++i) {
+        const std::string p = path + "[" + std::to_string(i) + "]";
+        if (field->cpp_type() == FieldDescriptor::CPPTYPE_DOUBLE) {
+          report(p, refl->GetRepeatedDouble(m, field, i));
+        } else if (field->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE) {
+          CheckFinite(refl->GetRepeatedMessage(m, field, i), p, out);
+        }
+      }
+    } else if (field->cpp_type() == FieldDescriptor::CPPTYPE_DOUBLE) {
+      report(path, refl->GetDouble(m, field));
+    } else if (field->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE && refl->HasField(m, field)) {
+      CheckFinite(refl->GetMessage(m, field), path, out);
+    }
+  }
+}
+
+namespace {
+
+using hxdem::v1::Case;
+
+void CheckMaterial(const hxdem::v1::Material& m, const std::string& path, ViolationList* out) {
+  if (m.density() <= 0) {
+    out->Add(path + ".density", "the density must be > 0 kg/m^3, got " + Num(m.density()));
+  }
+  if (m.shear_modulus() <= 0) {
+    out->Add(path + ".shearModulus", "the shear modulus must be > 0 Pa, got " + Num(m.shear_modulus()));
+  }
+  if (!(m.poisson() > -1.0 && m.poisson() < 0.5) && std::isfinite(m.poisson())) {
+    out->Add(path + ".poisson", "the Poisson ratio must lie in (-1, 0.5), got " + Num(m.poisson()) +
+                                    "; 0.3 is typical of coke and steel");
+  }
+}
+
+void CheckPair(const hxdem::v1::PairProperties& p, const std::string& path, ViolationList* out) {
+  if (p.friction() < 0) {
+    out->Add(path + ".friction", "the friction coefficient must be >= 0, got " + Num(p.friction()));
+  }
+  if (p.rolling_friction() < 0) {
+    out->Add(path + ".rollingFriction",
+             "the rolling friction coefficient must be >= 0, got " + Num(p.rolling_friction()));
+  }
+  if (!(p.restitution() > 0 && p.restitution() <= 1) && std::isfinite(p.restitution())) {
+    out->Add(path + ".restitution", "the coefficient of restitution must lie in (0, 1], got " +
+                                        Num(p.restitution()) + "; the paper uses 0.5");
+  }
+}
+
+void CheckParticles(const Case& d, ViolationList* out) {
+  const auto& p = d.particles();
+  if (p.size_case() == hxdem::v1::Particles::kDiameter) {
+    if (p.diameter() <= 0) {
+      out->Add("particles.diameter", "the particle diameter must be > 0 m, got " + Num(p.diameter()) +
+                                         " m; the paper uses 0.04 m");
+    }
+    return;
+  }
+  const auto& classes = p.distribution().classes();
+  if (classes.empty()) {
+    out->Add("particles.distribution.classes",
+             "a size distribution needs at least one class {diameter, numberFraction}; "
+             "or give particles.diameter for one size");
+    return;
+  }
+  double sum = 0;
+  for (int i = 0; i < classes.size(); ++i) {
+    const std::string path = "particles.distribution.classes[" + std::to_string(i) + "]";
+    if (classes[i].diameter() <= 0) {
+      out->Add(path + ".diameter", "the diameter must be > 0 m, got " + Num(classes[i].diameter()));
+    }
+    if (classes[i].number_fraction() <= 0) {
+      out->Add(path + ".numberFraction", "the number fraction must be > 0, got " +
+                                             Num(classes[i].number_fraction()) + "; remove unused classes");
+    }
+    sum += classes[i].number_fraction();
+  }
+  if (std::isfinite(sum) && std::abs(sum - 1.0) > 1e-6) {
+    out->Add("particles.distribution.classes",
+             "the number fractions sum to " + Num(sum) + "; they must sum to 1: adjust them");
+  }
+}
+
+void CheckNumerics(const Case& d, ViolationList* out) {
+  if (d.time_scale() < 1) {
+    out->Add("timeScale", "the time scale K must be >= 1 (1: no scaling), got " + Num(d.time_scale()) +
+                              "; K speeds the baffle up, it cannot slow it down");
+  }
+  const auto& n = d.numerics();
+  if (n.dt() < 0) {
+    out->Add("numerics.dt", "dt must be >= 0 s (0: automatic from dtFraction), got " + Num(n.dt()));
+  }
+  if (!(n.dt_fraction() > 0 && n.dt_fraction() <= 1) && std::isfinite(n.dt_fraction())) {
+    out->Add("numerics.dtFraction", "the fraction of the Rayleigh time must lie in (0, 1], got " +
+                                        Num(n.dt_fraction()) + "; 0.1-0.3 is usual");
+  }
+  const double t_r = RayleighTimeOfCase(d);
+  if (n.dt() > 0 && t_r > 0 && n.dt() > t_r && !n.force_dt()) {
+    out->Add("numerics.dt", "dt " + Num(n.dt()) + " s exceeds the Rayleigh time " + Num(t_r) +
+                                " s, which makes contacts unstable: lower it (0.2 x Rayleigh is usual) "
+                                "or set forceDt to true to insist");
+  }
+  if (n.epsd_damping_ratio() < 0) {
+    out->Add("numerics.epsdDampingRatio", "must be >= 0, got " + Num(n.epsd_damping_ratio()));
+  }
+  if (n.threads() < 0) {
+    out->Add("numerics.threads", "must be >= 0 (0: all cores), got " + std::to_string(n.threads()));
+  }
+
+  const auto& s = d.settle();
+  if (s.ke_per_particle() <= 0) {
+    out->Add("settle.kePerParticle", "must be > 0 J, got " + Num(s.ke_per_particle()));
+  }
+  if (s.speed_fraction() <= 0) {
+    out->Add("settle.speedFraction", "must be > 0, got " + Num(s.speed_fraction()));
+  }
+  if (s.max_time() <= 0) {
+    out->Add("settle.maxTime", "must be > 0 s (simulated), got " + Num(s.max_time()));
+  }
+  if (s.check_interval() <= 0) {
+    out->Add("settle.checkInterval", "must be > 0 s, got " + Num(s.check_interval()));
+  } else if (s.max_time() > 0 && s.check_interval() > s.max_time()) {
+    out->Add("settle.checkInterval", "the check interval " + Num(s.check_interval()) +
+                                         " s is longer than settle.maxTime " + Num(s.max_time()) +
+                                         " s: no check would run; shorten it");
+  }
+
+  const double t_max = d.stop().max_physical_time();
+  if (t_max <= 0) {
+    out->Add("stop.maxPhysicalTime", "must be > 0 s, got " + Num(t_max));
+  }
+  if (d.output().sample_interval() <= 0) {
+    out->Add("output.sampleInterval", "must be > 0 s (physical), got " + Num(d.output().sample_interval()));
+  }
+  for (int i = 0; i < d.output().pattern_times_size(); ++i) {
+    const double t = d.output().pattern_times(i);
+    if (t < 0 || (t_max > 0 && t > t_max)) {
+      out->Add("output.patternTimes[" + std::to_string(i) + "]",
+               "the snapshot time " + Num(t) + " s lies outside the discharge [0, " + Num(t_max) +
+                   "] s (stop.maxPhysicalTime): remove it or raise the stop time");
+    }
+  }
+}
+
+void CheckAreas(const google::protobuf::RepeatedPtrField<hxdem::v1::NamedArea>& areas,
+                const std::string& path, ViolationList* out) {
+  std::set<std::string> names;
+  for (int i = 0; i < areas.size(); ++i) {
+    const std::string p = path + "[" + std::to_string(i) + "]";
+    const auto& a = areas[i];
+    if (a.name().empty()) {
+      out->Add(p + ".name", "every area needs a name (it labels the result)");
+    } else if (!names.insert(a.name()).second) {
+      out->Add(p + ".name", "the name \"" + a.name() + "\" is used twice: names must be unique");
+    }
+    if (a.rects().empty()) out->Add(p + ".rects", "an area needs at least one rectangle");
+    for (int r = 0; r < a.rects_size(); ++r) {
+      const auto& rect = a.rects(r);
+      if (!(rect.x0() < rect.x1()) || !(rect.z0() < rect.z1())) {
+        out->Add(p + ".rects[" + std::to_string(r) + "]",
+                 "a rectangle needs x0 < x1 and z0 < z1 [m], got x [" + Num(rect.x0()) + ", " +
+                     Num(rect.x1()) + "], z [" + Num(rect.z0()) + ", " + Num(rect.z1()) + "]");
+      }
+    }
+  }
+}
+
+void CheckAnalysis(const Case& d, ViolationList* out) {
+  const auto& a = d.analysis();
+  const double width = d.exchanger().width();
+  const auto& edges = a.rt_bin_edges();
+  if (edges.size() == 1) {
+    out->Add("analysis.rtBinEdges", "one edge makes no bin: give at least 2 edges, or none (automatic)");
+  }
+  for (int i = 0; i < edges.size(); ++i) {
+    const std::string p = "analysis.rtBinEdges[" + std::to_string(i) + "]";
+    if (i > 0 && !(edges[i] > edges[i - 1])) {
+      out->Add(p, "the edges must increase strictly: " + Num(edges[i]) + " m follows " +
+                      Num(edges[i - 1]) + " m");
+    }
+    if (edges[i] < 0 || (width > 0 && edges[i] > width)) {
+      out->Add(p, "the edge x=" + Num(edges[i]) + " m lies outside the exchanger [0, " + Num(width) + "] m");
+    }
+  }
+  if (!a.rt_bin_labels().empty() && a.rt_bin_labels_size() != std::max(edges.size() - 1, 0)) {
+    out->Add("analysis.rtBinLabels", "give one label per bin: " + std::to_string(edges.size()) +
+                                         " edges make " + std::to_string(std::max(edges.size() - 1, 0)) +
+                                         " bins, but there are " +
+                                         std::to_string(a.rt_bin_labels_size()) + " labels");
+  }
+  if (a.field_dx() <= 0) out->Add("analysis.fieldDx", "must be > 0 m, got " + Num(a.field_dx()));
+  if (a.field_dz() <= 0) out->Add("analysis.fieldDz", "must be > 0 m, got " + Num(a.field_dz()));
+  if (a.field_z1() != 0 && !(a.field_z1() > a.field_z0())) {
+    out->Add("analysis.fieldZ1", "the grid top " + Num(a.field_z1()) + " m must lie above fieldZ0 " +
+                                     Num(a.field_z0()) + " m (or be 0: the exchanger height)");
+  }
+
+  CheckAreas(a.regions(), "analysis.regions", out);
+  if (!a.regions().empty()) {
+    if (a.has_boundary_layer_width()) {
+      out->Add("analysis.boundaryLayerWidth",
+               "applies to the default regions only, but explicit regions are given: remove one");
+    }
+    if (a.has_far_half_width()) {
+      out->Add("analysis.farHalfWidth",
+               "applies to the default regions only, but explicit regions are given: remove one");
+    }
+  } else {
+    if (a.boundary_layer_width() <= 0 || (width > 0 && 2 * a.boundary_layer_width() >= width)) {
+      out->Add("analysis.boundaryLayerWidth", "must be > 0 m and below half the width, got " +
+                                                  Num(a.boundary_layer_width()) + " m");
+    }
+    if (a.far_half_width() < 0) {
+      out->Add("analysis.farHalfWidth", "must be >= 0 m, got " + Num(a.far_half_width()));
+    }
+  }
+  CheckAreas(a.voidage_areas(), "analysis.voidageAreas", out);
+
+  if (!(a.slow_cell_threshold() > 0 && a.slow_cell_threshold() < 1) &&
+      std::isfinite(a.slow_cell_threshold())) {
+    out->Add("analysis.slowCellThreshold", "must lie in (0, 1), got " + Num(a.slow_cell_threshold()));
+  }
+  const double s = a.average_start_fraction(), e = a.average_end_fraction();
+  if (std::isfinite(s) && std::isfinite(e) && !(s >= 0 && s < e && e <= 1)) {
+    out->Add("analysis.averageStartFraction",
+             "the averaging window needs 0 <= averageStartFraction < averageEndFraction <= 1, got [" +
+                 Num(s) + ", " + Num(e) + "]");
+  }
+  if (a.tracked_trajectories() < 0) {
+    out->Add("analysis.trackedTrajectories", "must be >= 0, got " + std::to_string(a.tracked_trajectories()));
+  }
+}
+
+void CheckLimits(const Case& d, const Limits& limits, ViolationList* out) {
+  const int64_t particles = EstimateParticleCount(d);
+  if (particles > limits.max_particles) {
+    out->Add("exchanger", "would make about " + Count(particles) + " particles; the limit is " +
+                              Count(limits.max_particles) +
+                              ": reduce width/depth/fill height or raise --max-particles");
+  }
+  const int64_t steps = EstimateStepCount(d);
+  if (steps > limits.max_steps) {
+    out->Add("timeScale", "would take about " + Count(steps) + " time steps (settle up to " +
+                              Num(d.settle().max_time()) + " s + discharge about " +
+                              Num(ExpectedDischargeTime(d)) + " s simulated, dt " +
+                              Num(TimeStepOfCase(d)) + " s); the limit is " + Count(limits.max_steps) +
+                              ": raise timeScale, shorten settle.maxTime or stop.maxPhysicalTime, "
+                              "or raise --max-steps");
+  }
+}
+
+}  // namespace
+
+std::vector<Violation> ValidateCase(const hxdem::v1::Case& c, const Limits& limits) {
+  ViolationList out;
+  CheckFinite(c, "", &out);
+  const Case d = WithDefaults(c);
+  CheckMaterial(d.materials().particle(), "materials.particle", &out);
+  CheckMaterial(d.materials().wall(), "materials.wall", &out);
+  CheckPair(d.materials().particle_particle(), "materials.particleParticle", &out);
+  CheckPair(d.materials().particle_wall(), "materials.particleWall", &out);
+  CheckParticles(d, &out);
+  CheckGeometry(d, &out);
+  CheckNumerics(d, &out);
+  CheckAnalysis(d, &out);
+  CheckLimits(d, limits, &out);
+  return out.Take();
+}
+
+}  // namespace hxdem::casefile

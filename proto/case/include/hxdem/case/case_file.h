@@ -1,0 +1,74 @@
+// Case files: parse, validate, serialize and hash hxdem.v1.Case.
+//
+// A case file is a hxdem.v1.Case in protobuf's JSON mapping (lowerCamelCase
+// names; see proto/hxdem/v1/case.proto for every field and its unit). This
+// library depends on the generated proto code only, never on the engine, so
+// the client can check a case offline (`hxdem validate`).
+//
+// Field paths in violations use the JSON names, e.g. "exchanger.fillHeight",
+// "tubes[3].x", "materials.particleWall.restitution".
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "hxdem/v1/case.pb.h"
+
+namespace hxdem::casefile {
+
+// One problem in a case. `field` is a path like "tubes[3].x" ("" when the
+// problem is not tied to one field, e.g. a JSON syntax error); `description`
+// says what is wrong AND how to fix it.
+struct Violation {
+  std::string field;
+  std::string description;
+};
+
+// Resource limits a case must respect (a server's or the CLI's settings).
+struct Limits {
+  int64_t max_particles = 200000;
+  int64_t max_steps = 50'000'000;
+};
+
+// Parses a case from JSON. Unknown fields are errors (a misspelt field must
+// not silently take its default). On failure returns false and appends to
+// `errors` (which must not be null); `out` is then unspecified.
+bool ParseCaseJson(const std::string& json, hxdem::v1::Case* out, std::vector<Violation>* errors);
+
+// Reads and parses the file at `path`. An unreadable file gives a violation
+// naming the path.
+bool LoadCaseFile(const std::string& path, hxdem::v1::Case* out, std::vector<Violation>* errors);
+
+// Returns EVERY problem found (never stops at the first); empty: valid. The
+// checks run on the case with defaults applied (WithDefaults), so an absent
+// field is checked at its default value.
+std::vector<Violation> ValidateCase(const hxdem::v1::Case& c, const Limits& limits);
+
+// One violation per line: "field: description" (just the description when
+// field is empty). No trailing newline.
+std::string FormatViolations(const std::vector<Violation>& violations);
+
+// Canonical JSON of the case as given (defaults NOT applied): lowerCamelCase,
+// fields in field-number order, two-space indentation. Parses back to an
+// equal message.
+std::string CaseToJson(const hxdem::v1::Case& c);
+
+// Stable hash of the case as given: FNV-1a 64 over the deterministic binary
+// serialization, as 16 lowercase hex digits. Equal messages give equal
+// hashes on every platform and run; any change of a set field changes it.
+std::string CaseHash(const hxdem::v1::Case& c);
+
+// Particles the fill would make: (bed volume from the baffle to the fill
+// height, less the tubes) x 0.6 random packing / mean sphere volume.
+// Uses defaults for absent fields; 0 for a degenerate geometry.
+int64_t EstimateParticleCount(const hxdem::v1::Case& c);
+
+// Time steps the study would take: (settle max time + expected discharge
+// time) / dt, all simulated. The expected discharge lasts until the top of
+// the tracer band has passed the outlet, with 25 % margin for the slowest
+// tracers, capped at the stop time. dt is the explicit dt or dt_fraction x
+// the Rayleigh time of the smallest particle. 0 for a degenerate case.
+int64_t EstimateStepCount(const hxdem::v1::Case& c);
+
+}  // namespace hxdem::casefile

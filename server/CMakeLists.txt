@@ -1,0 +1,49 @@
+# server/: the job store, the runner (shared with hxdem-run), the gRPC service
+# library and the hxdemd daemon. Each part is added only when its
+# dependencies are part of this build, so the tree configures while
+# components are unfinished.
+foreach(sub store runner)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()
+
+# Imported targets are directory-scoped: find them again here.
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+
+# hxdem_service: the Simulations service, job manager, watch/download streams
+# and error mapping. It needs the engine's headers (Progress, StudyResult) but
+# not its library: the simulation comes in as a JobRunner, so the service
+# tests run without the engine.
+if(TARGET hxdem_proto AND TARGET hxdem_case AND TARGET hxdem_store)
+  add_library(hxdem_service STATIC
+    service/daemon_flags.cc
+    service/download_reactor.cc
+    service/grpc_status.cc
+    service/job_channel.cc
+    service/job_manager.cc
+    service/job_proto.cc
+    service/sha256.cc
+    service/simulations_service.cc
+    service/watch_reactor.cc
+  )
+  target_include_directories(hxdem_service PUBLIC
+    ${PROJECT_SOURCE_DIR}
+    ${PROJECT_SOURCE_DIR}/engine/include
+  )
+  target_link_libraries(hxdem_service PUBLIC hxdem_proto hxdem_case hxdem_store gRPC::grpc++
+                                              Eigen3::Eigen Threads::Threads)
+  target_compile_options(hxdem_service PRIVATE ${HXDEM_WARNINGS})
+
+  # The production JobRunner (RunJob from server/runner) and the daemon.
+  if(TARGET hxdem_runner)
+    add_library(hxdem_engine_job_runner STATIC service/engine_job_runner.cc)
+    target_link_libraries(hxdem_engine_job_runner PUBLIC hxdem_service hxdem_runner)
+    target_compile_options(hxdem_engine_job_runner PRIVATE ${HXDEM_WARNINGS})
+
+    add_executable(hxdemd hxdemd.cc)
+    target_link_libraries(hxdemd PRIVATE hxdem_engine_job_runner gRPC::grpc++_reflection)
+    target_compile_options(hxdemd PRIVATE ${HXDEM_WARNINGS})
+  endif()
+endif()

@@ -1,0 +1,47 @@
+# The local runner and the result files, shared by hxdem-run and the server.
+#
+#   hxdem_results  result files (HDF5 + XDMF + JSON summary), the text table
+#                  and the terminal progress line. Needs only the engine's
+#                  headers (plain data types) and HDF5, so it builds and is
+#                  tested without running a simulation.
+#   hxdem_runner   RunJob: case -> StudyConfig -> RunStudy -> files.
+#   hxdem-run      the command-line runner.
+
+# FindHDF5 probes with a C compiler; the project itself is C++ only.
+enable_language(C)
+find_package(HDF5 REQUIRED COMPONENTS C)
+
+add_library(hxdem_results
+  atomic_file.cc
+  h5_writer.cc
+  job_outputs.cc
+  json_writer.cc
+  results_h5.cc
+  results_json.cc
+  results_table.cc
+  terminal_progress.cc
+  tracer_frames.cc
+  xdmf.cc
+)
+# Plain paths rather than the HDF5::HDF5 imported target: that target is
+# local to this directory, and hxdem_service (in ../) links us transitively.
+target_include_directories(hxdem_results
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/engine/include ${HDF5_C_INCLUDE_DIRS})
+target_link_libraries(hxdem_results PUBLIC Eigen3::Eigen ${HDF5_C_LIBRARIES})
+target_compile_definitions(hxdem_results PUBLIC ${HDF5_C_DEFINITIONS})
+target_compile_options(hxdem_results PRIVATE ${HXDEM_WARNINGS})
+if(TARGET hxdem_engine)
+  target_link_libraries(hxdem_results PUBLIC hxdem_engine)
+endif()
+
+if(TARGET hxdem_engine AND TARGET hxdem_case AND TARGET hxdem_proto
+   AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/study_from_case.cc)
+  add_library(hxdem_runner study_from_case.cc run_job.cc)
+  target_include_directories(hxdem_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(hxdem_runner PUBLIC hxdem_results hxdem_engine hxdem_case hxdem_proto)
+  target_compile_options(hxdem_runner PRIVATE ${HXDEM_WARNINGS})
+
+  add_executable(hxdem-run hxdem_run_main.cc)
+  target_link_libraries(hxdem-run PRIVATE hxdem_runner)
+  target_compile_options(hxdem-run PRIVATE ${HXDEM_WARNINGS})
+endif()

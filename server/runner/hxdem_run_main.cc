@@ -1,0 +1,196 @@
+// hxdem-run: runs one case file locally, with the same code path as the
+// server (RunJob), and prints the results table.
+//
+//   hxdem-run CASE.json --out DIR [--threads N] [--max-particles N] [--quiet]
+//
+// Exit codes: 0 ok, 2 invalid case or usage, 3 run failed, 130 cancelled.
+#include <unistd.h>
+
+#include <atomic>
+#include <charconv>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hxdem/case/case_file.h"
+#include "results_table.h"
+#include "run_job.h"
+#include "study_from_case.h"
+#include "terminal_progress.h"
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitUsage = 2;
+constexpr int kExitFailed = 3;
+constexpr int kExitCancelled = 130;  // 128 + SIGINT, as shells report it
+
+constexpr const char* kUsage =
+    "usage: hxdem-run CASE.json --out DIR [--threads N] [--max-particles N] [--quiet]\n"
+    "\n"
+    "Runs the heat-exchanger study of CASE.json (a hxdem.v1.Case in JSON; see\n"
+    "cases/README.md) and writes DIR/results.h5, DIR/results.xmf (open it in\n"
+    "ParaView) and DIR/summary.json.\n"
+    "\n"
+    "  --out DIR            output directory (created if missing; files replaced)\n"
+    "  --threads N          engine threads, N >= 0 (0: all cores); default: the case's\n"
+    "  --max-particles N    refuse a fill above N particles (default 200000)\n"
+    "  --quiet              no progress display, only the results\n"
+    "  --help               this text\n"
+    "\n"
+    "Ctrl-C stops the run cleanly (a second Ctrl-C kills it at once).\n"
+    "\n"
+    "Exit codes: 0 ok, 2 invalid case or usage, 3 run failed, 130 cancelled.\n";
+
+std::atomic<bool> g_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "the SIGINT handler needs a lock-free flag");
+
+extern "C" void OnSigint(int) {
+  g_stop.store(true);
+  // write(2) is async-signal-safe; stdio is not.
+  constexpr char kMsg[] = "\nhxdem-run: stopping (Ctrl-C again to kill)...\n";
+  const ssize_t ignored = write(STDERR_FILENO, kMsg, sizeof kMsg - 1);
+  (void)ignored;
+}
+
+struct Args {
+  std::string case_path;
+  std::string out_dir;
+  int threads = -1;
+  int64_t max_particles = 0;
+  bool quiet = false;
+  bool help = false;
+};
+
+template <typename T>
+std::optional<T> ParseNumber(std::string_view s) {
+  T v{};
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || end != s.data() + s.size()) return std::nullopt;
+  return v;
+}
+
+// Parses argv; returns an error message (empty: fine).
+std::string ParseArgs(int argc, char** argv, Args* a) {
+  std::vector<std::string_view> args(argv + 1, argv + argc);
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string_view arg = args[i];
+    // The value after a flag, consuming it; none at the end of the line.
+    auto value = [&]() -> std::optional<std::string_view> {
+      if (i + 1 >= args.size()) return std::nullopt;
+      return args[++i];
+    };
+    if (arg == "--help" || arg == "-h") {
+      a->help = true;
+    } else if (arg == "--quiet" || arg == "-q") {
+      a->quiet = true;
+    } else if (arg == "--out") {
+      const auto v = value();
+      if (!v || v->empty()) return "--out needs a directory, e.g. --out runs/quick";
+      a->out_dir = std::string(*v);
+    } else if (arg == "--threads") {
+      const auto v = value();
+      const auto n = v ? ParseNumber<int>(*v) : std::nullopt;
+      if (!n || *n < 0) return "--threads needs a whole number >= 0 (0: all cores)";
+      a->threads = *n;
+    } else if (arg == "--max-particles") {
+      const auto v = value();
+      const auto n = v ? ParseNumber<int64_t>(*v) : std::nullopt;
+      if (!n || *n <= 0) return "--max-particles needs a whole number > 0, e.g. 200000";
+      a->max_particles = *n;
+    } else if (!arg.empty() && arg[0] == '-') {
+      return "unknown option '" + std::string(arg) + "' (see --help)";
+    } else if (a->case_path.empty()) {
+      a->case_path = std::string(arg);
+    } else {
+      return "more than one case file given ('" + a->case_path + "' and '" + std::string(arg) +
+             "'); run one case at a time";
+    }
+  }
+  if (a->help) return "";
+  if (a->case_path.empty()) return "no case file given";
+  if (a->out_dir.empty()) return "no output directory given: add --out DIR";
+  return "";
+}
+
+double NowSeconds() {
+  using Clock = std::chrono::steady_clock;
+  return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+}
+
+int Run(const Args& args) {
+  hxdem::v1::Case c;
+  std::vector<hxdem::casefile::Violation> violations;
+  if (!hxdem::casefile::LoadCaseFile(args.case_path, &c, &violations)) {
+    std::fprintf(stderr, "hxdem-run: cannot read case '%s':\n%s\n", args.case_path.c_str(),
+                 hxdem::casefile::FormatViolations(violations).c_str());
+    return kExitUsage;
+  }
+  hxdem::casefile::Limits limits;
+  if (args.max_particles > 0) limits.max_particles = args.max_particles;
+  violations = hxdem::casefile::ValidateCase(c, limits);
+  if (!violations.empty()) {
+    std::fprintf(stderr, "hxdem-run: case '%s' is invalid (%zu problem%s):\n%s\n",
+                 args.case_path.c_str(), violations.size(), violations.size() == 1 ? "" : "s",
+                 hxdem::casefile::FormatViolations(violations).c_str());
+    return kExitUsage;
+  }
+
+  struct sigaction sa {};
+  sa.sa_handler = OnSigint;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESETHAND;  // the second Ctrl-C gets the default: terminate
+  sigaction(SIGINT, &sa, nullptr);
+
+  const double k = hxdem::server::StudyConfigFromCase(c).time_scale;
+  hxdem::server::TerminalProgress display(stderr, isatty(STDERR_FILENO) == 1, k);
+  hxdem::ProgressObserver observer;
+  if (!args.quiet) {
+    observer = [&display](const hxdem::Progress& p) { display.Update(p, NowSeconds()); };
+  }
+  hxdem::server::RunJobOptions options;
+  options.threads = args.threads;
+  options.max_particles = args.max_particles;
+
+  hxdem::Result<hxdem::server::JobOutputs> out =
+      hxdem::server::RunJob(c, args.out_dir, options, observer, &g_stop);
+  display.Finish();
+  if (!out.ok()) {
+    const hxdem::Status& s = out.status();
+    if (s.code() == hxdem::Status::Code::kCancelled) {
+      std::fprintf(stderr, "hxdem-run: cancelled: %s\n", s.message().c_str());
+      return kExitCancelled;
+    }
+    std::fprintf(stderr, "hxdem-run: %s: %s\n",
+                 s.code() == hxdem::Status::Code::kInvalidArgument ? "invalid case" : "run failed",
+                 s.message().c_str());
+    return s.code() == hxdem::Status::Code::kInvalidArgument ? kExitUsage : kExitFailed;
+  }
+  std::printf("\n%s\n", hxdem::server::FormatResultsTable(out->result).c_str());
+  std::printf("Files:\n  %s\n  %s  (open in ParaView)\n  %s\n", out->h5_path.c_str(),
+              out->xmf_path.c_str(), out->summary_json_path.c_str());
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args args;
+  const std::string error = ParseArgs(argc, argv, &args);
+  if (args.help) {
+    std::fputs(kUsage, stdout);
+    return kExitOk;
+  }
+  if (!error.empty()) {
+    // The first line of the usage text, not all of it: the error is the news.
+    const std::string_view usage(kUsage);
+    std::fprintf(stderr, "hxdem-run: %s\n%.*s (see --help)\n", error.c_str(),
+                 static_cast<int>(usage.find('\n')), usage.data());
+    return kExitUsage;
+  }
+  return Run(args);
+}

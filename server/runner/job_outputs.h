@@ -1,0 +1,33 @@
+// The file set of a finished job, written into one output directory:
+//   results.h5    the HDF5 result file (layout in results_h5.h)
+//   results.xmf   XDMF sidecar for ParaView (xdmf.h)
+//   summary.json  the JSON summary (results_json.h), written last: its
+//                 presence means the other two are complete
+// Each file is written atomically (temp file, fsync, rename).
+#pragma once
+
+#include <string>
+
+#include "hxdem/status.h"
+#include "hxdem/study.h"
+
+namespace hxdem::server {
+
+inline constexpr const char* kResultsH5Name = "results.h5";
+inline constexpr const char* kResultsXmfName = "results.xmf";
+inline constexpr const char* kSummaryJsonName = "summary.json";
+
+struct JobOutputs {
+  std::string h5_path, xmf_path, summary_json_path;
+  std::string summary_json;  // the text of summary.json
+  StudyResult result;
+};
+
+// Writes the three output files of a finished study into `out_dir`
+// (created if needed). The second half of RunJob (run_job.h), apart so that
+// the file set can be tested and regenerated without the engine.
+Result<JobOutputs> WriteJobOutputs(StudyResult result, const StudyConfig& config,
+                                   const std::string& case_json, const std::string& case_hash,
+                                   const std::string& out_dir);
+
+}  // namespace hxdem::server

@@ -1,0 +1,321 @@
+#include "results_h5.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <string>
+#include <utility>
+#include <memory>
+#include <vector>
+
+#include "atomic_file.h"
+#include "h5_writer.h"
+#include "tracer_frames.h"
+
+namespace hxdem::server {
+namespace {
+
+constexpr const char* kMetre = "m";
+constexpr const char* kSecond = "s";
+constexpr const char* kSpeed = "m/s";
+constexpr const char* kOne = "1";      // dimensionless, counts and identifiers
+constexpr const char* kText = "n/a";   // names and labels
+
+// Inconsistent parallel arrays would write a file whose datasets disagree;
+// refuse before creating anything.
+Status CheckShapes(const StudyResult& r) {
+  const FieldGrid& g = r.field;
+  const size_t cells = static_cast<size_t>(std::max(g.nx, 0)) * std::max(g.nz, 0);
+  auto check = [&](size_t n, const char* name) -> Status {
+    if (n != 0 && n != cells) {
+      return Status::InvalidArgument("result field '" + std::string(name) + "' has " +
+                                     std::to_string(n) + " cells but the grid is nx x nz = " +
+                                     std::to_string(cells) + " (engine bug: report it)");
+    }
+    return Status::Ok();
+  };
+  const std::pair<size_t, const char*> fields[] = {
+      {g.vx.size(), "vx"},
+      {g.vz.size(), "vz"},
+      {g.solid_fraction.size(), "solid_fraction"},
+      {g.slow_cell.size(), "slow_cell"}};
+  for (const auto& [n, name] : fields) {
+    Status s = check(n, name);
+    if (!s.ok()) return s;
+  }
+  const FinalParticles& f = r.final_state;
+  const size_t n = f.id.size();
+  if (f.position.size() != n || f.velocity.size() != n || f.radius.size() != n ||
+      (!f.tags.empty() && f.tags.size() != n)) {
+    return Status::InvalidArgument(
+        "final particle arrays differ in length (id " + std::to_string(n) + ", position " +
+        std::to_string(f.position.size()) + ", velocity " + std::to_string(f.velocity.size()) +
+        ", radius " + std::to_string(f.radius.size()) + ", tags " +
+        std::to_string(f.tags.size()) + ") (engine bug: report it)");
+  }
+  for (const Trajectory& t : r.trajectories) {
+    if (t.physical_time.size() != t.positions.size()) {
+      return Status::InvalidArgument("trajectory of tracer " + std::to_string(t.id) + " has " +
+                                     std::to_string(t.physical_time.size()) + " times but " +
+                                     std::to_string(t.positions.size()) +
+                                     " positions (engine bug: report it)");
+    }
+  }
+  return Status::Ok();
+}
+
+void WriteRoot(H5Writer& w, const StudyResult& r, const std::string& case_json,
+               const std::string& case_hash) {
+  w.Attr("/", "format", "hxdem-results");
+  w.Attr("/", "format_version", static_cast<int64_t>(kResultsFormatVersion));
+  w.Attr("/", "engine_version", r.stats.engine_version);
+  w.Attr("/", "case_hash", case_hash);
+  w.Attr("/", "case_json", case_json);
+  w.Attr("/", "time_scale", r.stats.time_scale);
+}
+
+// H5MD 1.1 metadata, so H5MD-aware tools recognise the particle groups.
+void WriteH5md(H5Writer& w, const StudyResult& r) {
+  w.Group("/h5md");
+  w.Attr("/h5md", "version", std::vector<int32_t>{1, 1});
+  w.Group("/h5md/author");
+  w.Attr("/h5md/author", "name", "hxdem");
+  w.Group("/h5md/creator");
+  w.Attr("/h5md/creator", "name", "hxdem");
+  w.Attr("/h5md/creator", "version", r.stats.engine_version);
+}
+
+void WriteBox(H5Writer& w, const std::string& group, const StudyConfig& c) {
+  const std::string box = group + "/box";
+  w.Group(box);
+  w.Attr(box, "dimension", static_cast<int64_t>(3));
+  w.Attr(box, "boundary", std::vector<std::string>{
+                              "none", c.periodic_depth ? "periodic" : "none", "none"});
+  w.Doubles(box + "/edges", std::vector<double>{c.width, c.depth, c.height}, kMetre);
+}
+
+void WriteTracers(H5Writer& w, const StudyResult& r, const StudyConfig& c) {
+  const TracerFrames frames = BuildTracerFrames(r.patterns);
+  const std::string g = "/particles/tracers";
+  w.Group(g);
+  w.Attr(g, "time_scale", r.stats.time_scale);
+  WriteBox(w, g, c);
+  w.Int64s(g + "/id", frames.ids, kOne);
+  std::vector<int64_t> steps(frames.frames());
+  for (size_t i = 0; i < steps.size(); ++i) steps[i] = static_cast<int64_t>(i);
+  w.Int64s(g + "/position/step", steps, kOne);
+  w.Doubles(g + "/position/time", frames.times, kSecond);
+  w.Doubles(g + "/position/value", {frames.frames(), frames.ids.size(), 3},
+            frames.positions.data(), kMetre);
+  w.Attr(g + "/position/value", "missing", "NaN where the tracer had left the exchanger");
+}
+
+void WriteFinal(H5Writer& w, const StudyResult& r, const StudyConfig& c) {
+  const FinalParticles& f = r.final_state;
+  const std::string g = "/particles/final";
+  w.Group(g);
+  w.Attr(g, "time_scale", r.stats.time_scale);
+  WriteBox(w, g, c);
+  const hsize_t n = f.id.size();
+  w.Doubles(g + "/position", {n, 3}, Flatten(f.position).data(), kMetre);
+  w.Doubles(g + "/velocity", {n, 3}, Flatten(f.velocity).data(), kSpeed);
+  w.Doubles(g + "/radius", f.radius, kMetre);
+  w.Int64s(g + "/id", f.id, kOne);
+  const std::vector<uint32_t> tags = f.tags.empty() ? std::vector<uint32_t>(n, 0) : f.tags;
+  w.UInt32s(g + "/tags", {n}, tags.data(), kOne);
+}
+
+void WriteObservables(H5Writer& w, const StudyResult& r) {
+  w.Group("/observables");
+  w.Attr("/observables", "time_scale", r.stats.time_scale);
+  w.Attr("/observables", "mean_residence_time", r.mean_residence_time);
+  w.Attr("/observables", "tracers_total", r.tracers_total);
+  w.Attr("/observables", "tracers_out", r.tracers_out);
+
+  std::vector<int64_t> id;
+  std::vector<double> x0, time, rt;
+  for (const TracerResidence& t : r.tracers) {
+    id.push_back(t.id);
+    x0.push_back(t.x0);
+    time.push_back(t.time);
+    rt.push_back(t.rt);
+  }
+  const std::string res = "/observables/residence";
+  w.Int64s(res + "/id", id, kOne);
+  w.Doubles(res + "/x0", x0, kMetre);
+  w.Doubles(res + "/time", time, kSecond);
+  w.Attr(res + "/time", "missing", "NaN for a tracer that did not leave");
+  w.Doubles(res + "/rt", rt, kOne);
+
+  std::vector<std::string> label;
+  std::vector<double> bx0, bx1, mean, min, max;
+  std::vector<int64_t> count;
+  for (const RtBin& b : r.rt_profile) {
+    label.push_back(b.label);
+    bx0.push_back(b.x0);
+    bx1.push_back(b.x1);
+    count.push_back(b.count);
+    mean.push_back(b.mean);
+    min.push_back(b.min);
+    max.push_back(b.max);
+  }
+  const std::string prof = "/observables/rt_profile";
+  w.Strings(prof + "/label", label, kText);
+  w.Doubles(prof + "/x0", bx0, kMetre);
+  w.Doubles(prof + "/x1", bx1, kMetre);
+  w.Int64s(prof + "/count", count, kOne);
+  w.Doubles(prof + "/mean", mean, kOne);
+  w.Doubles(prof + "/min", min, kOne);
+  w.Doubles(prof + "/max", max, kOne);
+}
+
+void WriteFields(H5Writer& w, const StudyResult& r) {
+  const FieldGrid& g = r.field;
+  const hsize_t nx = std::max(g.nx, 0), nz = std::max(g.nz, 0);
+  w.Group("/fields");
+  w.Attr("/fields", "time_scale", r.stats.time_scale);
+  w.Attr("/fields", "nx", static_cast<int64_t>(nx));
+  w.Attr("/fields", "nz", static_cast<int64_t>(nz));
+  w.Attr("/fields", "x0", g.x0);
+  w.Attr("/fields", "z0", g.z0);
+  w.Attr("/fields", "dx", g.dx);
+  w.Attr("/fields", "dz", g.dz);
+  w.Attr("/fields", "samples", g.samples);
+  w.Attr("/fields", "layout", "[nz][nx], cell (i, k) at k * nx + i, z up");
+  // An empty vector means the engine did not compute that field: write an
+  // empty dataset so the path exists but no fake zeros do.
+  auto grid = [&](size_t n) -> std::vector<hsize_t> {
+    return n == 0 ? std::vector<hsize_t>{0, nx} : std::vector<hsize_t>{nz, nx};
+  };
+  w.Doubles("/fields/vx", grid(g.vx.size()), g.vx.data(), kSpeed);
+  w.Doubles("/fields/vz", grid(g.vz.size()), g.vz.data(), kSpeed);
+  w.Doubles("/fields/solid_fraction", grid(g.solid_fraction.size()), g.solid_fraction.data(),
+            kOne);
+  w.Int32s("/fields/slow_cell", grid(g.slow_cell.size()), g.slow_cell.data(), kOne);
+  std::vector<double> x(nx), z(nz);
+  for (hsize_t i = 0; i < nx; ++i) x[i] = g.x0 + (static_cast<double>(i) + 0.5) * g.dx;
+  for (hsize_t k = 0; k < nz; ++k) z[k] = g.z0 + (static_cast<double>(k) + 0.5) * g.dz;
+  w.Doubles("/fields/x", x, kMetre);
+  w.Doubles("/fields/z", z, kMetre);
+}
+
+void WriteTrajectories(H5Writer& w, const StudyResult& r) {
+  w.Group("/trajectories");
+  w.Attr("/trajectories", "time_scale", r.stats.time_scale);
+  for (const Trajectory& t : r.trajectories) {
+    const std::string g = "/trajectories/" + std::to_string(t.id);
+    w.Group(g);
+    w.Attr(g, "id", t.id);
+    w.Doubles(g + "/time", t.physical_time, kSecond);
+    w.Doubles(g + "/position", {t.positions.size(), 3}, Flatten(t.positions).data(), kMetre);
+  }
+}
+
+void WriteTables(H5Writer& w, const StudyResult& r) {
+  std::vector<std::string> name;
+  std::vector<double> vx, vz, area, phi;
+  for (const RegionVelocity& g : r.regions) {
+    name.push_back(g.name);
+    vx.push_back(g.vx);
+    vz.push_back(g.vz);
+    area.push_back(g.area);
+    phi.push_back(g.solid_fraction);
+  }
+  w.Group("/regions");
+  w.Attr("/regions", "time_scale", r.stats.time_scale);
+  w.Strings("/regions/name", name, kText);
+  w.Doubles("/regions/vx", vx, kSpeed);
+  w.Doubles("/regions/vz", vz, kSpeed);
+  w.Doubles("/regions/area", area, "m^2");
+  w.Doubles("/regions/solid_fraction", phi, kOne);
+
+  name.clear();
+  std::vector<double> voidage, err;
+  std::vector<int64_t> samples;
+  for (const VoidageResult& v : r.voidages) {
+    name.push_back(v.name);
+    voidage.push_back(v.voidage);
+    err.push_back(v.std_error);
+    samples.push_back(v.samples);
+  }
+  w.Group("/voidage");
+  w.Strings("/voidage/name", name, kText);
+  w.Doubles("/voidage/voidage", voidage, kOne);
+  w.Doubles("/voidage/std_error", err, kOne);
+  w.Int64s("/voidage/samples", samples, kOne);
+
+  std::vector<double> z, measured, expected, rel;
+  for (const FluxCheck& f : r.flux) {
+    z.push_back(f.z);
+    measured.push_back(f.measured);
+    expected.push_back(f.expected);
+    rel.push_back(f.relative_error);
+  }
+  w.Group("/mass_balance");
+  w.Attr("/mass_balance", "time_scale", r.stats.time_scale);
+  w.Doubles("/mass_balance/z", z, kMetre);
+  w.Doubles("/mass_balance/measured", measured, "m^3/s");
+  w.Doubles("/mass_balance/expected", expected, "m^3/s");
+  w.Doubles("/mass_balance/relative_error", rel, kOne);
+}
+
+void WriteRun(H5Writer& w, const StudyResult& r, const StudyConfig& c) {
+  const RunStatistics& s = r.stats;
+  const std::string g = "/run";
+  w.Group(g);
+  // Attributes cannot carry a "unit" attribute themselves; this one lists them.
+  w.Attr(g, "units",
+         "dt s; rayleigh_time s; settle_time s (simulated); discharge_physical_time s "
+         "(physical); wall_seconds s; particle_steps_per_second 1/s; baffle_speed m/s "
+         "(physical); width, height, depth m; others dimensionless");
+  w.Attr(g, "particles", s.particles);
+  w.Attr(g, "steps", s.steps);
+  w.Attr(g, "settle_steps", s.settle_steps);
+  w.Attr(g, "discharge_steps", s.discharge_steps);
+  w.Attr(g, "dt", s.dt);
+  w.Attr(g, "rayleigh_time", s.rayleigh_time);
+  w.Attr(g, "time_scale", s.time_scale);
+  w.Attr(g, "settle_time", s.settle_time);
+  w.Attr(g, "discharge_physical_time", s.discharge_physical_time);
+  w.Attr(g, "wall_seconds", s.wall_seconds);
+  w.Attr(g, "particle_steps_per_second", s.particle_steps_per_second);
+  w.Attr(g, "threads", static_cast<int64_t>(s.threads));
+  w.Attr(g, "engine_version", s.engine_version);
+  w.Attr(g, "baffle_speed", c.baffle_speed);
+  w.Attr(g, "width", c.width);
+  w.Attr(g, "height", c.height);
+  w.Attr(g, "depth", c.depth);
+  w.Attr(g, "tubes", static_cast<int64_t>(c.tubes.size()));
+  w.Attr(g, "seed", static_cast<int64_t>(c.seed));
+}
+
+}  // namespace
+
+Status WriteResultsH5(const StudyResult& r, const StudyConfig& c, const std::string& case_json,
+                      const std::string& case_hash, const std::string& path) {
+  Status shapes = CheckShapes(r);
+  if (!shapes.ok()) return shapes;
+  const std::string tmp = TempPathFor(path);
+  Status written;
+  {
+    Result<std::unique_ptr<H5Writer>> created = H5Writer::Create(tmp);
+    if (!created.ok()) return created.status();
+    H5Writer& w = *created.value();
+    WriteRoot(w, r, case_json, case_hash);
+    WriteH5md(w, r);
+    WriteTracers(w, r, c);
+    WriteFinal(w, r, c);
+    WriteObservables(w, r);
+    WriteFields(w, r);
+    WriteTrajectories(w, r);
+    WriteTables(w, r);
+    WriteRun(w, r, c);
+    written = w.Close();
+  }
+  if (!written.ok()) {
+    std::remove(tmp.c_str());
+    return written;
+  }
+  return CommitTempFile(tmp, path);
+}
+
+}  // namespace hxdem::server

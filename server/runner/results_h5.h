@@ -1,0 +1,47 @@
+// The HDF5 result file of a study (one file per job).
+//
+// Layout (every dataset carries a string attribute "unit"; "1" means
+// dimensionless, "count" a number of things, "id" an identifier):
+//   /                       attrs: format "hxdem-results", format_version,
+//                           engine_version, case_hash, case_json, time_scale
+//   /h5md                   attr version [1, 1]; /h5md/author (name),
+//                           /h5md/creator (name, version)   -- H5MD 1.1
+//   /particles/tracers/position/{step,time,value}
+//                           tracer-layer snapshots, value [frame][tracer][3];
+//                           step is the snapshot index (the engine does not
+//                           report step numbers for snapshots); a tracer
+//                           that had left is NaN (see tracer_frames.h)
+//   /particles/tracers/id   [tracer]
+//   /particles/tracers/box, /particles/final/box   H5MD box (dimension, boundary, edges)
+//   /particles/final/{position,velocity,radius,id,tags}   state at the end
+//   /observables/residence/{id,x0,time,rt}         per tracer
+//   /observables/rt_profile/{label,x0,x1,count,mean,min,max}
+//   /fields/{vx,vz,solid_fraction,slow_cell} [nz][nx], attrs nx,nz,x0,z0,dx,dz,samples
+//   /fields/x [nx], /fields/z [nz]                 cell centres
+//   /trajectories/<id>/{time,position}
+//   /regions/{name,vx,vz,area,solid_fraction}      parallel 1-D datasets
+//   /voidage/{name,voidage,std_error,samples}
+//   /mass_balance/{z,measured,expected,relative_error}
+//   /run                    attrs: run statistics and key configuration
+// Times are physical (simulated x K) and velocities physical (simulated / K);
+// the groups holding them carry the attribute time_scale = K.
+#pragma once
+
+#include <string>
+
+#include "hxdem/status.h"
+#include "hxdem/study.h"
+
+namespace hxdem::server {
+
+inline constexpr int kResultsFormatVersion = 1;
+
+// Writes the result file to `path` atomically: the data go to
+// TempPathFor(path), which is closed, fsynced and renamed to `path`. On error
+// no temporary file is left behind and `path` is untouched.
+// `case_json` is the case definition of record (canonical JSON), `case_hash`
+// its hash; both are stored as root attributes for provenance.
+Status WriteResultsH5(const StudyResult& r, const StudyConfig& c, const std::string& case_json,
+                      const std::string& case_hash, const std::string& path);
+
+}  // namespace hxdem::server

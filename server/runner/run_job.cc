@@ -1,0 +1,66 @@
+#include "run_job.h"
+
+#include <algorithm>
+#include <utility>
+#include <vector>
+
+#include "hxdem/case/case_file.h"
+#include "study_from_case.h"
+
+namespace hxdem::server {
+namespace {
+
+std::string Join(const std::vector<std::string>& lines) {
+  std::string out;
+  for (const std::string& l : lines) out += "\n  " + l;
+  return out;
+}
+
+}  // namespace
+
+Result<JobOutputs> RunJob(const hxdem::v1::Case& c, const std::string& out_dir,
+                          const ProgressObserver& observer, const std::atomic<bool>* stop) {
+  return RunJob(c, out_dir, RunJobOptions{}, observer, stop);
+}
+
+Result<JobOutputs> RunJob(const hxdem::v1::Case& c, const std::string& out_dir,
+                          const RunJobOptions& options, const ProgressObserver& observer,
+                          const std::atomic<bool>* stop) {
+  StudyConfig config = StudyConfigFromCase(c);
+  if (options.threads >= 0) config.threads = options.threads;
+  if (options.max_particles > 0) config.max_particles = options.max_particles;
+  // The case validator and the engine check different things; a case that
+  // passes one and fails the other is a bug somewhere, but the user still
+  // deserves the engine's reasons rather than a failed run later.
+  const std::vector<std::string> problems = CheckStudyConfig(config);
+  if (!problems.empty()) {
+    return Status::InvalidArgument("the case gives an invalid study configuration:" +
+                                   Join(problems));
+  }
+
+  // Remembers the last progress so the writing phase can repeat its counts.
+  Progress last;
+  const ProgressObserver relay = [&](const Progress& p) {
+    last = p;
+    if (observer) observer(p);
+  };
+  Result<StudyResult> study = RunStudy(config, relay, stop);
+  if (!study.ok()) return study.status();
+
+  auto report = [&](Phase phase, double fraction) {
+    if (!observer) return;
+    Progress p = last;
+    p.phase = phase;
+    p.fraction = std::max(p.fraction, fraction);
+    p.eta_seconds = phase == Phase::kDone ? 0.0 : -1.0;
+    observer(p);
+  };
+  report(Phase::kWriting, 0.99);
+  Result<JobOutputs> written = WriteJobOutputs(std::move(study).value(), config,
+                                               casefile::CaseToJson(c), casefile::CaseHash(c),
+                                               out_dir);
+  if (written.ok()) report(Phase::kDone, 1.0);
+  return written;
+}
+
+}  // namespace hxdem::server

@@ -1,0 +1,42 @@
+// The shared "run one job" path: hxdem-run and the server (hxdemd) both call
+// RunJob, so a job gives the same files whichever way it was started.
+//
+// The files it leaves are described in job_outputs.h.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+#include "hxdem/status.h"
+#include "hxdem/study.h"
+#include "hxdem/v1/case.pb.h"
+#include "job_outputs.h"
+
+namespace hxdem::server {
+
+// Overrides of the case's settings by whoever runs it (CLI flags, server
+// configuration). Defaults change nothing.
+struct RunJobOptions {
+  int threads = -1;           // >= 0: engine threads (0: all cores) instead of the case's
+  int64_t max_particles = 0;  // > 0: refuse fills above this instead of the case's limit
+};
+
+// Converts the validated case (StudyConfigFromCase), runs hxdem::RunStudy
+// with `observer` and `stop`, then writes DIR/results.h5, DIR/results.xmf and
+// DIR/summary.json, creating DIR if needed. Progress phase kWriting is
+// reported while writing and kDone once the files are in place.
+// REQUIRES: `c` passed casefile::ValidateCase.
+// Errors: kInvalidArgument if the converted configuration fails
+// CheckStudyConfig (every problem listed), kCancelled when `stop` became true
+// during the study, the engine's status if the study failed, kInternal if a
+// file cannot be written (message names the path).
+// Thread safety: may run on several threads at once for different out_dirs
+// (HDF5 writes are serialized inside).
+Result<JobOutputs> RunJob(const hxdem::v1::Case& c, const std::string& out_dir,
+                          const ProgressObserver& observer, const std::atomic<bool>* stop);
+Result<JobOutputs> RunJob(const hxdem::v1::Case& c, const std::string& out_dir,
+                          const RunJobOptions& options, const ProgressObserver& observer,
+                          const std::atomic<bool>* stop);
+
+}  // namespace hxdem::server

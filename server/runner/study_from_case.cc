@@ -1,0 +1,145 @@
+#include "study_from_case.h"
+
+#include <vector>
+
+#include "hxdem/case/case_defaults.h"
+#include "hxdem/case/tube_layout.h"
+
+namespace hxdem::server {
+namespace {
+
+using hxdem::v1::Case;
+
+Material ToMaterial(const hxdem::v1::Material& m) {
+  Material out;
+  out.name = m.name();
+  out.density = m.density();
+  out.shear_modulus = m.shear_modulus();
+  out.poisson = m.poisson();
+  return out;
+}
+
+PairProperties ToPair(const hxdem::v1::PairProperties& p) {
+  PairProperties out;
+  out.friction = p.friction();
+  out.rolling_friction = p.rolling_friction();
+  out.restitution = p.restitution();
+  return out;
+}
+
+std::vector<NamedArea> ToAreas(const google::protobuf::RepeatedPtrField<hxdem::v1::NamedArea>& areas) {
+  std::vector<NamedArea> out;
+  out.reserve(areas.size());
+  for (const auto& a : areas) {
+    NamedArea area;
+    area.name = a.name();
+    for (const auto& r : a.rects()) area.rects.push_back(Rect{r.x0(), r.x1(), r.z0(), r.z1()});
+    out.push_back(std::move(area));
+  }
+  return out;
+}
+
+RollingModel ToRollingModel(hxdem::v1::RollingModel m) {
+  switch (m) {
+    case hxdem::v1::ROLLING_MODEL_EPSD:
+      return RollingModel::kEpsd;
+    case hxdem::v1::ROLLING_MODEL_NONE:
+      return RollingModel::kNone;
+    default:  // CONSTANT_TORQUE; UNSPECIFIED cannot occur after WithDefaults
+      return RollingModel::kConstantTorque;
+  }
+}
+
+RestitutionMode ToRestitutionMode(hxdem::v1::RestitutionMode m) {
+  return m == hxdem::v1::RESTITUTION_MODE_CLIPPED ? RestitutionMode::kClipped
+                                                  : RestitutionMode::kAttractiveTail;
+}
+
+}  // namespace
+
+StudyConfig StudyConfigFromCase(const Case& input) {
+  const Case c = casefile::WithDefaults(input);
+  StudyConfig s;
+
+  // Materials: the study uses one particle and one wall material. The
+  // wall-wall pair never touches (walls do not collide) and keeps the table's
+  // default.
+  MaterialTable table;
+  s.particle_material = table.Add(ToMaterial(c.materials().particle()));
+  s.wall_material = table.Add(ToMaterial(c.materials().wall()));
+  table.SetPair(s.particle_material, s.particle_material, ToPair(c.materials().particle_particle()));
+  table.SetPair(s.particle_material, s.wall_material, ToPair(c.materials().particle_wall()));
+  s.materials = table;
+
+  s.sizes.clear();
+  if (c.particles().size_case() == hxdem::v1::Particles::kDistribution) {
+    for (const auto& k : c.particles().distribution().classes()) {
+      s.sizes.push_back(SizeClass{k.diameter(), k.number_fraction()});
+    }
+  } else {
+    s.sizes.push_back(SizeClass{c.particles().diameter(), 1.0});
+  }
+
+  const auto& ex = c.exchanger();
+  s.width = ex.width();
+  s.height = ex.height();
+  s.depth = ex.depth();
+  s.periodic_depth = ex.periodic_depth();
+  s.fill_height = ex.fill_height();
+  s.wall_top = ex.wall_top();
+  s.outlet_extension = ex.outlet_extension();
+  for (const auto& t : casefile::PlaceTubes(c)) s.tubes.push_back(TubeSpec{t.x, t.z, t.radius});
+
+  s.baffle_z0 = c.baffle().z0();
+  s.baffle_speed = c.baffle().speed();
+  s.time_scale = c.time_scale();
+
+  if (c.tracer().band_case() == hxdem::v1::Tracer::kZBand) {
+    s.tracer_z0 = c.tracer().z_band().z0();
+    s.tracer_z1 = c.tracer().z_band().z1();
+  } else {  // thickness below the inlet
+    s.tracer_z0 = ex.height() - c.tracer().thickness();
+    s.tracer_z1 = ex.height();
+  }
+
+  const auto& num = c.numerics();
+  s.dt = num.dt();
+  s.dt_fraction = num.dt_fraction();
+  s.force_dt = num.force_dt();
+  s.contact.rolling_model = ToRollingModel(num.rolling_model());
+  s.contact.restitution_mode = ToRestitutionMode(num.restitution_mode());
+  s.contact.epsd_damping_ratio = num.epsd_damping_ratio();
+  s.seed = num.seed();
+  s.threads = num.threads();
+
+  s.settle_ke_per_particle = c.settle().ke_per_particle();
+  s.settle_speed_fraction = c.settle().speed_fraction();
+  s.settle_max_time = c.settle().max_time();
+  s.settle_check_interval = c.settle().check_interval();
+  s.max_physical_time = c.stop().max_physical_time();
+
+  s.sample_interval_physical = c.output().sample_interval();
+  s.pattern_times_physical.assign(c.output().pattern_times().begin(), c.output().pattern_times().end());
+
+  const auto& an = c.analysis();
+  s.rt_bin_edges.assign(an.rt_bin_edges().begin(), an.rt_bin_edges().end());
+  s.rt_bin_labels.assign(an.rt_bin_labels().begin(), an.rt_bin_labels().end());
+  s.field_dx = an.field_dx();
+  s.field_dz = an.field_dz();
+  s.field_z0 = an.field_z0();
+  s.field_z1 = an.field_z1();
+  s.average_start_fraction = an.average_start_fraction();
+  s.average_end_fraction = an.average_end_fraction();
+  s.slow_cell_threshold = an.slow_cell_threshold();
+  s.tracked_particles = an.tracked_trajectories();
+  s.flux_planes_z.assign(an.flux_planes_z().begin(), an.flux_planes_z().end());
+
+  // Default areas are derived from the geometry, so they come last.
+  s.regions = an.regions().empty()
+                  ? DefaultRegions(s, an.boundary_layer_width(), an.far_half_width())
+                  : ToAreas(an.regions());
+  s.voidage_areas = an.voidage_areas().empty() ? DefaultVoidageAreas(s) : ToAreas(an.voidage_areas());
+  return s;
+}
+
+}  // namespace hxdem::server

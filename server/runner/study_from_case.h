@@ -1,0 +1,27 @@
+// Translation of a case file (hxdem.v1.Case) into the engine's StudyConfig.
+//
+// Lives with the runner, not in the case library, because it needs the engine:
+// the case library (proto/case/) must stay engine-free for the client.
+#pragma once
+
+#include "hxdem/study.h"
+#include "hxdem/v1/case.pb.h"
+
+namespace hxdem::server {
+
+// The StudyConfig a case describes.
+//
+// REQUIRES: hxdem::casefile::ValidateCase(c, limits) returned no violation.
+// An invalid case gives an unspecified (but memory-safe) config; the engine's
+// CheckStudyConfig is the second line of defence.
+//
+// Defaults are those of hxdem::casefile::WithDefaults (documented in
+// proto/hxdem/v1/case.proto). The tube grid, staggered rows included, becomes
+// one TubeSpec per tube (grid first, row by row, then the listed tubes). Empty
+// `analysis.regions` / `analysis.voidageAreas` become hxdem::DefaultRegions /
+// DefaultVoidageAreas of the resulting geometry. `max_particles` keeps the
+// StudyConfig default: it is a server limit, not part of the case; callers
+// set it from their own limits.
+hxdem::StudyConfig StudyConfigFromCase(const hxdem::v1::Case& c);
+
+}  // namespace hxdem::server

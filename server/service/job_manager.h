@@ -1,0 +1,149 @@
+// JobManager: the queue between the gRPC service and the simulations.
+//
+// It owns the JobStore, a fixed pool of worker threads that claim QUEUED jobs
+// and run them (the simulation never runs on a gRPC thread), the stop flag of
+// every running job, and one JobChannel per watched or running job.
+//
+// Workers wake on Submit (condition variable) and poll the store every
+// poll_interval, so jobs queued by another process or re-queued at start are
+// picked up too. While a job runs, its progress goes to the job's channel at
+// most every watch_interval and to the store every persist_interval.
+//
+// Shutdown (SIGTERM): running jobs are stopped through their stop flag and
+// put back to QUEUED, not cancelled or failed; the next start runs them again
+// from the beginning (the engine is deterministic, so the results are those
+// of an uninterrupted run). After a crash the same happens in Start(), via
+// JobStore::RequeueInterrupted.
+//
+// Thread safety: every public method may be called from any thread.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "hxdem/case/case_file.h"
+#include "hxdem/status.h"
+#include "hxdem/study.h"
+#include "hxdem/v1/service.pb.h"
+#include "server/store/job_store.h"
+#include "server/service/job_channel.h"
+
+namespace hxdem::server {
+
+// What one finished run leaves behind.
+struct JobRunOutput {
+  std::string artifact_path;  // the HDF5 result file DownloadArtifact serves
+  StudyResult result;         // the tables GetResults serves
+};
+
+// Runs one job's study into `out_dir` (created by the runner if needed).
+// Contract as hxdem::server::RunJob (server/runner/run_job.h): polls `stop`
+// and returns kCancelled soon after it becomes true; calls `observer` from
+// the calling thread. Injected so tests can run the service without the engine.
+using JobRunner = std::function<Result<JobRunOutput>(
+    const v1::Case& c, const std::string& out_dir, const ProgressObserver& observer,
+    const std::atomic<bool>* stop)>;
+
+struct JobManagerOptions {
+  std::string data_dir = "var/hxdem";  // job outputs go to <data_dir>/jobs/<id>/
+  int workers = 1;                     // jobs run at once, >= 1
+  int64_t max_queued = 1000;           // SubmitJob refuses beyond this many QUEUED jobs
+  casefile::Limits limits;             // case limits (particles, steps)
+  std::chrono::milliseconds watch_interval{250};    // progress events to watchers
+  std::chrono::milliseconds persist_interval{2000}; // progress snapshots to the store
+  std::chrono::milliseconds poll_interval{1000};    // idle workers re-check the store
+  // Operational messages (job started/finished/failed); empty: stderr.
+  std::function<void(const std::string&)> log;
+};
+
+class JobManager {
+ public:
+  // Takes over `store`, re-queues the jobs a previous process left RUNNING,
+  // creates <data_dir>/jobs and starts the workers. kInvalidArgument for bad
+  // options, kInternal if the directory cannot be created.
+  static Result<std::unique_ptr<JobManager>> Start(std::unique_ptr<JobStore> store,
+                                                   JobRunner runner, JobManagerOptions options);
+  ~JobManager();  // Shutdown()
+  JobManager(const JobManager&) = delete;
+  JobManager& operator=(const JobManager&) = delete;
+
+  const JobManagerOptions& options() const { return options_; }
+  // Ids that Start() put back to QUEUED.
+  const std::vector<std::string>& requeued_at_start() const { return requeued_at_start_; }
+
+  // Queues a job for `c` and wakes a worker. REQUIRES: `c` passed
+  // casefile::ValidateCase. Idempotent per non-empty request_id (see
+  // JobStore::Create); *created tells whether a new job was made.
+  Result<JobRecord> Submit(const v1::Case& c, const std::map<std::string, std::string>& labels,
+                           int32_t priority, const std::string& request_id, bool* created);
+  Result<int64_t> CountQueued();
+
+  // The job with its latest progress (live from the channel while it runs).
+  Result<v1::Job> GetJob(const std::string& id, bool with_case);
+  Result<JobRecord> GetRecord(const std::string& id);
+  Result<ListPage> List(const ListFilter& filter);
+
+  // QUEUED: CANCELLED at once. RUNNING: raises the job's stop flag; the
+  // worker marks it CANCELLED when the engine returns (within ~0.2 s).
+  Result<v1::Job> Cancel(const std::string& id);
+
+  // Subscribes `watcher` to job `id`: it at once receives the current Job;
+  // for a finished job that is the terminal Job and nothing more. kNotFound
+  // for an unknown id. During shutdown the watcher gets OnClose instead.
+  Status Watch(const std::string& id, JobWatcher* watcher);
+  // Detaches `watcher` (a no-op if it is not subscribed).
+  void Unwatch(const std::string& id, JobWatcher* watcher);
+
+  // Stops claiming, raises every running job's stop flag and ends every watch
+  // stream with UNAVAILABLE. Returns at once.
+  void BeginShutdown();
+  // BeginShutdown, waits for the workers, and puts the interrupted jobs back
+  // to QUEUED. Idempotent.
+  void Shutdown();
+  bool shutting_down() const { return shutting_down_.load(); }
+
+ private:
+  struct RunningJob {
+    std::atomic<bool> stop{false};       // the engine's stop flag
+    std::atomic<bool> cancelled{false};  // stop was raised by CancelJob
+  };
+
+  JobManager(std::unique_ptr<JobStore> store, JobRunner runner, JobManagerOptions options);
+  void WorkerLoop();
+  void RunClaimed(const JobRecord& record);
+  // Finish() in the store, then publish the new state to the watchers.
+  void FinishJob(const std::string& id, JobState state, const std::string& error,
+                 const std::string& results_json, const std::string& artifact_path);
+  // Sends the job's stored state to its channel, if it has one; a terminal
+  // state retires the channel.
+  void PublishStored(const std::string& id);
+  std::shared_ptr<JobChannel> ChannelFor(const v1::Job& job);
+  void Log(const std::string& message) const;
+
+  const std::unique_ptr<JobStore> store_;
+  const JobRunner runner_;
+  const JobManagerOptions options_;
+  std::vector<std::string> requeued_at_start_;
+
+  std::atomic<bool> shutting_down_{false};
+  std::mutex mu_;  // guards running_, wake_seq_, workers_, joined_
+  std::condition_variable wake_cv_;
+  uint64_t wake_seq_ = 0;  // bumped by Submit; workers wait for a change
+  std::map<std::string, std::shared_ptr<RunningJob>> running_;
+  std::vector<std::thread> workers_;
+  bool joined_ = false;
+
+  // Lock order: channels_mu_ before any channel's lock; never mu_ inside it.
+  std::mutex channels_mu_;
+  std::map<std::string, std::shared_ptr<JobChannel>> channels_;
+};
+
+}  // namespace hxdem::server

@@ -1,0 +1,21 @@
+# hxdem_store: the server's durable job store on SQLite. No protobuf, no engine
+# link: only the header-only hxdem/status.h from engine/include.
+find_package(SQLite3 REQUIRED)
+
+add_library(hxdem_store STATIC
+  job_rows.cc
+  job_store.cc
+  page_token.cc
+  schema.cc
+  sqlite_db.cc
+)
+# Sources include "server/store/..." from the repository root.
+target_include_directories(hxdem_store PUBLIC
+  ${PROJECT_SOURCE_DIR}
+  ${PROJECT_SOURCE_DIR}/engine/include
+)
+target_compile_options(hxdem_store PRIVATE ${HXDEM_WARNINGS})
+target_link_libraries(hxdem_store
+  PUBLIC Threads::Threads
+  PRIVATE SQLite::SQLite3
+)

@@ -1,0 +1,99 @@
+#include "server/store/job_rows.h"
+
+#include <utility>
+
+#include "server/store/sqlite_db.h"
+
+namespace hxdem::server {
+
+const char* const kJobColumns =
+    "seq, id, state, case_json, case_hash, priority, request_id, created_ms, started_ms, finished_ms, "
+    "updated_ms, error, cancel_requested, attempts, progress_json, results_json, artifact_path, "
+    "checkpoint_path";
+
+Result<StoredJob> ReadJobColumns(const Statement& stmt, const std::string& db_path) {
+  StoredJob row;
+  JobRecord& job = row.job;
+  row.seq = stmt.ColumnInt(0);
+  job.id = stmt.ColumnText(1);
+  std::string state = stmt.ColumnText(2);
+  std::optional<JobState> parsed = ParseJobState(state);
+  if (!parsed) {
+    // The CHECK constraint forbids this; only a hand-edited file gets here.
+    return Status::Internal("job store " + db_path + ": job " + job.id + " has unknown state \"" + state +
+                            "\"; the file was edited by hand or by a newer hxdemd");
+  }
+  job.state = *parsed;
+  job.case_json = stmt.ColumnText(3);
+  job.case_hash = stmt.ColumnText(4);
+  job.priority = static_cast<int32_t>(stmt.ColumnInt(5));
+  job.request_id = stmt.ColumnText(6);  // NULL reads as ""
+  job.created_ms = stmt.ColumnInt(7);
+  job.started_ms = stmt.ColumnInt(8);
+  job.finished_ms = stmt.ColumnInt(9);
+  job.updated_ms = stmt.ColumnInt(10);
+  job.error = stmt.ColumnText(11);
+  job.cancel_requested = stmt.ColumnInt(12) != 0;
+  job.attempts = static_cast<int32_t>(stmt.ColumnInt(13));
+  job.progress_json = stmt.ColumnText(14);
+  job.results_json = stmt.ColumnText(15);
+  job.artifact_path = stmt.ColumnText(16);
+  job.checkpoint_path = stmt.ColumnText(17);
+  return row;
+}
+
+Status LoadLabels(SqliteDb* db, JobRecord* job) {
+  Result<Statement> stmt = db->Prepare("SELECT key, value FROM job_labels WHERE job_id = ?");
+  if (!stmt.ok()) return stmt.status();
+  stmt->Bind(1, job->id);
+  job->labels.clear();
+  for (;;) {
+    Result<bool> row = stmt->Step();
+    if (!row.ok()) return row.status();
+    if (!row.value()) return Status::Ok();
+    job->labels.emplace(stmt->ColumnText(0), stmt->ColumnText(1));
+  }
+}
+
+Result<std::optional<StoredJob>> FindJob(SqliteDb* db, const std::string& id) {
+  Result<Statement> stmt = db->Prepare(std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?");
+  if (!stmt.ok()) return stmt.status();
+  stmt->Bind(1, id);
+  Result<bool> row = stmt->Step();
+  if (!row.ok()) return row.status();
+  if (!row.value()) return std::optional<StoredJob>();
+  Result<StoredJob> job = ReadJobColumns(stmt.value(), db->path());
+  if (!job.ok()) return job.status();
+  Status s = LoadLabels(db, &job->job);
+  if (!s.ok()) return s;
+  return std::optional<StoredJob>(std::move(job).value());
+}
+
+Result<StoredJob> FindJobOrNotFound(SqliteDb* db, const std::string& id) {
+  Result<std::optional<StoredJob>> found = FindJob(db, id);
+  if (!found.ok()) return found.status();
+  if (!found.value()) return JobNotFound(id);
+  return std::move(*found.value());
+}
+
+Status AppendEvent(SqliteDb* db, const std::string& id, int64_t time_ms, std::optional<JobState> from,
+                   JobState to, const std::string& note) {
+  Result<Statement> stmt = db->Prepare(
+      "INSERT INTO job_events (job_id, time_ms, from_state, to_state, note) VALUES (?, ?, ?, ?, ?)");
+  if (!stmt.ok()) return stmt.status();
+  stmt->Bind(1, id).Bind(2, time_ms);
+  if (from) {
+    stmt->Bind(3, JobStateName(*from));
+  } else {
+    stmt->BindNull(3);
+  }
+  stmt->Bind(4, JobStateName(to)).Bind(5, note);
+  return stmt->Run();
+}
+
+Status JobNotFound(const std::string& id) {
+  return Status::NotFound("no job with id \"" + id +
+                          "\"; job ids look like j-0123456789abcdef and come from SubmitJob or ListJobs");
+}
+
+}  // namespace hxdem::server

@@ -1,0 +1,49 @@
+// Row-level reads and writes of the job tables, shared by JobStore's methods.
+//
+// Every function here runs single statements on a connection the caller holds
+// exclusively (JobStore's mutex) and, where several must agree, inside the
+// caller's Transaction. None of them takes a lock or begins a transaction.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "hxdem/status.h"
+#include "server/store/job_store.h"
+
+namespace hxdem::server {
+
+class SqliteDb;
+class Statement;
+
+// The SELECT list ReadJobColumns expects, in its order; `seq` first.
+extern const char* const kJobColumns;
+
+// A job row plus its creation-order sequence number (List's page cursor).
+struct StoredJob {
+  int64_t seq = 0;
+  JobRecord job;
+};
+
+// Decodes the current row of a statement that selected kJobColumns (labels not
+// included). kInternal if the row holds a state name this build does not know.
+Result<StoredJob> ReadJobColumns(const Statement& stmt, const std::string& db_path);
+
+// Fills job->labels from job_labels.
+Status LoadLabels(SqliteDb* db, JobRecord* job);
+
+// The job with `id` (labels included), or std::nullopt.
+Result<std::optional<StoredJob>> FindJob(SqliteDb* db, const std::string& id);
+
+// Like FindJob, but a missing job is kNotFound with a message naming `id`.
+Result<StoredJob> FindJobOrNotFound(SqliteDb* db, const std::string& id);
+
+// Appends one row to the job's audit trail. `from` is nullopt for creation.
+Status AppendEvent(SqliteDb* db, const std::string& id, int64_t time_ms, std::optional<JobState> from,
+                   JobState to, const std::string& note);
+
+// The kNotFound every method returns for an unknown id.
+Status JobNotFound(const std::string& id);
+
+}  // namespace hxdem::server

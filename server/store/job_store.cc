@@ -1,0 +1,511 @@
+#include "server/store/job_store.h"
+
+#include <sys/random.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <utility>
+
+#include "server/store/job_rows.h"
+#include "server/store/page_token.h"
+#include "server/store/schema.h"
+#include "server/store/sqlite_db.h"
+
+namespace hxdem::server {
+namespace {
+
+constexpr int kIdAttempts = 4;  // a 64-bit collision twice in a row means a broken RNG
+
+// "j-" + 16 hex digits from the kernel's RNG. Deliberately no seeded PRNG held in
+// memory: a process that fork()s would hand both children the same sequence.
+std::string NewJobId() {
+  uint64_t bits = 0;
+  if (getrandom(&bits, sizeof(bits), 0) != static_cast<ssize_t>(sizeof(bits))) {
+    // getrandom cannot fail on Linux >= 3.17 once the pool is seeded; this
+    // fallback only keeps ids distinct, and the UNIQUE constraint catches the rest.
+    static uint64_t counter = 0;
+    bits = static_cast<uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count()) ^
+           (static_cast<uint64_t>(getpid()) << 48) ^ (++counter * 0x9e3779b97f4a7c15ULL);
+  }
+  char id[19];
+  std::snprintf(id, sizeof(id), "j-%016llx", static_cast<unsigned long long>(bits));
+  return id;
+}
+
+// Whether `stored` (an existing job with the same request_id) holds the same
+// case as `job`: by hash when both carry one, else by the JSON text.
+bool SameCase(const JobRecord& stored, const JobRecord& job) {
+  if (!stored.case_hash.empty() && !job.case_hash.empty()) return stored.case_hash == job.case_hash;
+  return stored.case_json == job.case_json;
+}
+
+Status ValidateNewJob(const JobRecord& job) {
+  if (job.case_json.empty()) {
+    return Status::InvalidArgument("job case_json is empty; pass the case definition as JSON");
+  }
+  for (const auto& [key, value] : job.labels) {
+    if (key.empty()) {
+      return Status::InvalidArgument("job label with value \"" + value +
+                                     "\" has an empty key; give every label a non-empty key");
+    }
+  }
+  return Status::Ok();
+}
+
+// Updates `id` in one statement guarded by `state_condition`; when no row
+// matched, explains why: the job does not exist, or it is in the wrong state.
+Status UpdateRunningJob(SqliteDb* db, const std::string& id, const char* column, const std::string& value,
+                        int64_t now_ms, const char* what) {
+  Result<Statement> stmt = db->Prepare(std::string("UPDATE jobs SET ") + column +
+                                       " = ?, updated_ms = ? WHERE id = ? AND state = 'RUNNING'");
+  if (!stmt.ok()) return stmt.status();
+  stmt->Bind(1, value).Bind(2, now_ms).Bind(3, id);
+  Status s = stmt->Run();
+  if (!s.ok()) return s;
+  if (db->changes() == 1) return Status::Ok();
+  Result<StoredJob> job = FindJobOrNotFound(db, id);
+  if (!job.ok()) return job.status();
+  return Status::FailedPrecondition(std::string("cannot save the ") + what + " of job " + id + ": it is " +
+                                    JobStateName(job->job.state) + ", and only a RUNNING job takes one");
+}
+
+}  // namespace
+
+const char* JobStateName(JobState state) {
+  switch (state) {
+    case JobState::kQueued:
+      return "QUEUED";
+    case JobState::kRunning:
+      return "RUNNING";
+    case JobState::kSucceeded:
+      return "SUCCEEDED";
+    case JobState::kFailed:
+      return "FAILED";
+    case JobState::kCancelled:
+      return "CANCELLED";
+  }
+  return "UNKNOWN";
+}
+
+std::optional<JobState> ParseJobState(const std::string& name) {
+  for (JobState s : {JobState::kQueued, JobState::kRunning, JobState::kSucceeded, JobState::kFailed,
+                     JobState::kCancelled}) {
+    if (name == JobStateName(s)) return s;
+  }
+  return std::nullopt;
+}
+
+bool IsTerminal(JobState state) {
+  return state == JobState::kSucceeded || state == JobState::kFailed || state == JobState::kCancelled;
+}
+
+int JobStore::SchemaVersion() { return LatestSchemaVersion(); }
+
+JobStore::JobStore(std::unique_ptr<SqliteDb> db, JobStoreOptions options)
+    : db_(std::move(db)), options_(std::move(options)) {}
+
+JobStore::~JobStore() = default;
+
+int64_t JobStore::Now() const {
+  if (options_.now_ms) return options_.now_ms();
+  using std::chrono::duration_cast;
+  using std::chrono::milliseconds;
+  return duration_cast<milliseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+Result<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path, JobStoreOptions options) {
+  if (path.empty()) {
+    return Status::InvalidArgument("job store path is empty; give a database file path (or \":memory:\")");
+  }
+  if (options.busy_timeout_ms < 0) {
+    return Status::InvalidArgument("job store busy_timeout_ms is " + std::to_string(options.busy_timeout_ms) +
+                                   "; use 0 (fail at once) or a positive wait in milliseconds");
+  }
+  Result<std::unique_ptr<SqliteDb>> opened = SqliteDb::Open(path);
+  if (!opened.ok()) return opened.status();
+  std::unique_ptr<SqliteDb> db = std::move(opened).value();
+
+  // The busy timeout first: switching to WAL and migrating wait on other processes.
+  Status s = db->Exec("PRAGMA busy_timeout = " + std::to_string(options.busy_timeout_ms));
+  if (s.ok()) s = db->Exec("PRAGMA foreign_keys = ON");
+  if (!s.ok()) return s;
+  std::string mode;
+  {  // scoped: an unfinished statement would block the migrations' COMMIT
+    Result<Statement> wal = db->Prepare("PRAGMA journal_mode = WAL");
+    if (!wal.ok()) return wal.status();
+    Result<bool> row = wal->Step();
+    if (!row.ok()) return row.status();
+    if (row.value()) mode = wal->ColumnText(0);
+  }
+  // An in-memory database reports "memory"; a file that cannot do WAL (e.g. on
+  // some network filesystems) keeps its old mode, and then claims across
+  // processes would block readers: refuse rather than run degraded.
+  if (mode != "wal" && mode != "memory") {
+    return Status::FailedPrecondition("job store " + path + " could not switch to WAL journal mode (got \"" +
+                                      mode + "\"); put the database on a local filesystem");
+  }
+  // WAL + NORMAL survives process crashes; FULL also survives power loss.
+  s = db->Exec(options.fsync_every_commit ? "PRAGMA synchronous = FULL" : "PRAGMA synchronous = NORMAL");
+  if (s.ok()) s = MigrateToLatest(db.get());
+  if (!s.ok()) return s;
+  return std::unique_ptr<JobStore>(new JobStore(std::move(db), std::move(options)));
+}
+
+Result<JobRecord> JobStore::Create(JobRecord job, bool* created) {
+  if (created != nullptr) *created = false;
+  Status valid = ValidateNewJob(job);
+  if (!valid.ok()) return valid;
+
+  std::lock_guard<std::mutex> lock(mu_);
+  SqliteDb* db = db_.get();
+  Result<Transaction> txn = Transaction::Begin(db, Transaction::Kind::kWrite);
+  if (!txn.ok()) return txn.status();
+
+  if (!job.request_id.empty()) {
+    Result<Statement> find = db->Prepare("SELECT id FROM jobs WHERE request_id = ?");
+    if (!find.ok()) return find.status();
+    find->Bind(1, job.request_id);
+    Result<bool> row = find->Step();
+    if (!row.ok()) return row.status();
+    if (row.value()) {
+      Result<StoredJob> existing = FindJobOrNotFound(db, find->ColumnText(0));
+      if (!existing.ok()) return existing.status();
+      if (!SameCase(existing->job, job)) {
+        return Status::AlreadyExists("request_id \"" + job.request_id +
+                                     "\" was already used for a different case (job " + existing->job.id +
+                                     "); use a new request_id for a new case");
+      }
+      return std::move(existing->job);  // an idempotent retry; nothing written
+    }
+  }
+
+  const int64_t now = Now();
+  Result<Statement> insert = db->Prepare(
+      "INSERT INTO jobs (id, state, case_json, case_hash, priority, request_id, created_ms, updated_ms) "
+      "VALUES (?, 'QUEUED', ?, ?, ?, ?, ?, ?)");
+  if (!insert.ok()) return insert.status();
+  std::string id;
+  for (int attempt = 0;; ++attempt) {
+    id = NewJobId();
+    insert->Reset();
+    insert->Bind(1, id).Bind(2, job.case_json).Bind(3, job.case_hash).Bind(4, int64_t{job.priority});
+    if (job.request_id.empty()) {
+      insert->BindNull(5);
+    } else {
+      insert->Bind(5, job.request_id);
+    }
+    insert->Bind(6, now).Bind(7, now);
+    Status s = insert->Run();
+    if (s.ok()) break;
+    // Only an id collision is worth another try; the failed statement alone was
+    // rolled back, the transaction is still open.
+    if (!db->last_error_is_unique_violation() || attempt + 1 == kIdAttempts) return s;
+  }
+
+  Result<Statement> label = db->Prepare("INSERT INTO job_labels (job_id, key, value) VALUES (?, ?, ?)");
+  if (!label.ok()) return label.status();
+  for (const auto& [key, value] : job.labels) {
+    label->Reset();
+    label->Bind(1, id).Bind(2, key).Bind(3, value);
+    Status s = label->Run();
+    if (!s.ok()) return s;
+  }
+  Status s = AppendEvent(db, id, now, std::nullopt, JobState::kQueued, "created");
+  if (!s.ok()) return s;
+  Result<StoredJob> stored = FindJobOrNotFound(db, id);
+  if (!stored.ok()) return stored.status();
+  s = txn->Commit();
+  if (!s.ok()) return s;
+  if (created != nullptr) *created = true;
+  return std::move(stored->job);
+}
+
+Result<JobRecord> JobStore::Get(const std::string& id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Result<Transaction> txn = Transaction::Begin(db_.get(), Transaction::Kind::kRead);
+  if (!txn.ok()) return txn.status();
+  Result<StoredJob> job = FindJobOrNotFound(db_.get(), id);
+  if (!job.ok()) return job.status();
+  return std::move(job->job);
+}
+
+Result<ListPage> JobStore::List(const ListFilter& filter) {
+  if (filter.page_size < 0) {
+    return Status::InvalidArgument("page_size is " + std::to_string(filter.page_size) +
+                                   "; use 0 for the default (" + std::to_string(kDefaultPageSize) +
+                                   ") or a positive count up to " + std::to_string(kMaxPageSize));
+  }
+  const int32_t page_size =
+      filter.page_size == 0 ? kDefaultPageSize : std::min<int32_t>(filter.page_size, kMaxPageSize);
+  const uint64_t fingerprint = FilterFingerprint(filter);
+  std::optional<PageCursor> after;
+  if (!filter.page_token.empty()) {
+    Result<PageCursor> cursor = DecodePageToken(filter.page_token, fingerprint);
+    if (!cursor.ok()) return cursor.status();
+    after = cursor.value();
+  }
+
+  std::string sql = std::string("SELECT ") + kJobColumns + " FROM jobs j WHERE 1";
+  if (filter.state) sql += " AND j.state = ?";
+  for (size_t i = 0; i < filter.labels.size(); ++i) {
+    sql += " AND EXISTS (SELECT 1 FROM job_labels l WHERE l.job_id = j.id AND l.key = ? AND l.value = ?)";
+  }
+  if (after) sql += " AND (j.created_ms < ? OR (j.created_ms = ? AND j.seq < ?))";
+  // One row more than the page: its presence says whether another page exists.
+  sql += " ORDER BY j.created_ms DESC, j.seq DESC LIMIT ?";
+
+  std::lock_guard<std::mutex> lock(mu_);
+  SqliteDb* db = db_.get();
+  Result<Transaction> txn = Transaction::Begin(db, Transaction::Kind::kRead);
+  if (!txn.ok()) return txn.status();
+  Result<Statement> stmt = db->Prepare(sql);
+  if (!stmt.ok()) return stmt.status();
+  int index = 1;
+  if (filter.state) stmt->Bind(index++, JobStateName(*filter.state));
+  for (const auto& [key, value] : filter.labels) {
+    stmt->Bind(index, key).Bind(index + 1, value);
+    index += 2;
+  }
+  if (after) {
+    stmt->Bind(index, after->created_ms).Bind(index + 1, after->created_ms).Bind(index + 2, after->seq);
+    index += 3;
+  }
+  stmt->Bind(index, int64_t{page_size} + 1);
+
+  ListPage page;
+  PageCursor last;
+  for (;;) {
+    Result<bool> row = stmt->Step();
+    if (!row.ok()) return row.status();
+    if (!row.value()) break;
+    if (static_cast<int32_t>(page.jobs.size()) == page_size) {
+      page.next_page_token = EncodePageToken(last, fingerprint);
+      break;
+    }
+    Result<StoredJob> job = ReadJobColumns(stmt.value(), db->path());
+    if (!job.ok()) return job.status();
+    last = PageCursor{job->job.created_ms, job->seq};
+    page.jobs.push_back(std::move(job->job));
+  }
+  for (JobRecord& job : page.jobs) {
+    Status s = LoadLabels(db, &job);
+    if (!s.ok()) return s;
+  }
+  return page;
+}
+
+Result<std::optional<JobRecord>> JobStore::ClaimNext() {
+  std::lock_guard<std::mutex> lock(mu_);
+  SqliteDb* db = db_.get();
+  // The write lock is taken before the SELECT, so no other thread or process can
+  // pick the same row between our SELECT and UPDATE.
+  Result<Transaction> txn = Transaction::Begin(db, Transaction::Kind::kWrite);
+  if (!txn.ok()) return txn.status();
+  Result<Statement> next = db->Prepare(
+      "SELECT id, attempts FROM jobs WHERE state = 'QUEUED' AND cancel_requested = 0 "
+      "ORDER BY priority DESC, created_ms, seq LIMIT 1");
+  if (!next.ok()) return next.status();
+  Result<bool> row = next->Step();
+  if (!row.ok()) return row.status();
+  if (!row.value()) return std::optional<JobRecord>();  // rolls back an empty transaction
+  const std::string id = next->ColumnText(0);
+  const int64_t attempt = next->ColumnInt(1) + 1;
+  next->Reset();  // done reading: release the cursor before the UPDATE
+
+  const int64_t now = Now();
+  Result<Statement> claim = db->Prepare(
+      "UPDATE jobs SET state = 'RUNNING', started_ms = ?, updated_ms = ?, attempts = attempts + 1 "
+      "WHERE id = ?");
+  if (!claim.ok()) return claim.status();
+  claim->Bind(1, now).Bind(2, now).Bind(3, id);
+  Status s = claim->Run();
+  if (s.ok()) {
+    s = AppendEvent(db, id, now, JobState::kQueued, JobState::kRunning,
+                    "claimed (attempt " + std::to_string(attempt) + ")");
+  }
+  if (!s.ok()) return s;
+  Result<StoredJob> job = FindJobOrNotFound(db, id);
+  if (!job.ok()) return job.status();
+  s = txn->Commit();
+  if (!s.ok()) return s;
+  return std::optional<JobRecord>(std::move(job->job));
+}
+
+Status JobStore::SaveProgress(const std::string& id, const std::string& progress_json) {
+  std::lock_guard<std::mutex> lock(mu_);
+  return UpdateRunningJob(db_.get(), id, "progress_json", progress_json, Now(), "progress");
+}
+
+Status JobStore::SaveCheckpoint(const std::string& id, const std::string& path) {
+  std::lock_guard<std::mutex> lock(mu_);
+  return UpdateRunningJob(db_.get(), id, "checkpoint_path", path, Now(), "checkpoint");
+}
+
+Status JobStore::Finish(const std::string& id, JobState terminal, const std::string& error,
+                        const std::string& results_json, const std::string& artifact_path) {
+  if (!IsTerminal(terminal)) {
+    return Status::InvalidArgument(std::string("Finish(") + id + ") was given state " +
+                                   JobStateName(terminal) + "; pass SUCCEEDED, FAILED or CANCELLED");
+  }
+  // A FAILED job without a reason is a caller bug, but refusing to record it
+  // would leave the job RUNNING until the next restart runs it again: record the
+  // failure and say whose bug it is instead.
+  const std::string reason = terminal == JobState::kFailed && error.empty()
+                                 ? "the job failed without a reason; report this as an hxdemd bug"
+                                 : error;
+  std::lock_guard<std::mutex> lock(mu_);
+  SqliteDb* db = db_.get();
+  Result<Transaction> txn = Transaction::Begin(db, Transaction::Kind::kWrite);
+  if (!txn.ok()) return txn.status();
+  Result<StoredJob> job = FindJobOrNotFound(db, id);
+  if (!job.ok()) return job.status();
+  const JobState from = job->job.state;
+  const bool allowed =
+      from == JobState::kRunning || (from == JobState::kQueued && terminal == JobState::kCancelled);
+  if (!allowed) {
+    return Status::FailedPrecondition("cannot finish job " + id + " as " + JobStateName(terminal) +
+                                      ": it is " + JobStateName(from) +
+                                      "; only a RUNNING job finishes (a QUEUED one "
+                                      "may only be CANCELLED)");
+  }
+  const int64_t now = Now();
+  Result<Statement> update = db->Prepare(
+      "UPDATE jobs SET state = ?, finished_ms = ?, updated_ms = ?, error = ?, results_json = ?, "
+      "artifact_path = ? WHERE id = ?");
+  if (!update.ok()) return update.status();
+  update->Bind(1, JobStateName(terminal)).Bind(2, now).Bind(3, now).Bind(4, reason);
+  update->Bind(5, results_json).Bind(6, artifact_path).Bind(7, id);
+  Status s = update->Run();
+  if (s.ok()) s = AppendEvent(db, id, now, from, terminal, reason.empty() ? "finished" : reason);
+  if (!s.ok()) return s;
+  return txn->Commit();
+}
+
+Result<JobRecord> JobStore::RequestCancel(const std::string& id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  SqliteDb* db = db_.get();
+  Result<Transaction> txn = Transaction::Begin(db, Transaction::Kind::kWrite);
+  if (!txn.ok()) return txn.status();
+  Result<StoredJob> job = FindJobOrNotFound(db, id);
+  if (!job.ok()) return job.status();
+  const JobState state = job->job.state;
+  if (IsTerminal(state) || (state == JobState::kRunning && job->job.cancel_requested)) {
+    return std::move(job->job);  // nothing left to do
+  }
+  const int64_t now = Now();
+  Status s;
+  if (state == JobState::kQueued) {
+    Result<Statement> cancel =
+        db->Prepare("UPDATE jobs SET state = 'CANCELLED', finished_ms = ?, updated_ms = ? WHERE id = ?");
+    if (!cancel.ok()) return cancel.status();
+    cancel->Bind(1, now).Bind(2, now).Bind(3, id);
+    s = cancel->Run();
+    if (s.ok()) s = AppendEvent(db, id, now, state, JobState::kCancelled, "cancelled before it started");
+  } else {  // RUNNING: the worker notices the flag and finishes the job itself.
+    Result<Statement> flag = db->Prepare("UPDATE jobs SET cancel_requested = 1, updated_ms = ? WHERE id = ?");
+    if (!flag.ok()) return flag.status();
+    flag->Bind(1, now).Bind(2, id);
+    s = flag->Run();
+    if (s.ok()) s = AppendEvent(db, id, now, state, state, "cancel requested");
+  }
+  if (!s.ok()) return s;
+  Result<StoredJob> updated = FindJobOrNotFound(db, id);
+  if (!updated.ok()) return updated.status();
+  s = txn->Commit();
+  if (!s.ok()) return s;
+  return std::move(updated->job);
+}
+
+Result<std::vector<std::string>> JobStore::RequeueInterrupted() {
+  std::lock_guard<std::mutex> lock(mu_);
+  SqliteDb* db = db_.get();
+  Result<Transaction> txn = Transaction::Begin(db, Transaction::Kind::kWrite);
+  if (!txn.ok()) return txn.status();
+  Result<Statement> running =
+      db->Prepare("SELECT id, cancel_requested, attempts FROM jobs WHERE state = 'RUNNING' ORDER BY seq");
+  if (!running.ok()) return running.status();
+  struct Interrupted {
+    std::string id;
+    bool cancel_requested;
+    int64_t attempts;
+  };
+  std::vector<Interrupted> jobs;
+  for (;;) {
+    Result<bool> row = running->Step();
+    if (!row.ok()) return row.status();
+    if (!row.value()) break;
+    jobs.push_back({running->ColumnText(0), running->ColumnInt(1) != 0, running->ColumnInt(2)});
+  }
+
+  const int64_t now = Now();
+  // started_ms goes back to 0: a QUEUED job has not started; the claim history
+  // stays in job_events. progress_json and checkpoint_path are kept for the resume.
+  Result<Statement> requeue =
+      db->Prepare("UPDATE jobs SET state = 'QUEUED', started_ms = 0, updated_ms = ? WHERE id = ?");
+  Result<Statement> cancel =
+      db->Prepare("UPDATE jobs SET state = 'CANCELLED', finished_ms = ?, updated_ms = ? WHERE id = ?");
+  if (!requeue.ok()) return requeue.status();
+  if (!cancel.ok()) return cancel.status();
+  std::vector<std::string> requeued;
+  for (const Interrupted& job : jobs) {
+    Status s;
+    if (job.cancel_requested) {
+      // The user asked to stop it; running it again would ignore them.
+      cancel->Reset();
+      cancel->Bind(1, now).Bind(2, now).Bind(3, job.id);
+      s = cancel->Run();
+      if (s.ok()) {
+        s = AppendEvent(db, job.id, now, JobState::kRunning, JobState::kCancelled,
+                        "server stopped after cancel was requested");
+      }
+    } else {
+      requeue->Reset();
+      requeue->Bind(1, now).Bind(2, job.id);
+      s = requeue->Run();
+      if (s.ok()) {
+        s = AppendEvent(db, job.id, now, JobState::kRunning, JobState::kQueued,
+                        "requeued: the server stopped during attempt " + std::to_string(job.attempts));
+      }
+      requeued.push_back(job.id);
+    }
+    if (!s.ok()) return s;
+  }
+  Status s = txn->Commit();
+  if (!s.ok()) return s;
+  return requeued;
+}
+
+Result<int64_t> JobStore::CountQueued() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return db_->QueryInt("SELECT COUNT(*) FROM jobs WHERE state = 'QUEUED'");
+}
+
+Result<std::vector<JobEvent>> JobStore::Events(const std::string& id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  SqliteDb* db = db_.get();
+  Result<Transaction> txn = Transaction::Begin(db, Transaction::Kind::kRead);
+  if (!txn.ok()) return txn.status();
+  Result<std::optional<StoredJob>> job = FindJob(db, id);
+  if (!job.ok()) return job.status();
+  if (!job.value()) return JobNotFound(id);
+  Result<Statement> stmt =
+      db->Prepare("SELECT time_ms, from_state, to_state, note FROM job_events WHERE job_id = ? ORDER BY seq");
+  if (!stmt.ok()) return stmt.status();
+  stmt->Bind(1, id);
+  std::vector<JobEvent> events;
+  for (;;) {
+    Result<bool> row = stmt->Step();
+    if (!row.ok()) return row.status();
+    if (!row.value()) return events;
+    JobEvent e;
+    e.time_ms = stmt->ColumnInt(0);
+    if (!stmt->ColumnIsNull(1)) e.from = ParseJobState(stmt->ColumnText(1));
+    e.to = ParseJobState(stmt->ColumnText(2)).value_or(JobState::kQueued);
+    e.note = stmt->ColumnText(3);
+    events.push_back(std::move(e));
+  }
+}
+
+}  // namespace hxdem::server

@@ -1,0 +1,290 @@
+// ValidateCase: each bad case names the field and says what is wrong.
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "hxdem/case/case_file.h"
+
+namespace hxdem::casefile {
+namespace {
+
+// A small valid case to break one field at a time: 0.6 m wide, one column of
+// three 0.12 m tubes (the quick case's geometry), K = 300.
+hxdem::v1::Case SmallCase() {
+  hxdem::v1::Case c;
+  c.mutable_particles()->set_diameter(0.04);
+  auto* ex = c.mutable_exchanger();
+  ex->set_width(0.6);
+  ex->set_height(0.81);
+  ex->set_depth(0.12);
+  ex->set_fill_height(1.3);
+  auto* g = c.mutable_tube_grid();
+  g->add_column_x(0.3);
+  for (double z : {0.135, 0.405, 0.675}) g->add_row_z(z);
+  g->set_diameter(0.12);
+  c.set_time_scale(300);
+  return c;
+}
+
+std::vector<Violation> Validate(const hxdem::v1::Case& c) { return ValidateCase(c, Limits{}); }
+
+// The violations for `field`, joined, or "" when there is none.
+std::string For(const std::vector<Violation>& vs, const std::string& field) {
+  std::string text;
+  for (const auto& v : vs) {
+    if (v.field == field) text += v.description + "\n";
+  }
+  return text;
+}
+
+#define EXPECT_VIOLATION(vs, field, phrase)                                              \
+  do {                                                                                   \
+    const std::string text_ = For(vs, field);                                            \
+    EXPECT_NE(text_.find(phrase), std::string::npos)                                     \
+        << "no violation of " << (field) << " containing \"" << (phrase) << "\"; got:\n" \
+        << FormatViolations(vs);                                                         \
+  } while (0)
+
+TEST(ValidateCase, SmallCaseIsValid) {
+  const auto vs = Validate(SmallCase());
+  EXPECT_TRUE(vs.empty()) << FormatViolations(vs);
+}
+
+TEST(ValidateCase, EmptyCaseIsThePaperBoxWithoutTubes) {
+  // {} is the paper's box without tubes at K = 1: ~1,700 s physical at dt
+  // 4.3e-5 s plus 10 s settling is ~4e7 steps, within the 5e7 limit.
+  const auto vs = Validate(hxdem::v1::Case());
+  EXPECT_TRUE(vs.empty()) << FormatViolations(vs);
+}
+
+TEST(ValidateCase, OverlappingTubes) {
+  auto c = SmallCase();
+  c.clear_tube_grid();
+  auto* a = c.add_tubes();
+  a->set_x(0.3), a->set_z(0.3), a->set_diameter(0.12);
+  auto* b = c.add_tubes();
+  b->set_x(0.35), b->set_z(0.32), b->set_diameter(0.12);
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "tubes[1]", "overlaps tubes[0]");
+  EXPECT_EQ(vs.size(), 1u) << FormatViolations(vs);
+}
+
+TEST(ValidateCase, OverlappingGridRows) {
+  auto c = SmallCase();
+  c.mutable_tube_grid()->set_row_z(1, 0.2);  // 0.065 m above row 0, diameter 0.12 m
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "tubeGrid", "overlaps tubeGrid row 0 column 0");
+}
+
+TEST(ValidateCase, TubeCrossesRightWall) {
+  auto c = SmallCase();
+  c.clear_tube_grid();
+  c.mutable_exchanger()->set_width(3.0);
+  c.mutable_exchanger()->set_depth(0.2);
+  c.set_time_scale(100);
+  for (int i = 0; i < 3; ++i) {
+    auto* t = c.add_tubes();
+    t->set_x(0.5 + i), t->set_z(0.4), t->set_diameter(0.12);
+  }
+  auto* t = c.add_tubes();
+  t->set_x(2.95), t->set_z(0.2), t->set_diameter(0.12);
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "tubes[3]",
+                   "centre x=2.95 m with radius 0.06 m crosses the right wall at x=3.0 m");
+}
+
+TEST(ValidateCase, TubeOutsideTheBoxCrossesOutletAndInlet) {
+  auto c = SmallCase();
+  c.mutable_tube_grid()->set_row_z(0, 0.03);   // bottom at -0.03 m
+  c.mutable_tube_grid()->set_row_z(2, 0.80);   // top at 0.86 m, inlet at 0.81 m
+  c.mutable_tube_grid()->set_column_x(0, -0.5);  // outside to the left
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "tubeGrid.rowZ[0]", "crosses the outlet at z=0.0 m");
+  EXPECT_VIOLATION(vs, "tubeGrid.rowZ[2]", "crosses the inlet at z=0.81 m");
+  EXPECT_VIOLATION(vs, "tubeGrid.columnX[0]", "crosses the left wall");
+}
+
+TEST(ValidateCase, NegativeSize) {
+  auto c = SmallCase();
+  c.mutable_exchanger()->set_width(-0.6);
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "exchanger.width", "must be > 0 m, got -0.6 m");
+}
+
+TEST(ValidateCase, ZeroSize) {
+  auto c = SmallCase();
+  c.mutable_particles()->set_diameter(0.0);
+  c.mutable_tube_grid()->set_diameter(0.0);
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "particles.diameter", "must be > 0 m, got 0.0 m");
+  EXPECT_VIOLATION(vs, "tubeGrid.diameter", "must be > 0 m");
+}
+
+TEST(ValidateCase, RestitutionZeroAndAboveOne) {
+  auto c = SmallCase();
+  c.mutable_materials()->mutable_particle_particle()->set_restitution(0.0);
+  c.mutable_materials()->mutable_particle_wall()->set_restitution(1.2);
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "materials.particleParticle.restitution", "must lie in (0, 1], got 0.0");
+  EXPECT_VIOLATION(vs, "materials.particleWall.restitution", "must lie in (0, 1], got 1.2");
+}
+
+TEST(ValidateCase, NegativeFrictionAndRollingFriction) {
+  auto c = SmallCase();
+  c.mutable_materials()->mutable_particle_wall()->set_friction(-0.1);
+  c.mutable_materials()->mutable_particle_particle()->set_rolling_friction(-0.01);
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "materials.particleWall.friction", "must be >= 0, got -0.1");
+  EXPECT_VIOLATION(vs, "materials.particleParticle.rollingFriction", "must be >= 0");
+}
+
+TEST(ValidateCase, PoissonOutOfRange) {
+  auto c = SmallCase();
+  c.mutable_materials()->mutable_wall()->set_poisson(0.5);
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "materials.wall.poisson", "(-1, 0.5)");
+}
+
+TEST(ValidateCase, BedTooSmallForOneParticle) {
+  auto c = SmallCase();
+  c.clear_tube_grid();
+  c.mutable_exchanger()->set_width(0.03);
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "exchanger.width", "less than one particle diameter");
+}
+
+TEST(ValidateCase, PeriodicDepthBelowMinimumImage) {
+  auto c = SmallCase();
+  c.mutable_exchanger()->set_depth(0.06);
+  auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "exchanger.depth", "minimum-image");
+  c.mutable_exchanger()->set_periodic_depth(false);  // walls instead: fine
+  vs = Validate(c);
+  EXPECT_TRUE(For(vs, "exchanger.depth").empty()) << FormatViolations(vs);
+}
+
+TEST(ValidateCase, TimeScaleBelowOne) {
+  auto c = SmallCase();
+  c.set_time_scale(0.5);
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "timeScale", "must be >= 1");
+}
+
+TEST(ValidateCase, DtFractionOutOfRange) {
+  auto c = SmallCase();
+  c.mutable_numerics()->set_dt_fraction(1.5);
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "numerics.dtFraction", "(0, 1]");
+}
+
+TEST(ValidateCase, FillBelowInletAndTracerOutsideBed) {
+  auto c = SmallCase();
+  c.mutable_exchanger()->set_fill_height(0.7);
+  c.mutable_tube_grid()->clear_row_z();
+  c.mutable_tube_grid()->add_row_z(0.3);
+  auto* band = c.mutable_tracer()->mutable_z_band();
+  band->set_z0(0.6);
+  band->set_z1(0.8);
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "exchanger.fillHeight", "below the inlet");
+  EXPECT_VIOLATION(vs, "tracer.zBand", "outside the bed");
+}
+
+TEST(ValidateCase, SizeFractionsMustSumToOne) {
+  auto c = SmallCase();
+  auto* dist = c.mutable_particles()->mutable_distribution();
+  auto* a = dist->add_classes();
+  a->set_diameter(0.04), a->set_number_fraction(0.5);
+  auto* b = dist->add_classes();
+  b->set_diameter(0.03), b->set_number_fraction(0.4);
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "particles.distribution.classes", "sum to 0.9");
+}
+
+TEST(ValidateCase, AbsurdParticleCountCarriesTheEstimate) {
+  auto c = SmallCase();
+  c.mutable_exchanger()->set_width(30.0);
+  c.mutable_exchanger()->set_depth(2.0);
+  c.set_time_scale(1000);
+  const int64_t n = EstimateParticleCount(c);
+  ASSERT_GT(n, 1'000'000);
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "exchanger", "would make about");
+  EXPECT_VIOLATION(vs, "exchanger", "the limit is 200,000");
+  EXPECT_VIOLATION(vs, "exchanger", "--max-particles");
+  // The message carries the estimate with thousands separators.
+  std::string digits = std::to_string(n);
+  std::string grouped;
+  for (size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) grouped += ',';
+    grouped += digits[i];
+  }
+  EXPECT_VIOLATION(vs, "exchanger", grouped);
+}
+
+TEST(ValidateCase, TooManyStepsAtNoTimeScale) {
+  auto c = SmallCase();
+  c.set_time_scale(1.0);
+  c.mutable_numerics()->set_dt_fraction(0.05);  // 4x the steps of the default
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "timeScale", "time steps");
+  EXPECT_VIOLATION(vs, "timeScale", "--max-steps");
+  EXPECT_GT(EstimateStepCount(c), 50'000'000);
+}
+
+TEST(ValidateCase, NonFiniteNumbersAreReported) {
+  hxdem::v1::Case c;
+  std::vector<Violation> errors;
+  ASSERT_TRUE(ParseCaseJson(R"({"exchanger": {"width": "NaN"}, "timeScale": 300})", &c, &errors));
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "exchanger.width", "finite");
+}
+
+TEST(ValidateCase, ManyFaultsAreAllReturned) {
+  auto c = SmallCase();
+  c.mutable_exchanger()->set_height(-1.0);
+  c.mutable_materials()->mutable_particle_particle()->set_restitution(1.5);
+  c.mutable_materials()->mutable_particle_wall()->set_friction(-1.0);
+  c.set_time_scale(0.1);
+  c.mutable_numerics()->set_dt_fraction(0.0);
+  c.mutable_baffle()->set_speed(0.0);
+  c.mutable_analysis()->add_rt_bin_edges(0.3);
+  c.mutable_analysis()->add_rt_bin_edges(0.1);
+  const auto vs = Validate(c);
+  for (const char* field : {"exchanger.height", "materials.particleParticle.restitution",
+                            "materials.particleWall.friction", "timeScale", "numerics.dtFraction",
+                            "baffle.speed", "analysis.rtBinEdges[1]"}) {
+    EXPECT_FALSE(For(vs, field).empty()) << "missing " << field << " in:\n" << FormatViolations(vs);
+  }
+  EXPECT_GE(vs.size(), 7u);
+}
+
+TEST(ValidateCase, ExplicitRegionsAreChecked) {
+  auto c = SmallCase();
+  auto* r = c.mutable_analysis()->add_regions();
+  r->set_name("BL");
+  auto* rect = r->add_rects();
+  rect->set_x0(0.1), rect->set_x1(0.0), rect->set_z0(0), rect->set_z1(0.81);
+  auto* dup = c.mutable_analysis()->add_regions();
+  dup->set_name("BL");
+  c.mutable_analysis()->set_boundary_layer_width(0.08);
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "analysis.regions[0].rects[0]", "x0 < x1");
+  EXPECT_VIOLATION(vs, "analysis.regions[1].name", "used twice");
+  EXPECT_VIOLATION(vs, "analysis.regions[1].rects", "at least one rectangle");
+  EXPECT_VIOLATION(vs, "analysis.boundaryLayerWidth", "default regions only");
+}
+
+TEST(ValidateCase, StaggeredSingleColumnNeedsOffset) {
+  auto c = SmallCase();
+  c.mutable_tube_grid()->set_staggered(true);
+  auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "tubeGrid.staggerOffset", "staggerOffset");
+  c.mutable_tube_grid()->set_stagger_offset(0.1);
+  vs = Validate(c);
+  EXPECT_TRUE(vs.empty()) << FormatViolations(vs);
+}
+
+}  // namespace
+}  // namespace hxdem::casefile

@@ -1,0 +1,138 @@
+#include "args.h"
+
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace hxdem::cli {
+namespace {
+
+using Args = std::vector<std::string>;
+
+CommandLine ParseOk(const Args& a, const char* env = nullptr) {
+  auto r = ParseCommandLine(a, env);
+  if (auto* e = std::get_if<CliError>(&r)) {
+    ADD_FAILURE() << "unexpected error: " << e->message;
+    return {};
+  }
+  return std::get<CommandLine>(std::move(r));
+}
+
+// The usage error's message; fails the test if parsing succeeded.
+std::string ParseError(const Args& a, const char* env = nullptr) {
+  auto r = ParseCommandLine(a, env);
+  auto* e = std::get_if<CliError>(&r);
+  if (e == nullptr) {
+    ADD_FAILURE() << "expected a usage error";
+    return "";
+  }
+  EXPECT_EQ(e->code, ExitCode::kUsage);
+  return e->message;
+}
+
+TEST(ArgsTest, SubmitWithEverything) {
+  const CommandLine cl = ParseOk({"submit", "case.json", "--label", "study=k", "--label=run=2", "--priority",
+                                  "-3", "--request-id", "abc", "--watch"});
+  const auto& s = std::get<SubmitArgs>(cl.args);
+  EXPECT_EQ(s.case_path, "case.json");
+  ASSERT_EQ(s.labels.size(), 2u);
+  EXPECT_EQ(s.labels[0], (Label{"study", "k"}));
+  EXPECT_EQ(s.labels[1], (Label{"run", "2"}));  // only the first '=' splits
+  EXPECT_EQ(s.priority, -3);
+  EXPECT_EQ(s.request_id, "abc");
+  EXPECT_TRUE(s.watch);
+  EXPECT_EQ(cl.server, kDefaultServer);
+}
+
+TEST(ArgsTest, OptionsMayPrecedePositionals) {
+  const CommandLine cl = ParseOk({"submit", "--watch", "c.json"});
+  EXPECT_EQ(std::get<SubmitArgs>(cl.args).case_path, "c.json");
+  EXPECT_FALSE(std::get<SubmitArgs>(cl.args).priority.has_value());
+}
+
+TEST(ArgsTest, ServerPrecedence) {
+  EXPECT_EQ(ParseOk({"status", "j-1"}, "h:1").server, "h:1");
+  EXPECT_EQ(ParseOk({"--server", "a:2", "status", "j-1"}, "h:1").server, "a:2");
+  EXPECT_EQ(ParseOk({"status", "j-1", "--server=b:3"}).server, "b:3");
+  EXPECT_EQ(ParseOk({"status", "j-1"}, "").server, kDefaultServer);  // empty env = unset
+}
+
+TEST(ArgsTest, BadServerAddresses) {
+  EXPECT_NE(ParseError({"--server", "localhost", "list"}).find("HOST:PORT"), std::string::npos);
+  EXPECT_NE(ParseError({"--server", "h:0", "list"}).find("1..65535"), std::string::npos);
+  EXPECT_NE(ParseError({"list"}, "h:x").find("HXDEM_SERVER"), std::string::npos);
+  EXPECT_TRUE(CheckServerAddress("[::1]:50051").empty());
+  EXPECT_FALSE(CheckServerAddress("::1:50051").empty());
+}
+
+TEST(ArgsTest, ListOptions) {
+  const CommandLine cl = ParseOk({"list", "--state", "running", "--label", "a=b", "--page-size", "20", "--all"});
+  const auto& l = std::get<ListArgs>(cl.args);
+  EXPECT_EQ(l.state, "running");
+  EXPECT_EQ(l.page_size, 20);
+  EXPECT_TRUE(l.all);
+  ASSERT_EQ(l.labels.size(), 1u);
+  EXPECT_NE(ParseError({"list", "--all", "--page-token", "t"}).find("exclude"), std::string::npos);
+  EXPECT_NE(ParseError({"list", "--page-size", "0"}).find("--page-size"), std::string::npos);
+  EXPECT_NE(ParseError({"list", "--page-size", "12x"}).find("12x"), std::string::npos);
+}
+
+TEST(ArgsTest, ResultsFormats) {
+  EXPECT_EQ(std::get<ResultsArgs>(ParseOk({"results", "j"}).args).format, OutputFormat::kTable);
+  EXPECT_EQ(std::get<ResultsArgs>(ParseOk({"results", "j", "--format", "csv"}).args).format, OutputFormat::kCsv);
+  EXPECT_EQ(std::get<ResultsArgs>(ParseOk({"results", "--format=json", "j"}).args).format, OutputFormat::kJson);
+  EXPECT_NE(ParseError({"results", "j", "--format", "xml"}).find("table, json or csv"), std::string::npos);
+}
+
+TEST(ArgsTest, FetchNeedsOut) {
+  EXPECT_EQ(std::get<FetchArgs>(ParseOk({"fetch", "j", "--out", "r.h5"}).args).out_path, "r.h5");
+  EXPECT_NE(ParseError({"fetch", "j"}).find("--out"), std::string::npos);
+}
+
+TEST(ArgsTest, JobIdCommands) {
+  EXPECT_EQ(std::get<StatusArgs>(ParseOk({"status", "j-1"}).args).job_id, "j-1");
+  EXPECT_EQ(std::get<WatchArgs>(ParseOk({"watch", "j-2"}).args).job_id, "j-2");
+  EXPECT_EQ(std::get<CancelArgs>(ParseOk({"cancel", "j-3"}).args).job_id, "j-3");
+  EXPECT_NE(ParseError({"status"}).find("needs JOB_ID"), std::string::npos);
+  EXPECT_NE(ParseError({"cancel", "a", "b"}).find("unexpected argument 'b'"), std::string::npos);
+}
+
+TEST(ArgsTest, Help) {
+  EXPECT_EQ(std::get<HelpArgs>(ParseOk({"--help"}).args).topic, "");
+  EXPECT_EQ(std::get<HelpArgs>(ParseOk({"submit", "--help"}).args).topic, "submit");
+  EXPECT_EQ(std::get<HelpArgs>(ParseOk({"fetch", "-h"}).args).topic, "fetch");  // --out not required
+  EXPECT_EQ(std::get<HelpArgs>(ParseOk({"help", "watch"}).args).topic, "watch");
+  EXPECT_EQ(std::get<HelpArgs>(ParseOk({"help"}).args).topic, "");
+  EXPECT_NE(ParseError({"help", "frobnicate"}).find("frobnicate"), std::string::npos);
+}
+
+TEST(ArgsTest, UsageErrorsNameTheProblem) {
+  EXPECT_EQ(ParseError({}), "");  // bare `hxdem`: main prints the overview
+  EXPECT_NE(ParseError({"frobnicate"}).find("unknown command 'frobnicate'"), std::string::npos);
+  EXPECT_NE(ParseError({"submit", "c.json", "--bogus"}).find("unknown option --bogus for `hxdem submit`"),
+            std::string::npos);
+  EXPECT_NE(ParseError({"submit", "c.json", "-x"}).find("'-x'"), std::string::npos);
+  EXPECT_NE(ParseError({"--watch", "submit"}).find("after the command"), std::string::npos);
+  EXPECT_NE(ParseError({"submit", "c.json", "--priority"}).find("needs a value"), std::string::npos);
+  EXPECT_NE(ParseError({"submit", "c.json", "--watch=yes"}).find("takes no value"), std::string::npos);
+  EXPECT_NE(ParseError({"submit", "c.json", "--label", "=v"}).find("key=value"), std::string::npos);
+  EXPECT_NE(ParseError({"submit", "c.json", "--priority", "1", "--priority", "2"}).find("more than once"),
+            std::string::npos);
+  EXPECT_NE(ParseError({"submit", "c.json", "--request-id="}).find("must not be empty"), std::string::npos);
+  EXPECT_NE(ParseError({"submit", "c.json", "--priority", "99999999999"}).find("integer"), std::string::npos);
+}
+
+TEST(ArgsTest, DoubleDashEndsOptions) {
+  const CommandLine cl = ParseOk({"validate", "--", "--odd-name.json"});
+  EXPECT_EQ(std::get<ValidateArgs>(cl.args).case_path, "--odd-name.json");
+}
+
+TEST(ArgsTest, ParseLabel) {
+  EXPECT_EQ(ParseLabel("k="), (Label{"k", ""}));
+  EXPECT_FALSE(ParseLabel("novalue").has_value());
+  EXPECT_FALSE(ParseLabel("=v").has_value());
+}
+
+}  // namespace
+}  // namespace hxdem::cli

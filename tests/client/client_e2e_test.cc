@@ -1,0 +1,327 @@
+// End-to-end: the real `hxdem` binary against a real `hxdemd` on a free port
+// with a scratch data directory. Every check is on what a user sees: exit
+// codes, stdout/stderr text and the downloaded file.
+//
+// The simulation is a deliberately tiny case (a 0.3 m x 0.1 m periodic slab,
+// one tube, a few hundred 40 mm particles, K = 2000) so a full
+// submit-to-results run takes seconds on one core.
+
+#include <signal.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "subprocess.h"
+
+namespace hxdem::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kCommandTimeout = 30;  // [s] for one unary command
+constexpr double kRunTimeout = 240;     // [s] for a whole tiny study
+
+// The tiny case. `time_scale` 2000 makes it fast; `slow` (K = 1) makes the
+// discharge last hours so there is something to cancel.
+std::string TinyCase(bool slow) {
+  std::ostringstream s;
+  s << R"({
+  "name": ")" << (slow ? "tiny-slow" : "tiny") << R"(",
+  "particles": {"diameter": 0.04},
+  "exchanger": {"width": 0.3, "height": 0.2, "depth": 0.1, "periodicDepth": true, "fillHeight": 0.45},
+  "tubes": [{"x": 0.15, "z": 0.1, "diameter": 0.06}],
+  "timeScale": )" << (slow ? 1 : 2000) << R"(,
+  "numerics": {"threads": 1},
+  "settle": {"maxTime": 5},
+  "stop": {"maxPhysicalTime": 2000}
+})";
+  return s.str();
+}
+
+// Three independent mistakes; validation must report all of them.
+constexpr char kBadCase[] = R"({
+  "exchanger": {"width": -1, "height": 0.2, "fillHeight": 0.1},
+  "timeScale": 0.5
+})";
+
+std::string WriteFile(const fs::path& path, const std::string& text) {
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+std::string ReadAll(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A scratch directory removed at the end of the test.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    std::string tmpl = (fs::temp_directory_path() / "hxdem_e2e_XXXXXX").string();
+    if (mkdtemp(tmpl.data()) != nullptr) path_ = tmpl;
+  }
+  ~ScratchDir() {
+    std::error_code ignored;
+    if (!path_.empty()) fs::remove_all(path_, ignored);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+// hxdemd on 127.0.0.1:0 with its own data dir; the chosen port is read from
+// the "hxdemd listening on HOST:PORT" line it prints at start.
+class Daemon {
+ public:
+  static std::optional<Daemon> Start(const fs::path& scratch, std::string* error) {
+    const std::string data_dir = (scratch / "data").string();
+    std::optional<Child> child =
+        Child::Spawn({HXDEMD_PATH, "--listen", "127.0.0.1:0", "--data-dir", data_dir, "--workers", "1",
+                      "--threads", "1"},
+                     {}, scratch.string(), error);
+    if (!child) return std::nullopt;
+    const std::regex listening(R"(listening on ([0-9.]+):([0-9]+))");
+    const double deadline = NowSeconds() + 30;
+    while (NowSeconds() < deadline) {
+      std::smatch m;
+      const std::string out = child->StdoutSoFar();
+      if (std::regex_search(out, m, listening)) return Daemon(std::move(*child), m[1].str() + ":" + m[2].str());
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    *error = "hxdemd did not report its address within 30 s; stderr:\n" + child->StderrSoFar();
+    return std::nullopt;
+  }
+
+  Daemon(Daemon&&) = default;
+  ~Daemon() {
+    child_.Signal(SIGTERM);
+    (void)child_.Wait(15);
+  }
+
+  const std::string& address() const { return address_; }
+
+ private:
+  Daemon(Child child, std::string address) : child_(std::move(child)), address_(std::move(address)) {}
+  Child child_;
+  std::string address_;
+};
+
+class ClientE2eTest : public ::testing::Test {
+ protected:
+  void SetUp() override { ASSERT_FALSE(scratch_.path().empty()) << "cannot create a scratch directory"; }
+
+  void StartDaemon() {
+    std::string error;
+    std::optional<Daemon> started = Daemon::Start(scratch_.path(), &error);
+    ASSERT_TRUE(started.has_value()) << error;
+    daemon_.emplace(std::move(*started));
+  }
+
+  // Runs `hxdem ARGS --server <daemon>` with HXDEM_SERVER unset.
+  ProcessResult Hxdem(std::vector<std::string> args, double timeout_s = kCommandTimeout) {
+    std::vector<std::string> argv = {HXDEM_CLIENT_PATH};
+    argv.insert(argv.end(), args.begin(), args.end());
+    if (daemon_) {
+      argv.push_back("--server");
+      argv.push_back(daemon_->address());
+    }
+    return RunProcess(argv, {{"HXDEM_SERVER", std::nullopt}}, scratch_.path().string(), timeout_s);
+  }
+
+  std::string CasePath(bool slow) {
+    return WriteFile(scratch_.path() / (slow ? "slow.json" : "tiny.json"), TinyCase(slow));
+  }
+
+  // Polls `hxdem status` until the state line shows `state` or `timeout_s` passes.
+  bool WaitForState(const std::string& id, const std::string& state, double timeout_s) {
+    const double deadline = NowSeconds() + timeout_s;
+    while (NowSeconds() < deadline) {
+      const ProcessResult r = Hxdem({"status", id});
+      if (r.exit_code == 0 && r.out.find("state:       " + state) != std::string::npos) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    return false;
+  }
+
+  ScratchDir scratch_;
+  std::optional<Daemon> daemon_;
+};
+
+std::string FirstLine(const std::string& s) { return s.substr(0, s.find('\n')); }
+
+TEST_F(ClientE2eTest, ValidateGoodAndBadCasesOffline) {
+  const ProcessResult good = Hxdem({"validate", CasePath(false)});
+  EXPECT_EQ(good.exit_code, 0) << good.err;
+  EXPECT_NE(good.out.find(": valid"), std::string::npos) << good.out;
+
+  const ProcessResult bad = Hxdem({"validate", WriteFile(scratch_.path() / "bad.json", kBadCase)});
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("(3 problems)"), std::string::npos) << bad.err;
+  for (const char* field : {"\n  exchanger.width: ", "\n  exchanger.fillHeight: ", "\n  timeScale: "}) {
+    EXPECT_NE(bad.err.find(field), std::string::npos) << "missing " << field << " in\n" << bad.err;
+  }
+
+  const ProcessResult missing = Hxdem({"validate", (scratch_.path() / "absent.json").string()});
+  EXPECT_EQ(missing.exit_code, 1) << missing.err;
+}
+
+TEST_F(ClientE2eTest, UsageErrorsAndHelp) {
+  EXPECT_EQ(Hxdem({"frobnicate"}).exit_code, 1);
+  const ProcessResult help = Hxdem({"--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("5  server unreachable"), std::string::npos) << help.out;
+  const ProcessResult fetch_help = Hxdem({"fetch", "--help"});
+  EXPECT_EQ(fetch_help.exit_code, 0);
+  EXPECT_NE(fetch_help.out.find("usage: hxdem fetch ID --out FILE.h5"), std::string::npos);
+}
+
+TEST_F(ClientE2eTest, DeadServerIsReportedWithinSeconds) {
+  const int port = UnusedLocalPort();
+  ASSERT_GT(port, 0);
+  const std::string address = "127.0.0.1:" + std::to_string(port);
+  for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
+           {"status", "j-0000000000000000"}, {"list"}, {"submit", CasePath(false)}}) {
+    std::vector<std::string> argv = {HXDEM_CLIENT_PATH};
+    argv.insert(argv.end(), args.begin(), args.end());
+    const ProcessResult r = RunProcess(argv, {{"HXDEM_SERVER", address}}, scratch_.path().string(), 20);
+    EXPECT_EQ(r.exit_code, 5) << args[0] << ": " << r.err;
+    EXPECT_LT(r.seconds, 10.0) << args[0];
+    EXPECT_NE(r.err.find("cannot reach hxdem server at " + address + " (connection refused): start it with "
+                         "`hxdemd` or set --server/HXDEM_SERVER"),
+              std::string::npos)
+        << r.err;
+  }
+}
+
+TEST_F(ClientE2eTest, UnknownJobIsNotFound) {
+  StartDaemon();
+  for (const char* cmd : {"status", "watch", "cancel", "results"}) {
+    const ProcessResult r = Hxdem({cmd, "j-0000000000000000"});
+    EXPECT_EQ(r.exit_code, 6) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("j-0000000000000000"), std::string::npos) << cmd << ": " << r.err;
+  }
+  const ProcessResult f = Hxdem({"fetch", "j-0000000000000000", "--out", (scratch_.path() / "x.h5").string()});
+  EXPECT_EQ(f.exit_code, 6) << f.err;
+  EXPECT_FALSE(fs::exists(scratch_.path() / "x.h5.part"));
+}
+
+TEST_F(ClientE2eTest, ServerRejectsAnInvalidCaseListingEveryViolation) {
+  StartDaemon();
+  const ProcessResult r = Hxdem({"submit", WriteFile(scratch_.path() / "bad.json", kBadCase)});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  for (const char* field : {"exchanger.width: ", "exchanger.fillHeight: ", "timeScale: "}) {
+    EXPECT_NE(r.err.find(field), std::string::npos) << "missing " << field << " in\n" << r.err;
+  }
+}
+
+// The whole happy path on one job: submit --watch, status, list, results in
+// every format, fetch with checksum.
+TEST_F(ClientE2eTest, SubmitWatchResultsFetch) {
+  StartDaemon();
+  const ProcessResult submit =
+      Hxdem({"submit", CasePath(false), "--label", "suite=e2e", "--priority", "3", "--watch"}, kRunTimeout);
+  ASSERT_EQ(submit.exit_code, 0) << submit.out << submit.err;
+  const std::string id = FirstLine(submit.out);
+  ASSERT_TRUE(std::regex_match(id, std::regex("j-[0-9a-f]{16}"))) << submit.out;
+  // Not a terminal: plain lines, no carriage returns; ends with the verdict.
+  EXPECT_EQ(submit.out.find('\r'), std::string::npos);
+  EXPECT_NE(submit.out.find("job " + id + " SUCCEEDED"), std::string::npos) << submit.out;
+
+  const ProcessResult status = Hxdem({"status", id});
+  EXPECT_EQ(status.exit_code, 0) << status.err;
+  EXPECT_NE(status.out.find("state:       SUCCEEDED"), std::string::npos) << status.out;
+  EXPECT_NE(status.out.find("suite=e2e"), std::string::npos) << status.out;
+  EXPECT_NE(status.out.find("priority:    3"), std::string::npos) << status.out;
+
+  const ProcessResult list = Hxdem({"list", "--state", "succeeded", "--label", "suite=e2e"});
+  EXPECT_EQ(list.exit_code, 0) << list.err;
+  EXPECT_NE(list.out.find(id), std::string::npos) << list.out;
+  EXPECT_NE(list.out.find("SUCCEEDED"), std::string::npos) << list.out;
+  const ProcessResult none = Hxdem({"list", "--label", "suite=other"});
+  EXPECT_EQ(none.exit_code, 0);
+  EXPECT_EQ(none.out.find(id), std::string::npos) << "the label filter must exclude the job";
+  EXPECT_EQ(Hxdem({"list", "--state", "bogus"}).exit_code, 1);
+
+  const ProcessResult table = Hxdem({"results", id});
+  EXPECT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_NE(table.out.find("Residence time"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("time scale K [-]"), std::string::npos) << table.out;
+
+  const ProcessResult json = Hxdem({"results", id, "--format", "json"});
+  EXPECT_EQ(json.exit_code, 0) << json.err;
+  EXPECT_NE(json.out.find("\"jobId\": \"" + id + "\""), std::string::npos) << json.out;
+  std::smatch sha;
+  ASSERT_TRUE(std::regex_search(json.out, sha, std::regex(R"re("sha256": "([0-9a-f]{64})")re"))) << json.out;
+
+  const ProcessResult csv = Hxdem({"results", id, "--format", "csv"});
+  EXPECT_EQ(csv.exit_code, 0) << csv.err;
+  EXPECT_EQ(FirstLine(csv.out), "section,item,quantity,value,unit");
+  EXPECT_NE(csv.out.find("stats,,time_scale,2000,\n"), std::string::npos) << csv.out;
+
+  const fs::path out = scratch_.path() / "result.h5";
+  const ProcessResult fetch = Hxdem({"fetch", id, "--out", out.string()}, 60);
+  EXPECT_EQ(fetch.exit_code, 0) << fetch.err;
+  EXPECT_NE(fetch.out.find("sha256 " + sha[1].str() + " verified"), std::string::npos) << fetch.out;
+  ASSERT_TRUE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(out.string() + ".part"));
+  const std::string h5 = ReadAll(out);
+  ASSERT_GE(h5.size(), 8u);
+  EXPECT_EQ(h5.substr(0, 8), std::string("\x89HDF\r\n\x1a\n", 8)) << "not an HDF5 file";
+
+  // A second watch of a finished job returns at once with its verdict.
+  const ProcessResult again = Hxdem({"watch", id});
+  EXPECT_EQ(again.exit_code, 0) << again.err;
+}
+
+// A retried submit (same request id, same case) must not queue a second run.
+TEST_F(ClientE2eTest, SubmitWithTheSameRequestIdIsIdempotent) {
+  StartDaemon();
+  const std::string path = CasePath(true);
+  const ProcessResult first = Hxdem({"submit", path, "--request-id", "e2e-retry-1"});
+  const ProcessResult second = Hxdem({"submit", path, "--request-id", "e2e-retry-1"});
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  ASSERT_EQ(second.exit_code, 0) << second.err;
+  EXPECT_EQ(FirstLine(first.out), FirstLine(second.out));
+  EXPECT_EQ(Hxdem({"cancel", FirstLine(first.out)}).exit_code, 0);
+}
+
+TEST_F(ClientE2eTest, CancelRunningJobEndsWatchWithExitFour) {
+  StartDaemon();
+  const ProcessResult submit = Hxdem({"submit", CasePath(true)});
+  ASSERT_EQ(submit.exit_code, 0) << submit.err;
+  const std::string id = FirstLine(submit.out);
+  ASSERT_TRUE(WaitForState(id, "RUNNING", 60)) << "job " << id << " never started";
+
+  std::string error;
+  std::optional<Child> watch = Child::Spawn({HXDEM_CLIENT_PATH, "watch", id, "--server", daemon_->address()},
+                                            {{"HXDEM_SERVER", std::nullopt}}, scratch_.path().string(), &error);
+  ASSERT_TRUE(watch.has_value()) << error;
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let the watch attach
+
+  const ProcessResult cancel = Hxdem({"cancel", id});
+  EXPECT_EQ(cancel.exit_code, 0) << cancel.err;
+  const ProcessResult watched = watch->Wait(30);
+  EXPECT_FALSE(watched.timed_out) << "watch did not end after the cancel";
+  EXPECT_EQ(watched.exit_code, 4) << watched.out << watched.err;
+  EXPECT_NE(watched.err.find("job " + id + " was CANCELLED"), std::string::npos) << watched.err;
+
+  EXPECT_TRUE(WaitForState(id, "CANCELLED", 10));
+  EXPECT_EQ(Hxdem({"results", id}).exit_code, 4);
+}
+
+}  // namespace
+}  // namespace hxdem::testing

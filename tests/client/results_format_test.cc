@@ -1,0 +1,106 @@
+#include "results_format.h"
+
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include <google/protobuf/util/json_util.h>
+#include <gtest/gtest.h>
+
+namespace hxdem::cli {
+namespace {
+
+hxdem::v1::JobResults Sample() {
+  hxdem::v1::JobResults r;
+  r.set_job_id("j-1");
+  r.set_tracers_total(10);
+  r.set_tracers_out(10);
+  r.set_mean_residence_time(1234.5);
+  auto* b = r.add_rt_profile();
+  b->set_label("No. 1, wall");
+  b->set_x0(0);
+  b->set_x1(0.1);
+  b->set_count(4);
+  b->set_mean(1.05);
+  b->set_min(0.98);
+  b->set_max(1.11);
+  auto* g = r.add_regions();
+  g->set_name("MFRC");
+  g->set_vz(-6.5e-4);
+  g->set_solid_fraction(0.564);
+  g->set_area(0.08);
+  auto* v = r.add_voidages();
+  v->set_name("areas 3-4");
+  v->set_voidage(0.594);
+  v->set_std_error(0.004);
+  v->set_samples(30);
+  auto* m = r.add_mass_balance();
+  m->set_z(0.4);
+  m->set_measured(1.01e-4);
+  m->set_expected(1.0e-4);
+  m->set_relative_error(0.01);
+  auto* s = r.mutable_stats();
+  s->set_particles(1600);
+  s->set_time_scale(300);
+  s->set_dt(2.5e-5);
+  s->set_steps(1000);
+  s->set_settle_steps(400);
+  s->set_discharge_steps(600);
+  return r;
+}
+
+TEST(ResultsFormatTest, TableShowsPaperUnits) {
+  const std::string t = FormatResultsTable(Sample());
+  EXPECT_NE(t.find("mean 1234.5 s physical, 10/10 tracers out"), std::string::npos) << t;
+  EXPECT_NE(t.find("No. 1, wall"), std::string::npos) << t;
+  EXPECT_NE(t.find("1.110"), std::string::npos) << t;
+  // -6.5e-4 m/s is shown as -6.50 in units of 1e-4 m/s.
+  EXPECT_NE(t.find("MFRC    0.00  -6.50"), std::string::npos) << t;
+  EXPECT_NE(t.find("59.4%"), std::string::npos) << t;  // voidage in percent
+  EXPECT_NE(t.find("1.00%"), std::string::npos) << t;  // mass-balance error
+  EXPECT_NE(t.find("time scale K [-]"), std::string::npos) << t;
+  EXPECT_NE(t.find("1000 (400 + 600)"), std::string::npos) << t;
+}
+
+TEST(ResultsFormatTest, EmptySectionsSaySo) {
+  hxdem::v1::JobResults r;
+  r.set_job_id("j-2");
+  const std::string t = FormatResultsTable(r);
+  EXPECT_NE(t.find("(no RT profile)"), std::string::npos);
+  EXPECT_NE(t.find("(no regions)"), std::string::npos);
+}
+
+TEST(ResultsFormatTest, CsvIsLongFormatInSiUnits) {
+  const std::string csv = FormatResultsCsv(Sample());
+  std::istringstream lines(csv);
+  std::string header;
+  std::getline(lines, header);
+  EXPECT_EQ(header, "section,item,quantity,value,unit");
+  EXPECT_NE(csv.find("\"No. 1, wall\",max_rt,1.11,\n"), std::string::npos) << csv;  // quoted label
+  EXPECT_NE(csv.find("region,MFRC,vz,-0.00065,m/s\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("voidage,areas 3-4,voidage,0.594,\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("stats,,time_scale,300,\n"), std::string::npos) << csv;
+  // Every row has exactly five fields (four commas outside quotes).
+  std::string line;
+  while (std::getline(lines, line)) {
+    int commas = 0;
+    bool quoted = false;
+    for (char c : line) {
+      if (c == '"') quoted = !quoted;
+      if (c == ',' && !quoted) ++commas;
+    }
+    EXPECT_EQ(commas, 4) << line;
+  }
+}
+
+TEST(ResultsFormatTest, JsonParsesBackToTheSameMessage) {
+  const hxdem::v1::JobResults r = Sample();
+  const std::string json = FormatResultsJson(r);
+  EXPECT_NE(json.find("\"meanResidenceTime\": 1234.5"), std::string::npos) << json;
+  hxdem::v1::JobResults back;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json, &back).ok());
+  EXPECT_EQ(back.SerializeAsString(), r.SerializeAsString());
+}
+
+}  // namespace
+}  // namespace hxdem::cli

@@ -1,0 +1,32 @@
+# Engine verification tests: physics against analytic values, determinism,
+# checkpoints and the engine's dependency rule. One executable per concept,
+# each linked only to the engine (no RPC, database or file-format code).
+set(HXDEM_ENGINE_TESTS
+  material_test
+  contact_normal_test
+  contact_oblique_test
+  rolling_friction_test
+  slide_to_roll_test
+  static_overlap_test
+  history_test
+  determinism_test
+  dt_test
+  thread_options_test
+  engine_purity_test
+)
+
+foreach(name IN LISTS HXDEM_ENGINE_TESTS)
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE hxdem_engine GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${HXDEM_WARNINGS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # Passive OpenMP waiting: on a shared, oversubscribed machine spinning
+  # threads starve each other (the 2-thread determinism run took 63 s instead
+  # of 3 s at load 13 on 2 cores). It changes no result, only the waiting.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30
+                       PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" LABELS engine)
+endforeach()
+
+# The purity test scans the engine's sources; point it at this checkout.
+get_filename_component(HXDEM_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
+target_compile_definitions(engine_purity_test PRIVATE HXDEM_SOURCE_DIR="${HXDEM_REPO_ROOT}")

@@ -1,0 +1,161 @@
+// Determinism: a bed of 2,400 spheres stepped with 1 and 2 OpenMP threads ends
+// in bitwise-identical states, and a run saved and restored midway into a
+// fresh Simulation ends bitwise-identical to the uninterrupted run (the
+// Box2D/Jolt determinism contract, see STYLE.md).
+//
+// Bed: paper spheres (d = 40 mm) on a jittered lattice with random velocities
+// (fixed seed) in a 0.8 m wide box with side walls at x = 0 and 0.8 m, a floor
+// at z = 0, and periodic depth y in [0, 0.164). The lattice gaps are 1 mm and
+// the velocities up to 1 m/s, so spheres collide everywhere at once while the
+// bed falls and compacts for 500 steps ("settled briefly"); then 2,000 more
+// steps are compared.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "engine_test_support.h"
+#include "hxdem/simulation.h"
+#include "hxdem/walls.h"
+
+namespace hxdem {
+namespace {
+
+using test::kRadius;
+
+constexpr int kSettleSteps = 500;
+constexpr int kSteps = 2000;
+constexpr double kWidth = 0.8, kDepth = 0.164;  // [m]
+
+std::unique_ptr<Simulation> BuildBed(int threads) {
+  SimulationOptions o;
+  o.threads = threads;
+  o.min_particles_per_thread = 1;  // use exactly `threads`
+  o.box.periodic[1] = true;
+  o.box.lo = Vec3(0, 0, 0);
+  o.box.hi = Vec3(0, kDepth, 0);
+  auto sim = std::make_unique<Simulation>(MaterialTable::PaperDefaults(), o);
+  sim->walls().push_back(Wall::Plane("floor", Vec3::Zero(), Vec3::UnitZ()));
+  sim->walls().push_back(Wall::Plane("left", Vec3::Zero(), Vec3::UnitX()));
+  sim->walls().push_back(Wall::Plane("right", Vec3(kWidth, 0, 0), -Vec3::UnitX()));
+  // Lattice pitch 41 mm with +-0.4 mm jitter: never overlapping.
+  std::mt19937_64 rng(12345);
+  std::uniform_real_distribution<double> jitter(-4e-4, 4e-4), speed(-1.0, 1.0);
+  const double pitch = 0.041;
+  const int nx = static_cast<int>((kWidth - 2 * kRadius) / pitch) + 1;  // 18
+  const int ny = static_cast<int>(kDepth / pitch + 1e-9);              // 4
+  int64_t id = 0;
+  for (int k = 0; id < 2400; ++k) {
+    for (int j = 0; j < ny && id < 2400; ++j) {
+      for (int i = 0; i < nx && id < 2400; ++i) {
+        const Vec3 x(kRadius + 0.002 + i * pitch + jitter(rng), (j + 0.5) * (kDepth / ny) + jitter(rng),
+                     kRadius + 0.002 + k * pitch + jitter(rng));
+        sim->particles().Add(id, x, kRadius, test::kCokeDensity, test::kCoke);
+        sim->particles().v.back() = Vec3(speed(rng), speed(rng), speed(rng));
+        sim->particles().w.back() = Vec3(speed(rng), speed(rng), speed(rng)) / kRadius;
+        ++id;
+      }
+    }
+  }
+  return sim;
+}
+
+// Bitwise comparison of the dynamic state (and the particle order, which the
+// spatial re-sort changes).
+void ExpectBitwiseEqual(const ParticleStore& a, const ParticleStore& b) {
+  ASSERT_EQ(a.size(), b.size());
+  const size_t n = a.size();
+  EXPECT_EQ(0, std::memcmp(a.id.data(), b.id.data(), n * sizeof(int64_t))) << "particle order differs";
+  EXPECT_EQ(0, std::memcmp(a.x.data(), b.x.data(), n * sizeof(Vec3))) << "positions differ";
+  EXPECT_EQ(0, std::memcmp(a.v.data(), b.v.data(), n * sizeof(Vec3))) << "velocities differ";
+  EXPECT_EQ(0, std::memcmp(a.w.data(), b.w.data(), n * sizeof(Vec3))) << "spins differ";
+  EXPECT_EQ(0, std::memcmp(a.f.data(), b.f.data(), n * sizeof(Vec3))) << "forces differ";
+}
+
+// The reference: one thread, uninterrupted. Built once for the suite.
+class DeterminismTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    reference_ = BuildBed(1).release();
+    ASSERT_TRUE(reference_->Prepare().ok());
+    reference_->Step(kSettleSteps);
+    midway_ = new SimulationState(reference_->SaveState(7));
+    reference_->Step(kSteps / 2);
+    halfway_ = new SimulationState(reference_->SaveState(8));
+    reference_->Step(kSteps / 2);
+  }
+  static void TearDownTestSuite() {
+    delete reference_;
+    delete midway_;
+    delete halfway_;
+  }
+  static Simulation* reference_;
+  static SimulationState* midway_;   // after settling
+  static SimulationState* halfway_;  // after settling + kSteps / 2
+};
+Simulation* DeterminismTest::reference_ = nullptr;
+SimulationState* DeterminismTest::midway_ = nullptr;
+SimulationState* DeterminismTest::halfway_ = nullptr;
+
+TEST_F(DeterminismTest, BedIsActive) {
+  // Guard against a vacuous comparison: the bed must have many contacts (about
+  // 1,000 at the end) and have rebuilt its lists, so history carry-over and
+  // the spatial re-sort are exercised.
+  const SimulationStats s = reference_->stats();
+  EXPECT_GT(s.active_contacts, 600);
+  EXPECT_GT(s.neighbour_builds, 40);  // 62: the re-sort (every 20 builds) ran
+  EXPECT_GT(reference_->KineticEnergy(), 0.0);
+}
+
+TEST_F(DeterminismTest, TwoThreadsMatchOneThreadBitwise) {
+  std::unique_ptr<Simulation> sim = BuildBed(2);
+  ASSERT_TRUE(sim->Prepare().ok());
+  ASSERT_EQ(sim->threads(), 2);
+  sim->Step(kSettleSteps + kSteps);
+  ExpectBitwiseEqual(sim->particles(), reference_->particles());
+  EXPECT_EQ(sim->stats().neighbour_builds, reference_->stats().neighbour_builds);
+  EXPECT_EQ(sim->KineticEnergy(), reference_->KineticEnergy());
+}
+
+TEST_F(DeterminismTest, SaveRestoreIntoFreshSimulationResumesBitwise) {
+  std::unique_ptr<Simulation> sim = BuildBed(2);
+  ASSERT_TRUE(sim->Prepare().ok());
+  ASSERT_TRUE(sim->RestoreState(*halfway_).ok());
+  EXPECT_EQ(sim->step_count(), kSettleSteps + kSteps / 2);
+  sim->Step(kSteps / 2);
+  ExpectBitwiseEqual(sim->particles(), reference_->particles());
+  EXPECT_EQ(sim->time(), reference_->time());
+  EXPECT_EQ(sim->SaveState().rng_state, 0u);
+}
+
+TEST_F(DeterminismTest, RestoredStateReproducesLaterCheckpoint) {
+  // Restore the earlier checkpoint, run to the later one, and compare the
+  // saved contact histories too.
+  std::unique_ptr<Simulation> sim = BuildBed(1);
+  ASSERT_TRUE(sim->Prepare().ok());
+  ASSERT_TRUE(sim->RestoreState(*midway_).ok());
+  sim->Step(kSteps / 2);
+  const SimulationState s = sim->SaveState(8);
+  ExpectBitwiseEqual(s.particles, halfway_->particles);
+  ASSERT_EQ(s.contacts.size(), halfway_->contacts.size());
+  for (size_t k = 0; k < s.contacts.size(); ++k) {
+    EXPECT_EQ(s.contacts[k].a, halfway_->contacts[k].a);
+    EXPECT_EQ(s.contacts[k].b, halfway_->contacts[k].b);
+    EXPECT_EQ(0, std::memcmp(&s.contacts[k].tangential, &halfway_->contacts[k].tangential, sizeof(Vec3)));
+  }
+  EXPECT_EQ(s.builds, halfway_->builds);
+}
+
+TEST_F(DeterminismTest, RestoreIntoMismatchedSimulationIsRefused) {
+  std::unique_ptr<Simulation> sim = BuildBed(1);
+  sim->walls().pop_back();
+  ASSERT_TRUE(sim->Prepare().ok());
+  const Status st = sim->RestoreState(*midway_);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("walls"), std::string::npos) << st.message();
+}
+
+}  // namespace
+}  // namespace hxdem

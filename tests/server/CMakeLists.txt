@@ -1,0 +1,42 @@
+# Server tests: one executable per test file, each built only when the library
+# it tests is part of this build.
+
+if(TARGET hxdem_store)
+  add_executable(store_test store_test.cc)
+  target_link_libraries(store_test PRIVATE hxdem_store GTest::gtest_main)
+  target_compile_options(store_test PRIVATE ${HXDEM_WARNINGS})
+  gtest_discover_tests(store_test)
+endif()
+
+# Result files (server/runner/): built from hand-made StudyResults, no
+# simulation. Needs the engine only to link StudyConfig's defaults.
+if(TARGET hxdem_results AND TARGET hxdem_engine)
+  add_executable(results_test results_test.cc)
+  target_link_libraries(results_test PRIVATE hxdem_results hxdem_engine GTest::gtest_main)
+  target_compile_options(results_test PRIVATE ${HXDEM_WARNINGS})
+  gtest_discover_tests(results_test)
+endif()
+
+# The gRPC service (server/service/) against a real server on a loopback port.
+# Most tests inject a scripted runner; the EngineServiceTest cases run the
+# real engine and are compiled in only when the runner library exists.
+if(TARGET hxdem_service)
+  add_executable(service_test service_test.cc)
+  target_link_libraries(service_test PRIVATE hxdem_service GTest::gtest_main)
+  if(TARGET hxdem_engine_job_runner)
+    target_link_libraries(service_test PRIVATE hxdem_engine_job_runner)
+    target_compile_definitions(service_test PRIVATE HXDEM_HAVE_ENGINE_RUNNER=1)
+  endif()
+  target_compile_options(service_test PRIVATE ${HXDEM_WARNINGS})
+  gtest_discover_tests(service_test DISCOVERY_TIMEOUT 30)
+endif()
+
+# hxdemd as a child process: kill -9 and restart, SIGTERM, flags.
+if(TARGET hxdemd)
+  add_executable(restart_test restart_test.cc)
+  target_link_libraries(restart_test PRIVATE hxdem_proto hxdem_case hxdem_store GTest::gtest_main)
+  target_compile_definitions(restart_test PRIVATE HXDEMD_PATH="$<TARGET_FILE:hxdemd>")
+  target_compile_options(restart_test PRIVATE ${HXDEM_WARNINGS})
+  add_dependencies(restart_test hxdemd)
+  gtest_discover_tests(restart_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
+endif()

@@ -1,0 +1,380 @@
+// hxdemd as a process: crash recovery and clean shutdown.
+//
+// Starts the real daemon (HXDEMD_PATH, a compile definition) on port 0 with a
+// temporary data directory, reads the bound port from its first stdout line,
+// and talks to it with a real gRPC client. Needs the engine: the job is the
+// tiny case of the brief (~150 particles, a few seconds).
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <bit>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <thread>
+
+#include <grpcpp/generic/generic_stub.h>
+#include <grpcpp/grpcpp.h>
+
+#include "hxdem/case/case_file.h"
+#include "hxdem/v1/service.grpc.pb.h"
+#include "server/store/job_store.h"
+
+#ifndef HXDEMD_PATH
+#error "HXDEMD_PATH must name the hxdemd binary (set by tests/server/CMakeLists.txt)"
+#endif
+
+namespace hxdem::server {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kTinyCaseJson = R"({
+  "name": "tiny",
+  "particles": {"diameter": 0.04},
+  "exchanger": {"width": 0.3, "height": 0.2, "depth": 0.1, "periodicDepth": true,
+                "fillHeight": 0.45},
+  "tubes": [{"x": 0.15, "z": 0.1, "diameter": 0.06}],
+  "timeScale": 2000
+})";
+
+// A running hxdemd child process.
+class Daemon {
+ public:
+  // Starts hxdemd on 127.0.0.1:0 over `data_dir`; false (with a message in
+  // *error) if it does not print its address within 30 s.
+  bool Start(const std::string& data_dir, std::string* error) {
+    int out[2];
+    if (pipe(out) != 0) {
+      *error = std::string("pipe: ") + std::strerror(errno);
+      return false;
+    }
+    pid_ = fork();
+    if (pid_ == 0) {
+      dup2(out[1], STDOUT_FILENO);
+      close(out[0]);
+      close(out[1]);
+      execl(HXDEMD_PATH, "hxdemd", "--listen", "127.0.0.1:0", "--data-dir", data_dir.c_str(),
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    close(out[1]);
+    // Kept open while the child lives, so its stdout never hits a closed pipe.
+    stdout_fd_ = out[0];
+    std::string text;
+    const auto until = Clock::now() + 30s;
+    while (Clock::now() < until && text.find('\n') == std::string::npos) {
+      pollfd p{stdout_fd_, POLLIN, 0};
+      if (poll(&p, 1, 100) <= 0) continue;
+      char buffer[256];
+      const ssize_t n = read(stdout_fd_, buffer, sizeof buffer);
+      if (n <= 0) break;
+      text.append(buffer, static_cast<size_t>(n));
+    }
+    const std::string marker = "listening on 127.0.0.1:";
+    const size_t at = text.find(marker);
+    if (at == std::string::npos) {
+      *error = "hxdemd printed no address; its stdout was: \"" + text + "\"";
+      return false;
+    }
+    port_ = std::stoi(text.substr(at + marker.size()));
+    return port_ > 0;
+  }
+
+  // Sends `signal` and waits up to `timeout` for the exit; the wait status,
+  // or -1 on timeout (the child is then killed).
+  int Stop(int signal, std::chrono::seconds timeout) {
+    if (pid_ <= 0) return -1;
+    kill(pid_, signal);
+    const auto until = Clock::now() + timeout;
+    int status = 0;
+    while (Clock::now() < until) {
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        close(stdout_fd_);
+        return status;
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+    kill(pid_, SIGKILL);
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+    close(stdout_fd_);
+    return -1;
+  }
+
+  ~Daemon() {
+    if (pid_ > 0) Stop(SIGKILL, 5s);
+  }
+
+  std::shared_ptr<grpc::Channel> Channel() const {
+    return grpc::CreateChannel("127.0.0.1:" + std::to_string(port_),
+                               grpc::InsecureChannelCredentials());
+  }
+  std::unique_ptr<v1::Simulations::Stub> Connect() const {
+    return v1::Simulations::NewStub(Channel());
+  }
+
+ private:
+  pid_t pid_ = -1;
+  int stdout_fd_ = -1;
+  int port_ = 0;
+};
+
+class RestartTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("hxdem_restart_test_" + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::vector<casefile::Violation> errors;
+    ASSERT_TRUE(casefile::ParseCaseJson(kTinyCaseJson, &case_, &errors))
+        << casefile::FormatViolations(errors);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
+  }
+
+  static std::string Submit(v1::Simulations::Stub* stub, const v1::Case& c,
+                            const std::string& request_id) {
+    v1::SubmitJobRequest request;
+    *request.mutable_case_() = c;
+    request.set_request_id(request_id);
+    v1::Job job;
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + 10s);
+    grpc::Status s = stub->SubmitJob(&context, request, &job);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    return job.id();
+  }
+
+  // Polls GetJob until `pred` holds or `timeout` passes; the last Job seen.
+  template <typename Pred>
+  static bool WaitFor(v1::Simulations::Stub* stub, const std::string& id, Pred pred,
+                      std::chrono::seconds timeout, v1::Job* job) {
+    const auto until = Clock::now() + timeout;
+    while (Clock::now() < until) {
+      v1::GetJobRequest request;
+      request.set_job_id(id);
+      grpc::ClientContext context;
+      context.set_deadline(std::chrono::system_clock::now() + 5s);
+      if (stub->GetJob(&context, request, job).ok() && pred(*job)) return true;
+      std::this_thread::sleep_for(20ms);
+    }
+    return false;
+  }
+
+  static bool Finished(const v1::Job& j) {
+    return j.state() == v1::JOB_STATE_SUCCEEDED || j.state() == v1::JOB_STATE_FAILED ||
+           j.state() == v1::JOB_STATE_CANCELLED;
+  }
+  // Running and past the fill: killing now interrupts real work.
+  static bool Simulating(const v1::Job& j) {
+    return j.state() == v1::JOB_STATE_RUNNING && j.progress().step() > 0;
+  }
+
+  static v1::JobResults Results(v1::Simulations::Stub* stub, const std::string& id) {
+    v1::GetResultsRequest request;
+    request.set_job_id(id);
+    v1::JobResults results;
+    grpc::ClientContext context;
+    grpc::Status s = stub->GetResults(&context, request, &results);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    return results;
+  }
+
+  std::filesystem::path dir_;
+  v1::Case case_;
+};
+
+TEST_F(RestartTest, KilledJobRerunsAfterRestartAndMatchesAnUninterruptedRun) {
+  std::string error;
+  std::string interrupted_id;
+  {
+    Daemon first;
+    ASSERT_TRUE(first.Start(dir_.string(), &error)) << error;
+    auto stub = first.Connect();
+    interrupted_id = Submit(stub.get(), case_, "interrupted");
+    v1::Job job;
+    ASSERT_TRUE(WaitFor(stub.get(), interrupted_id, Simulating, 60s, &job))
+        << "job never got going; state " << v1::JobState_Name(job.state());
+    const int status = first.Stop(SIGKILL, 10s);
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+  }
+
+  Daemon second;
+  ASSERT_TRUE(second.Start(dir_.string(), &error)) << error;
+  auto stub = second.Connect();
+  v1::Job resumed;
+  ASSERT_TRUE(WaitFor(stub.get(), interrupted_id, Finished, 120s, &resumed));
+  ASSERT_EQ(resumed.state(), v1::JOB_STATE_SUCCEEDED) << resumed.error();
+  EXPECT_EQ(resumed.attempts(), 2);
+
+  // The same case again, never interrupted.
+  const std::string fresh_id = Submit(stub.get(), case_, "uninterrupted");
+  ASSERT_NE(fresh_id, interrupted_id);
+  v1::Job fresh;
+  ASSERT_TRUE(WaitFor(stub.get(), fresh_id, Finished, 120s, &fresh));
+  ASSERT_EQ(fresh.state(), v1::JOB_STATE_SUCCEEDED) << fresh.error();
+  EXPECT_EQ(fresh.attempts(), 1);
+
+  const v1::JobResults a = Results(stub.get(), interrupted_id);
+  const v1::JobResults b = Results(stub.get(), fresh_id);
+  ASSERT_GT(a.tracers_size(), 0);
+  ASSERT_EQ(a.tracers_size(), b.tracers_size());
+  for (int i = 0; i < a.tracers_size(); ++i) {
+    // Bitwise: NaN (a tracer that never left) must match NaN too.
+    EXPECT_EQ(a.tracers(i).id(), b.tracers(i).id()) << i;
+    EXPECT_EQ(std::bit_cast<uint64_t>(a.tracers(i).x0()), std::bit_cast<uint64_t>(b.tracers(i).x0()))
+        << i;
+    EXPECT_EQ(std::bit_cast<uint64_t>(a.tracers(i).time()),
+              std::bit_cast<uint64_t>(b.tracers(i).time()))
+        << "tracer " << a.tracers(i).id();
+    EXPECT_EQ(std::bit_cast<uint64_t>(a.tracers(i).rt()), std::bit_cast<uint64_t>(b.tracers(i).rt()))
+        << i;
+  }
+  EXPECT_EQ(std::bit_cast<uint64_t>(a.mean_residence_time()),
+            std::bit_cast<uint64_t>(b.mean_residence_time()));
+  EXPECT_EQ(a.stats().steps(), b.stats().steps());
+  EXPECT_EQ(a.stats().case_hash(), b.stats().case_hash());
+
+  const int status = second.Stop(SIGTERM, 10s);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+}
+
+TEST_F(RestartTest, SigtermRequeuesTheRunningJobAndExitsZero) {
+  std::string error;
+  Daemon daemon;
+  ASSERT_TRUE(daemon.Start(dir_.string(), &error)) << error;
+  auto stub = daemon.Connect();
+  v1::Case slow = case_;
+  slow.set_time_scale(100);  // a discharge far longer than the test waits
+  const std::string id = Submit(stub.get(), slow, "");
+  v1::Job job;
+  ASSERT_TRUE(WaitFor(stub.get(), id, Simulating, 60s, &job));
+  // An idle connection only closes when its client next polls it, so the
+  // server would wait out its 5 s grace period for it; a CLI client exits.
+  stub.reset();
+
+  const auto start = Clock::now();
+  const int status = daemon.Stop(SIGTERM, 10s);
+  EXPECT_LT(Clock::now() - start, 2s);  // the job stops within ~0.2 s
+  ASSERT_TRUE(WIFEXITED(status)) << status;
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+
+  // The store says QUEUED: not cancelled, not failed, ready to resume.
+  auto store = JobStore::Open((dir_ / "jobs.sqlite").string());
+  ASSERT_TRUE(store.ok()) << store.status().message();
+  Result<JobRecord> record = (*store)->Get(id);
+  ASSERT_TRUE(record.ok()) << record.status().message();
+  EXPECT_EQ(record->state, JobState::kQueued);
+  EXPECT_TRUE(record->error.empty()) << record->error;
+  EXPECT_EQ(record->attempts, 1);
+}
+
+// The bytes of a ByteBuffer.
+std::string Bytes(const grpc::ByteBuffer& buffer) {
+  std::vector<grpc::Slice> slices;
+  std::string out;
+  if (!buffer.Dump(&slices).ok()) return out;
+  for (const grpc::Slice& s : slices) out.append(reinterpret_cast<const char*>(s.begin()), s.size());
+  return out;
+}
+
+// Waits for the next completion-queue event; false on failure or timeout.
+bool Next(grpc::CompletionQueue* cq) {
+  void* tag = nullptr;
+  bool ok = false;
+  return cq->AsyncNext(&tag, &ok, std::chrono::system_clock::now() + 10s) ==
+             grpc::CompletionQueue::NextStatus::GOT_EVENT &&
+         ok;
+}
+
+// grpc.health.v1 and server reflection, spoken with a generic stub and
+// hand-encoded messages (Debian ships neither service's .proto files).
+TEST_F(RestartTest, HealthCheckAndReflectionAreServed) {
+  std::string error;
+  Daemon daemon;
+  ASSERT_TRUE(daemon.Start(dir_.string(), &error)) << error;
+  auto channel = daemon.Channel();
+  grpc::GenericStub stub(channel);
+  grpc::CompletionQueue cq;
+  {
+    // HealthCheckRequest{service: ""} is empty; SERVING is field 1 = 1.
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + 10s);
+    grpc::ByteBuffer request(nullptr, 0);
+    auto call = stub.PrepareUnaryCall(&context, "/grpc.health.v1.Health/Check", request, &cq);
+    call->StartCall();
+    grpc::ByteBuffer response;
+    grpc::Status status;
+    call->Finish(&response, &status, reinterpret_cast<void*>(1));
+    ASSERT_TRUE(Next(&cq));
+    ASSERT_TRUE(status.ok()) << status.error_message();
+    EXPECT_EQ(Bytes(response), std::string("\x08\x01", 2));
+  }
+  {
+    // ServerReflectionRequest{list_services: ""}: field 7, length 0.
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + 10s);
+    auto call = stub.PrepareCall(
+        &context, "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo", &cq);
+    call->StartCall(reinterpret_cast<void*>(1));
+    ASSERT_TRUE(Next(&cq));
+    grpc::Slice slice(std::string("\x3a\x00", 2));
+    grpc::ByteBuffer request(&slice, 1);
+    call->Write(request, reinterpret_cast<void*>(2));
+    ASSERT_TRUE(Next(&cq));
+    grpc::ByteBuffer response;
+    call->Read(&response, reinterpret_cast<void*>(3));
+    ASSERT_TRUE(Next(&cq));
+    EXPECT_NE(Bytes(response).find("hxdem.v1.Simulations"), std::string::npos);
+    call->WritesDone(reinterpret_cast<void*>(4));
+    ASSERT_TRUE(Next(&cq));
+    grpc::Status status;
+    call->Finish(&status, reinterpret_cast<void*>(5));
+    ASSERT_TRUE(Next(&cq));
+    EXPECT_TRUE(status.ok()) << status.error_message();
+  }
+  cq.Shutdown();
+  void* tag;
+  bool ok;
+  while (cq.Next(&tag, &ok)) {
+  }
+}
+
+TEST_F(RestartTest, HelpExitsZeroAndBadFlagExitsTwo) {
+  pid_t pid = fork();
+  if (pid == 0) {
+    int null = open("/dev/null", O_WRONLY);
+    dup2(null, STDOUT_FILENO);
+    execl(HXDEMD_PATH, "hxdemd", "--help", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+
+  pid = fork();
+  if (pid == 0) {
+    int null = open("/dev/null", O_WRONLY);
+    dup2(null, STDERR_FILENO);
+    execl(HXDEMD_PATH, "hxdemd", "--workers", "0", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2);
+}
+
+}  // namespace
+}  // namespace hxdem::server
