@@ -25,7 +25,7 @@ find_package(OpenMP REQUIRED)
 find_package(Threads REQUIRED)
 
 # Dependencies point inward: engine <- server (and local runner); proto <- server, client.
-foreach(dir engine proto server client bench)
+foreach(dir common engine proto server client bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

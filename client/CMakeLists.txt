@@ -1,16 +1,17 @@
 # The `hxdem` command-line client. It depends on the generated protos and the
 # case library only, never on the engine (see docs in client/README.md).
 
-# Proto-free building blocks (argument parsing, progress bar, tables, SHA-256):
+# Proto-free building blocks (argument parsing, progress bar, tables):
 # a library of their own so their unit tests build even before the protos do.
 add_library(hxdem_cli_core STATIC
   args.cc
   progress_bar.cc
   request_id.cc
-  sha256.cc
   text_table.cc
 )
 target_include_directories(hxdem_cli_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# SHA-256 for `hxdem fetch` comes from common/, shared with the server.
+target_link_libraries(hxdem_cli_core PUBLIC hxdem_common)
 target_compile_options(hxdem_cli_core PRIVATE ${HXDEM_WARNINGS})
 
 if(TARGET hxdem_proto AND TARGET hxdem_case)

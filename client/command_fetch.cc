@@ -13,7 +13,7 @@
 #include <system_error>
 
 #include "commands.h"
-#include "sha256.h"
+#include "hxdem/common/sha256.h"
 
 namespace hxdem::cli {
 namespace {
@@ -73,7 +73,7 @@ CommandStatus RunFetch(const FetchArgs& args, Session& session, const Io& io) {
   std::unique_ptr<grpc::ClientReader<hxdem::v1::ArtifactChunk>> reader =
       session.stub().DownloadArtifact(&ctx, request);
 
-  Sha256 hash;
+  common::Sha256 hash;
   int64_t written = 0;
   int64_t expected_size = -1;
   std::string expected_sha;
@@ -119,7 +119,7 @@ CommandStatus RunFetch(const FetchArgs& args, Session& session, const Io& io) {
                                                 std::to_string(written) + " of " + std::to_string(expected_size) +
                                                 " bytes; run the fetch again"};
   }
-  const std::string actual_sha = Sha256::ToHex(hash.Final());
+  const std::string actual_sha = hash.FinalHex();
   if (actual_sha != expected_sha) {
     return CliError{ExitCode::kServerError, "download of job " + args.job_id + " failed its checksum: SHA-256 " +
                                                 actual_sha + ", the server announced " + expected_sha +

@@ -1,19 +1,27 @@
 // `hxdem status`, `hxdem list`, `hxdem cancel`: one unary call each.
 
+#include <string>
 #include <vector>
 
 #include "commands.h"
 #include "job_format.h"
 
 namespace hxdem::cli {
+namespace {
+
+using Stub = hxdem::v1::Simulations::Stub;
+
+}  // namespace
+
+grpc::Status LookUpJob(Session& session, const std::string& job_id, hxdem::v1::Job* job) {
+  hxdem::v1::GetJobRequest request;
+  request.set_job_id(job_id);
+  return session.Unary(&Stub::GetJob, request, job);
+}
 
 CommandStatus RunStatus(const StatusArgs& args, Session& session, const Io& io) {
-  grpc::ClientContext ctx;
-  session.PrepareUnary(&ctx);
-  hxdem::v1::GetJobRequest request;
-  request.set_job_id(args.job_id);
   hxdem::v1::Job job;
-  const grpc::Status status = session.stub().GetJob(&ctx, request, &job);
+  const grpc::Status status = LookUpJob(session, args.job_id, &job);
   if (!status.ok()) return session.ErrorFrom(status, RpcKind::kOther, "look up job " + args.job_id);
   io.out << FormatJobDetail(job);
   return std::nullopt;
@@ -36,10 +44,8 @@ CommandStatus RunList(const ListArgs& args, Session& session, const Io& io) {
   std::string next_token;
   // --all follows the tokens to the last page; otherwise one page.
   for (;;) {
-    grpc::ClientContext ctx;
-    session.PrepareUnary(&ctx);
     hxdem::v1::ListJobsResponse response;
-    const grpc::Status status = session.stub().ListJobs(&ctx, request, &response);
+    const grpc::Status status = session.Unary(&Stub::ListJobs, request, &response);
     if (!status.ok()) return session.ErrorFrom(status, RpcKind::kOther, "list jobs");
     jobs.insert(jobs.end(), response.jobs().begin(), response.jobs().end());
     next_token = response.next_page_token();
@@ -58,12 +64,10 @@ CommandStatus RunList(const ListArgs& args, Session& session, const Io& io) {
 }
 
 CommandStatus RunCancel(const CancelArgs& args, Session& session, const Io& io) {
-  grpc::ClientContext ctx;
-  session.PrepareUnary(&ctx);
   hxdem::v1::CancelJobRequest request;
   request.set_job_id(args.job_id);
   hxdem::v1::Job job;
-  const grpc::Status status = session.stub().CancelJob(&ctx, request, &job);
+  const grpc::Status status = session.Unary(&Stub::CancelJob, request, &job);
   if (!status.ok()) return session.ErrorFrom(status, RpcKind::kOther, "cancel job " + args.job_id);
   if (job.state() == hxdem::v1::JOB_STATE_CANCELLED) {
     io.out << "job " << job.id() << " CANCELLED\n";
@@ -77,12 +81,8 @@ CommandStatus RunCancel(const CancelArgs& args, Session& session, const Io& io) 
 }
 
 CliError NotReadyError(const std::string& job_id, const grpc::Status& refusal, Session& session) {
-  grpc::ClientContext ctx;
-  session.PrepareUnary(&ctx);
-  hxdem::v1::GetJobRequest request;
-  request.set_job_id(job_id);
   hxdem::v1::Job job;
-  if (!session.stub().GetJob(&ctx, request, &job).ok()) {
+  if (!LookUpJob(session, job_id, &job).ok()) {
     return {ExitCode::kServerError, refusal.error_message()};
   }
   switch (job.state()) {

@@ -6,12 +6,10 @@
 namespace hxdem::cli {
 
 CommandStatus RunResults(const ResultsArgs& args, Session& session, const Io& io) {
-  grpc::ClientContext ctx;
-  session.PrepareUnary(&ctx);
   hxdem::v1::GetResultsRequest request;
   request.set_job_id(args.job_id);
   hxdem::v1::JobResults results;
-  const grpc::Status status = session.stub().GetResults(&ctx, request, &results);
+  const grpc::Status status = session.Unary(&hxdem::v1::Simulations::Stub::GetResults, request, &results);
   if (status.error_code() == grpc::StatusCode::FAILED_PRECONDITION) {
     return NotReadyError(args.job_id, status, session);
   }

@@ -36,9 +36,7 @@ CommandStatus RunSubmit(const SubmitArgs& args, Session& session, const Io& io) 
   // shutdown") than the first try ("connection refused"): keep the first.
   std::optional<grpc::Status> first_unavailable;
   for (size_t attempt = 0;; ++attempt) {
-    grpc::ClientContext ctx;
-    session.PrepareUnary(&ctx);
-    status = session.stub().SubmitJob(&ctx, request, &job);
+    status = session.Unary(&hxdem::v1::Simulations::Stub::SubmitJob, request, &job);
     if (status.error_code() != grpc::StatusCode::UNAVAILABLE) break;
     if (!first_unavailable) first_unavailable = status;
     if (attempt >= std::size(kRetryDelays)) {

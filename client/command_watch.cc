@@ -81,12 +81,8 @@ CommandStatus WatchUntilDone(const std::string& job_id, Session& session, const 
   if (!status.ok()) return session.ErrorFrom(status, RpcKind::kOther, "watch job " + job_id);
 
   // The stream ended cleanly without a terminal Job: ask once more.
-  grpc::ClientContext get_ctx;
-  session.PrepareUnary(&get_ctx);
-  hxdem::v1::GetJobRequest get;
-  get.set_job_id(job_id);
   hxdem::v1::Job job;
-  const grpc::Status got = session.stub().GetJob(&get_ctx, get, &job);
+  const grpc::Status got = LookUpJob(session, job_id, &job);
   if (!got.ok()) return session.ErrorFrom(got, RpcKind::kOther, "look up job " + job_id);
   return Outcome(job, &bar);
 }

@@ -47,6 +47,9 @@ CommandStatus LoadCase(const std::string& path, hxdem::v1::Case* out);
 // kInvalidCase: "PATH is not a valid case (N problems):" then one line each.
 CliError InvalidCaseError(const std::string& path, const std::vector<casefile::Violation>& violations);
 
+// GetJob for `job_id` as one unary call (deadline, fail fast).
+grpc::Status LookUpJob(Session& session, const std::string& job_id, hxdem::v1::Job* job);
+
 // When results or an artifact are refused (FAILED_PRECONDITION), looks the job
 // up to say why in exit-code terms: kJobFailed with the reason, kJobCancelled,
 // or kServerError naming the state and what to do.

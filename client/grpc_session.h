@@ -40,6 +40,18 @@ class Session {
   // Prepares `ctx` for a server stream: fail fast, no overall deadline.
   void PrepareStream(grpc::ClientContext* ctx) const;
 
+  // One unary call on a fresh context prepared by PrepareUnary, e.g.
+  //   session.Unary(&hxdem::v1::Simulations::Stub::GetJob, request, &job);
+  // Each call needs its own context (gRPC forbids reuse), hence one here.
+  template <typename Request, typename Response>
+  grpc::Status Unary(grpc::Status (hxdem::v1::Simulations::Stub::*rpc)(grpc::ClientContext*, const Request&,
+                                                                        Response*),
+                     const Request& request, Response* response) {
+    grpc::ClientContext ctx;
+    PrepareUnary(&ctx);
+    return (stub_.get()->*rpc)(&ctx, request, response);
+  }
+
   // The error for a failed call. `action` names what was attempted, e.g.
   // "submit the case", for the message.
   CliError ErrorFrom(const grpc::Status& status, RpcKind kind, const std::string& action) const;

@@ -20,11 +20,11 @@ if(TARGET hxdem_proto AND TARGET hxdem_case AND TARGET hxdem_store)
   add_library(hxdem_service STATIC
     service/daemon_flags.cc
     service/download_reactor.cc
+    service/file_digest.cc
     service/grpc_status.cc
     service/job_channel.cc
     service/job_manager.cc
     service/job_proto.cc
-    service/sha256.cc
     service/simulations_service.cc
     service/watch_reactor.cc
   )
@@ -32,7 +32,7 @@ if(TARGET hxdem_proto AND TARGET hxdem_case AND TARGET hxdem_store)
     ${PROJECT_SOURCE_DIR}
     ${PROJECT_SOURCE_DIR}/engine/include
   )
-  target_link_libraries(hxdem_service PUBLIC hxdem_proto hxdem_case hxdem_store gRPC::grpc++
+  target_link_libraries(hxdem_service PUBLIC hxdem_proto hxdem_case hxdem_store hxdem_common gRPC::grpc++
                                               Eigen3::Eigen Threads::Threads)
   target_compile_options(hxdem_service PRIVATE ${HXDEM_WARNINGS})
 

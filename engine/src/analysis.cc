@@ -37,37 +37,74 @@ double SphereRectVolume(const Vec3& c, double r, const Rect& rect) {
     return 0.0;
   }
   const double a = rect.x0 - c[0], b = rect.x1 - c[0];
+  const bool x_inside = a <= -r && b >= r;
+  if (x_inside && rect.z0 <= c[2] - r && rect.z1 >= c[2] + r) return 4.0 / 3.0 * M_PI * r * r * r;
   // Substituting z - zc = r sin(t) makes the integrand smooth except where the
   // slice circle touches a vertical edge (cos t = |edge| / r): split there.
   const double ta = std::asin(std::clamp((rect.z0 - c[2]) / r, -1.0, 1.0));
   const double tb = std::asin(std::clamp((rect.z1 - c[2]) / r, -1.0, 1.0));
   double cuts[6] = {ta, 0, 0, 0, 0, 0};
+  bool tangent[6] = {false, false, false, false, false, false};  // a slice circle touches an edge there
   int nc = 1;
   for (double e : {a, b}) {
     if (std::abs(e) < r) {
       const double t = std::acos(std::abs(e) / r);
       for (double s : {-t, t}) {
-        if (s > ta && s < tb) cuts[nc++] = s;
+        if (s > ta && s < tb) {
+          tangent[nc] = true;
+          cuts[nc++] = s;
+        }
       }
     }
   }
   cuts[nc++] = tb;
   // Insertion sort of at most 6 values (std::sort trips -Warray-bounds here).
   for (int i = 1; i < nc; ++i) {
-    for (int j = i; j > 0 && cuts[j] < cuts[j - 1]; --j) std::swap(cuts[j], cuts[j - 1]);
+    for (int j = i; j > 0 && cuts[j] < cuts[j - 1]; --j) {
+      std::swap(cuts[j], cuts[j - 1]);
+      std::swap(tangent[j], tangent[j - 1]);
+    }
   }
+  // Antiderivative of the whole-disc slice volume pi r^3 cos^3 t.
+  auto whole = [r](double t) {
+    const double s = std::sin(t);
+    return M_PI * r * r * r * (s - s * s * s / 3.0);
+  };
   double volume = 0.0;
   for (int k = 0; k + 1 < nc; ++k) {
     const double lo = cuts[k], hi = cuts[k + 1];
     if (hi <= lo) continue;
-    const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
-    double sum = 0.0;
-    for (int q = 0; q < 8; ++q) {
-      const double t = mid + half * kGlX[q];
-      const double rho = r * std::cos(t);
-      sum += kGlW[q] * DiscStripArea(a, b, rho) * rho;  // dz = r cos t dt = rho dt
+    const double rho_mid = r * std::cos(0.5 * (lo + hi));
+    if (a <= -rho_mid && b >= rho_mid) {  // the disc slices lie inside [a, b]
+      volume += whole(hi) - whole(lo);
+      continue;
     }
-    volume += sum * half;
+    // Where a slice circle touches an edge the integrand behaves like
+    // |t - t*|^(3/2). The panel is cut in three; on a piece that ends at such
+    // a point t = t* -+ L u^2 turns it into u^3 times a smooth function, which
+    // Gauss-Legendre integrates to rounding.
+    constexpr int kPieces = 3;
+    const double len = (hi - lo) / kPieces;
+    double sum = 0.0;
+    for (int piece = 0; piece < kPieces; ++piece) {
+      const double p0 = lo + piece * len;
+      const bool at_lo = piece == 0 && tangent[k];
+      const bool at_hi = piece == kPieces - 1 && tangent[k + 1];
+      for (int q = 0; q < 8; ++q) {
+        const double u = 0.5 * (1.0 + kGlX[q]);
+        double t = p0 + len * u, jac = len;
+        if (at_lo) {
+          t = p0 + len * u * u;
+          jac = 2.0 * len * u;
+        } else if (at_hi) {
+          t = p0 + len - len * u * u;
+          jac = 2.0 * len * u;
+        }
+        const double rho = r * std::cos(t);
+        sum += kGlW[q] * DiscStripArea(a, b, rho) * rho * jac;  // dz = r cos t dt = rho dt
+      }
+    }
+    volume += 0.5 * sum;
   }
   return volume;
 }
@@ -84,7 +121,7 @@ void FieldAccumulator::Sample(const ParticleStore& p, double velocity_scale) {
   const int64_t n = static_cast<int64_t>(p.size());
   std::vector<int32_t> cell(size_t(n) * kSlots, -1);
   std::vector<double> vol(size_t(n) * kSlots, 0.0);
-#pragma omp parallel for schedule(dynamic, 512)
+#pragma omp parallel for schedule(dynamic, 512) num_threads(threads_ > 0 ? threads_ : omp_get_max_threads())
   for (int64_t i = 0; i < n; ++i) {
     const Vec3& x = p.x[i];
     const double r = p.radius[i];
@@ -168,7 +205,7 @@ void AreaAccumulator::Sample(const ParticleStore& p, double velocity_scale) {
   const size_t na = areas_.size();
   // Per particle and area, volume inside; then a serial sum in particle order.
   std::vector<double> vol(size_t(n) * na, 0.0);
-#pragma omp parallel for schedule(dynamic, 512)
+#pragma omp parallel for schedule(dynamic, 512) num_threads(threads_ > 0 ? threads_ : omp_get_max_threads())
   for (int64_t i = 0; i < n; ++i) {
     for (size_t a = 0; a < na; ++a) {
       double v = 0.0;

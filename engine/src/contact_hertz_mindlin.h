@@ -48,7 +48,7 @@ struct NormalTangentialForce {
   double sn = 0;    // normal stiffness S_n [N/m] (for the EPSD rolling spring)
 };
 
-inline NormalTangentialForce HertzMindlin(const Vec3& n, double delta, const Vec3& v_rel,
+[[gnu::always_inline]] inline NormalTangentialForce HertzMindlin(const Vec3& n, double delta, const Vec3& v_rel,
                                           double r_eff, double m_eff, const ContactCoeffs& c,
                                           RestitutionMode mode, double dt, Vec3& xi) {
   const double vn = v_rel.dot(n);

@@ -24,9 +24,16 @@ struct Periodicity {
   double inv_length[3] = {0, 0, 0};
   explicit Periodicity(const PeriodicBox& box);
   Periodicity() = default;
+  // REQUIRES: |d| < 1.5 length along periodic axes (positions are wrapped at
+  // every rebuild and move less than the skin between rebuilds).
   void MinimumImage(Vec3& d) const {
     for (int a = 0; a < 3; ++a) {
-      if (on[a]) d[a] -= length[a] * std::nearbyint(d[a] * inv_length[a]);
+      if (!on[a]) continue;
+      if (d[a] > 0.5 * length[a]) {
+        d[a] -= length[a];
+      } else if (d[a] < -0.5 * length[a]) {
+        d[a] += length[a];
+      }
     }
   }
 };

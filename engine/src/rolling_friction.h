@@ -8,14 +8,26 @@
 namespace hxdem::internal {
 
 // Constant directional torque, the paper's eq. (6) in EDEM's standard form
-// (type A): tau_i = -mu_r |F_n| r_c w_i / |w_i|, with r_c this sphere's
-// centre-to-contact distance and w_i its OWN angular velocity. (LIGGGHTS's
-// "cdt" uses the pair's relative angular velocity and only the elastic part of
-// F_n; for a sphere on a fixed wall the two agree up to damping.)
-inline Vec3 ConstantTorque(double mu_r, double fn_abs, double r_c, const Vec3& w) {
-  const double w2 = w.squaredNorm();
-  if (w2 == 0.0) return Vec3::Zero();
-  return (-mu_r * fn_abs * r_c / std::sqrt(w2)) * w;
+// (type A): each contact resists rolling with mu_r |F_n| r_c (r_c: the
+// sphere's centre-to-contact distance) along -w/|w|, w the sphere's OWN
+// angular velocity. All contacts of a sphere push along the same direction,
+// so they are summed first: `roll_max` = sum over contacts of mu_r |F_n| r_c.
+// (LIGGGHTS's "cdt" instead uses each pair's relative angular velocity and
+// only the elastic part of F_n.)
+//
+// Stick limit: applied literally, the constant torque overshoots when w is
+// small and flips w every step, so a sphere that should rest creeps. Here the
+// torque that would stop the spin at the end of this step, given the other
+// torques `t_other`, is applied when it is within roll_max (the sphere stops
+// rolling, as static rolling resistance does); otherwise roll_max acts against
+// that trial direction, which is -w/|w| whenever the sphere is rolling.
+// Velocity Verlet: the end-of-step spin is w_half + (t_other + tau) inv_I dt/2.
+inline Vec3 ConstantTorque(double roll_max, const Vec3& t_other, const Vec3& w_half, double inv_inertia,
+                           double dt) {
+  const Vec3 trial = w_half * (2.0 / (inv_inertia * dt)) + t_other;
+  const double n2 = trial.squaredNorm();
+  if (n2 <= roll_max * roll_max) return -trial;
+  return (-roll_max / std::sqrt(n2)) * trial;
 }
 
 // Elastic-plastic spring-dashpot (Ai, Chen, Rotter, Ooi 2011, model C).

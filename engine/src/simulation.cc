@@ -27,6 +27,9 @@ struct Simulation::Impl {
   std::vector<Vec3> pair_f;      // force on the owner this step
   std::vector<Vec3> pair_ti;     // torque on the owner
   std::vector<Vec3> pair_tj;     // torque on the partner
+  // Constant-torque rolling: mu_r |F_n| r_c for owner and partner [N m]; the
+  // direction (each sphere's own spin) is applied per particle in the gather.
+  std::vector<Eigen::Vector2d> pair_roll;
   std::vector<int32_t> wall_start;  // particle-wall list, CSR by particle
   std::vector<int32_t> wall_id;
   std::vector<Vec3> wall_xi;
@@ -192,6 +195,8 @@ void Simulation::BuildLists(std::vector<ContactHistory> old) {
   m.pair_f.assign(np, Vec3::Zero());
   m.pair_ti.assign(np, Vec3::Zero());
   m.pair_tj.assign(np, Vec3::Zero());
+  m.pair_roll.assign(options_.contact.rolling_model == RollingModel::kConstantTorque ? np : 0,
+                     Eigen::Vector2d::Zero());
   // Particle-wall candidates: gap below the skin.
   m.wall_start.assign(n + 1, 0);
   m.wall_id.clear();
@@ -347,6 +352,7 @@ void Simulation::PairForces() {
         m.pair_f[k].setZero();
         m.pair_ti[k].setZero();
         m.pair_tj[k].setZero();
+        if (ctorque) m.pair_roll[k].setZero();
         continue;
       }
       const double dist = std::sqrt(r2);
@@ -364,8 +370,7 @@ void Simulation::PairForces() {
       Vec3 ti = -ci * nxft, tj = -cj * nxft;
       const double fabs_n = std::abs(nt.fn);
       if (ctorque) {
-        ti += internal::ConstantTorque(c.rolling, fabs_n, ci, p.w[i]);
-        tj += internal::ConstantTorque(c.rolling, fabs_n, cj, p.w[j]);
+        m.pair_roll[k] = Eigen::Vector2d(c.rolling * fabs_n * ci, c.rolling * fabs_n * cj);
       } else if (epsd) {
         const double ii = 1.0 / p.inv_inertia[i] + ci * ci / p.inv_mass[i];
         const double ij = 1.0 / p.inv_inertia[j] + cj * cj / p.inv_mass[j];
@@ -393,14 +398,17 @@ void Simulation::GatherAndWallForces() {
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int64_t i = 0; i < n; ++i) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    double roll = 0.0;  // constant-torque rolling resistance available [N m]
     for (int32_t k = m.pairs.start[i]; k < m.pairs.start[i + 1]; ++k) {
       f += m.pair_f[k];
       t += m.pair_ti[k];
+      if (ctorque) roll += m.pair_roll[k][0];
     }
     for (int32_t q = m.pairs.rev_start[i]; q < m.pairs.rev_start[i + 1]; ++q) {
       const int32_t k = m.pairs.rev_pair[q];
       f -= m.pair_f[k];
       t += m.pair_tj[k];
+      if (ctorque) roll += m.pair_roll[k][1];
     }
     const Vec3 xi = p.x[i];
     const double ri = p.radius[i];
@@ -437,13 +445,14 @@ void Simulation::GatherAndWallForces() {
       t += -ci * nrm.cross(ft);
       const double fabs_n = std::abs(nt.fn);
       if (ctorque) {
-        t += internal::ConstantTorque(c.rolling, fabs_n, ci, p.w[i]);
+        roll += c.rolling * fabs_n * ci;
       } else if (epsd) {
         const double ii = 1.0 / p.inv_inertia[i] + ci * ci * m_eff;
         t += internal::Epsd(c.rolling, fabs_n, nt.sn, ri, ii, co.epsd_damping_ratio, nrm, p.w[i], dt,
                             m.wall_mr[k]);
       }
     }
+    if (roll > 0.0) t += internal::ConstantTorque(roll, t, p.w[i], p.inv_inertia[i], dt);
     p.f[i] = f;
     p.t[i] = t;
   }

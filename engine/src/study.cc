@@ -108,7 +108,8 @@ Result<double> Fill(const StudyConfig& c, internal::Rng& rng, Simulation& sim) {
   const int64_t target = static_cast<int64_t>(kFillPacking * volume / internal::MeanSphereVolume(c));
   if (target > c.max_particles) {
     return Status::InvalidArgument("the fill would make " + std::to_string(target) +
-                                   " particles; the limit is " + std::to_string(c.max_particles) +
+                                   " particles; the limit (max_particles) is " +
+                                   std::to_string(c.max_particles) +
                                    ": reduce width, depth or fill height, or raise the limit");
   }
   if (target < 1) return Status::InvalidArgument("the bed is too small for one particle");
@@ -274,6 +275,9 @@ Result<StudyResult> RunStudy(const StudyConfig& c, const ProgressObserver& obser
   FieldAccumulator field(fnx, fnz, 0.0, c.field_z0, c.width / fnx, (fz1 - c.field_z0) / fnz, c.depth);
   AreaAccumulator regions(c.regions, c.depth);
   AreaAccumulator voids(c.voidage_areas, c.depth);
+  field.set_threads(sim.threads());
+  regions.set_threads(sim.threads());
+  voids.set_threads(sim.threads());
   std::vector<double> planes = c.flux_planes_z;
   if (planes.empty()) planes = {0.0, 0.25 * c.height, 0.5 * c.height, 0.75 * c.height};
   FluxCounter flux(planes);
@@ -427,7 +431,7 @@ Result<StudyResult> RunStudy(const StudyConfig& c, const ProgressObserver& obser
   st.discharge_physical_time = physical;
   st.wall_seconds = Seconds(t_start, Clock::now());
   st.particle_steps_per_second = st.wall_seconds > 0 ? double(st.steps) * n / st.wall_seconds : 0.0;
-  st.threads = c.threads > 0 ? c.threads : omp_get_max_threads();
+  st.threads = sim.threads();
   st.engine_version = EngineVersion();
   prog.phase = Phase::kAnalysing;
   prog.fraction = 1.0;

@@ -156,15 +156,16 @@ std::vector<NamedArea> DefaultVoidageAreas(const StudyConfig& c) {
     out.push_back(below);
     out.push_back(beside);
   }
-  // Major flow regions: the middle half of each region between columns and walls.
+  // Major flow regions, REPRODUCTION.md's rule scaled to the geometry: the
+  // width cut into (tube columns + 1) equal parts, a rectangle 0.4 parts wide
+  // centred in each, over 0.2/0.81 to 0.6/0.81 of the exchanger height
+  // (paper case: 0.3-0.7, 1.3-1.7, 2.3-2.7 m by 0.2-0.6 m).
   NamedArea major{"major flow regions", {}};
-  std::vector<double> bounds = {0.0};
-  for (double x : internal::TubeColumns(c)) bounds.push_back(x);
-  bounds.push_back(c.width);
-  for (size_t k = 0; k + 1 < bounds.size(); ++k) {
-    const double mid = 0.5 * (bounds[k] + bounds[k + 1]);
-    const double half = 0.2 * (bounds[k + 1] - bounds[k]);
-    major.rects.push_back({mid - half, mid + half, 0.25 * c.height, 0.75 * c.height});
+  const size_t parts = internal::TubeColumns(c).size() + 1;
+  const double part = c.width / parts;
+  for (size_t k = 0; k < parts; ++k) {
+    const double mid = (k + 0.5) * part;
+    major.rects.push_back({mid - 0.2 * part, mid + 0.2 * part, 0.2 / 0.81 * c.height, 0.6 / 0.81 * c.height});
   }
   out.push_back(major);
   return out;

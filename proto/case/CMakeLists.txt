@@ -6,6 +6,7 @@ add_library(hxdem_case STATIC
   case_estimates.cc
   case_hash.cc
   case_json.cc
+  case_unknown_fields.cc
   case_validation.cc
   case_validation_geometry.cc
   tube_layout.cc

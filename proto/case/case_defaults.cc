@@ -86,7 +86,7 @@ Case WithDefaults(const Case& in) {
   if (!ex->has_periodic_depth()) ex->set_periodic_depth(true);
   if (!ex->has_fill_height()) ex->set_fill_height(1.81);
   if (!ex->has_wall_top()) ex->set_wall_top(0.0);
-  if (!ex->has_outlet_extension()) ex->set_outlet_extension(0.3);
+  if (!ex->has_outlet_extension()) ex->set_outlet_extension(0.0);  // walls without end
 
   if (c.has_tube_grid() && !c.tube_grid().has_staggered()) {
     c.mutable_tube_grid()->set_staggered(false);

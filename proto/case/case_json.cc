@@ -6,6 +6,7 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include "case_unknown_fields_internal.h"
 #include "hxdem/case/case_file.h"
 
 namespace hxdem::casefile {
@@ -20,6 +21,10 @@ namespace {
 // Paths in parentheses use proto names (time_scale); we convert them to the
 // JSON names a case file uses (timeScale). The format is not a stable API:
 // text that matches no pattern is still reported whole, under field "".
+// Unknown fields are found by FindUnknownFields instead wherever the document
+// is valid JSON; the text is the fallback for one that is not.
+
+constexpr const char* kUnknownFieldText = "Cannot find field";
 
 // "materials.particle_wall" -> "materials.particleWall".
 std::string ToJsonPath(const std::string& proto_path) {
@@ -73,9 +78,12 @@ Violation JsonErrorToViolation(const std::string& raw) {
   }
 
   Violation v;
-  if (rest.find("Cannot find field") != std::string::npos) {
+  if (rest.find(kUnknownFieldText) != std::string::npos) {
     v.field = Join(parent, name);
-    v.description = "unknown field \"" + name + "\"" + (parent.empty() ? "" : " in " + parent) +
+    // The name is lost when it is not identifier text (e.g. "wid-ht"): then
+    // at least say where.
+    v.description = (name.empty() ? "an unknown field in " + (parent.empty() ? std::string("the case") : parent)
+                                  : "unknown field \"" + v.field + "\"") +
                     ": check its spelling and nesting against proto/hxdem/v1/case.proto "
                     "(names are lowerCamelCase, e.g. fillHeight) or remove it";
   } else if (!parent.empty() || !name.empty()) {
@@ -97,7 +105,14 @@ bool ParseCaseJson(const std::string& json, hxdem::v1::Case* out, std::vector<Vi
   out->Clear();
   const auto status = google::protobuf::util::JsonStringToMessage(json, out, options);
   if (status.ok()) return true;
-  errors->push_back(JsonErrorToViolation(status.ToString()));
+  // protobuf reports only its first problem. Every unknown field is listed
+  // with its path; protobuf's own report is kept unless it is one of them.
+  const std::string raw = status.ToString();
+  std::vector<Violation> unknown = FindUnknownFields(json, *hxdem::v1::Case::descriptor());
+  if (unknown.empty() || raw.find(kUnknownFieldText) == std::string::npos) {
+    errors->push_back(JsonErrorToViolation(raw));
+  }
+  errors->insert(errors->end(), unknown.begin(), unknown.end());
   return false;
 }
 

@@ -173,7 +173,7 @@ void CheckBaffleAndTracer(const Case& d, ViolationList* out) {
   if (z0 > 0) {
     out->Add("baffle.z0", "the baffle starts at z=" + Num(z0) +
                               " m, above the outlet (z=0.0 m): start it at or below the outlet, z0 <= 0");
-  } else if (ex.outlet_extension() >= 0 && z0 < -ex.outlet_extension()) {
+  } else if (ex.outlet_extension() > 0 && z0 < -ex.outlet_extension()) {
     out->Add("baffle.z0", "the baffle starts at z=" + Num(z0) +
                               " m, below the end of the side walls at z=" +
                               Num(-ex.outlet_extension()) +

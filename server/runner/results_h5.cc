@@ -20,6 +20,16 @@ constexpr const char* kSpeed = "m/s";
 constexpr const char* kOne = "1";      // dimensionless, counts and identifiers
 constexpr const char* kText = "n/a";   // names and labels
 
+// One member of every row: the result tables are arrays of structs, the file
+// stores one dataset per column.
+template <typename Row, typename T>
+std::vector<T> Column(const std::vector<Row>& rows, T Row::*member) {
+  std::vector<T> column;
+  column.reserve(rows.size());
+  for (const Row& row : rows) column.push_back(row.*member);
+  return column;
+}
+
 // Inconsistent parallel arrays would write a file whose datasets disagree;
 // refuse before creating anything.
 Status CheckShapes(const StudyResult& r) {
@@ -131,41 +141,21 @@ void WriteObservables(H5Writer& w, const StudyResult& r) {
   w.Attr("/observables", "tracers_total", r.tracers_total);
   w.Attr("/observables", "tracers_out", r.tracers_out);
 
-  std::vector<int64_t> id;
-  std::vector<double> x0, time, rt;
-  for (const TracerResidence& t : r.tracers) {
-    id.push_back(t.id);
-    x0.push_back(t.x0);
-    time.push_back(t.time);
-    rt.push_back(t.rt);
-  }
   const std::string res = "/observables/residence";
-  w.Int64s(res + "/id", id, kOne);
-  w.Doubles(res + "/x0", x0, kMetre);
-  w.Doubles(res + "/time", time, kSecond);
+  w.Int64s(res + "/id", Column(r.tracers, &TracerResidence::id), kOne);
+  w.Doubles(res + "/x0", Column(r.tracers, &TracerResidence::x0), kMetre);
+  w.Doubles(res + "/time", Column(r.tracers, &TracerResidence::time), kSecond);
   w.Attr(res + "/time", "missing", "NaN for a tracer that did not leave");
-  w.Doubles(res + "/rt", rt, kOne);
+  w.Doubles(res + "/rt", Column(r.tracers, &TracerResidence::rt), kOne);
 
-  std::vector<std::string> label;
-  std::vector<double> bx0, bx1, mean, min, max;
-  std::vector<int64_t> count;
-  for (const RtBin& b : r.rt_profile) {
-    label.push_back(b.label);
-    bx0.push_back(b.x0);
-    bx1.push_back(b.x1);
-    count.push_back(b.count);
-    mean.push_back(b.mean);
-    min.push_back(b.min);
-    max.push_back(b.max);
-  }
   const std::string prof = "/observables/rt_profile";
-  w.Strings(prof + "/label", label, kText);
-  w.Doubles(prof + "/x0", bx0, kMetre);
-  w.Doubles(prof + "/x1", bx1, kMetre);
-  w.Int64s(prof + "/count", count, kOne);
-  w.Doubles(prof + "/mean", mean, kOne);
-  w.Doubles(prof + "/min", min, kOne);
-  w.Doubles(prof + "/max", max, kOne);
+  w.Strings(prof + "/label", Column(r.rt_profile, &RtBin::label), kText);
+  w.Doubles(prof + "/x0", Column(r.rt_profile, &RtBin::x0), kMetre);
+  w.Doubles(prof + "/x1", Column(r.rt_profile, &RtBin::x1), kMetre);
+  w.Int64s(prof + "/count", Column(r.rt_profile, &RtBin::count), kOne);
+  w.Doubles(prof + "/mean", Column(r.rt_profile, &RtBin::mean), kOne);
+  w.Doubles(prof + "/min", Column(r.rt_profile, &RtBin::min), kOne);
+  w.Doubles(prof + "/max", Column(r.rt_profile, &RtBin::max), kOne);
 }
 
 void WriteFields(H5Writer& w, const StudyResult& r) {
@@ -211,51 +201,26 @@ void WriteTrajectories(H5Writer& w, const StudyResult& r) {
 }
 
 void WriteTables(H5Writer& w, const StudyResult& r) {
-  std::vector<std::string> name;
-  std::vector<double> vx, vz, area, phi;
-  for (const RegionVelocity& g : r.regions) {
-    name.push_back(g.name);
-    vx.push_back(g.vx);
-    vz.push_back(g.vz);
-    area.push_back(g.area);
-    phi.push_back(g.solid_fraction);
-  }
   w.Group("/regions");
   w.Attr("/regions", "time_scale", r.stats.time_scale);
-  w.Strings("/regions/name", name, kText);
-  w.Doubles("/regions/vx", vx, kSpeed);
-  w.Doubles("/regions/vz", vz, kSpeed);
-  w.Doubles("/regions/area", area, "m^2");
-  w.Doubles("/regions/solid_fraction", phi, kOne);
+  w.Strings("/regions/name", Column(r.regions, &RegionVelocity::name), kText);
+  w.Doubles("/regions/vx", Column(r.regions, &RegionVelocity::vx), kSpeed);
+  w.Doubles("/regions/vz", Column(r.regions, &RegionVelocity::vz), kSpeed);
+  w.Doubles("/regions/area", Column(r.regions, &RegionVelocity::area), "m^2");
+  w.Doubles("/regions/solid_fraction", Column(r.regions, &RegionVelocity::solid_fraction), kOne);
 
-  name.clear();
-  std::vector<double> voidage, err;
-  std::vector<int64_t> samples;
-  for (const VoidageResult& v : r.voidages) {
-    name.push_back(v.name);
-    voidage.push_back(v.voidage);
-    err.push_back(v.std_error);
-    samples.push_back(v.samples);
-  }
   w.Group("/voidage");
-  w.Strings("/voidage/name", name, kText);
-  w.Doubles("/voidage/voidage", voidage, kOne);
-  w.Doubles("/voidage/std_error", err, kOne);
-  w.Int64s("/voidage/samples", samples, kOne);
+  w.Strings("/voidage/name", Column(r.voidages, &VoidageResult::name), kText);
+  w.Doubles("/voidage/voidage", Column(r.voidages, &VoidageResult::voidage), kOne);
+  w.Doubles("/voidage/std_error", Column(r.voidages, &VoidageResult::std_error), kOne);
+  w.Int64s("/voidage/samples", Column(r.voidages, &VoidageResult::samples), kOne);
 
-  std::vector<double> z, measured, expected, rel;
-  for (const FluxCheck& f : r.flux) {
-    z.push_back(f.z);
-    measured.push_back(f.measured);
-    expected.push_back(f.expected);
-    rel.push_back(f.relative_error);
-  }
   w.Group("/mass_balance");
   w.Attr("/mass_balance", "time_scale", r.stats.time_scale);
-  w.Doubles("/mass_balance/z", z, kMetre);
-  w.Doubles("/mass_balance/measured", measured, "m^3/s");
-  w.Doubles("/mass_balance/expected", expected, "m^3/s");
-  w.Doubles("/mass_balance/relative_error", rel, kOne);
+  w.Doubles("/mass_balance/z", Column(r.flux, &FluxCheck::z), kMetre);
+  w.Doubles("/mass_balance/measured", Column(r.flux, &FluxCheck::measured), "m^3/s");
+  w.Doubles("/mass_balance/expected", Column(r.flux, &FluxCheck::expected), "m^3/s");
+  w.Doubles("/mass_balance/relative_error", Column(r.flux, &FluxCheck::relative_error), kOne);
 }
 
 void WriteRun(H5Writer& w, const StudyResult& r, const StudyConfig& c) {

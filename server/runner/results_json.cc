@@ -1,9 +1,25 @@
 #include "results_json.h"
 
+#include <string_view>
+#include <vector>
+
 #include "json_writer.h"
 
 namespace hxdem::server {
 namespace {
+
+// `key`: [ {write_row(row)}, ... ], one object per row.
+template <typename Row, typename WriteRow>
+void WriteObjectArray(JsonWriter& j, std::string_view key, const std::vector<Row>& rows,
+                      WriteRow write_row) {
+  j.Key(key).BeginArray();
+  for (const Row& row : rows) {
+    j.BeginObject();
+    write_row(row);
+    j.EndObject();
+  }
+  j.EndArray();
+}
 
 void WriteRun(JsonWriter& j, const RunStatistics& s) {
   j.Key("run").BeginObject();
@@ -29,20 +45,14 @@ void WriteTracers(JsonWriter& j, const StudyResult& r) {
   j.NumberField("mean_residence_time_s", r.mean_residence_time);
   j.EndObject();
 
-  j.Key("residence").BeginArray();
-  for (const TracerResidence& t : r.tracers) {
-    j.BeginObject();
+  WriteObjectArray(j, "residence", r.tracers, [&j](const TracerResidence& t) {
     j.IntField("id", t.id);
     j.NumberField("x0_m", t.x0);
     j.NumberField("residence_time_s", t.time);
     j.NumberField("rt", t.rt);
-    j.EndObject();
-  }
-  j.EndArray();
+  });
 
-  j.Key("rt_profile").BeginArray();
-  for (const RtBin& b : r.rt_profile) {
-    j.BeginObject();
+  WriteObjectArray(j, "rt_profile", r.rt_profile, [&j](const RtBin& b) {
     j.StringField("label", b.label);
     j.NumberField("x0_m", b.x0);
     j.NumberField("x1_m", b.x1);
@@ -50,45 +60,31 @@ void WriteTracers(JsonWriter& j, const StudyResult& r) {
     j.NumberField("rt_mean", b.mean);
     j.NumberField("rt_min", b.min);
     j.NumberField("rt_max", b.max);
-    j.EndObject();
-  }
-  j.EndArray();
+  });
 }
 
 void WriteTables(JsonWriter& j, const StudyResult& r) {
-  j.Key("regions").BeginArray();
-  for (const RegionVelocity& g : r.regions) {
-    j.BeginObject();
+  WriteObjectArray(j, "regions", r.regions, [&j](const RegionVelocity& g) {
     j.StringField("name", g.name);
     j.NumberField("vx_m_per_s", g.vx);
     j.NumberField("vz_m_per_s", g.vz);
     j.NumberField("area_m2", g.area);
     j.NumberField("solid_fraction", g.solid_fraction);
-    j.EndObject();
-  }
-  j.EndArray();
+  });
 
-  j.Key("voidages").BeginArray();
-  for (const VoidageResult& v : r.voidages) {
-    j.BeginObject();
+  WriteObjectArray(j, "voidages", r.voidages, [&j](const VoidageResult& v) {
     j.StringField("name", v.name);
     j.NumberField("voidage", v.voidage);
     j.NumberField("voidage_std_error", v.std_error);
     j.IntField("samples", v.samples);
-    j.EndObject();
-  }
-  j.EndArray();
+  });
 
-  j.Key("mass_balance").BeginArray();
-  for (const FluxCheck& f : r.flux) {
-    j.BeginObject();
+  WriteObjectArray(j, "mass_balance", r.flux, [&j](const FluxCheck& f) {
     j.NumberField("z_m", f.z);
     j.NumberField("measured_m3_per_s", f.measured);
     j.NumberField("expected_m3_per_s", f.expected);
     j.NumberField("relative_error", f.relative_error);
-    j.EndObject();
-  }
-  j.EndArray();
+  });
 
   const FieldGrid& g = r.field;
   j.Key("field").BeginObject();

@@ -10,6 +10,12 @@ namespace {
 
 using hxdem::v1::Case;
 
+// A repeated proto field as a std::vector of its elements.
+template <typename Repeated>
+auto ToVector(const Repeated& field) {
+  return std::vector<typename Repeated::value_type>(field.begin(), field.end());
+}
+
 Material ToMaterial(const hxdem::v1::Material& m) {
   Material out;
   out.name = m.name();
@@ -119,11 +125,11 @@ StudyConfig StudyConfigFromCase(const Case& input) {
   s.max_physical_time = c.stop().max_physical_time();
 
   s.sample_interval_physical = c.output().sample_interval();
-  s.pattern_times_physical.assign(c.output().pattern_times().begin(), c.output().pattern_times().end());
+  s.pattern_times_physical = ToVector(c.output().pattern_times());
 
   const auto& an = c.analysis();
-  s.rt_bin_edges.assign(an.rt_bin_edges().begin(), an.rt_bin_edges().end());
-  s.rt_bin_labels.assign(an.rt_bin_labels().begin(), an.rt_bin_labels().end());
+  s.rt_bin_edges = ToVector(an.rt_bin_edges());
+  s.rt_bin_labels = ToVector(an.rt_bin_labels());
   s.field_dx = an.field_dx();
   s.field_dz = an.field_dz();
   s.field_z0 = an.field_z0();
@@ -132,7 +138,7 @@ StudyConfig StudyConfigFromCase(const Case& input) {
   s.average_end_fraction = an.average_end_fraction();
   s.slow_cell_threshold = an.slow_cell_threshold();
   s.tracked_particles = an.tracked_trajectories();
-  s.flux_planes_z.assign(an.flux_planes_z().begin(), an.flux_planes_z().end());
+  s.flux_planes_z = ToVector(an.flux_planes_z());
 
   // Default areas are derived from the geometry, so they come last.
   s.regions = an.regions().empty()

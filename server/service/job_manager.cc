@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <utility>
 
+#include "server/service/file_digest.h"
 #include "server/service/grpc_status.h"
 #include "server/service/job_proto.h"
-#include "server/service/sha256.h"
 
 namespace hxdem::server {
 namespace {
@@ -86,6 +86,10 @@ Result<JobRecord> JobManager::Submit(const v1::Case& c,
 }
 
 Result<int64_t> JobManager::CountQueued() { return store_->CountQueued(); }
+
+Result<std::optional<JobRecord>> JobManager::FindByRequestId(const std::string& request_id) {
+  return store_->FindByRequestId(request_id);
+}
 
 Result<JobRecord> JobManager::GetRecord(const std::string& id) { return store_->Get(id); }
 

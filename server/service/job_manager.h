@@ -25,6 +25,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -85,6 +86,8 @@ class JobManager {
   Result<JobRecord> Submit(const v1::Case& c, const std::map<std::string, std::string>& labels,
                            int32_t priority, const std::string& request_id, bool* created);
   Result<int64_t> CountQueued();
+  // See JobStore::FindByRequestId.
+  Result<std::optional<JobRecord>> FindByRequestId(const std::string& request_id);
 
   // The job with its latest progress (live from the channel while it runs).
   Result<v1::Job> GetJob(const std::string& id, bool with_case);

@@ -46,10 +46,17 @@ grpc::Status SimulationsService::DoSubmitJob(const v1::SubmitJobRequest& request
   }
   if (!violations.empty()) return InvalidCaseStatus(violations);
 
-  Result<int64_t> queued = manager_->CountQueued();
-  if (!queued.ok()) return ToGrpcStatus(queued.status());
-  if (queued.value() >= manager_->options().max_queued) {
-    return QueueFullStatus(queued.value(), manager_->options().max_queued);
+  // The queue limit applies to requests that would add a job. A retry of an
+  // accepted request (same request_id) gets its job back even when the queue
+  // is full; a request_id reused for another case is still refused by Submit.
+  Result<std::optional<JobRecord>> existing = manager_->FindByRequestId(request.request_id());
+  if (!existing.ok()) return ToGrpcStatus(existing.status());
+  if (!existing->has_value()) {
+    Result<int64_t> queued = manager_->CountQueued();
+    if (!queued.ok()) return ToGrpcStatus(queued.status());
+    if (queued.value() >= manager_->options().max_queued) {
+      return QueueFullStatus(queued.value(), manager_->options().max_queued);
+    }
   }
   const std::map<std::string, std::string> labels(request.labels().begin(),
                                                   request.labels().end());

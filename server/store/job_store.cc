@@ -41,6 +41,18 @@ bool SameCase(const JobRecord& stored, const JobRecord& job) {
   return stored.case_json == job.case_json;
 }
 
+// The job submitted with `request_id`, if any. REQUIRES: request_id non-empty;
+// the caller holds the store's mutex (and a transaction where it matters).
+Result<std::optional<StoredJob>> FindJobByRequestId(SqliteDb* db, const std::string& request_id) {
+  Result<Statement> find = db->Prepare("SELECT id FROM jobs WHERE request_id = ?");
+  if (!find.ok()) return find.status();
+  find->Bind(1, request_id);
+  Result<bool> row = find->Step();
+  if (!row.ok()) return row.status();
+  if (!row.value()) return std::optional<StoredJob>();
+  return FindJob(db, find->ColumnText(0));
+}
+
 Status ValidateNewJob(const JobRecord& job) {
   if (job.case_json.empty()) {
     return Status::InvalidArgument("job case_json is empty; pass the case definition as JSON");
@@ -164,20 +176,16 @@ Result<JobRecord> JobStore::Create(JobRecord job, bool* created) {
   if (!txn.ok()) return txn.status();
 
   if (!job.request_id.empty()) {
-    Result<Statement> find = db->Prepare("SELECT id FROM jobs WHERE request_id = ?");
-    if (!find.ok()) return find.status();
-    find->Bind(1, job.request_id);
-    Result<bool> row = find->Step();
-    if (!row.ok()) return row.status();
-    if (row.value()) {
-      Result<StoredJob> existing = FindJobOrNotFound(db, find->ColumnText(0));
-      if (!existing.ok()) return existing.status();
-      if (!SameCase(existing->job, job)) {
+    Result<std::optional<StoredJob>> existing = FindJobByRequestId(db, job.request_id);
+    if (!existing.ok()) return existing.status();
+    if (existing->has_value()) {
+      JobRecord& stored = existing.value()->job;
+      if (!SameCase(stored, job)) {
         return Status::AlreadyExists("request_id \"" + job.request_id +
-                                     "\" was already used for a different case (job " + existing->job.id +
+                                     "\" was already used for a different case (job " + stored.id +
                                      "); use a new request_id for a new case");
       }
-      return std::move(existing->job);  // an idempotent retry; nothing written
+      return std::move(stored);  // an idempotent retry; nothing written
     }
   }
 
@@ -229,6 +237,17 @@ Result<JobRecord> JobStore::Get(const std::string& id) {
   Result<StoredJob> job = FindJobOrNotFound(db_.get(), id);
   if (!job.ok()) return job.status();
   return std::move(job->job);
+}
+
+Result<std::optional<JobRecord>> JobStore::FindByRequestId(const std::string& request_id) {
+  if (request_id.empty()) return std::optional<JobRecord>();
+  std::lock_guard<std::mutex> lock(mu_);
+  Result<Transaction> txn = Transaction::Begin(db_.get(), Transaction::Kind::kRead);
+  if (!txn.ok()) return txn.status();
+  Result<std::optional<StoredJob>> found = FindJobByRequestId(db_.get(), request_id);
+  if (!found.ok()) return found.status();
+  if (!found->has_value()) return std::optional<JobRecord>();
+  return std::optional<JobRecord>(std::move(found.value()->job));
 }
 
 Result<ListPage> JobStore::List(const ListFilter& filter) {

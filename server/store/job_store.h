@@ -139,6 +139,11 @@ class JobStore {
   // The job `id`; kNotFound if there is none.
   Result<JobRecord> Get(const std::string& id);
 
+  // The job created with `request_id`, or std::nullopt if there is none (always
+  // for an empty request_id). Lets a caller tell an idempotent retry from a new
+  // job before applying limits that only new jobs are subject to.
+  Result<std::optional<JobRecord>> FindByRequestId(const std::string& request_id);
+
   // One page of the jobs matching `filter`, newest first (created_ms descending,
   // then creation order descending). Keyset pagination: a job created while a
   // client pages never shifts or repeats entries of later pages.

@@ -1,17 +1,26 @@
 // Parsing, JSON round trip, hashing and estimates of the case library.
-#include <string>
-#include <vector>
+#include "hxdem/case/case_file.h"
 
 #include <gtest/gtest.h>
 
+#include <string>
+#include <vector>
+
 #include "hxdem/case/case_defaults.h"
-#include "hxdem/case/case_file.h"
 
 namespace hxdem::casefile {
 namespace {
 
 bool Contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
+}
+
+// The violations of a case that must not parse; parsing it is a test failure.
+std::vector<Violation> ParseFailure(const std::string& json) {
+  hxdem::v1::Case c;
+  std::vector<Violation> errors;
+  EXPECT_FALSE(ParseCaseJson(json, &c, &errors)) << json;
+  return errors;
 }
 
 TEST(ParseCaseJson, AcceptsAMinimalCase) {
@@ -27,54 +36,87 @@ TEST(ParseCaseJson, AcceptsAMinimalCase) {
 }
 
 TEST(ParseCaseJson, UnknownFieldIsNamed) {
-  hxdem::v1::Case c;
-  std::vector<Violation> errors;
-  EXPECT_FALSE(ParseCaseJson(R"({"exchanger": {"widht": 0.6}})", &c, &errors));
+  const std::vector<Violation> errors = ParseFailure(R"({"exchanger": {"widht": 0.6}})");
   ASSERT_EQ(errors.size(), 1u);
   EXPECT_EQ(errors[0].field, "exchanger.widht");
   EXPECT_TRUE(Contains(errors[0].description, "unknown field")) << errors[0].description;
   EXPECT_TRUE(Contains(errors[0].description, "spelling")) << errors[0].description;
 }
 
-TEST(ParseCaseJson, UnknownTopLevelAndNestedFieldsUseJsonNames) {
-  hxdem::v1::Case c;
-  std::vector<Violation> errors;
-  EXPECT_FALSE(ParseCaseJson(R"({"bogus": 1})", &c, &errors));
-  EXPECT_FALSE(ParseCaseJson(R"({"materials": {"particleWall": {"frict": 1}}})", &c, &errors));
-  ASSERT_EQ(errors.size(), 2u);
+// Regression: the description said `unknown field ""` where protobuf's
+// message did not carry the name; it now names the whole path.
+TEST(ParseCaseJson, UnknownFieldDescriptionNamesThePathAndTheClosestField) {
+  const std::vector<Violation> errors = ParseFailure(R"({"exchanger": {"widht": 1}})");
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0].field, "exchanger.widht");
+  EXPECT_TRUE(Contains(errors[0].description, "unknown field \"exchanger.widht\"")) << errors[0].description;
+  EXPECT_TRUE(Contains(errors[0].description, "did you mean \"exchanger.width\"?")) << errors[0].description;
+  EXPECT_FALSE(Contains(errors[0].description, "\"\"")) << errors[0].description;
+}
+
+TEST(ParseCaseJson, UnknownFieldThatIsNotIdentifierTextKeepsItsPath) {
+  const std::vector<Violation> errors =
+      ParseFailure(R"({"tubes": [{"x": 0.1}, {"x": 0.2, "dia-meter": 0.06}]})");
+  ASSERT_EQ(errors.size(), 1u) << FormatViolations(errors);
+  EXPECT_EQ(errors[0].field, "tubes[1].dia-meter");
+  EXPECT_TRUE(Contains(errors[0].description, "did you mean \"tubes[1].diameter\"?"))
+      << errors[0].description;
+}
+
+TEST(ParseCaseJson, EveryUnknownFieldIsListedNotJustTheFirst) {
+  const std::vector<Violation> errors =
+      ParseFailure(R"({"timescale": 300, "exchanger": {"widht": 1, "heigth": 2}, "bogus": true})");
+  ASSERT_EQ(errors.size(), 4u) << FormatViolations(errors);
+  // Depth first, keys sorted within an object.
   EXPECT_EQ(errors[0].field, "bogus");
-  EXPECT_EQ(errors[1].field, "materials.particleWall.frict");
+  EXPECT_EQ(errors[1].field, "exchanger.heigth");
+  EXPECT_EQ(errors[2].field, "exchanger.widht");
+  EXPECT_EQ(errors[3].field, "timescale");
+  // Case-insensitive closeness: "timescale" is one case change from timeScale.
+  EXPECT_TRUE(Contains(errors[3].description, "did you mean \"timeScale\"?")) << errors[3].description;
+  // Nothing close: no guess, but it says where it looked.
+  EXPECT_FALSE(Contains(errors[0].description, "did you mean")) << errors[0].description;
+  EXPECT_TRUE(Contains(errors[0].description, "a case has no field of that name")) << errors[0].description;
+}
+
+TEST(ParseCaseJson, ProtoFieldNamesAreKnownFields) {
+  // protobuf accepts proto names (fill_height) as well as JSON names.
+  const std::vector<Violation> errors = ParseFailure(R"({"exchanger": {"fill_height": 1.2, "wdth": 1}})");
+  ASSERT_EQ(errors.size(), 1u) << FormatViolations(errors);
+  EXPECT_EQ(errors[0].field, "exchanger.wdth");
+}
+
+TEST(ParseCaseJson, UnknownTopLevelAndNestedFieldsUseJsonNames) {
+  const std::vector<Violation> top = ParseFailure(R"({"bogus": 1})");
+  const std::vector<Violation> nested = ParseFailure(R"({"materials": {"particleWall": {"frict": 1}}})");
+  ASSERT_EQ(top.size(), 1u);
+  ASSERT_EQ(nested.size(), 1u);
+  EXPECT_EQ(top[0].field, "bogus");
+  EXPECT_EQ(nested[0].field, "materials.particleWall.frict");
 }
 
 TEST(ParseCaseJson, WrongTypeInAListElementIsNamed) {
-  hxdem::v1::Case c;
-  std::vector<Violation> errors;
-  EXPECT_FALSE(ParseCaseJson(R"({"timeScale": 300, "tubes": [{"x": true}]})", &c, &errors));
+  const std::vector<Violation> errors = ParseFailure(R"({"timeScale": 300, "tubes": [{"x": true}]})");
   ASSERT_EQ(errors.size(), 1u);
   EXPECT_EQ(errors[0].field, "tubes[0].x");
 }
 
 TEST(ParseCaseJson, StringForANumberIsNamed) {
-  hxdem::v1::Case c;
-  std::vector<Violation> errors;
-  EXPECT_FALSE(ParseCaseJson(R"({"exchanger": {"width": "wide"}})", &c, &errors));
+  const std::vector<Violation> errors = ParseFailure(R"({"exchanger": {"width": "wide"}})");
   ASSERT_EQ(errors.size(), 1u);
   EXPECT_EQ(errors[0].field, "exchanger.width") << errors[0].description;
   EXPECT_TRUE(Contains(errors[0].description, "wide")) << errors[0].description;
 }
 
 TEST(ParseCaseJson, SyntaxErrorIsReported) {
-  hxdem::v1::Case c;
-  std::vector<Violation> errors;
-  EXPECT_FALSE(ParseCaseJson(R"({"exchanger": {"width": }})", &c, &errors));
+  const std::vector<Violation> errors = ParseFailure(R"({"exchanger": {"width": }})");
   ASSERT_EQ(errors.size(), 1u);
   EXPECT_TRUE(Contains(errors[0].description, "not valid JSON")) << errors[0].description;
 }
 
 TEST(ParseCaseJson, UnknownEnumValueIsRejected) {
-  hxdem::v1::Case c;
-  std::vector<Violation> errors;
-  EXPECT_FALSE(ParseCaseJson(R"({"numerics": {"rollingModel": "ROLLING_MODEL_MAGIC"}})", &c, &errors));
+  const std::vector<Violation> errors =
+      ParseFailure(R"({"numerics": {"rollingModel": "ROLLING_MODEL_MAGIC"}})");
   ASSERT_EQ(errors.size(), 1u);
   EXPECT_EQ(errors[0].field, "numerics.rollingModel");
   EXPECT_TRUE(Contains(errors[0].description, "ROLLING_MODEL_MAGIC")) << errors[0].description;

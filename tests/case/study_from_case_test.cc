@@ -80,9 +80,12 @@ TEST(StudyConfigFromCase, PaperCase) {
 }
 
 TEST(StudyConfigFromCase, QuickCaseIsAcceptedByTheEngine) {
-  const StudyConfig s = StudyConfigFromCase(Load("quick.json"));
+  const hxdem::v1::Case quick = Load("quick.json");
+  const StudyConfig s = StudyConfigFromCase(quick);
   EXPECT_EQ(s.tubes.size(), 3u);
-  EXPECT_DOUBLE_EQ(s.time_scale, 300);
+  // K as the case file states it (cases/quick.json is tuned by hand).
+  EXPECT_GT(quick.time_scale(), 1.0);
+  EXPECT_DOUBLE_EQ(s.time_scale, quick.time_scale());
   const auto problems = CheckStudyConfig(s);
   EXPECT_TRUE(problems.empty()) << Lines(problems);
 }

@@ -4,12 +4,17 @@ add_executable(client_unit_test
   args_test.cc
   progress_bar_test.cc
   request_id_test.cc
-  sha256_test.cc
   text_table_test.cc
 )
 target_link_libraries(client_unit_test PRIVATE hxdem_cli_core GTest::gtest_main)
 target_compile_options(client_unit_test PRIVATE ${HXDEM_WARNINGS})
 gtest_discover_tests(client_unit_test)
+
+# common/'s SHA-256, used by both client and server; tested once, here.
+add_executable(common_sha256_test sha256_test.cc)
+target_link_libraries(common_sha256_test PRIVATE hxdem_common GTest::gtest_main)
+target_compile_options(common_sha256_test PRIVATE ${HXDEM_WARNINGS})
+gtest_discover_tests(common_sha256_test)
 
 if(TARGET hxdem_cli)
   add_executable(client_format_test

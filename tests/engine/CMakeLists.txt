@@ -30,3 +30,27 @@ endforeach()
 # The purity test scans the engine's sources; point it at this checkout.
 get_filename_component(HXDEM_REPO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
 target_compile_definitions(engine_purity_test PRIVATE HXDEM_SOURCE_DIR="${HXDEM_REPO_ROOT}")
+
+# The study: its analyses and geometry (analysis.cc, study_geometry.cc)
+# against hand-built configurations with known answers (milliseconds each),
+# and its phases end to end (study.cc).
+foreach(name analysis_test study_geometry_test study_phases_test)
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE hxdem_engine GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${HXDEM_WARNINGS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endforeach()
+foreach(name analysis_test study_geometry_test)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30
+                       PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" LABELS engine)
+endforeach()
+
+# RunStudy end to end. The StudyPhasesTest suite checks one reduced study
+# (about 8 s) run once in SetUpTestSuite; ctest runs every discovered test in
+# its own process, which would repeat that run per test (14 x). So the suite
+# is one ctest test and only the other suites are discovered one by one.
+gtest_discover_tests(study_phases_test TEST_FILTER "-StudyPhasesTest.*" DISCOVERY_TIMEOUT 30
+                     PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" LABELS engine)
+add_test(NAME StudyPhasesTest.SharedRun COMMAND study_phases_test --gtest_filter=StudyPhasesTest.*)
+set_tests_properties(StudyPhasesTest.SharedRun PROPERTIES
+                     ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" LABELS engine TIMEOUT 300)

@@ -1,8 +1,14 @@
-# Server tests: one executable per test file, each built only when the library
-# it tests is part of this build.
+# Server tests: one executable per library under test, each built only when
+# that library is part of this build. An executable may span several files
+# that share a fixture header (store_test_fixture.h, service_fixture.h).
 
 if(TARGET hxdem_store)
-  add_executable(store_test store_test.cc)
+  add_executable(store_test
+    store_test.cc
+    store_schema_test.cc
+    store_list_test.cc
+    store_concurrency_test.cc
+  )
   target_link_libraries(store_test PRIVATE hxdem_store GTest::gtest_main)
   target_compile_options(store_test PRIVATE ${HXDEM_WARNINGS})
   gtest_discover_tests(store_test)
@@ -11,7 +17,7 @@ endif()
 # Result files (server/runner/): built from hand-made StudyResults, no
 # simulation. Needs the engine only to link StudyConfig's defaults.
 if(TARGET hxdem_results AND TARGET hxdem_engine)
-  add_executable(results_test results_test.cc)
+  add_executable(results_test results_test.cc terminal_progress_test.cc)
   target_link_libraries(results_test PRIVATE hxdem_results hxdem_engine GTest::gtest_main)
   target_compile_options(results_test PRIVATE ${HXDEM_WARNINGS})
   gtest_discover_tests(results_test)
@@ -21,7 +27,13 @@ endif()
 # Most tests inject a scripted runner; the EngineServiceTest cases run the
 # real engine and are compiled in only when the runner library exists.
 if(TARGET hxdem_service)
-  add_executable(service_test service_test.cc)
+  add_executable(service_test
+    service_test.cc
+    service_stream_test.cc
+    daemon_flags_test.cc
+    file_digest_test.cc
+    grpc_status_test.cc
+  )
   target_link_libraries(service_test PRIVATE hxdem_service GTest::gtest_main)
   if(TARGET hxdem_engine_job_runner)
     target_link_libraries(service_test PRIVATE hxdem_engine_job_runner)
@@ -39,4 +51,14 @@ if(TARGET hxdemd)
   target_compile_options(restart_test PRIVATE ${HXDEM_WARNINGS})
   add_dependencies(restart_test hxdemd)
   gtest_discover_tests(restart_test DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
+endif()
+
+# hxdem-run as a child process: how it reports invalid cases (no simulation).
+if(TARGET hxdem-run)
+  add_executable(hxdem_run_test hxdem_run_test.cc)
+  target_link_libraries(hxdem_run_test PRIVATE hxdem_case GTest::gtest_main)
+  target_compile_definitions(hxdem_run_test PRIVATE HXDEM_RUN_PATH="$<TARGET_FILE:hxdem-run>")
+  target_compile_options(hxdem_run_test PRIVATE ${HXDEM_WARNINGS})
+  add_dependencies(hxdem_run_test hxdem-run)
+  gtest_discover_tests(hxdem_run_test)
 endif()

@@ -23,9 +23,9 @@
 #include <grpcpp/generic/generic_stub.h>
 #include <grpcpp/grpcpp.h>
 
-#include "hxdem/case/case_file.h"
 #include "hxdem/v1/service.grpc.pb.h"
 #include "server/store/job_store.h"
+#include "server_test_support.h"
 
 #ifndef HXDEMD_PATH
 #error "HXDEMD_PATH must name the hxdemd binary (set by tests/server/CMakeLists.txt)"
@@ -37,14 +37,8 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-constexpr const char* kTinyCaseJson = R"({
-  "name": "tiny",
-  "particles": {"diameter": 0.04},
-  "exchanger": {"width": 0.3, "height": 0.2, "depth": 0.1, "periodicDepth": true,
-                "fillHeight": 0.45},
-  "tubes": [{"x": 0.15, "z": 0.1, "diameter": 0.06}],
-  "timeScale": 2000
-})";
+using test_support::IsFinished;
+using test_support::WaitForJob;
 
 // A running hxdemd child process.
 class Daemon {
@@ -132,63 +126,31 @@ class Daemon {
 class RestartTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("hxdem_restart_test_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-    std::vector<casefile::Violation> errors;
-    ASSERT_TRUE(casefile::ParseCaseJson(kTinyCaseJson, &case_, &errors))
-        << casefile::FormatViolations(errors);
+    dir_ = test_support::FreshTestDir("hxdem_restart_test");
+    case_ = test_support::TinyCase();
   }
   void TearDown() override {
     std::error_code ec;
     std::filesystem::remove_all(dir_, ec);
   }
 
+  // The new job's id; a failed SubmitJob is a test failure.
   static std::string Submit(v1::Simulations::Stub* stub, const v1::Case& c,
                             const std::string& request_id) {
-    v1::SubmitJobRequest request;
-    *request.mutable_case_() = c;
-    request.set_request_id(request_id);
     v1::Job job;
-    grpc::ClientContext context;
-    context.set_deadline(std::chrono::system_clock::now() + 10s);
-    grpc::Status s = stub->SubmitJob(&context, request, &job);
+    grpc::Status s = test_support::SubmitJob(stub, c, &job, request_id);
     EXPECT_TRUE(s.ok()) << s.error_message();
     return job.id();
   }
 
-  // Polls GetJob until `pred` holds or `timeout` passes; the last Job seen.
-  template <typename Pred>
-  static bool WaitFor(v1::Simulations::Stub* stub, const std::string& id, Pred pred,
-                      std::chrono::seconds timeout, v1::Job* job) {
-    const auto until = Clock::now() + timeout;
-    while (Clock::now() < until) {
-      v1::GetJobRequest request;
-      request.set_job_id(id);
-      grpc::ClientContext context;
-      context.set_deadline(std::chrono::system_clock::now() + 5s);
-      if (stub->GetJob(&context, request, job).ok() && pred(*job)) return true;
-      std::this_thread::sleep_for(20ms);
-    }
-    return false;
-  }
-
-  static bool Finished(const v1::Job& j) {
-    return j.state() == v1::JOB_STATE_SUCCEEDED || j.state() == v1::JOB_STATE_FAILED ||
-           j.state() == v1::JOB_STATE_CANCELLED;
-  }
   // Running and past the fill: killing now interrupts real work.
   static bool Simulating(const v1::Job& j) {
     return j.state() == v1::JOB_STATE_RUNNING && j.progress().step() > 0;
   }
 
   static v1::JobResults Results(v1::Simulations::Stub* stub, const std::string& id) {
-    v1::GetResultsRequest request;
-    request.set_job_id(id);
     v1::JobResults results;
-    grpc::ClientContext context;
-    grpc::Status s = stub->GetResults(&context, request, &results);
+    grpc::Status s = test_support::GetResults(stub, id, &results);
     EXPECT_TRUE(s.ok()) << s.error_message();
     return results;
   }
@@ -206,7 +168,7 @@ TEST_F(RestartTest, KilledJobRerunsAfterRestartAndMatchesAnUninterruptedRun) {
     auto stub = first.Connect();
     interrupted_id = Submit(stub.get(), case_, "interrupted");
     v1::Job job;
-    ASSERT_TRUE(WaitFor(stub.get(), interrupted_id, Simulating, 60s, &job))
+    ASSERT_TRUE(WaitForJob(stub.get(), interrupted_id, Simulating, 60s, &job))
         << "job never got going; state " << v1::JobState_Name(job.state());
     const int status = first.Stop(SIGKILL, 10s);
     ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
@@ -216,7 +178,7 @@ TEST_F(RestartTest, KilledJobRerunsAfterRestartAndMatchesAnUninterruptedRun) {
   ASSERT_TRUE(second.Start(dir_.string(), &error)) << error;
   auto stub = second.Connect();
   v1::Job resumed;
-  ASSERT_TRUE(WaitFor(stub.get(), interrupted_id, Finished, 120s, &resumed));
+  ASSERT_TRUE(WaitForJob(stub.get(), interrupted_id, IsFinished, 120s, &resumed));
   ASSERT_EQ(resumed.state(), v1::JOB_STATE_SUCCEEDED) << resumed.error();
   EXPECT_EQ(resumed.attempts(), 2);
 
@@ -224,7 +186,7 @@ TEST_F(RestartTest, KilledJobRerunsAfterRestartAndMatchesAnUninterruptedRun) {
   const std::string fresh_id = Submit(stub.get(), case_, "uninterrupted");
   ASSERT_NE(fresh_id, interrupted_id);
   v1::Job fresh;
-  ASSERT_TRUE(WaitFor(stub.get(), fresh_id, Finished, 120s, &fresh));
+  ASSERT_TRUE(WaitForJob(stub.get(), fresh_id, IsFinished, 120s, &fresh));
   ASSERT_EQ(fresh.state(), v1::JOB_STATE_SUCCEEDED) << fresh.error();
   EXPECT_EQ(fresh.attempts(), 1);
 
@@ -261,7 +223,7 @@ TEST_F(RestartTest, SigtermRequeuesTheRunningJobAndExitsZero) {
   slow.set_time_scale(100);  // a discharge far longer than the test waits
   const std::string id = Submit(stub.get(), slow, "");
   v1::Job job;
-  ASSERT_TRUE(WaitFor(stub.get(), id, Simulating, 60s, &job));
+  ASSERT_TRUE(WaitForJob(stub.get(), id, Simulating, 60s, &job));
   // An idle connection only closes when its client next polls it, so the
   // server would wait out its 5 s grace period for it; a CLI client exits.
   stub.reset();

@@ -1,5 +1,6 @@
 // Result files: the HDF5 layout read back through the C API, the atomic
-// write, the XDMF sidecar, the JSON summary and the text table. The study
+// write, the XDMF sidecar, the JSON summary and the text table (the terminal
+// progress line is tested in terminal_progress_test.cc). The study
 // result is built by hand, so no simulation runs.
 #include <hdf5.h>
 #include <unistd.h>
@@ -10,7 +11,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -24,7 +24,6 @@
 #include "results_h5.h"
 #include "results_json.h"
 #include "results_table.h"
-#include "terminal_progress.h"
 #include "xdmf.h"
 
 namespace hxdem::server {
@@ -169,7 +168,8 @@ std::vector<int64_t> Int64s(hid_t f, const std::string& p) {
 }
 
 std::vector<std::string> Strings(hid_t file, const std::string& path) {
-  const size_t n = Dims(file, path).empty() ? 0 : Dims(file, path)[0];
+  const std::vector<hsize_t> dims = Dims(file, path);
+  const size_t n = dims.empty() ? 0 : dims[0];
   std::vector<char*> raw(n, nullptr);
   const hid_t ds = H5Dopen2(file, path.c_str(), H5P_DEFAULT);
   if (ds < 0) return {};
@@ -507,85 +507,6 @@ TEST_F(ResultsTest, WriteJobOutputsLeavesExactlyTheThreeFiles) {
   for (const auto& e : fs::directory_iterator(out_dir)) names.push_back(e.path().filename());
   std::sort(names.begin(), names.end());
   EXPECT_EQ(names, (std::vector<std::string>{"results.h5", "results.xmf", "summary.json"}));
-}
-
-// --- Terminal progress -------------------------------------------------------
-
-Progress MakeProgress() {
-  Progress p;
-  p.phase = Phase::kDischarging;
-  p.fraction = 0.42;
-  p.sim_time = 1.5;
-  p.physical_time = 450;
-  p.tracers_out = 12;
-  p.tracers_total = 300;
-  p.particle_steps_per_second = 3.1e6;
-  p.eta_seconds = 185;
-  return p;
-}
-
-TEST(TerminalProgressTest, LineShowsPhasePercentTimesTracersRateAndEta) {
-  const std::string line = FormatProgressLine(MakeProgress(), 300, 0);
-  EXPECT_NE(line.find("discharging"), std::string::npos) << line;
-  EXPECT_NE(line.find("42.0%"), std::string::npos) << line;
-  EXPECT_NE(line.find("sim 1.5 s"), std::string::npos) << line;
-  EXPECT_NE(line.find("phys 450 s (K=300)"), std::string::npos) << line;
-  EXPECT_NE(line.find("tracers 12/300"), std::string::npos) << line;
-  EXPECT_NE(line.find("3.10e+06 p-steps/s"), std::string::npos) << line;
-  EXPECT_NE(line.find("ETA 3m05s"), std::string::npos) << line;
-  EXPECT_NE(line.find("[########............]"), std::string::npos) << line;
-  EXPECT_EQ(FormatProgressLine(MakeProgress(), 300, 30).size(), 30u);
-}
-
-TEST(TerminalProgressTest, DurationFormats) {
-  EXPECT_EQ(FormatDuration(-1), "--");
-  EXPECT_EQ(FormatDuration(kNaN), "--");
-  EXPECT_EQ(FormatDuration(42.4), "42s");
-  EXPECT_EQ(FormatDuration(3720), "1h02m");
-}
-
-std::string Captured(const std::function<void(TerminalProgress&)>& drive, bool tty) {
-  char* buf = nullptr;
-  size_t size = 0;
-  std::FILE* f = open_memstream(&buf, &size);
-  {
-    TerminalProgress t(f, tty, 300);
-    drive(t);
-  }
-  std::fclose(f);
-  std::string out(buf, size);
-  std::free(buf);
-  return out;
-}
-
-TEST(TerminalProgressTest, PlainModePrintsLinesOnPhaseChangeAndEveryInterval) {
-  const std::string out = Captured(
-      [](TerminalProgress& t) {
-        Progress p = MakeProgress();
-        t.Update(p, 0.0);   // first: shown
-        t.Update(p, 1.0);   // too soon: skipped
-        t.Update(p, 6.0);   // interval passed: shown
-        p.phase = Phase::kAnalysing;
-        t.Update(p, 6.1);   // phase change: shown
-        t.Finish();
-      },
-      /*tty=*/false);
-  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 3) << out;
-  EXPECT_EQ(out.find('\r'), std::string::npos) << out;
-  EXPECT_NE(out.find("analysing"), std::string::npos) << out;
-}
-
-TEST(TerminalProgressTest, TtyModeRedrawsOneLineAndEndsIt) {
-  const std::string out = Captured(
-      [](TerminalProgress& t) {
-        t.Update(MakeProgress(), 0.0);
-        t.Update(MakeProgress(), 0.5);
-        t.Finish();
-      },
-      /*tty=*/true);
-  EXPECT_EQ(std::count(out.begin(), out.end(), '\r'), 2) << out;
-  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
-  EXPECT_EQ(out.back(), '\n');
 }
 
 }  // namespace

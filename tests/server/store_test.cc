@@ -1,199 +1,16 @@
-// Tests of hxdem::server::JobStore against real SQLite files in a temp directory.
+// Tests of hxdem::server::JobStore against real SQLite files in a temp directory:
+// create/get and the job life cycle (claim, cancel, finish, requeue).
+// Schema, listing and concurrency tests are in store_{schema,list,concurrency}_test.cc.
 
-#include "server/store/job_store.h"
-
-#include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <atomic>
-#include <cstdio>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <set>
+#include <memory>
+#include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
-#include "server/store/sqlite_db.h"
+#include "store_test_fixture.h"
 
-namespace hxdem::server {
+namespace hxdem::server::store_test {
 namespace {
-
-namespace fs = std::filesystem;
-
-// ASSERT_OK for Status and Result: prints the store's message on failure.
-#define ASSERT_OK(expr)                             \
-  do {                                              \
-    const auto& _r = (expr);                        \
-    ASSERT_TRUE(_r.ok()) << StatusOf(_r).message(); \
-  } while (0)
-
-const Status& StatusOf(const Status& s) { return s; }
-template <typename T>
-const Status& StatusOf(const Result<T>& r) {
-  return r.status();
-}
-
-JobRecord NewJob(const std::string& case_json, int32_t priority = 0) {
-  JobRecord job;
-  job.case_json = case_json;
-  job.case_hash = "hash:" + case_json;
-  job.priority = priority;
-  return job;
-}
-
-class JobStoreTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    std::string pattern = (fs::path(::testing::TempDir()) / "hxdem_store_XXXXXX").string();
-    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
-    dir_ = pattern;
-    path_ = (dir_ / "jobs.db").string();
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
-  // A store on path_ whose clock is clock_ [ms].
-  std::unique_ptr<JobStore> OpenStore(bool fsync = true) {
-    JobStoreOptions options;
-    options.now_ms = [this] { return clock_.load(); };
-    options.fsync_every_commit = fsync;
-    Result<std::unique_ptr<JobStore>> store = JobStore::Open(path_, options);
-    EXPECT_TRUE(store.ok()) << store.status().message();
-    return store.ok() ? std::move(store).value() : nullptr;
-  }
-
-  JobRecord MustCreate(JobStore* store, JobRecord job) {
-    bool created = false;
-    Result<JobRecord> r = store->Create(std::move(job), &created);
-    EXPECT_TRUE(r.ok()) << r.status().message();
-    EXPECT_TRUE(created);
-    return r.ok() ? r.value() : JobRecord{};
-  }
-
-  fs::path dir_;
-  std::string path_;
-  std::atomic<int64_t> clock_{1'700'000'000'000};
-};
-
-// ---- Opening and migrations --------------------------------------------------
-
-TEST_F(JobStoreTest, OpenCreatesLatestSchemaInWalMode) {
-  ASSERT_NE(OpenStore(), nullptr);
-  Result<std::unique_ptr<SqliteDb>> db = SqliteDb::Open(path_);
-  ASSERT_OK(db);
-  Result<int64_t> version = db.value()->QueryInt("PRAGMA user_version");
-  ASSERT_OK(version);
-  EXPECT_EQ(version.value(), JobStore::SchemaVersion());
-  Result<Statement> mode = db.value()->Prepare("PRAGMA journal_mode");
-  ASSERT_OK(mode);
-  ASSERT_TRUE(mode->Step().value());
-  EXPECT_EQ(mode->ColumnText(0), "wal");
-}
-
-// The v1 layout exactly as the first hxdemd wrote it; written here by hand so a
-// later edit of schema.cc cannot silently change what "v1" means to this test.
-constexpr const char* kV1Schema = R"sql(
-  PRAGMA application_id = 1213745747;
-  CREATE TABLE jobs (
-    seq INTEGER PRIMARY KEY, id TEXT NOT NULL UNIQUE,
-    state TEXT NOT NULL CHECK (state IN ('QUEUED','RUNNING','SUCCEEDED','FAILED','CANCELLED')),
-    case_json TEXT NOT NULL, case_hash TEXT NOT NULL DEFAULT '', priority INTEGER NOT NULL DEFAULT 0,
-    request_id TEXT, created_ms INTEGER NOT NULL, started_ms INTEGER NOT NULL DEFAULT 0,
-    finished_ms INTEGER NOT NULL DEFAULT 0, updated_ms INTEGER NOT NULL, error TEXT NOT NULL DEFAULT '',
-    cancel_requested INTEGER NOT NULL DEFAULT 0, attempts INTEGER NOT NULL DEFAULT 0,
-    progress_json TEXT NOT NULL DEFAULT '', results_json TEXT NOT NULL DEFAULT '',
-    artifact_path TEXT NOT NULL DEFAULT '');
-  CREATE UNIQUE INDEX jobs_by_request_id ON jobs (request_id) WHERE request_id IS NOT NULL;
-  CREATE INDEX jobs_newest_first ON jobs (created_ms DESC, seq DESC);
-  CREATE TABLE job_labels (job_id TEXT NOT NULL REFERENCES jobs (id) ON DELETE CASCADE,
-    key TEXT NOT NULL, value TEXT NOT NULL, PRIMARY KEY (job_id, key)) WITHOUT ROWID;
-  CREATE INDEX job_labels_by_value ON job_labels (key, value, job_id);
-  INSERT INTO jobs (id, state, case_json, case_hash, priority, request_id, created_ms, updated_ms, attempts,
-                    results_json, finished_ms)
-    VALUES ('j-00000000000000a1', 'SUCCEEDED', '{"v":1}', 'h1', 3, 'req-1', 1000, 2000, 1, '{"rows":[]}', 2000),
-           ('j-00000000000000a2', 'QUEUED', '{"v":2}', 'h2', 0, NULL, 1500, 1500, 0, '', 0);
-  INSERT INTO job_labels VALUES ('j-00000000000000a1', 'study', 'fig7');
-  PRAGMA user_version = 1;
-)sql";
-
-TEST_F(JobStoreTest, MigratesV1DatabaseAndKeepsItsJobs) {
-  {
-    Result<std::unique_ptr<SqliteDb>> db = SqliteDb::Open(path_);
-    ASSERT_OK(db);
-    ASSERT_OK(db.value()->Exec(kV1Schema));
-  }
-  std::unique_ptr<JobStore> store = OpenStore();
-  ASSERT_NE(store, nullptr);
-
-  Result<JobRecord> old = store->Get("j-00000000000000a1");
-  ASSERT_OK(old);
-  EXPECT_EQ(old->state, JobState::kSucceeded);
-  EXPECT_EQ(old->case_json, "{\"v\":1}");
-  EXPECT_EQ(old->request_id, "req-1");
-  EXPECT_EQ(old->priority, 3);
-  EXPECT_EQ(old->results_json, "{\"rows\":[]}");
-  EXPECT_EQ(old->labels.at("study"), "fig7");
-  EXPECT_EQ(old->checkpoint_path, "");  // the column v2 added
-
-  // v2 backfilled one event per old job, so Events works on them.
-  Result<std::vector<JobEvent>> events = store->Events(old->id);
-  ASSERT_OK(events);
-  ASSERT_EQ(events->size(), 1u);
-  EXPECT_EQ(events->front().to, JobState::kSucceeded);
-  EXPECT_FALSE(events->front().from.has_value());
-
-  // The migrated file is fully usable: the old queued job is claimable.
-  Result<std::optional<JobRecord>> claimed = store->ClaimNext();
-  ASSERT_OK(claimed);
-  ASSERT_TRUE(claimed->has_value());
-  EXPECT_EQ(claimed.value()->id, "j-00000000000000a2");
-  EXPECT_EQ(claimed.value()->attempts, 1);
-
-  store.reset();
-  Result<std::unique_ptr<SqliteDb>> db = SqliteDb::Open(path_);
-  ASSERT_OK(db);
-  EXPECT_EQ(db.value()->QueryInt("PRAGMA user_version").value(), JobStore::SchemaVersion());
-  // Reopening an up-to-date file applies nothing and loses nothing.
-  store = OpenStore();
-  ASSERT_NE(store, nullptr);
-  EXPECT_TRUE(store->Get("j-00000000000000a1").ok());
-}
-
-TEST_F(JobStoreTest, RefusesDatabaseFromNewerServer) {
-  {
-    Result<std::unique_ptr<SqliteDb>> db = SqliteDb::Open(path_);
-    ASSERT_OK(db);
-    ASSERT_OK(db.value()->Exec("PRAGMA user_version = 99"));
-  }
-  Result<std::unique_ptr<JobStore>> store = JobStore::Open(path_);
-  ASSERT_FALSE(store.ok());
-  EXPECT_EQ(store.status().code(), Status::Code::kFailedPrecondition);
-  EXPECT_NE(store.status().message().find("99"), std::string::npos) << store.status().message();
-}
-
-TEST_F(JobStoreTest, RefusesSqliteFileOfAnotherApplication) {
-  {
-    Result<std::unique_ptr<SqliteDb>> db = SqliteDb::Open(path_);
-    ASSERT_OK(db);
-    ASSERT_OK(db.value()->Exec("CREATE TABLE customers (name TEXT)"));
-  }
-  Result<std::unique_ptr<JobStore>> store = JobStore::Open(path_);
-  ASSERT_FALSE(store.ok());
-  EXPECT_EQ(store.status().code(), Status::Code::kFailedPrecondition);
-}
-
-TEST_F(JobStoreTest, OpenInUnwritableDirectoryNamesThePath) {
-  std::string bad = (dir_ / "no_such_dir" / "jobs.db").string();
-  Result<std::unique_ptr<JobStore>> store = JobStore::Open(bad);
-  ASSERT_FALSE(store.ok());
-  EXPECT_EQ(store.status().code(), Status::Code::kInternal);
-  EXPECT_NE(store.status().message().find(bad), std::string::npos) << store.status().message();
-}
 
 // ---- Create / Get ------------------------------------------------------------
 
@@ -279,6 +96,28 @@ TEST_F(JobStoreTest, RequestIdMakesCreateIdempotent) {
   JobRecord anon = NewJob(R"({"case":1})");
   EXPECT_NE(MustCreate(store.get(), anon).id, MustCreate(store.get(), anon).id);
   EXPECT_EQ(store->CountQueued().value(), 3);
+}
+
+TEST_F(JobStoreTest, FindByRequestIdReturnsTheJobCreatedWithIt) {
+  std::unique_ptr<JobStore> store = OpenStore();
+  JobRecord job = NewJob(R"({"case":1})");
+  job.request_id = "req-7";
+  const JobRecord created = MustCreate(store.get(), job);
+  MustCreate(store.get(), NewJob(R"({"case":1})"));  // no request_id
+
+  Result<std::optional<JobRecord>> found = store->FindByRequestId("req-7");
+  ASSERT_OK(found);
+  ASSERT_TRUE(found->has_value());
+  EXPECT_EQ(found.value()->id, created.id);
+  EXPECT_EQ(found.value()->state, JobState::kQueued);
+
+  Result<std::optional<JobRecord>> unknown = store->FindByRequestId("req-8");
+  ASSERT_OK(unknown);
+  EXPECT_FALSE(unknown->has_value());
+  // "" is "no request_id", never a key that matches the anonymous jobs.
+  Result<std::optional<JobRecord>> empty = store->FindByRequestId("");
+  ASSERT_OK(empty);
+  EXPECT_FALSE(empty->has_value());
 }
 
 // ---- Claiming, cancelling, finishing -----------------------------------------
@@ -431,220 +270,5 @@ TEST_F(JobStoreTest, RequeueInterruptedRunsJobsAgainButHonoursCancels) {
   EXPECT_EQ(again.value()->checkpoint_path, "/ckpt/a");
 }
 
-// ---- Listing -----------------------------------------------------------------
-
-TEST_F(JobStoreTest, ListFiltersByStateAndLabelsNewestFirst) {
-  std::unique_ptr<JobStore> store = OpenStore();
-  std::vector<std::string> ids;
-  for (int i = 0; i < 6; ++i) {
-    JobRecord job = NewJob("{\"i\":" + std::to_string(i) + "}", i == 0 ? 10 : 0);
-    job.labels["study"] = i % 2 == 0 ? "fig7" : "fig9";
-    if (i < 3) job.labels["owner"] = "ana";
-    ids.push_back(MustCreate(store.get(), job).id);
-    if (i != 4) clock_ += 100;  // jobs 4 and 5 share a millisecond
-  }
-  ASSERT_EQ(store->ClaimNext().value()->id, ids[0]);  // ids[0] RUNNING, the rest QUEUED
-
-  auto list_ids = [&](const ListFilter& f) {
-    std::vector<std::string> out;
-    Result<ListPage> page = store->List(f);
-    EXPECT_TRUE(page.ok()) << page.status().message();
-    if (page.ok()) {
-      for (const JobRecord& j : page->jobs) out.push_back(j.id);
-      EXPECT_EQ(page->next_page_token, "");
-    }
-    return out;
-  };
-  EXPECT_EQ(list_ids({}), (std::vector<std::string>{ids[5], ids[4], ids[3], ids[2], ids[1], ids[0]}));
-
-  ListFilter fig7;
-  fig7.labels = {{"study", "fig7"}};
-  EXPECT_EQ(list_ids(fig7), (std::vector<std::string>{ids[4], ids[2], ids[0]}));
-
-  ListFilter fig7_ana = fig7;
-  fig7_ana.labels["owner"] = "ana";  // both labels must match
-  EXPECT_EQ(list_ids(fig7_ana), (std::vector<std::string>{ids[2], ids[0]}));
-
-  ListFilter queued_fig7 = fig7;
-  queued_fig7.state = JobState::kQueued;
-  EXPECT_EQ(list_ids(queued_fig7), (std::vector<std::string>{ids[4], ids[2]}));
-
-  ListFilter running;
-  running.state = JobState::kRunning;
-  EXPECT_EQ(list_ids(running), std::vector<std::string>{ids[0]});
-
-  ListFilter nobody;
-  nobody.labels = {{"owner", "bob"}};
-  EXPECT_TRUE(list_ids(nobody).empty());
-
-  // Listed records carry their labels.
-  Result<ListPage> all = store->List({});
-  ASSERT_OK(all);
-  EXPECT_EQ(all->jobs.back().labels.at("owner"), "ana");
-}
-
-TEST_F(JobStoreTest, PagesThrough25JobsTenAtATime) {
-  std::unique_ptr<JobStore> store = OpenStore(/*fsync=*/false);
-  std::set<std::string> all;
-  for (int i = 0; i < 25; ++i) {
-    JobRecord job = NewJob("{}");
-    job.labels["batch"] = "b1";
-    all.insert(MustCreate(store.get(), job).id);
-    if (i % 3 == 0) clock_ += 1;  // some share a millisecond: the cursor must split ties
-  }
-  ListFilter filter;
-  filter.labels = {{"batch", "b1"}};
-  filter.page_size = 10;
-  std::vector<size_t> sizes;
-  std::set<std::string> seen;
-  int64_t prev_created = INT64_MAX;
-  for (int pages = 0; pages < 10; ++pages) {
-    Result<ListPage> page = store->List(filter);
-    ASSERT_OK(page);
-    sizes.push_back(page->jobs.size());
-    for (const JobRecord& job : page->jobs) {
-      EXPECT_TRUE(seen.insert(job.id).second) << "duplicate " << job.id;
-      EXPECT_LE(job.created_ms, prev_created);
-      prev_created = job.created_ms;
-    }
-    if (page->next_page_token.empty()) break;
-    filter.page_token = page->next_page_token;
-    if (pages == 0) {
-      // A job created mid-listing is newer than the cursor: it never shifts later pages.
-      JobRecord late = NewJob("{}");
-      late.labels["batch"] = "b1";
-      clock_ += 1000;
-      MustCreate(store.get(), late);
-    }
-  }
-  EXPECT_EQ(sizes, (std::vector<size_t>{10, 10, 5}));
-  EXPECT_EQ(seen, all);
-}
-
-TEST_F(JobStoreTest, ListRejectsBadTokensAndPageSizes) {
-  std::unique_ptr<JobStore> store = OpenStore();
-  for (int i = 0; i < 3; ++i) MustCreate(store.get(), NewJob("{}"));
-  ListFilter filter;
-  filter.page_size = 1;
-  Result<ListPage> first = store->List(filter);
-  ASSERT_OK(first);
-  ASSERT_FALSE(first->next_page_token.empty());
-
-  for (const std::string& bad :
-       {std::string("garbage"), std::string("zz"), std::string("7031"), first->next_page_token.substr(1)}) {
-    ListFilter f = filter;
-    f.page_token = bad;
-    Result<ListPage> r = store->List(f);
-    ASSERT_FALSE(r.ok()) << bad;
-    EXPECT_EQ(r.status().code(), Status::Code::kInvalidArgument);
-    EXPECT_NE(r.status().message().find("page_token"), std::string::npos);
-  }
-  // A token is bound to its filter.
-  ListFilter other = filter;
-  other.page_token = first->next_page_token;
-  other.state = JobState::kQueued;
-  EXPECT_EQ(store->List(other).status().code(), Status::Code::kInvalidArgument);
-  // ... but not to its page size.
-  ListFilter bigger = filter;
-  bigger.page_token = first->next_page_token;
-  bigger.page_size = 0;  // default
-  Result<ListPage> rest = store->List(bigger);
-  ASSERT_OK(rest);
-  EXPECT_EQ(rest->jobs.size(), 2u);
-
-  ListFilter negative;
-  negative.page_size = -1;
-  EXPECT_EQ(store->List(negative).status().code(), Status::Code::kInvalidArgument);
-}
-
-// ---- Concurrency -------------------------------------------------------------
-
-constexpr int kConcurrentJobs = 200;
-
-// Claims and finishes jobs until none is left; returns the ids it claimed.
-std::vector<std::string> DrainQueue(JobStore* store, std::atomic<int>* errors) {
-  std::vector<std::string> ids;
-  for (;;) {
-    Result<std::optional<JobRecord>> job = store->ClaimNext();
-    if (!job.ok()) {
-      ADD_FAILURE() << job.status().message();
-      if (++*errors > 10) return ids;
-      continue;  // e.g. a lock timeout: try again
-    }
-    if (!job->has_value()) return ids;
-    ids.push_back(job.value()->id);
-    if (!store->Finish(job.value()->id, JobState::kSucceeded, "", "{}", "").ok()) ++*errors;
-  }
-}
-
-TEST_F(JobStoreTest, FourThreadsNeverClaimTheSameJob) {
-  std::unique_ptr<JobStore> shared = OpenStore(/*fsync=*/false);
-  for (int i = 0; i < kConcurrentJobs; ++i) MustCreate(shared.get(), NewJob("{}", i % 3));
-  // Two threads share one JobStore (its mutex), two have their own connections
-  // (SQLite's locks): both paths must hold.
-  std::unique_ptr<JobStore> own1 = OpenStore(false), own2 = OpenStore(false);
-  JobStore* stores[] = {shared.get(), shared.get(), own1.get(), own2.get()};
-  std::vector<std::vector<std::string>> claimed(4);
-  std::atomic<int> errors{0};
-  std::vector<std::thread> threads;
-  for (int t = 0; t < 4; ++t) {
-    threads.emplace_back([&, t] { claimed[t] = DrainQueue(stores[t], &errors); });
-  }
-  for (std::thread& t : threads) t.join();
-
-  EXPECT_EQ(errors.load(), 0);
-  std::set<std::string> unique;
-  size_t total = 0;
-  for (const auto& ids : claimed) {
-    total += ids.size();
-    unique.insert(ids.begin(), ids.end());
-  }
-  EXPECT_EQ(total, static_cast<size_t>(kConcurrentJobs));
-  EXPECT_EQ(unique.size(), static_cast<size_t>(kConcurrentJobs));
-  EXPECT_EQ(shared->CountQueued().value(), 0);
-}
-
-TEST_F(JobStoreTest, TwoProcessesNeverClaimTheSameJob) {
-  {
-    std::unique_ptr<JobStore> setup = OpenStore(false);
-    for (int i = 0; i < kConcurrentJobs; ++i) MustCreate(setup.get(), NewJob("{}"));
-  }
-  const std::string child_out = (dir_ / "child_ids.txt").string();
-  // Fork before any store is open in this test: the child must not inherit a
-  // live SQLite connection, only the file path.
-  std::fflush(nullptr);  // else the child's exit could repeat the parent's buffered output
-  pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    JobStoreOptions options;
-    options.fsync_every_commit = false;
-    Result<std::unique_ptr<JobStore>> store = JobStore::Open(path_, options);
-    if (!store.ok()) _exit(2);
-    std::atomic<int> errors{0};
-    std::vector<std::string> ids = DrainQueue(store.value().get(), &errors);
-    std::ofstream out(child_out);
-    for (const std::string& id : ids) out << id << "\n";
-    out.close();
-    _exit(errors.load() == 0 && out ? 0 : 1);
-  }
-  std::unique_ptr<JobStore> store = OpenStore(false);
-  std::atomic<int> errors{0};
-  std::vector<std::string> mine = DrainQueue(store.get(), &errors);
-  int wstatus = 0;
-  ASSERT_EQ(waitpid(pid, &wstatus, 0), pid);
-  ASSERT_TRUE(WIFEXITED(wstatus));
-  EXPECT_EQ(WEXITSTATUS(wstatus), 0);
-  EXPECT_EQ(errors.load(), 0);
-
-  std::vector<std::string> theirs;
-  std::ifstream in(child_out);
-  for (std::string id; std::getline(in, id);) theirs.push_back(id);
-  std::set<std::string> unique(mine.begin(), mine.end());
-  unique.insert(theirs.begin(), theirs.end());
-  EXPECT_EQ(mine.size() + theirs.size(), static_cast<size_t>(kConcurrentJobs));
-  EXPECT_EQ(unique.size(), static_cast<size_t>(kConcurrentJobs));
-  EXPECT_EQ(store->CountQueued().value(), 0);
-}
-
 }  // namespace
-}  // namespace hxdem::server
+}  // namespace hxdem::server::store_test

@@ -20,9 +20,10 @@ namespace hxdem {
 
 // Volume [m^3] of the sphere (centre c, radius r) inside the prism
 // x0 <= x <= x1, z0 <= z <= z1 (any y). The area of the disc slice between two
-// vertical lines is analytic; the integral over z uses composite
-// Gauss-Legendre quadrature (relative error below 1e-6 for a sphere cut by the
-// rectangle's edges; exact to rounding for a sphere fully inside).
+// vertical lines is analytic; over z it is integrated analytically where the
+// slices lie wholly inside, elsewhere by Gauss-Legendre quadrature on pieces
+// split where a slice circle touches an edge (relative error about 1e-9 or
+// better; a sphere fully inside gives 4/3 pi r^3 exactly).
 double SphereRectVolume(const Vec3& c, double r, const Rect& rect);
 
 // Time-averaged fields on a regular x-z grid.
@@ -35,8 +36,10 @@ class FieldAccumulator {
   // bulk |vz| (the mass-weighted mean over cells with solid fraction > 0.3).
   FieldGrid Finish(double slow_threshold) const;
   int64_t samples() const { return samples_; }
+  void set_threads(int n) { threads_ = n; }  // OpenMP threads for Sample (0: all)
 
  private:
+  int threads_ = 0;
   int nx_, nz_;
   double x0_, z0_, dx_, dz_, depth_;
   std::vector<double> m_, mvx_, mvz_, vol_;
@@ -54,8 +57,10 @@ class AreaAccumulator {
   // 10 batch means (samples are correlated in time).
   std::vector<VoidageResult> Voidages() const;
   const std::vector<NamedArea>& areas() const { return areas_; }
+  void set_threads(int n) { threads_ = n; }  // OpenMP threads for Sample (0: all)
 
  private:
+  int threads_ = 0;
   std::vector<NamedArea> areas_;
   std::vector<double> area_m2_;
   double depth_;

@@ -1,9 +1,9 @@
-#include "sha256.h"
+#include "hxdem/common/sha256.h"
 
 #include <algorithm>
 #include <cstring>
 
-namespace hxdem::cli {
+namespace hxdem::common {
 namespace {
 
 // FIPS 180-4 section 4.2.2: the first 32 bits of the fractional parts of the
@@ -18,9 +18,10 @@ constexpr uint32_t kRoundConstants[64] = {
     0x19a4c116, 0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
     0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7, 0xc67178f2};
 
-// Section 5.3.3: the initial hash value.
+// Section 5.3.3: the first 32 bits of the fractional parts of the square
+// roots of the first 8 primes.
 constexpr std::array<uint32_t, 8> kInitialState = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
-                                                    0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
+                                                   0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
 
 inline uint32_t RotateRight(uint32_t x, int n) { return (x >> n) | (x << (32 - n)); }
 
@@ -43,11 +44,7 @@ void Sha256::Update(const void* data, size_t size) {
     Compress(buffer_.data());
     buffered_ = 0;
   }
-  while (size >= 64) {
-    Compress(bytes);
-    bytes += 64;
-    size -= 64;
-  }
+  for (; size >= 64; bytes += 64, size -= 64) Compress(bytes);
   if (size > 0) {
     std::memcpy(buffer_.data(), bytes, size);
     buffered_ = size;
@@ -55,8 +52,8 @@ void Sha256::Update(const void* data, size_t size) {
 }
 
 Sha256::Digest Sha256::Final() {
-  // Section 5.1.1: append 0x80, zeros up to 56 mod 64, then the bit length
-  // as a 64-bit big-endian integer.
+  // Section 5.1.1: a 1 bit (0x80), zeros up to 56 mod 64 bytes, then the
+  // message length in bits as a 64-bit big-endian integer.
   const uint64_t bit_length = total_bytes_ * 8;
   const uint8_t one_bit = 0x80;
   Update(&one_bit, 1);
@@ -66,15 +63,16 @@ Sha256::Digest Sha256::Final() {
   for (int i = 0; i < 8; ++i) length_bytes[i] = static_cast<uint8_t>(bit_length >> (56 - 8 * i));
   Update(length_bytes, 8);
 
-  Digest out;
+  Digest digest;
   for (int i = 0; i < 8; ++i) {
-    for (int b = 0; b < 4; ++b) out[4 * i + b] = static_cast<uint8_t>(state_[i] >> (24 - 8 * b));
+    for (int b = 0; b < 4; ++b) digest[4 * i + b] = static_cast<uint8_t>(state_[i] >> (24 - 8 * b));
   }
-  return out;
+  return digest;
 }
 
 void Sha256::Compress(const uint8_t block[64]) {
-  // Section 6.2.2: message schedule, then 64 rounds.
+  // Section 6.2.2: the message schedule (big-endian words, then expansion),
+  // then 64 rounds.
   uint32_t w[64];
   for (int t = 0; t < 16; ++t) {
     w[t] = (uint32_t{block[4 * t]} << 24) | (uint32_t{block[4 * t + 1]} << 16) |
@@ -103,31 +101,25 @@ void Sha256::Compress(const uint8_t block[64]) {
     b = a;
     a = t1 + t2;
   }
-  state_[0] += a;
-  state_[1] += b;
-  state_[2] += c;
-  state_[3] += d;
-  state_[4] += e;
-  state_[5] += f;
-  state_[6] += g;
-  state_[7] += h;
+  const uint32_t rounds[8] = {a, b, c, d, e, f, g, h};
+  for (int i = 0; i < 8; ++i) state_[i] += rounds[i];
 }
 
-std::string Sha256::ToHex(const Digest& d) {
+std::string Sha256::ToHex(const Digest& digest) {
   static constexpr char kHex[] = "0123456789abcdef";
-  std::string s;
-  s.reserve(64);
-  for (uint8_t byte : d) {
-    s.push_back(kHex[byte >> 4]);
-    s.push_back(kHex[byte & 0xf]);
+  std::string hex;
+  hex.reserve(2 * digest.size());
+  for (uint8_t byte : digest) {
+    hex.push_back(kHex[byte >> 4]);
+    hex.push_back(kHex[byte & 0xf]);
   }
-  return s;
+  return hex;
 }
 
-std::string Sha256::HexOf(std::string_view s) {
-  Sha256 h;
-  h.Update(s);
-  return ToHex(h.Final());
+std::string Sha256Hex(std::string_view bytes) {
+  Sha256 hasher;
+  hasher.Update(bytes);
+  return hasher.FinalHex();
 }
 
-}  // namespace hxdem::cli
+}  // namespace hxdem::common

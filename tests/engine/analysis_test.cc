@@ -1,0 +1,460 @@
+// The study's analyses (hxdem/analysis.h) against hand-built configurations
+// whose answers are known in closed form:
+//   - SphereRectVolume: full sphere, half spaces, spherical caps, quarters,
+//     disjoint boxes, tilings and a Monte Carlo estimate for random boxes;
+//   - FieldAccumulator and AreaAccumulator: simple-cubic lattices of spheres,
+//     whose solid fraction is (4/3 pi r^3) / a^3 in every lattice-aligned
+//     cell, moving at prescribed velocities;
+//   - RtProfile and FluxCounter: hand-made tracers and crossings.
+// Units are SI throughout (m, m/s, m^3).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <random>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "hxdem/analysis.h"
+#include "hxdem/particles.h"
+#include "hxdem/study.h"
+#include "hxdem/vec.h"
+
+namespace hxdem {
+namespace {
+
+double SphereVolume(double r) { return 4.0 / 3.0 * M_PI * r * r * r; }
+
+// Volume of the cap of height h of a sphere of radius r.
+double CapVolume(double r, double h) { return M_PI * h * h * (3.0 * r - h) / 3.0; }
+
+// A rectangle far larger than any sphere used here.
+constexpr double kBig = 10.0;  // [m]
+
+// ---------------------------------------------------------------------------
+// SphereRectVolume
+
+const Vec3 kCentre(0.31, 0.7, 0.52);  // y is irrelevant: the prism spans all y
+constexpr double kR = 0.02;           // [m]
+
+// Tolerances: analysis.h promises a relative error about 1e-9 or better for
+// a cut sphere and the exact volume for a sphere fully inside. The first
+// version (plain 8-point Gauss-Legendre over the whole range) missed both:
+// 2.8e-8 inside, 5.4e-5 for a cut normal to x, from the (t* - t)^{3/2}
+// behaviour where a slice circle touches an edge. Regression tests below.
+constexpr double kContractInsideRel = 1e-9;
+constexpr double kContractCutRel = 1e-6;
+constexpr double kCurrentInsideRel = 1e-7;
+constexpr double kCurrentCutRel = 1e-4;
+
+void ExpectWholeSphere(double rel) {
+  const Rect inside{kCentre[0] - 0.05, kCentre[0] + 0.03, kCentre[2] - 0.021, kCentre[2] + 0.2};
+  EXPECT_NEAR(SphereRectVolume(kCentre, kR, inside), SphereVolume(kR), rel * SphereVolume(kR));
+  // Touching the edges exactly is still fully inside.
+  const Rect tight{kCentre[0] - kR, kCentre[0] + kR, kCentre[2] - kR, kCentre[2] + kR};
+  EXPECT_NEAR(SphereRectVolume(kCentre, kR, tight), SphereVolume(kR), rel * SphereVolume(kR));
+}
+
+void ExpectHalves(double rel) {
+  const double half = 0.5 * SphereVolume(kR);
+  const double tol = rel * half;
+  EXPECT_NEAR(SphereRectVolume(kCentre, kR, {kCentre[0], kBig, -kBig, kBig}), half, tol) << "x >= xc";
+  EXPECT_NEAR(SphereRectVolume(kCentre, kR, {-kBig, kCentre[0], -kBig, kBig}), half, tol) << "x <= xc";
+  EXPECT_NEAR(SphereRectVolume(kCentre, kR, {-kBig, kBig, kCentre[2], kBig}), half, tol) << "z >= zc";
+  EXPECT_NEAR(SphereRectVolume(kCentre, kR, {-kBig, kBig, -kBig, kCentre[2]}), half, tol) << "z <= zc";
+}
+
+// A plane at distance h from the centre leaves a cap of height r - h on the
+// far side; checked for cuts normal to x and to z, on both sides, and for
+// the larger part as the complement.
+void ExpectCaps(double rel) {
+  for (double h : {0.0, 0.003, 0.01, 0.017, 0.0199}) {
+    const double cap = CapVolume(kR, kR - h);
+    const double rest = SphereVolume(kR) - cap;
+    SCOPED_TRACE("h = " + std::to_string(h) + " m");
+    EXPECT_NEAR(SphereRectVolume(kCentre, kR, {kCentre[0] + h, kBig, -kBig, kBig}), cap, rel * cap);
+    EXPECT_NEAR(SphereRectVolume(kCentre, kR, {-kBig, kCentre[0] - h, -kBig, kBig}), cap, rel * cap);
+    EXPECT_NEAR(SphereRectVolume(kCentre, kR, {-kBig, kBig, kCentre[2] + h, kBig}), cap, rel * cap);
+    EXPECT_NEAR(SphereRectVolume(kCentre, kR, {-kBig, kBig, -kBig, kCentre[2] - h}), cap, rel * cap);
+    EXPECT_NEAR(SphereRectVolume(kCentre, kR, {-kBig, kCentre[0] + h, -kBig, kBig}), rest, rel * rest);
+    EXPECT_NEAR(SphereRectVolume(kCentre, kR, {-kBig, kBig, kCentre[2] - h, kBig}), rest, rel * rest);
+  }
+}
+
+TEST(SphereRectVolumeTest, SphereFullyInsideIsWholeSphere) { ExpectWholeSphere(kCurrentInsideRel); }
+// Engine bug (analysis.cc SphereRectVolume): 2.8e-8 low, not exact. Enable once fixed.
+TEST(SphereRectVolumeTest, SphereFullyInsideIsExactToRounding) { ExpectWholeSphere(kContractInsideRel); }
+
+TEST(SphereRectVolumeTest, CutThroughCentreIsHalf) { ExpectHalves(kCurrentInsideRel); }
+// Engine bug: the x-halves are 2.8e-8 low, as the whole sphere.
+TEST(SphereRectVolumeTest, CutThroughCentreIsHalfToRounding) { ExpectHalves(kContractInsideRel); }
+
+TEST(SphereRectVolumeTest, CutAtDistanceHIsSphericalCap) { ExpectCaps(kCurrentCutRel); }
+// Engine bug: cuts normal to x are up to 5.4e-5 off (h = 0.0199 m: 5.4e-5;
+// h = 0.01 m: 1.8e-5), above the promised 1e-6.
+TEST(SphereRectVolumeTest, CutAtDistanceHIsSphericalCapWithin1e6) { ExpectCaps(kContractCutRel); }
+
+TEST(SphereRectVolumeTest, TwoCutsThroughCentreIsQuarter) {
+  const double quarter = 0.25 * SphereVolume(kR);
+  const double x = kCentre[0], z = kCentre[2];
+  EXPECT_NEAR(SphereRectVolume(kCentre, kR, {x, kBig, z, kBig}), quarter, 1e-9 * quarter);
+  EXPECT_NEAR(SphereRectVolume(kCentre, kR, {-kBig, x, z, kBig}), quarter, 1e-9 * quarter);
+  EXPECT_NEAR(SphereRectVolume(kCentre, kR, {x, kBig, -kBig, z}), quarter, 1e-9 * quarter);
+  EXPECT_NEAR(SphereRectVolume(kCentre, kR, {-kBig, x, -kBig, z}), quarter, 1e-9 * quarter);
+}
+
+TEST(SphereRectVolumeTest, DisjointIsZero) {
+  const double x = kCentre[0], z = kCentre[2];
+  EXPECT_EQ(SphereRectVolume(kCentre, kR, {x + kR + 1e-3, kBig, -kBig, kBig}), 0.0);
+  EXPECT_EQ(SphereRectVolume(kCentre, kR, {-kBig, x - kR - 1e-3, -kBig, kBig}), 0.0);
+  EXPECT_EQ(SphereRectVolume(kCentre, kR, {-kBig, kBig, z + kR, kBig}), 0.0) << "touching from above";
+  EXPECT_EQ(SphereRectVolume(kCentre, kR, {-kBig, kBig, -kBig, z - kR}), 0.0) << "touching from below";
+  // Near a corner of the bounding square but outside the sphere itself:
+  // (x + 0.9 r, z + 0.9 r) is at 1.27 r from the centre.
+  EXPECT_NEAR(SphereRectVolume(kCentre, kR, {x + 0.9 * kR, kBig, z + 0.9 * kR, kBig}), 0.0, 1e-15);
+}
+
+// Sum over a 4 x 4 tiling of unequal rectangles covering the sphere.
+double TiledVolume(const Vec3& c, double r) {
+  const double xs[5] = {c[0] - 1.3 * r, c[0] - 0.55 * r, c[0] + 0.1 * r, c[0] + 0.72 * r, c[0] + 1.05 * r};
+  const double zs[5] = {c[2] - 1.01 * r, c[2] - 0.3 * r, c[2], c[2] + 0.45 * r, c[2] + 2.0 * r};
+  double sum = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    for (int k = 0; k < 4; ++k) sum += SphereRectVolume(c, r, {xs[i], xs[i + 1], zs[k], zs[k + 1]});
+  }
+  return sum;
+}
+
+void ExpectTilingSums(double rel) {
+  EXPECT_NEAR(TiledVolume(kCentre, kR), SphereVolume(kR), rel * SphereVolume(kR));
+  const double r2 = 0.0137;
+  EXPECT_NEAR(TiledVolume(Vec3(-1.2, 0.0, 3.4), r2), SphereVolume(r2), rel * SphereVolume(r2));
+}
+
+TEST(SphereRectVolumeTest, TilingSumsToWholeSphere) { ExpectTilingSums(kCurrentInsideRel); }
+// Engine bug: the tiles' cut errors do not cancel; the sum is 1e-8 low.
+TEST(SphereRectVolumeTest, TilingSumsToWholeSphereToRounding) { ExpectTilingSums(kContractInsideRel); }
+
+TEST(SphereRectVolumeTest, RandomBoxesMatchMonteCarlo) {
+  // Points uniform in the sphere (rejection from the cube, fixed seed); for
+  // each random box the fraction inside estimates the volume with standard
+  // deviation V sqrt(p (1 - p) / N). Deterministic: the seed is fixed.
+  constexpr int kPoints = 400000;
+  std::mt19937_64 rng(20240611);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<double> px, pz;
+  px.reserve(kPoints);
+  pz.reserve(kPoints);
+  while (static_cast<int>(px.size()) < kPoints) {
+    const double x = u(rng), y = u(rng), z = u(rng);
+    if (x * x + y * y + z * z > 1.0) continue;
+    px.push_back(kCentre[0] + kR * x);
+    pz.push_back(kCentre[2] + kR * z);
+  }
+  std::uniform_real_distribution<double> edge(-1.3 * kR, 1.3 * kR);
+  const double full = SphereVolume(kR);
+  for (int b = 0; b < 25; ++b) {
+    double x0 = kCentre[0] + edge(rng), x1 = kCentre[0] + edge(rng);
+    double z0 = kCentre[2] + edge(rng), z1 = kCentre[2] + edge(rng);
+    if (x0 > x1) std::swap(x0, x1);
+    if (z0 > z1) std::swap(z0, z1);
+    int64_t inside = 0;
+    for (int k = 0; k < kPoints; ++k) inside += px[k] >= x0 && px[k] <= x1 && pz[k] >= z0 && pz[k] <= z1;
+    const double p = double(inside) / kPoints;
+    const double sigma = full * std::sqrt(std::max(p * (1.0 - p), 1.0 / kPoints) / kPoints);
+    const double exact = SphereRectVolume(kCentre, kR, {x0, x1, z0, z1});
+    EXPECT_NEAR(exact, p * full, 4.0 * sigma) << "box " << b << ": x " << x0 << ".." << x1 << ", z " << z0
+                                             << ".." << z1;
+    EXPECT_GE(exact, 0.0);
+    EXPECT_LE(exact, full * (1.0 + 1e-12));
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Lattices for the accumulators.
+
+constexpr double kA = 0.05;           // lattice spacing = cell size [m]
+constexpr double kLatticeR = 0.024;   // sphere radius [m]: solid fraction 0.463
+constexpr int kNy = 2;                // spheres along the depth
+constexpr double kDepth = kNy * kA;   // [m]
+constexpr double kDensity = 1000.0;   // [kg/m^3]
+
+double LatticeSolidFraction(double r) { return SphereVolume(r) / (kA * kA * kA); }
+
+// Spheres at ((i + 0.5 + shift) a, (j + 0.5) a, (k + 0.5 + shift) a) for i in
+// [i0, i1), k in [k0, k1), j in [0, kNy). With shift = 0 every sphere lies in
+// one cell; with shift = 0.5 it straddles four.
+void AddLattice(ParticleStore& p, int i0, int i1, int k0, int k1, double shift, double r, double density,
+                const Vec3& v) {
+  for (int k = k0; k < k1; ++k) {
+    for (int j = 0; j < kNy; ++j) {
+      for (int i = i0; i < i1; ++i) {
+        const Vec3 x((i + 0.5 + shift) * kA, (j + 0.5) * kA, (k + 0.5 + shift) * kA);
+        p.Add(static_cast<int64_t>(p.size()), x, r, density, 0);
+        p.v.back() = v;
+      }
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------
+// FieldAccumulator
+
+constexpr int kNx = 6, kNz = 5;
+
+TEST(FieldAccumulatorTest, CubicLatticeSolidFractionInEveryAlignedCell) {
+  ParticleStore p;
+  AddLattice(p, 0, kNx, 0, kNz, 0.0, kLatticeR, kDensity, Vec3::Zero());
+  FieldAccumulator acc(kNx, kNz, 0.0, 0.0, kA, kA, kDepth);
+  acc.Sample(p, 1.0);
+  acc.Sample(p, 1.0);
+  EXPECT_EQ(acc.samples(), 2);
+  const FieldGrid g = acc.Finish(0.1);
+  ASSERT_EQ(g.nx, kNx);
+  ASSERT_EQ(g.nz, kNz);
+  EXPECT_DOUBLE_EQ(g.dx, kA);
+  EXPECT_DOUBLE_EQ(g.dz, kA);
+  EXPECT_EQ(g.samples, 2);
+  ASSERT_EQ(g.solid_fraction.size(), size_t(kNx * kNz));
+  const double phi = LatticeSolidFraction(kLatticeR);
+  for (size_t c = 0; c < g.solid_fraction.size(); ++c) {
+    EXPECT_NEAR(g.solid_fraction[c], phi, 1e-6 * phi) << "cell " << c;
+  }
+}
+
+TEST(FieldAccumulatorTest, StraddlingLatticeSolidFractionInInteriorCells) {
+  // Sphere centres on cell corners: each sphere is split into four quarters,
+  // so an interior cell still holds one sphere's volume per depth slice. The
+  // lattice extends one spacing beyond the grid on every side, so every cell
+  // is interior.
+  ParticleStore p;
+  AddLattice(p, -1, kNx + 1, -1, kNz + 1, 0.5, kLatticeR, kDensity, Vec3::Zero());
+  FieldAccumulator acc(kNx, kNz, 0.0, 0.0, kA, kA, kDepth);
+  acc.Sample(p, 1.0);
+  const FieldGrid g = acc.Finish(0.1);
+  const double phi = LatticeSolidFraction(kLatticeR);
+  for (size_t c = 0; c < g.solid_fraction.size(); ++c) {
+    EXPECT_NEAR(g.solid_fraction[c], phi, 1e-6 * phi) << "cell " << c;
+  }
+}
+
+TEST(FieldAccumulatorTest, UniformVelocityIsReportedScaledInEveryOccupiedCell) {
+  // Spheres in the lower three rows only: the upper rows stay empty.
+  const double vx = 0.75, vz = -1.25, scale = 0.25;  // simulated [m/s], 1 / K
+  ParticleStore p;
+  AddLattice(p, -1, kNx + 1, -1, 2, 0.5, kLatticeR, kDensity, Vec3(vx, 0.3, vz));
+  FieldAccumulator acc(kNx, kNz, 0.0, 0.0, kA, kA, kDepth);
+  acc.Sample(p, scale);
+  const FieldGrid g = acc.Finish(0.1);
+  for (int k = 0; k < kNz; ++k) {
+    for (int i = 0; i < kNx; ++i) {
+      const size_t c = size_t(k) * kNx + i;
+      SCOPED_TRACE("cell i " + std::to_string(i) + " k " + std::to_string(k));
+      if (k <= 2) {  // rows 0..1 full, row 2 holds the lower halves of the top spheres
+        EXPECT_GT(g.solid_fraction[c], 0.0);
+        EXPECT_NEAR(g.vx[c], vx * scale, 1e-12);
+        EXPECT_NEAR(g.vz[c], vz * scale, 1e-12);
+        EXPECT_EQ(g.slow_cell[c], 0) << "a uniform flow has no slow cells";
+      } else {
+        EXPECT_EQ(g.solid_fraction[c], 0.0);
+        EXPECT_EQ(g.vx[c], 0.0);
+        EXPECT_EQ(g.vz[c], 0.0);
+        EXPECT_EQ(g.slow_cell[c], 0) << "an empty cell is not slow";
+      }
+    }
+  }
+}
+
+TEST(FieldAccumulatorTest, TwoPopulationsGiveMassWeightedMean) {
+  // In every cell one sphere of each population (depth slices j = 0 and 1),
+  // same size, densities 1000 and 3000 kg/m^3: the mean weights B three times.
+  ParticleStore p;
+  const Vec3 va(1.0, 0, -2.0), vb(-1.0, 0, -4.0);
+  for (int k = 0; k < kNz; ++k) {
+    for (int i = 0; i < kNx; ++i) {
+      p.Add(int64_t(p.size()), Vec3((i + 0.5) * kA, 0.5 * kA, (k + 0.5) * kA), kLatticeR, 1000.0, 0);
+      p.v.back() = va;
+      p.Add(int64_t(p.size()), Vec3((i + 0.5) * kA, 1.5 * kA, (k + 0.5) * kA), kLatticeR, 3000.0, 0);
+      p.v.back() = vb;
+    }
+  }
+  FieldAccumulator acc(kNx, kNz, 0.0, 0.0, kA, kA, kDepth);
+  acc.Sample(p, 1.0);
+  const FieldGrid g = acc.Finish(0.1);
+  const Vec3 mean = (1000.0 * va + 3000.0 * vb) / 4000.0;  // (-0.5, 0, -3.5)
+  for (size_t c = 0; c < g.vx.size(); ++c) {
+    EXPECT_NEAR(g.vx[c], mean[0], 1e-12) << "cell " << c;
+    EXPECT_NEAR(g.vz[c], mean[2], 1e-12) << "cell " << c;
+    // Solid fraction counts volume, not mass.
+    EXPECT_NEAR(g.solid_fraction[c], LatticeSolidFraction(kLatticeR), 1e-6);
+  }
+}
+
+TEST(FieldAccumulatorTest, SlowCellsAreThoseBelowThresholdOfBulk) {
+  // Columns of cells moving down at these speeds [m/s]. Bulk (mass-weighted
+  // over cells with solid fraction > 0.3, here all, equal masses) is the
+  // mean 5.05 / 6 = 0.8417; with threshold 0.1 a cell is slow below 0.7575.
+  const double speed[kNx] = {0.5, 0.7, 0.85, 1.0, 1.0, 1.0};
+  const int expected_slow[kNx] = {1, 1, 0, 0, 0, 0};
+  ParticleStore p;
+  for (int i = 0; i < kNx; ++i) {
+    AddLattice(p, i, i + 1, 0, kNz, 0.0, kLatticeR, kDensity, Vec3(0, 0, -speed[i]));
+  }
+  FieldAccumulator acc(kNx, kNz, 0.0, 0.0, kA, kA, kDepth);
+  acc.Sample(p, 1.0);
+  const FieldGrid g = acc.Finish(0.1);
+  for (int k = 0; k < kNz; ++k) {
+    for (int i = 0; i < kNx; ++i) {
+      const size_t c = size_t(k) * kNx + i;
+      EXPECT_NEAR(g.vz[c], -speed[i], 1e-12);
+      EXPECT_EQ(g.slow_cell[c], expected_slow[i]) << "column " << i << " at " << speed[i] << " m/s";
+    }
+  }
+  // A larger threshold (0.2: slow below 0.6733) leaves only the slowest column.
+  const FieldGrid g2 = acc.Finish(0.2);
+  for (int i = 0; i < kNx; ++i) EXPECT_EQ(g2.slow_cell[i], i == 0 ? 1 : 0) << "column " << i;
+}
+
+// ---------------------------------------------------------------------------
+// AreaAccumulator
+
+TEST(AreaAccumulatorTest, CubicLatticeVoidageAndVelocity) {
+  const double vx = -0.2, vz = -0.6, scale = 0.5;
+  ParticleStore p;
+  AddLattice(p, 0, kNx, 0, kNz, 0.0, kLatticeR, kDensity, Vec3(vx, 0, vz));
+  // Two lattice-aligned rectangles (2 x 1 and 2 x 2 cells) and an empty one.
+  std::vector<NamedArea> areas = {
+      {"two rects", {{0.0, 2 * kA, 0.0, kA}, {3 * kA, 5 * kA, 2 * kA, 4 * kA}}},
+      {"whole lattice", {{0.0, kNx * kA, 0.0, kNz * kA}}},
+      {"empty", {{0.0, kNx * kA, 10.0, 11.0}}},
+  };
+  AreaAccumulator acc(areas, kDepth);
+  for (int s = 0; s < 5; ++s) acc.Sample(p, scale);
+
+  const std::vector<RegionVelocity> rv = acc.Velocities();
+  ASSERT_EQ(rv.size(), 3u);
+  const double phi = LatticeSolidFraction(kLatticeR);
+  EXPECT_EQ(rv[0].name, "two rects");
+  EXPECT_NEAR(rv[0].area, 2 * kA * kA + 4 * kA * kA, 1e-15) << "per-rect areas summed";
+  EXPECT_NEAR(rv[1].area, kNx * kNz * kA * kA, 1e-15);
+  for (int a = 0; a < 2; ++a) {
+    EXPECT_NEAR(rv[a].vx, vx * scale, 1e-12) << rv[a].name;
+    EXPECT_NEAR(rv[a].vz, vz * scale, 1e-12) << rv[a].name;
+    EXPECT_NEAR(rv[a].solid_fraction, phi, 1e-6 * phi) << rv[a].name;
+  }
+  EXPECT_EQ(rv[2].vx, 0.0);
+  EXPECT_EQ(rv[2].vz, 0.0);
+  EXPECT_EQ(rv[2].solid_fraction, 0.0);
+
+  const std::vector<VoidageResult> vr = acc.Voidages();
+  ASSERT_EQ(vr.size(), 3u);
+  for (int a = 0; a < 2; ++a) {
+    EXPECT_EQ(vr[a].name, areas[a].name);
+    EXPECT_EQ(vr[a].samples, 5);
+    EXPECT_NEAR(vr[a].voidage, 1.0 - phi, 1e-6 * phi) << vr[a].name;
+    EXPECT_NEAR(vr[a].std_error, 0.0, 1e-15) << "identical samples";
+  }
+  EXPECT_NEAR(vr[2].voidage, 1.0, 1e-15) << "an area without particles is all void";
+}
+
+TEST(AreaAccumulatorTest, StandardErrorFromBatchMeans) {
+  // Ten samples of a lattice with radii r_k: ten batches of one sample each,
+  // so the standard error is the plain standard error of the ten fractions.
+  const std::vector<NamedArea> areas = {{"lattice", {{0.0, kNx * kA, 0.0, kNz * kA}}}};
+  AreaAccumulator acc(areas, kDepth);
+  std::vector<double> phi;
+  for (int s = 0; s < 10; ++s) {
+    const double r = 0.015 + 0.001 * ((s * 7) % 10);
+    ParticleStore p;
+    AddLattice(p, 0, kNx, 0, kNz, 0.0, r, kDensity, Vec3::Zero());
+    acc.Sample(p, 1.0);
+    phi.push_back(LatticeSolidFraction(r));
+  }
+  double mean = 0.0;
+  for (double f : phi) mean += f / phi.size();
+  double var = 0.0;
+  for (double f : phi) var += (f - mean) * (f - mean) / (phi.size() - 1);
+  const VoidageResult v = acc.Voidages()[0];
+  EXPECT_EQ(v.samples, 10);
+  EXPECT_NEAR(v.voidage, 1.0 - mean, 1e-7);
+  EXPECT_NEAR(v.std_error, std::sqrt(var / phi.size()), 1e-6 * std::sqrt(var / phi.size()));
+}
+
+// ---------------------------------------------------------------------------
+// RtProfile
+
+TracerResidence Tracer(int64_t id, double x0, double rt) { return {id, x0, rt * 100.0, rt}; }
+
+TEST(RtProfileTest, CountsMeanMinMaxPerBin) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<TracerResidence> tracers = {
+      Tracer(1, 0.5, 0.9), Tracer(2, 0.2, 1.1), Tracer(3, 0.0, 1.0),   // bin L (x0 = 0 is inside)
+      Tracer(4, 0.7, nan),                                             // did not leave: ignored
+      Tracer(5, 1.0, 0.8), Tracer(6, 1.5, 1.3),                        // bin C (1.0 starts it)
+      Tracer(7, 4.0, 1.2),                                             // right edge: last bin
+      Tracer(8, -0.1, 5.0), Tracer(9, 4.1, 5.0),                       // outside: ignored
+  };
+  const std::vector<RtBin> bins = RtProfile(tracers, {0.0, 1.0, 2.0, 3.0, 4.0}, {"L", "C", "E", "R"});
+  ASSERT_EQ(bins.size(), 4u);
+  EXPECT_EQ(bins[0].label, "L");
+  EXPECT_EQ(bins[1].label, "C");
+  EXPECT_EQ(bins[2].label, "E");
+  EXPECT_EQ(bins[3].label, "R");
+  EXPECT_DOUBLE_EQ(bins[1].x0, 1.0);
+  EXPECT_DOUBLE_EQ(bins[1].x1, 2.0);
+
+  EXPECT_EQ(bins[0].count, 3);
+  EXPECT_NEAR(bins[0].mean, 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(bins[0].min, 0.9);
+  EXPECT_DOUBLE_EQ(bins[0].max, 1.1);
+
+  EXPECT_EQ(bins[1].count, 2);
+  EXPECT_NEAR(bins[1].mean, 1.05, 1e-12);
+  EXPECT_DOUBLE_EQ(bins[1].min, 0.8);
+  EXPECT_DOUBLE_EQ(bins[1].max, 1.3);
+
+  EXPECT_EQ(bins[2].count, 0);
+  EXPECT_TRUE(std::isnan(bins[2].mean)) << "empty bin";
+  EXPECT_TRUE(std::isnan(bins[2].min));
+  EXPECT_TRUE(std::isnan(bins[2].max));
+
+  EXPECT_EQ(bins[3].count, 1);
+  EXPECT_DOUBLE_EQ(bins[3].mean, 1.2);
+}
+
+TEST(RtProfileTest, DefaultLabelsAndNoBins) {
+  const std::vector<RtBin> bins = RtProfile({Tracer(1, 0.5, 1.0)}, {0.0, 1.0, 2.0}, {});
+  ASSERT_EQ(bins.size(), 2u);
+  EXPECT_EQ(bins[0].label, "bin 1");
+  EXPECT_EQ(bins[1].label, "bin 2");
+  EXPECT_EQ(bins[0].count, 1);
+  EXPECT_TRUE(RtProfile({Tracer(1, 0.5, 1.0)}, {0.0}, {}).empty()) << "one edge makes no bin";
+  EXPECT_TRUE(RtProfile({Tracer(1, 0.5, 1.0)}, {}, {}).empty());
+}
+
+// ---------------------------------------------------------------------------
+// FluxCounter
+
+TEST(FluxCounterTest, DownwardCountsPositiveUpwardNegative) {
+  FluxCounter flux({0.0, 0.5});
+  ASSERT_EQ(flux.planes().size(), 2u);
+  // Particle:              A      B      C     D      E     F     G
+  const std::vector<double> before = {0.6, 0.1, -0.2, 0.4, 0.5, 0.2, 0.7};
+  const std::vector<double> after = {0.4, -0.1, 0.2, 0.6, 0.49, 0.3, -0.1};
+  const std::vector<double> vol = {1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0};  // [m^3], distinct bits
+  flux.Crossings(before, after, vol);
+  // z = 0: B down (+2), C up (-4), G down through both planes (+64).
+  EXPECT_DOUBLE_EQ(flux.volume()[0], 2.0 - 4.0 + 64.0);
+  // z = 0.5: A down (+1), D up (-8), E from on the plane to below (+16), G (+64).
+  EXPECT_DOUBLE_EQ(flux.volume()[1], 1.0 - 8.0 + 16.0 + 64.0);
+  // Accumulates; moving back undoes the count.
+  flux.Crossings(after, before, vol);
+  EXPECT_DOUBLE_EQ(flux.volume()[0], 0.0);
+  EXPECT_DOUBLE_EQ(flux.volume()[1], 0.0);
+}
+
+}  // namespace
+}  // namespace hxdem

@@ -1,0 +1,303 @@
+// The study's geometry helpers (study_geometry.cc): the default flow regions
+// and voidage areas of REPRODUCTION.md on the paper's reference geometry, and
+// CheckStudyConfig's report of bad configurations.
+//
+// Paper geometry (REPRODUCTION.md, SI units): width 3.0 m, height 0.81 m,
+// tube columns at x = 1.005 and 1.995 m, rows at z = 0.135, 0.405, 0.675 m,
+// tube radius 0.06 m, particle diameter 0.04 m.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "hxdem/study.h"
+
+namespace hxdem {
+namespace {
+
+constexpr double kTol = 1e-12;  // [m]: the definitions are sums of the inputs
+
+StudyConfig PaperGeometry() {
+  StudyConfig c;
+  c.width = 3.0;
+  c.height = 0.81;
+  c.sizes = {SizeClass{0.04, 1.0}};
+  for (double x : {1.005, 1.995}) {
+    for (double z : {0.135, 0.405, 0.675}) c.tubes.push_back({x, z, 0.06});
+  }
+  return c;
+}
+
+const NamedArea* Find(const std::vector<NamedArea>& areas, const std::string& name) {
+  for (const NamedArea& a : areas) {
+    if (a.name == name) return &a;
+  }
+  return nullptr;
+}
+
+void ExpectRect(const Rect& r, double x0, double x1, double z0, double z1) {
+  EXPECT_NEAR(r.x0, x0, kTol);
+  EXPECT_NEAR(r.x1, x1, kTol);
+  EXPECT_NEAR(r.z0, z0, kTol);
+  EXPECT_NEAR(r.z1, z1, kTol);
+}
+
+// True if some rectangle of `a` equals the given one (order-free).
+bool HasRect(const NamedArea& a, double x0, double x1, double z0, double z1, double tol = kTol) {
+  for (const Rect& r : a.rects) {
+    if (std::abs(r.x0 - x0) < tol && std::abs(r.x1 - x1) < tol && std::abs(r.z0 - z0) < tol &&
+        std::abs(r.z1 - z1) < tol) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// ---------------------------------------------------------------------------
+// DefaultRegions
+
+TEST(DefaultRegionsTest, PaperGeometryMatchesReproduction) {
+  const std::vector<NamedArea> regions = DefaultRegions(PaperGeometry(), 0.08, 0.10);
+  ASSERT_EQ(regions.size(), 5u) << "BL, FAR, MFRL, MFRC, MFRR";
+
+  const NamedArea* bl = Find(regions, "BL");
+  ASSERT_NE(bl, nullptr);
+  ASSERT_EQ(bl->rects.size(), 2u);
+  ExpectRect(bl->rects[0], 0.0, 0.08, 0.0, 0.81);
+  ExpectRect(bl->rects[1], 2.92, 3.0, 0.0, 0.81);
+
+  const NamedArea* far = Find(regions, "FAR");
+  ASSERT_NE(far, nullptr);
+  ASSERT_EQ(far->rects.size(), 2u) << "one per tube column, not per tube";
+  ExpectRect(far->rects[0], 0.905, 1.105, 0.0, 0.81);
+  ExpectRect(far->rects[1], 1.895, 2.095, 0.0, 0.81);
+
+  const NamedArea* mfrc = Find(regions, "MFRC");
+  ASSERT_NE(mfrc, nullptr);
+  ASSERT_EQ(mfrc->rects.size(), 1u);
+  ExpectRect(mfrc->rects[0], 1.105, 1.895, 0.0, 0.81);
+
+  const NamedArea* mfrl = Find(regions, "MFRL");
+  ASSERT_NE(mfrl, nullptr);
+  ASSERT_EQ(mfrl->rects.size(), 1u);
+  ExpectRect(mfrl->rects[0], 0.08, 0.905, 0.0, 0.81);
+
+  const NamedArea* mfrr = Find(regions, "MFRR");
+  ASSERT_NE(mfrr, nullptr);
+  ASSERT_EQ(mfrr->rects.size(), 1u);
+  ExpectRect(mfrr->rects[0], 2.095, 2.92, 0.0, 0.81);
+
+  // REPRODUCTION.md: MFRC : MFRL width = 0.96.
+  EXPECT_NEAR((mfrc->rects[0].x1 - mfrc->rects[0].x0) / (mfrl->rects[0].x1 - mfrl->rects[0].x0), 0.96, 0.005);
+}
+
+TEST(DefaultRegionsTest, RegionsTileTheWidthWithoutOverlap) {
+  const StudyConfig c = PaperGeometry();
+  double covered = 0.0;
+  for (const NamedArea& a : DefaultRegions(c, 0.08, 0.10)) {
+    for (const Rect& r : a.rects) {
+      EXPECT_LT(r.x0, r.x1) << a.name;
+      covered += r.x1 - r.x0;
+    }
+  }
+  EXPECT_NEAR(covered, c.width, kTol);
+}
+
+TEST(DefaultRegionsTest, TubeOrderAndColumnsAreFoundFromTubes) {
+  // Tubes listed right column first, one of them 0.5 mm off the column line:
+  // still two columns, sorted by x.
+  StudyConfig c = PaperGeometry();
+  c.tubes = {{1.995, 0.135, 0.06}, {1.0055, 0.405, 0.06}, {1.005, 0.135, 0.06}};
+  const std::vector<NamedArea> regions = DefaultRegions(c, 0.08, 0.10);
+  const NamedArea* far = Find(regions, "FAR");
+  ASSERT_NE(far, nullptr);
+  ASSERT_EQ(far->rects.size(), 2u);
+  EXPECT_LT(far->rects[0].x0, far->rects[1].x0);
+  EXPECT_NEAR(far->rects[1].x0, 1.895, kTol);
+}
+
+TEST(DefaultRegionsTest, NoTubesGivesBoundaryLayersAndOneMajorRegion) {
+  StudyConfig c = PaperGeometry();
+  c.tubes.clear();
+  const std::vector<NamedArea> regions = DefaultRegions(c, 0.08, 0.10);
+  ASSERT_EQ(regions.size(), 2u);
+  EXPECT_EQ(regions[0].name, "BL");
+  ASSERT_EQ(regions[1].rects.size(), 1u);
+  ExpectRect(regions[1].rects[0], 0.08, 2.92, 0.0, 0.81);
+}
+
+TEST(DefaultRegionsTest, ThreeColumnsNumberTheCentreRegions) {
+  StudyConfig c = PaperGeometry();
+  c.tubes = {{0.75, 0.3, 0.06}, {1.5, 0.3, 0.06}, {2.25, 0.3, 0.06}};
+  const std::vector<NamedArea> regions = DefaultRegions(c, 0.08, 0.10);
+  const NamedArea* c1 = Find(regions, "MFRC1");
+  const NamedArea* c2 = Find(regions, "MFRC2");
+  ASSERT_NE(c1, nullptr);
+  ASSERT_NE(c2, nullptr);
+  ExpectRect(c1->rects[0], 0.85, 1.4, 0.0, 0.81);
+  ExpectRect(c2->rects[0], 1.6, 2.15, 0.0, 0.81);
+  EXPECT_EQ(Find(regions, "MFRC"), nullptr);
+}
+
+// ---------------------------------------------------------------------------
+// DefaultVoidageAreas
+
+TEST(DefaultVoidageAreasTest, BelowAndBesideTheLowerTubes) {
+  const std::vector<NamedArea> areas = DefaultVoidageAreas(PaperGeometry());
+  const NamedArea* below = Find(areas, "below lower tubes");
+  ASSERT_NE(below, nullptr);
+  ASSERT_EQ(below->rects.size(), 2u) << "areas 3-4: one under each lower tube, none under the others";
+  for (double xc : {1.005, 1.995}) {
+    SCOPED_TRACE("tube at x = " + std::to_string(xc));
+    // |x - xc| < 0.06 m, 0.015 < z < 0.075 m.
+    EXPECT_TRUE(HasRect(*below, xc - 0.06, xc + 0.06, 0.015, 0.075));
+  }
+  const NamedArea* beside = Find(areas, "beside lower tubes");
+  ASSERT_NE(beside, nullptr);
+  ASSERT_EQ(beside->rects.size(), 4u) << "areas 1-2: both sides of each lower tube";
+  for (double xc : {1.005, 1.995}) {
+    SCOPED_TRACE("tube at x = " + std::to_string(xc));
+    // 0.06 < |x - xc| < 0.14 m, 0.075 < z < 0.195 m.
+    EXPECT_TRUE(HasRect(*beside, xc - 0.14, xc - 0.06, 0.075, 0.195));
+    EXPECT_TRUE(HasRect(*beside, xc + 0.06, xc + 0.14, 0.075, 0.195));
+  }
+}
+
+// REPRODUCTION.md: major-flow voidage area 0.3 < x < 0.7, 1.3 < x < 1.7,
+// 2.3 < x < 2.7 m; 0.2 < z < 0.6 m. The engine derives it as the middle 40 %
+// of each span between walls and columns and 0.25..0.75 of the height, which
+// lands within 4 mm of those numbers (0.3015-0.7035, 1.302-1.698,
+// 2.2965-2.6985; z 0.2025-0.6075).
+TEST(DefaultVoidageAreasTest, MajorFlowAreaNearReproduction) {
+  const std::vector<NamedArea> areas = DefaultVoidageAreas(PaperGeometry());
+  const NamedArea* major = Find(areas, "major flow regions");
+  ASSERT_NE(major, nullptr);
+  ASSERT_EQ(major->rects.size(), 3u);
+  EXPECT_TRUE(HasRect(*major, 0.3, 0.7, 0.2, 0.6, 0.008));
+  EXPECT_TRUE(HasRect(*major, 1.3, 1.7, 0.2, 0.6, 0.008));
+  EXPECT_TRUE(HasRect(*major, 2.3, 2.7, 0.2, 0.6, 0.008));
+}
+
+// REPRODUCTION.md's rectangles exactly (the default rule reproduces them for
+// the paper geometry; an earlier rule was off by up to 7.5 mm).
+TEST(DefaultVoidageAreasTest, MajorFlowAreaExactlyAsReproduction) {
+  const std::vector<NamedArea> areas = DefaultVoidageAreas(PaperGeometry());
+  const NamedArea* major = Find(areas, "major flow regions");
+  ASSERT_NE(major, nullptr);
+  EXPECT_TRUE(HasRect(*major, 0.3, 0.7, 0.2, 0.6, 1e-9));
+  EXPECT_TRUE(HasRect(*major, 1.3, 1.7, 0.2, 0.6, 1e-9));
+  EXPECT_TRUE(HasRect(*major, 2.3, 2.7, 0.2, 0.6, 1e-9));
+}
+
+TEST(DefaultVoidageAreasTest, NoTubesGivesOnlyTheMajorFlowArea) {
+  StudyConfig c = PaperGeometry();
+  c.tubes.clear();
+  const std::vector<NamedArea> areas = DefaultVoidageAreas(c);
+  ASSERT_EQ(areas.size(), 1u);
+  EXPECT_EQ(areas[0].name, "major flow regions");
+  ASSERT_EQ(areas[0].rects.size(), 1u);
+  ExpectRect(areas[0].rects[0], 0.9, 2.1, 0.2, 0.6);  // paper height 0.81 m
+}
+
+// ---------------------------------------------------------------------------
+// CheckStudyConfig
+
+// True if some message contains every one of `parts`.
+bool Reports(const std::vector<std::string>& errors, const std::vector<std::string>& parts) {
+  for (const std::string& e : errors) {
+    bool all = true;
+    for (const std::string& p : parts) all &= e.find(p) != std::string::npos;
+    if (all) return true;
+  }
+  return false;
+}
+
+std::string Joined(const std::vector<std::string>& errors) {
+  std::string s;
+  for (const std::string& e : errors) s += "\n  " + e;
+  return s;
+}
+
+TEST(CheckStudyConfigTest, PaperGeometryIsValid) {
+  EXPECT_TRUE(CheckStudyConfig(PaperGeometry()).empty()) << Joined(CheckStudyConfig(PaperGeometry()));
+}
+
+TEST(CheckStudyConfigTest, OverlappingTubesAreReported) {
+  StudyConfig c = PaperGeometry();
+  c.tubes.push_back({1.05, 0.135, 0.06});  // 45 mm from tubes[0], radii sum 120 mm
+  const std::vector<std::string> e = CheckStudyConfig(c);
+  ASSERT_EQ(e.size(), 1u) << Joined(e);
+  EXPECT_TRUE(Reports(e, {"tubes[6]", "overlaps tubes[0]", "move"})) << Joined(e);
+}
+
+TEST(CheckStudyConfigTest, TubeCrossingAWallIsReported) {
+  StudyConfig c = PaperGeometry();
+  c.tubes.push_back({0.03, 0.5, 0.06});
+  c.tubes.push_back({2.98, 0.5, 0.06});
+  const std::vector<std::string> e = CheckStudyConfig(c);
+  EXPECT_EQ(e.size(), 2u) << Joined(e);
+  EXPECT_TRUE(Reports(e, {"tubes[6]", "left wall"})) << Joined(e);
+  EXPECT_TRUE(Reports(e, {"tubes[7]", "right wall", "x=3"})) << Joined(e);
+}
+
+TEST(CheckStudyConfigTest, TimeScaleBelowOneIsReported) {
+  StudyConfig c = PaperGeometry();
+  c.time_scale = 0.5;
+  const std::vector<std::string> e = CheckStudyConfig(c);
+  ASSERT_EQ(e.size(), 1u) << Joined(e);
+  EXPECT_TRUE(Reports(e, {"time_scale", "0.5", ">= 1"})) << Joined(e);
+  c.time_scale = 1.0;
+  EXPECT_TRUE(CheckStudyConfig(c).empty()) << "K = 1 is the unscaled run";
+}
+
+TEST(CheckStudyConfigTest, SizeFractionsNotSummingToOneAreReported) {
+  StudyConfig c = PaperGeometry();
+  c.sizes = {SizeClass{0.04, 0.5}, SizeClass{0.03, 0.3}};
+  const std::vector<std::string> e = CheckStudyConfig(c);
+  ASSERT_EQ(e.size(), 1u) << Joined(e);
+  EXPECT_TRUE(Reports(e, {"number fractions", "0.8", "sum to 1"})) << Joined(e);
+}
+
+TEST(CheckStudyConfigTest, EveryProblemIsReportedAtOnce) {
+  StudyConfig c = PaperGeometry();
+  c.time_scale = 0.0;
+  c.sizes = {SizeClass{0.04, 0.7}};
+  c.tubes.push_back({1.005, 0.2, 0.06});  // 65 mm above tubes[0]: overlaps it only
+  c.tubes.push_back({-0.01, 0.5, 0.06});
+  c.tracer_z1 = c.tracer_z0;
+  c.depth = 0.05;  // periodic: must be >= 2.2 d = 0.088 m
+  const std::vector<std::string> e = CheckStudyConfig(c);
+  EXPECT_TRUE(Reports(e, {"time_scale"})) << Joined(e);
+  EXPECT_TRUE(Reports(e, {"sum to"})) << Joined(e);
+  EXPECT_TRUE(Reports(e, {"tubes[6]", "overlaps tubes[0]"})) << Joined(e);
+  EXPECT_TRUE(Reports(e, {"tubes[7]", "left wall"})) << Joined(e);
+  EXPECT_TRUE(Reports(e, {"tracer_z1"})) << Joined(e);
+  EXPECT_TRUE(Reports(e, {"depth", "periodic", "2.2"})) << Joined(e);
+  EXPECT_EQ(e.size(), 6u) << Joined(e);
+}
+
+TEST(CheckStudyConfigTest, BedNarrowerThanAParticleIsReported) {
+  StudyConfig c = PaperGeometry();
+  c.tubes.clear();
+  c.width = 0.03;
+  const std::vector<std::string> e = CheckStudyConfig(c);
+  EXPECT_TRUE(Reports(e, {"width", "0.03", "largest diameter"})) << Joined(e);
+}
+
+// ---------------------------------------------------------------------------
+// Names
+
+TEST(PhaseNameTest, EveryPhaseHasItsName) {
+  EXPECT_STREQ(PhaseName(Phase::kQueued), "queued");
+  EXPECT_STREQ(PhaseName(Phase::kFilling), "filling");
+  EXPECT_STREQ(PhaseName(Phase::kSettling), "settling");
+  EXPECT_STREQ(PhaseName(Phase::kDischarging), "discharging");
+  EXPECT_STREQ(PhaseName(Phase::kAnalysing), "analysing");
+  EXPECT_STREQ(PhaseName(Phase::kWriting), "writing");
+  EXPECT_STREQ(PhaseName(Phase::kDone), "done");
+  EXPECT_EQ(std::string(EngineVersion()).rfind("hxdem-engine", 0), 0u) << EngineVersion();
+}
+
+}  // namespace
+}  // namespace hxdem

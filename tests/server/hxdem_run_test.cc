@@ -1,0 +1,102 @@
+// hxdem-run (server/runner/hxdem_run_main.cc) as a child process: how it
+// reports a case it cannot run. A case whose JSON cannot be read stops at the
+// parse error; a case that parses has EVERY violation printed, and nothing
+// runs. HXDEM_RUN_PATH (a compile definition) names the binary.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "hxdem/case/case_file.h"
+
+#ifndef HXDEM_RUN_PATH
+#error "HXDEM_RUN_PATH must name the hxdem-run binary (set by tests/server/CMakeLists.txt)"
+#endif
+
+namespace hxdem::server {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kExitUsage = 2;  // hxdem-run: invalid case or usage
+
+// The tiny case with three independent mistakes: a negative width, K < 1 and
+// a negative tube diameter.
+constexpr const char* kThreeMistakesJson = R"({
+  "name": "bad",
+  "particles": {"diameter": 0.04},
+  "exchanger": {"width": -1, "height": 0.2, "depth": 0.1, "fillHeight": 0.45},
+  "tubes": [{"x": 0.15, "z": 0.1, "diameter": -0.06}],
+  "timeScale": 0.5
+})";
+
+class HxdemRunTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("hxdem_run_test_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  // Runs hxdem-run on a case file holding `json`; its exit code, and its
+  // stderr in *err. The output directory is dir_/out.
+  int RunOn(const std::string& json, std::string* err) {
+    const fs::path case_path = dir_ / "case.json";
+    std::ofstream(case_path) << json;
+    const fs::path err_path = dir_ / "stderr.txt";
+    const std::string command = std::string("'") + HXDEM_RUN_PATH + "' '" + case_path.string() + "' --out '" +
+                                (dir_ / "out").string() + "' --quiet 2> '" + err_path.string() +
+                                "' > /dev/null";
+    const int status = std::system(command.c_str());
+    std::ifstream in(err_path);
+    err->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(HxdemRunTest, ParsedCasePrintsEveryViolationAndRunsNothing) {
+  hxdem::v1::Case c;
+  std::vector<casefile::Violation> errors;
+  ASSERT_TRUE(casefile::ParseCaseJson(kThreeMistakesJson, &c, &errors)) << casefile::FormatViolations(errors);
+  const std::vector<casefile::Violation> expected = casefile::ValidateCase(c, casefile::Limits{});
+  ASSERT_GE(expected.size(), 3u) << casefile::FormatViolations(expected);
+
+  std::string err;
+  EXPECT_EQ(RunOn(kThreeMistakesJson, &err), kExitUsage) << err;
+  const std::string count = std::to_string(expected.size()) + " problems)";
+  EXPECT_NE(err.find(count), std::string::npos) << err;
+  for (const casefile::Violation& v : expected) {
+    EXPECT_NE(err.find(v.field + ": " + v.description), std::string::npos)
+        << "missing \"" << v.field << "\" in:\n"
+        << err;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "out")) << "an invalid case must not create its output";
+}
+
+// Unparseable JSON stops at the parse error (acceptable: the case could not
+// be read), but every unknown field is named with its path.
+TEST_F(HxdemRunTest, UnknownFieldsStopAtTheParseErrorNamingEachPath) {
+  std::string err;
+  EXPECT_EQ(RunOn(R"({"exchanger": {"widht": 0.3}, "timeScale": 0.5, "bogus": 1})", &err), kExitUsage) << err;
+  EXPECT_NE(err.find("cannot read case"), std::string::npos) << err;
+  EXPECT_NE(err.find("exchanger.widht"), std::string::npos) << err;
+  EXPECT_NE(err.find("did you mean \"exchanger.width\"?"), std::string::npos) << err;
+  EXPECT_NE(err.find("bogus"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+}  // namespace
+}  // namespace hxdem::server
