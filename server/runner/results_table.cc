@@ -1,5 +1,6 @@
 #include "results_table.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -36,12 +37,14 @@ std::string Num(double v, const char* fmt) {
 void RtProfile(std::string* out, const StudyResult& r) {
   Appendf(out, "Residence time profile  (RT = t / t_mean; t_mean = %s s physical, K = %g)\n",
           Num(r.mean_residence_time, "%.1f").c_str(), r.stats.time_scale);
-  Appendf(out, "  %-10s %-17s %8s %8s %8s %8s\n", "bin", "x range [m]", "tracers", "RT mean",
+  int w = 10;  // the label column fits the longest label
+  for (const RtBin& b : r.rt_profile) w = std::max(w, static_cast<int>(b.label.size()));
+  Appendf(out, "  %-*s %-17s %8s %8s %8s %8s\n", w, "bin", "x range [m]", "tracers", "RT mean",
           "RT min", "RT max");
   for (const RtBin& b : r.rt_profile) {
     char range[64];
     std::snprintf(range, sizeof range, "%.3f - %.3f", b.x0, b.x1);
-    Appendf(out, "  %-10s %-17s %8lld %8s %8s %8s\n", b.label.c_str(), range,
+    Appendf(out, "  %-*s %-17s %8lld %8s %8s %8s\n", w, b.label.c_str(), range,
             static_cast<long long>(b.count), Num(b.mean, "%.3f").c_str(),
             Num(b.min, "%.3f").c_str(), Num(b.max, "%.3f").c_str());
   }
@@ -58,9 +61,11 @@ void RtProfile(std::string* out, const StudyResult& r) {
 void Regions(std::string* out, const StudyResult& r) {
   if (r.regions.empty()) return;
   Appendf(out, "Region velocities  (physical, mass-weighted mean; 1e-4 m/s; vz < 0 is down)\n");
-  Appendf(out, "  %-10s %9s %9s %11s %10s\n", "region", "vx", "vz", "area [m2]", "solid frac");
+  int w = 10;
+  for (const RegionVelocity& g : r.regions) w = std::max(w, static_cast<int>(g.name.size()));
+  Appendf(out, "  %-*s %9s %9s %11s %10s\n", w, "region", "vx", "vz", "area [m2]", "solid frac");
   for (const RegionVelocity& g : r.regions) {
-    Appendf(out, "  %-10s %9s %9s %11s %10s\n", g.name.c_str(), Num(g.vx * 1e4, "%.2f").c_str(),
+    Appendf(out, "  %-*s %9s %9s %11s %10s\n", w, g.name.c_str(), Num(g.vx * 1e4, "%.2f").c_str(),
             Num(g.vz * 1e4, "%.2f").c_str(), Num(g.area, "%.4f").c_str(),
             Num(g.solid_fraction, "%.3f").c_str());
   }
@@ -70,9 +75,11 @@ void Regions(std::string* out, const StudyResult& r) {
 void Voidages(std::string* out, const StudyResult& r) {
   if (r.voidages.empty()) return;
   Appendf(out, "Voidage  (1 - solid fraction, time-averaged; %%)\n");
-  Appendf(out, "  %-16s %8s %10s %8s\n", "area", "voidage", "std error", "samples");
+  int w = 16;
+  for (const VoidageResult& v : r.voidages) w = std::max(w, static_cast<int>(v.name.size()));
+  Appendf(out, "  %-*s %8s %10s %8s\n", w, "area", "voidage", "std error", "samples");
   for (const VoidageResult& v : r.voidages) {
-    Appendf(out, "  %-16s %8s %10s %8lld\n", v.name.c_str(), Num(v.voidage * 100, "%.1f").c_str(),
+    Appendf(out, "  %-*s %8s %10s %8lld\n", w, v.name.c_str(), Num(v.voidage * 100, "%.1f").c_str(),
             Num(v.std_error * 100, "%.2f").c_str(), static_cast<long long>(v.samples));
   }
   Appendf(out, "\n");
