@@ -167,7 +167,7 @@ Status Simulation::Prepare() {
   impl_->x_build = particles_.x;
   BuildLists(std::move(history));
   PairForces();
-  GatherAndWallForces();
+  GatherAndWallForces(/*kick=*/false);
   return Status::Ok();
 }
 
@@ -274,43 +274,41 @@ std::vector<ContactHistory> Simulation::Contacts() const {
 
 void Simulation::Step(int64_t nsteps) {
   for (int64_t s = 0; s < nsteps; ++s) {
-    IntegrateFirstHalf();
-    UpdateNeighbours();
+    const double moved2 = IntegrateFirstHalf();
+    UpdateNeighbours(moved2);
     PairForces();
-    GatherAndWallForces();
-    IntegrateSecondHalf();
+    GatherAndWallForces(/*kick=*/true);
     time_ += dt_;
     ++step_;
   }
 }
 
-void Simulation::IntegrateFirstHalf() {
+double Simulation::IntegrateFirstHalf() {
   ParticleStore& p = particles_;
+  const std::vector<Vec3>& x_build = impl_->x_build;
   const double h = 0.5 * dt_, dt = dt_;
   const Vec3 g = options_.gravity;
   const int64_t n = static_cast<int64_t>(p.size());
-#pragma omp parallel for schedule(static) num_threads(threads_)
+  double max2 = 0.0;  // largest squared displacement since the last build (one pass, not two)
+#pragma omp parallel for schedule(static) reduction(max : max2) num_threads(threads_)
   for (int64_t i = 0; i < n; ++i) {
     p.v[i] += (p.f[i] * p.inv_mass[i] + g) * h;
     p.w[i] += p.t[i] * (p.inv_inertia[i] * h);
     p.x[i] += p.v[i] * dt;
+    max2 = std::max(max2, (p.x[i] - x_build[i]).squaredNorm());
   }
   for (Wall& w : walls_) {
     if (w.kind == WallKind::kPlane) w.point += w.velocity * dt;
   }
+  return max2;
 }
 
-void Simulation::UpdateNeighbours() {
+void Simulation::UpdateNeighbours(double max2) {
   Impl& m = *impl_;
-  const ParticleStore& p = particles_;
   double wall_move = 0.0;
   for (size_t w = 0; w < walls_.size(); ++w) {
     wall_move = std::max(wall_move, (walls_[w].point - m.wall_point_build[w]).norm());
   }
-  double max2 = 0.0;
-  const int64_t n = static_cast<int64_t>(p.size());
-#pragma omp parallel for schedule(static) reduction(max : max2) num_threads(threads_)
-  for (int64_t i = 0; i < n; ++i) max2 = std::max(max2, (p.x[i] - m.x_build[i]).squaredNorm());
   const double half = 0.5 * m.skin;
   if (!force_rebuild_ && std::sqrt(max2) + wall_move < half) return;
   force_rebuild_ = false;
@@ -387,7 +385,7 @@ void Simulation::PairForces() {
 
 }
 
-void Simulation::GatherAndWallForces() {
+void Simulation::GatherAndWallForces(bool kick) {
   Impl& m = *impl_;
   ParticleStore& p = particles_;
   const double dt = dt_;
@@ -395,6 +393,8 @@ void Simulation::GatherAndWallForces() {
   const bool epsd = co.rolling_model == RollingModel::kEpsd;
   const bool ctorque = co.rolling_model == RollingModel::kConstantTorque;
   const int64_t n = static_cast<int64_t>(p.size());
+  const Vec3 gravity = options_.gravity;
+  const double half_dt = 0.5 * dt;
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int64_t i = 0; i < n; ++i) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
@@ -455,18 +455,10 @@ void Simulation::GatherAndWallForces() {
     if (roll > 0.0) t += internal::ConstantTorque(roll, t, p.w[i], p.inv_inertia[i], dt);
     p.f[i] = f;
     p.t[i] = t;
-  }
-}
-
-void Simulation::IntegrateSecondHalf() {
-  ParticleStore& p = particles_;
-  const double h = 0.5 * dt_;
-  const Vec3 g = options_.gravity;
-  const int64_t n = static_cast<int64_t>(p.size());
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int64_t i = 0; i < n; ++i) {
-    p.v[i] += (p.f[i] * p.inv_mass[i] + g) * h;
-    p.w[i] += p.t[i] * (p.inv_inertia[i] * h);
+    if (kick) {  // stage 5, fused: the second half kick needs only this particle's force
+      p.v[i] += (f * p.inv_mass[i] + gravity) * half_dt;
+      p.w[i] += t * (p.inv_inertia[i] * half_dt);
+    }
   }
 }
 

@@ -11,7 +11,10 @@
 //                           then its particle-wall contacts. Fixed order, no
 //                           atomics: results are bitwise identical for any
 //                           thread count
-//   5. IntegrateSecondHalf  v += a dt/2, w += alpha dt/2
+//   5. second half kick     v += a dt/2, w += alpha dt/2, fused into stage 4's
+//                           loop (it needs only the particle's own force), as
+//                           the displacement check of stage 2 is fused into 1:
+//                           fewer passes over memory and fewer barriers
 //
 // Thread safety: a Simulation is used by one thread at a time; it uses OpenMP
 // internally.
@@ -131,12 +134,11 @@ class Simulation {
 
  private:
   struct Impl;
-  void IntegrateFirstHalf();
-  void UpdateNeighbours();
+  double IntegrateFirstHalf();  // returns the largest squared displacement since the last build
+  void UpdateNeighbours(double max_displacement2);
   void BuildLists(std::vector<ContactHistory> history);
   void PairForces();
-  void GatherAndWallForces();
-  void IntegrateSecondHalf();
+  void GatherAndWallForces(bool kick);
   void WrapPeriodic();
 
   MaterialTable materials_;
