@@ -145,8 +145,7 @@ void BuildPairList(const std::vector<Vec3>& x, const std::vector<double>& radius
   for (size_t k = 0; k < list.j.size(); ++k) list.rev_pair[fill[list.j[k]]++] = static_cast<int32_t>(k);
 }
 
-std::vector<int32_t> CellOrder(const std::vector<Vec3>& x, const CellGrid& grid) {
-  (void)x;
+std::vector<int32_t> CellOrder(const CellGrid& grid) {
   return grid.items;  // grouped by cell, in index order within a cell
 }
 

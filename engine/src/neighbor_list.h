@@ -64,6 +64,6 @@ void BuildPairList(const std::vector<Vec3>& x, const std::vector<double>& radius
                    const Periodicity& per, const CellGrid& grid, int threads, PairList& list);
 
 // Permutation that orders particles by cell (spatial locality).
-std::vector<int32_t> CellOrder(const std::vector<Vec3>& x, const CellGrid& grid);
+std::vector<int32_t> CellOrder(const CellGrid& grid);
 
 }  // namespace hxdem::internal

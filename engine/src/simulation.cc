@@ -317,7 +317,7 @@ void Simulation::UpdateNeighbours(double max2) {
   ++builds_;
   if (options_.resort_every_rebuilds > 0 && builds_ % options_.resort_every_rebuilds == 0) {
     internal::BuildCellGrid(particles_.x, 2.0 * m.rmax + m.skin, options_.box, m.grid);
-    particles_.Permute(internal::CellOrder(particles_.x, m.grid));
+    particles_.Permute(internal::CellOrder(m.grid));
   }
   m.x_build = particles_.x;
   BuildLists(std::move(history));

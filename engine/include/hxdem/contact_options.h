@@ -15,7 +15,11 @@ enum class RestitutionMode { kAttractiveTail, kClipped };
 //  kConstantTorque: the paper's eq. (6), EDEM "standard"/type A: on each sphere
 //    tau = -mu_r |F_n| r_c w/|w|, with r_c its centre-to-contact distance and w
 //    its own angular velocity. LIGGGHTS's "cdt" instead uses the relative
-//    angular velocity of the pair and only the elastic part of F_n.
+//    angular velocity of the pair and only the elastic part of F_n. With a
+//    stick limit: when the torque that stops the spin within the step is
+//    smaller than the sum of the contacts' mu_r |F_n| r_c, that torque is
+//    applied instead, so a sphere at rest does not chatter or creep
+//    (engine/src/rolling_friction.h).
 //  kEpsd: elastic-plastic spring-dashpot (Ai et al. 2011, EDEM type C):
 //    an incremental rolling spring k_r = 2.25 k_n mu_r^2 R*^2 on the relative
 //    rolling rotation, capped at mu_r R* |F_n|, with viscous damping. It holds
