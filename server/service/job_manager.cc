@@ -133,15 +133,13 @@ Result<v1::Job> JobManager::Cancel(const std::string& id) {
 Status JobManager::Watch(const std::string& id, JobWatcher* watcher) {
   // channels_mu_ is held across the store read, so a terminal state is either
   // already in the store (sent directly) or published later to the channel
-  // this creates (PublishStored takes the same lock after Finish).
+  // (PublishStored takes the same lock after Finish). The store is read even
+  // when a channel exists: between Finish and PublishStored the channel still
+  // holds the running state, and a watcher of a finished job must get its
+  // terminal state alone, not a stale RUNNING first.
   std::lock_guard<std::mutex> lock(channels_mu_);
   if (shutting_down_) {
     watcher->OnClose(ShuttingDownStatus("watch job " + id + " again after the restart"));
-    return Status::Ok();
-  }
-  auto it = channels_.find(id);
-  if (it != channels_.end()) {
-    it->second->Subscribe(watcher);
     return Status::Ok();
   }
   Result<JobRecord> record = store_->Get(id);
@@ -150,6 +148,11 @@ Status JobManager::Watch(const std::string& id, JobWatcher* watcher) {
     v1::JobEvent event;
     *event.mutable_job() = JobToProto(record.value(), /*with_case=*/false);
     watcher->OnEvent(event);
+    return Status::Ok();
+  }
+  auto it = channels_.find(id);
+  if (it != channels_.end()) {
+    it->second->Subscribe(watcher);
     return Status::Ok();
   }
   auto channel = std::make_shared<JobChannel>(JobToProto(record.value(), false),
