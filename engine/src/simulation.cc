@@ -45,6 +45,12 @@ namespace {
 
 constexpr int kMax = MaterialTable::kMax;
 
+// The two variants whose torque acts along the sphere's own spin: the
+// per-contact magnitudes are summed in the gather (pair_roll).
+bool SphereSpinTorque(RollingModel m) {
+  return m == RollingModel::kConstantTorque || m == RollingModel::kConstantTorqueLiteral;
+}
+
 // Fixed-order parallel sum: blocks of 4096 summed in parallel, then serially.
 template <typename F>
 double DeterministicSum(size_t n, int threads, F term) {
@@ -195,7 +201,7 @@ void Simulation::BuildLists(std::vector<ContactHistory> old) {
   m.pair_f.assign(np, Vec3::Zero());
   m.pair_ti.assign(np, Vec3::Zero());
   m.pair_tj.assign(np, Vec3::Zero());
-  m.pair_roll.assign(options_.contact.rolling_model == RollingModel::kConstantTorque ? np : 0,
+  m.pair_roll.assign(SphereSpinTorque(options_.contact.rolling_model) ? np : 0,
                      Eigen::Vector2d::Zero());
   // Particle-wall candidates: gap below the skin.
   m.wall_start.assign(n + 1, 0);
@@ -329,7 +335,8 @@ void Simulation::PairForces() {
   const double dt = dt_;
   const ContactOptions& co = options_.contact;
   const bool epsd = co.rolling_model == RollingModel::kEpsd;
-  const bool ctorque = co.rolling_model == RollingModel::kConstantTorque;
+  const bool ctorque = SphereSpinTorque(co.rolling_model);
+  const bool cdt = co.rolling_model == RollingModel::kCdt;
   const int64_t n = static_cast<int64_t>(p.size());
 
   // Stage: pair forces, one slot per listed pair.
@@ -376,6 +383,10 @@ void Simulation::PairForces() {
                                        co.epsd_damping_ratio, nrm, p.w[i] - p.w[j], dt, m.pair_mr[k]);
         ti += mr;
         tj -= mr;
+      } else if (cdt) {
+        const Vec3 tr = internal::Cdt(c.rolling, (2.0 / 3.0) * nt.sn * delta, r_eff, nrm, p.w[i] - p.w[j]);
+        ti -= tr;
+        tj += tr;
       }
       m.pair_f[k] = nt.force;
       m.pair_ti[k] = ti;
@@ -391,7 +402,9 @@ void Simulation::GatherAndWallForces(bool kick) {
   const double dt = dt_;
   const ContactOptions& co = options_.contact;
   const bool epsd = co.rolling_model == RollingModel::kEpsd;
-  const bool ctorque = co.rolling_model == RollingModel::kConstantTorque;
+  const bool ctorque = SphereSpinTorque(co.rolling_model);
+  const bool stick = co.rolling_model == RollingModel::kConstantTorque;
+  const bool cdt = co.rolling_model == RollingModel::kCdt;
   const int64_t n = static_cast<int64_t>(p.size());
   const Vec3 gravity = options_.gravity;
   const double half_dt = 0.5 * dt;
@@ -450,9 +463,14 @@ void Simulation::GatherAndWallForces(bool kick) {
         const double ii = 1.0 / p.inv_inertia[i] + ci * ci * m_eff;
         t += internal::Epsd(c.rolling, fabs_n, nt.sn, ri, ii, co.epsd_damping_ratio, nrm, p.w[i], dt,
                             m.wall_mr[k]);
+      } else if (cdt) {
+        t -= internal::Cdt(c.rolling, (2.0 / 3.0) * nt.sn * delta, ri - 0.5 * delta, nrm, p.w[i]);
       }
     }
-    if (roll > 0.0) t += internal::ConstantTorque(roll, t, p.w[i], p.inv_inertia[i], dt);
+    if (roll > 0.0) {
+      t += stick ? internal::ConstantTorque(roll, t, p.w[i], p.inv_inertia[i], dt)
+                 : internal::LiteralConstantTorque(roll, p.w[i]);
+    }
     p.f[i] = f;
     p.t[i] = t;
     if (kick) {  // stage 5, fused: the second half kick needs only this particle's force
@@ -471,6 +489,11 @@ double Simulation::KineticEnergy() const {
   return DeterministicSum(p.size(), threads_, [&p](size_t i) {
     return 0.5 * (p.v[i].squaredNorm() / p.inv_mass[i] + p.w[i].squaredNorm() / p.inv_inertia[i]);
   });
+}
+
+Vec3 Simulation::HalfStepSpin(size_t i) const {
+  const ParticleStore& p = particles_;
+  return p.w[i] + p.t[i] * (p.inv_inertia[i] * (0.5 * dt_));  // as IntegrateFirstHalf
 }
 
 double Simulation::MaxSpeed() const {

@@ -51,6 +51,10 @@ RollingModel ToRollingModel(hxdem::v1::RollingModel m) {
       return RollingModel::kEpsd;
     case hxdem::v1::ROLLING_MODEL_NONE:
       return RollingModel::kNone;
+    case hxdem::v1::ROLLING_MODEL_CONSTANT_TORQUE_LITERAL:
+      return RollingModel::kConstantTorqueLiteral;
+    case hxdem::v1::ROLLING_MODEL_CDT:
+      return RollingModel::kCdt;
     default:  // CONSTANT_TORQUE; UNSPECIFIED cannot occur after WithDefaults
       return RollingModel::kConstantTorque;
   }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -140,6 +141,22 @@ TEST(StudyConfigFromCase, ExplicitValuesAreKept) {
   EXPECT_DOUBLE_EQ(s.regions[0].rects[0].x1, 1.5);
   ASSERT_EQ(s.tubes.size(), 1u);
   EXPECT_DOUBLE_EQ(s.tubes[0].radius, 0.05);
+}
+
+TEST(StudyConfigFromCase, EveryRollingModelMapsToItsEngineModel) {
+  const std::pair<hxdem::v1::RollingModel, RollingModel> map[] = {
+      {hxdem::v1::ROLLING_MODEL_CONSTANT_TORQUE, RollingModel::kConstantTorque},
+      {hxdem::v1::ROLLING_MODEL_CONSTANT_TORQUE_LITERAL, RollingModel::kConstantTorqueLiteral},
+      {hxdem::v1::ROLLING_MODEL_CDT, RollingModel::kCdt},
+      {hxdem::v1::ROLLING_MODEL_EPSD, RollingModel::kEpsd},
+      {hxdem::v1::ROLLING_MODEL_NONE, RollingModel::kNone},
+  };
+  for (const auto& [proto_model, engine_model] : map) {
+    hxdem::v1::Case c = Load("quick.json");
+    c.mutable_numerics()->set_rolling_model(proto_model);
+    EXPECT_EQ(StudyConfigFromCase(c).contact.rolling_model, engine_model)
+        << hxdem::v1::RollingModel_Name(proto_model);
+  }
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include <cstring>
 #include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "engine_test_support.h"
@@ -29,9 +30,10 @@ constexpr int kSettleSteps = 500;
 constexpr int kSteps = 2000;
 constexpr double kWidth = 0.8, kDepth = 0.164;  // [m]
 
-std::unique_ptr<Simulation> BuildBed(int threads) {
+std::unique_ptr<Simulation> BuildBed(int threads, RollingModel rolling = RollingModel::kConstantTorque) {
   SimulationOptions o;
   o.threads = threads;
+  o.contact.rolling_model = rolling;
   o.min_particles_per_thread = 1;  // use exactly `threads`
   o.box.periodic[1] = true;
   o.box.lo = Vec3(0, 0, 0);
@@ -117,6 +119,24 @@ TEST_F(DeterminismTest, TwoThreadsMatchOneThreadBitwise) {
   ExpectBitwiseEqual(sim->particles(), reference_->particles());
   EXPECT_EQ(sim->stats().neighbour_builds, reference_->stats().neighbour_builds);
   EXPECT_EQ(sim->KineticEnergy(), reference_->KineticEnergy());
+}
+
+// The other rolling models have their own code paths (per-pair cdt and EPSD
+// torques, the literal torque in the gather): each is thread-count
+// independent too. Shorter runs: the colliding lattice is busiest early.
+TEST(DeterminismRollingModelsTest, EveryRollingModelTwoThreadsMatchOneThreadBitwise) {
+  for (RollingModel model : {RollingModel::kConstantTorqueLiteral, RollingModel::kCdt, RollingModel::kEpsd,
+                             RollingModel::kNone}) {
+    std::unique_ptr<Simulation> one = BuildBed(1, model), two = BuildBed(2, model);
+    ASSERT_TRUE(one->Prepare().ok());
+    ASSERT_TRUE(two->Prepare().ok());
+    ASSERT_EQ(two->threads(), 2);
+    one->Step(kSettleSteps);
+    two->Step(kSettleSteps);
+    SCOPED_TRACE("rolling model " + std::to_string(static_cast<int>(model)));
+    ExpectBitwiseEqual(two->particles(), one->particles());
+    EXPECT_GT(one->stats().active_contacts, 200);  // 270-300 after 500 steps
+  }
 }
 
 TEST_F(DeterminismTest, SaveRestoreIntoFreshSimulationResumesBitwise) {

@@ -122,6 +122,10 @@ class Simulation {
   // particle speed [m/s]. Deterministic (fixed-order reduction).
   double KineticEnergy() const;
   double MaxSpeed() const;
+  // The angular velocity of particle i that the next force evaluation will
+  // use: velocity Verlet's half-step spin w + t dt / (2 I). particles().w is
+  // the end-of-step spin; a contact law acts on this one (rolling tests).
+  Vec3 HalfStepSpin(size_t i) const;
 
   SimulationState SaveState(uint64_t rng_state = 0) const;
   // REQUIRES: same materials, options and wall list as the saving simulation.
