@@ -59,8 +59,12 @@ struct RawArgs {
   std::multimap<std::string, std::string> options;
   std::vector<std::string> option_order;  // names as seen, for repeated-option checks
   bool help = false;
-  std::optional<std::string> server;
+  std::optional<std::string> server, token, ca;  // the connection options
 };
+
+bool IsConnectionOption(const std::string& name) {
+  return name == "server" || name == "token" || name == "ca";
+}
 
 std::string HelpHint(const CommandSpec* c) {
   if (c == nullptr || c->name == "help") return "run `hxdem --help` for usage";
@@ -112,7 +116,7 @@ std::optional<CliError> SplitArgs(const std::vector<std::string>& args, RawArgs*
       name.resize(eq);
     }
     bool takes_value = false;
-    if (name == "server") {
+    if (IsConnectionOption(name)) {
       takes_value = true;
     } else if (raw->command == nullptr) {
       return CliError::Usage("option --" + name + " must come after the command name; " + HelpHint(nullptr));
@@ -131,8 +135,8 @@ std::optional<CliError> SplitArgs(const std::vector<std::string>& args, RawArgs*
     if (!takes_value && value) {
       return CliError::Usage("option --" + name + " takes no value (drop '=" + *value + "')");
     }
-    if (name == "server") {
-      raw->server = *value;
+    if (IsConnectionOption(name)) {
+      (name == "server" ? raw->server : name == "token" ? raw->token : raw->ca) = *value;
     } else {
       raw->options.emplace(name, value.value_or(""));
       raw->option_order.push_back(name);
@@ -306,6 +310,14 @@ std::string CheckServerAddress(const std::string& address) {
 
 std::variant<CommandLine, CliError> ParseCommandLine(const std::vector<std::string>& args,
                                                      const char* env_server) {
+  ClientEnv env;
+  env.server = env_server;
+  return ParseCommandLine(args, env);
+}
+
+std::variant<CommandLine, CliError> ParseCommandLine(const std::vector<std::string>& args,
+                                                     const ClientEnv& env) {
+  const char* env_server = env.server;
   RawArgs raw;
   if (auto e = SplitArgs(args, &raw)) return *e;
 
@@ -321,6 +333,12 @@ std::variant<CommandLine, CliError> ParseCommandLine(const std::vector<std::stri
   } else {
     cl.server = kDefaultServer;
   }
+  cl.token = raw.token.value_or(env.token != nullptr ? env.token : "");
+  cl.ca = raw.ca.value_or(env.ca != nullptr ? env.ca : "");
+  if (raw.token && raw.token->empty()) {
+    return CliError::Usage("--token must not be empty; omit it on a server without tokens");
+  }
+  if (raw.ca && raw.ca->empty()) return CliError::Usage("--ca needs the PEM file of the server's CA");
 
   if (raw.command == nullptr) {
     // Bare `hxdem` or `hxdem --help`: the overview. Bare `hxdem` is still a

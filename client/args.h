@@ -5,9 +5,9 @@
 // CliError with ExitCode::kUsage whose message names the offending argument
 // and what to write instead.
 //
-// Grammar: hxdem [--server HOST:PORT] COMMAND [ARGS] [OPTIONS]
+// Grammar: hxdem [--server HOST:PORT] [--token T] [--ca FILE] COMMAND [ARGS] [OPTIONS]
 //   Options may appear before or after positionals, as `--name value` or
-//   `--name=value`; `--server` is accepted anywhere; `-h`/`--help` anywhere
+//   `--name=value`; `--server`, `--token` and `--ca` are accepted anywhere; `-h`/`--help` anywhere
 //   asks for help on the command; `--` ends option parsing.
 #pragma once
 
@@ -79,11 +79,22 @@ using CommandArgs = std::variant<HelpArgs, SubmitArgs, ListArgs, StatusArgs, Wat
 
 struct CommandLine {
   std::string server;  // HOST:PORT, resolved: --server, then HXDEM_SERVER, then the default
+  std::string token;   // bearer token: --token, then HXDEM_TOKEN; "" = none
+  std::string ca;      // PEM CA file to trust (TLS): --ca, then HXDEM_CA; "" = plain text
   CommandArgs args;
 };
 
-// Parses argv[1..] (program name excluded). `env_server` is the value of
-// HXDEM_SERVER, or null when unset.
+// The environment variables the client reads, each null when unset.
+struct ClientEnv {
+  const char* server = nullptr;  // HXDEM_SERVER
+  const char* token = nullptr;   // HXDEM_TOKEN
+  const char* ca = nullptr;      // HXDEM_CA
+};
+
+// Parses argv[1..] (program name excluded).
+std::variant<CommandLine, CliError> ParseCommandLine(const std::vector<std::string>& args,
+                                                     const ClientEnv& env);
+// The same with only HXDEM_SERVER (null when unset).
 std::variant<CommandLine, CliError> ParseCommandLine(const std::vector<std::string>& args,
                                                      const char* env_server);
 

@@ -92,6 +92,8 @@ CliError MapRpcError(const grpc::Status& status, RpcKind kind, const std::string
     case grpc::StatusCode::DEADLINE_EXCEEDED:
       return {ExitCode::kUnreachable, "hxdem server at " + address + " did not answer in time while trying to " +
                                           action + ": check that `hxdemd` runs there, or set --server/HXDEM_SERVER"};
+    case grpc::StatusCode::UNAUTHENTICATED:
+      return {ExitCode::kUsage, "hxdem server at " + address + " refused the call: " + msg};
     case grpc::StatusCode::NOT_FOUND:
       return {ExitCode::kNotFound, msg.empty() ? "not found" : msg};
     case grpc::StatusCode::INVALID_ARGUMENT: {
@@ -108,8 +110,8 @@ CliError MapRpcError(const grpc::Status& status, RpcKind kind, const std::string
   }
 }
 
-Session::Session(std::string address, std::chrono::milliseconds unary_deadline)
-    : address_(std::move(address)), unary_deadline_(unary_deadline) {
+Session::Session(std::string address, SessionOptions options)
+    : address_(std::move(address)), options_(std::move(options)) {
   grpc::ChannelArguments args;
   // Short reconnect backoff: submit retries UNAVAILABLE a few times within
   // seconds, and each retry should really try to connect again rather than
@@ -119,16 +121,33 @@ Session::Session(std::string address, std::chrono::milliseconds unary_deadline)
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 1000);
   // Results of a large run can exceed the 4 MiB default.
   args.SetMaxReceiveMessageSize(64 * 1024 * 1024);
-  channel_ = grpc::CreateCustomChannel(address_, grpc::InsecureChannelCredentials(), args);
+  std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
+  if (options_.tls) {
+    grpc::SslCredentialsOptions ssl;
+    ssl.pem_root_certs = options_.ca_pem;
+    credentials = grpc::SslCredentials(ssl);
+  }
+  channel_ = grpc::CreateCustomChannel(address_, credentials, args);
   stub_ = hxdem::v1::Simulations::NewStub(channel_);
+}
+
+void Session::AddToken(grpc::ClientContext* ctx) const {
+  // Plain metadata rather than call credentials: gRPC refuses call
+  // credentials on a plain-text channel, and a loopback server with tokens
+  // but no TLS is a valid set-up.
+  if (!options_.token.empty()) ctx->AddMetadata("authorization", "Bearer " + options_.token);
 }
 
 void Session::PrepareUnary(grpc::ClientContext* ctx) const {
   ctx->set_wait_for_ready(false);
-  ctx->set_deadline(std::chrono::system_clock::now() + unary_deadline_);
+  ctx->set_deadline(std::chrono::system_clock::now() + options_.unary_deadline);
+  AddToken(ctx);
 }
 
-void Session::PrepareStream(grpc::ClientContext* ctx) const { ctx->set_wait_for_ready(false); }
+void Session::PrepareStream(grpc::ClientContext* ctx) const {
+  ctx->set_wait_for_ready(false);
+  AddToken(ctx);
+}
 
 CliError Session::ErrorFrom(const grpc::Status& status, RpcKind kind, const std::string& action) const {
   return MapRpcError(status, kind, action, address_);

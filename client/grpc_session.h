@@ -25,17 +25,24 @@ enum class RpcKind {
   kOther,   // INVALID_ARGUMENT without BadRequest details is a usage error (exit 1)
 };
 
+// How to reach the server: TLS and the bearer token.
+struct SessionOptions {
+  bool tls = false;    // gRPC SSL credentials, trusting ca_pem
+  std::string ca_pem;  // PEM of the CA that signed the server's certificate
+  std::string token;   // sent as "authorization: Bearer TOKEN"; "" = none
+  std::chrono::milliseconds unary_deadline = std::chrono::seconds(10);
+};
+
 class Session {
  public:
   // Does not connect yet (gRPC connects on the first call).
   // REQUIRES: `address` passed CheckServerAddress.
-  explicit Session(std::string address,
-                   std::chrono::milliseconds unary_deadline = std::chrono::seconds(10));
+  explicit Session(std::string address, SessionOptions options = {});
 
   const std::string& address() const { return address_; }
   hxdem::v1::Simulations::Stub& stub() { return *stub_; }
 
-  // Prepares `ctx` for a unary call: deadline, fail fast.
+  // Prepares `ctx` for a unary call: deadline, fail fast, the token.
   void PrepareUnary(grpc::ClientContext* ctx) const;
   // Prepares `ctx` for a server stream: fail fast, no overall deadline.
   void PrepareStream(grpc::ClientContext* ctx) const;
@@ -57,14 +64,17 @@ class Session {
   CliError ErrorFrom(const grpc::Status& status, RpcKind kind, const std::string& action) const;
 
  private:
+  void AddToken(grpc::ClientContext* ctx) const;
+
   std::string address_;
-  std::chrono::milliseconds unary_deadline_;
+  SessionOptions options_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<hxdem::v1::Simulations::Stub> stub_;
 };
 
 // Pure mapping behind Session::ErrorFrom (unit-tested without a server):
 //   UNAVAILABLE, DEADLINE_EXCEEDED -> kUnreachable, naming the address and how to fix it
+//   UNAUTHENTICATED -> kUsage with the server's hint (--token / HXDEM_TOKEN)
 //   NOT_FOUND -> kNotFound; INVALID_ARGUMENT -> kInvalidCase (every BadRequest
 //   violation, one per line) or kUsage (see RpcKind); anything else -> kServerError.
 CliError MapRpcError(const grpc::Status& status, RpcKind kind, const std::string& action,

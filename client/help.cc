@@ -5,7 +5,7 @@ namespace {
 
 constexpr char kOverview[] = R"(hxdem: submit and follow moving-bed heat-exchanger DEM studies on an hxdemd server.
 
-usage: hxdem [--server HOST:PORT] COMMAND [ARGS] [OPTIONS]
+usage: hxdem [--server HOST:PORT] [--token T] [--ca FILE] COMMAND [ARGS] [OPTIONS]
 
 commands:
   submit CASE.json    queue a study (prints the job id); --watch to follow it
@@ -20,11 +20,14 @@ commands:
 
 global options:
   --server HOST:PORT  the hxdemd to talk to; default $HXDEM_SERVER, else 127.0.0.1:50051
+  --token TOKEN       bearer token from `hxdemd token add`; default $HXDEM_TOKEN (prefer the
+                      variable: a command line is visible to other users in `ps`)
+  --ca FILE           talk TLS, trusting this PEM CA certificate; default $HXDEM_CA
   -h, --help          help (after a command: that command's help)
 
 exit codes:
   0  ok
-  1  usage error (bad command line)
+  1  usage error (bad command line, or no/unknown token)
   2  invalid case (every violation listed, from the local check or the server)
   3  job failed (the reason is printed)
   4  job cancelled

@@ -126,6 +126,7 @@ std::string FormatJobDetail(const Job& job) {
     if (p.particles() > 0) line("particles", std::to_string(p.particles()));
     if (p.physical_time() > 0) line("discharge", FormatFixed(p.physical_time(), 1) + " s physical");
   }
+  if (!job.owner().empty()) line("owner", job.owner());
   line("priority", std::to_string(job.priority()));
   if (!job.labels().empty()) line("labels", FormatLabels(job.labels()));
   if (!job.case_().name().empty()) line("case", job.case_().name());

@@ -12,5 +12,9 @@
 
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
-  return hxdem::cli::RunCli(args, std::getenv("HXDEM_SERVER"), std::cout, std::cerr, isatty(STDOUT_FILENO) == 1);
+  hxdem::cli::ClientEnv env;
+  env.server = std::getenv("HXDEM_SERVER");
+  env.token = std::getenv("HXDEM_TOKEN");
+  env.ca = std::getenv("HXDEM_CA");
+  return hxdem::cli::RunCli(args, env, std::cout, std::cerr, isatty(STDOUT_FILENO) == 1);
 }

@@ -1,5 +1,6 @@
 #include "run.h"
 
+#include <fstream>
 #include <sstream>
 #include <type_traits>
 #include <variant>
@@ -21,9 +22,9 @@ void PrintError(std::ostream& err, const std::string& message) {
   err.flush();
 }
 
-int RunCli(const std::vector<std::string>& args, const char* env_server, std::ostream& out, std::ostream& err,
-           bool out_is_terminal) {
-  std::variant<CommandLine, CliError> parsed = ParseCommandLine(args, env_server);
+int RunCli(const std::vector<std::string>& args, const ClientEnv& env, std::ostream& out,
+           std::ostream& err, bool out_is_terminal) {
+  std::variant<CommandLine, CliError> parsed = ParseCommandLine(args, env);
   if (auto* e = std::get_if<CliError>(&parsed)) {
     if (e->message.empty()) {
       err << HelpText("");  // bare `hxdem`
@@ -45,7 +46,21 @@ int RunCli(const std::vector<std::string>& args, const char* env_server, std::os
     return ToInt(s ? s->code : ExitCode::kOk);
   }
 
-  Session session(cl.server);
+  SessionOptions options;
+  options.token = cl.token;
+  if (!cl.ca.empty()) {
+    std::ifstream ca(cl.ca, std::ios::binary);
+    std::ostringstream pem;
+    if (ca) pem << ca.rdbuf();
+    if (!ca || pem.str().empty()) {
+      PrintError(err, "cannot read the CA file " + cl.ca +
+                          " (--ca / HXDEM_CA): give the PEM certificate that signed the server's");
+      return ToInt(ExitCode::kUsage);
+    }
+    options.tls = true;
+    options.ca_pem = pem.str();
+  }
+  Session session(cl.server, options);
   const CommandStatus s = std::visit(
       [&](const auto& a) -> CommandStatus {
         using T = std::decay_t<decltype(a)>;

@@ -7,7 +7,8 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
 
 packages=(build-essential cmake pkg-config libeigen3-dev libgrpc++-dev protobuf-compiler-grpc
-          libprotobuf-dev protobuf-compiler libsqlite3-dev libhdf5-dev libgtest-dev)
+          libprotobuf-dev protobuf-compiler libsqlite3-dev libhdf5-dev libgtest-dev
+          openssl)  # openssl: the TLS tests make a CA at test time
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -18,6 +18,7 @@ find_package(gRPC CONFIG REQUIRED)
 # tests run without the engine.
 if(TARGET hxdem_proto AND TARGET hxdem_case AND TARGET hxdem_store)
   add_library(hxdem_service STATIC
+    service/authenticator.cc
     service/daemon_flags.cc
     service/download_reactor.cc
     service/file_digest.cc
@@ -26,6 +27,7 @@ if(TARGET hxdem_proto AND TARGET hxdem_case AND TARGET hxdem_store)
     service/job_manager.cc
     service/job_proto.cc
     service/simulations_service.cc
+    service/tokens.cc
     service/watch_reactor.cc
   )
   target_include_directories(hxdem_service PUBLIC
@@ -43,7 +45,12 @@ if(TARGET hxdem_proto AND TARGET hxdem_case AND TARGET hxdem_store)
     target_compile_options(hxdem_engine_job_runner PRIVATE ${HXDEM_WARNINGS})
 
     add_executable(hxdemd hxdemd.cc)
-    target_link_libraries(hxdemd PRIVATE hxdem_engine_job_runner gRPC::grpc++_reflection)
+    # Reflection is loaded with dlopen, only for --reflection: the library
+    # registers its plugin in a static initializer, so merely linking it
+    # would serve reflection on every server.
+    target_link_libraries(hxdemd PRIVATE hxdem_engine_job_runner ${CMAKE_DL_LIBS})
+    target_compile_definitions(hxdemd PRIVATE
+      HXDEM_GRPC_REFLECTION_LIBRARY="$<TARGET_FILE:gRPC::grpc++_reflection>")
     target_compile_options(hxdemd PRIVATE ${HXDEM_WARNINGS})
   endif()
 endif()

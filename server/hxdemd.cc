@@ -7,28 +7,119 @@
 //
 // Exit status: 0 after a clean shutdown, 2 for bad flags, 1 when the server
 // cannot start (store, directory, address).
+#include <dlfcn.h>
 #include <pthread.h>
 #include <signal.h>
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <sys/stat.h>
+
+#include <fstream>
+#include <sstream>
+
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
 
+#include "server/runner/atomic_file.h"
+#include "server/service/authenticator.h"
 #include "server/service/daemon_flags.h"
 #include "server/service/engine_job_runner.h"
 #include "server/service/job_manager.h"
 #include "server/service/simulations_service.h"
+#include "server/service/tokens.h"
 #include "server/store/job_store.h"
 
 namespace {
+
+// `hxdemd token ...`: edits the tokens file; a running server picks the
+// change up on SIGHUP. Exit 0, 1 (file problems) or 2 (usage).
+int RunTokenCommand(const hxdem::server::TokenCommand& cmd) {
+  using hxdem::server::TokenSet;
+  auto set = TokenSet::Load(cmd.tokens_file);
+  if (!set.ok()) {
+    std::fprintf(stderr, "hxdemd: %s\n", set.status().message().c_str());
+    return 1;
+  }
+  if (cmd.action == "list") {
+    for (const auto& e : set->entries()) {
+      std::printf("%s %s\n", e.name.c_str(), hxdem::server::RoleName(e.role));
+    }
+    return 0;
+  }
+  if (cmd.action == "remove") {
+    if (!set->Remove(cmd.name)) {
+      std::fprintf(stderr, "hxdemd: no token named %s in %s (see `hxdemd token list`)\n",
+                   cmd.name.c_str(), cmd.tokens_file.c_str());
+      return 1;
+    }
+  }
+  std::string token;
+  if (cmd.action == "add") {
+    auto made = set->NewToken(cmd.name, *hxdem::server::ParseRole(cmd.role));
+    if (!made.ok()) {
+      std::fprintf(stderr, "hxdemd: %s\n", made.status().message().c_str());
+      return 1;
+    }
+    token = made->first;
+    set->Add(std::move(made->second));
+  }
+  std::error_code ec;
+  const std::filesystem::path parent = std::filesystem::path(cmd.tokens_file).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+  // Only hashes are stored, but nobody else needs to read them either.
+  const mode_t old_mask = umask(077);
+  hxdem::Status written = hxdem::server::WriteFileAtomically(cmd.tokens_file, set->Format());
+  umask(old_mask);
+  if (!written.ok()) {
+    std::fprintf(stderr, "hxdemd: %s\n", written.message().c_str());
+    return 1;
+  }
+  if (cmd.action == "add") {
+    // The only time the token is shown: it is not stored anywhere.
+    std::printf("%s\n", token.c_str());
+    std::fprintf(stderr,
+                 "hxdemd: token %s (%s) added to %s; it is shown only now. Give it to its user "
+                 "(hxdem --token or HXDEM_TOKEN); a running hxdemd needs SIGHUP to see it.\n",
+                 cmd.name.c_str(), cmd.role.c_str(), cmd.tokens_file.c_str());
+  } else {
+    std::fprintf(stderr, "hxdemd: token %s removed from %s; SIGHUP a running hxdemd\n",
+                 cmd.name.c_str(), cmd.tokens_file.c_str());
+  }
+  return 0;
+}
+
+bool ReadWholeFile(const std::string& path, std::string* out) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::ostringstream text;
+  text << in.rdbuf();
+  *out = text.str();
+  return true;
+}
+
+// TLS credentials from --tls-cert/--tls-key, or plain text without them.
+std::shared_ptr<grpc::ServerCredentials> ServerCredentials(
+    const hxdem::server::DaemonFlags& flags, std::string* error) {
+  if (flags.tls_cert.empty()) return grpc::InsecureServerCredentials();
+  grpc::SslServerCredentialsOptions::PemKeyCertPair pair;
+  if (!ReadWholeFile(flags.tls_key, &pair.private_key) ||
+      !ReadWholeFile(flags.tls_cert, &pair.cert_chain)) {
+    *error = "cannot read --tls-cert " + flags.tls_cert + " or --tls-key " + flags.tls_key +
+             ": " + std::strerror(errno);
+    return nullptr;
+  }
+  grpc::SslServerCredentialsOptions options;
+  options.pem_key_cert_pairs.push_back(std::move(pair));
+  return grpc::SslServerCredentials(options);
+}
 
 // How long in-flight RPCs get to finish after SIGTERM before they are
 // cancelled. Also bounds the wait for idle client connections, which close
@@ -46,6 +137,24 @@ int Run(const hxdem::server::DaemonFlags& flags, const sigset_t& stop_signals) {
                  flags.data_dir.c_str(), ec.message().c_str());
     return 1;
   }
+  auto tokens = hxdem::server::TokenSet::Load(flags.TokensPath());
+  if (!tokens.ok()) {
+    std::fprintf(stderr, "hxdemd: %s\n", tokens.status().message().c_str());
+    return 1;
+  }
+  if (hxdem::Status exposed = hxdem::server::CheckExposure(flags, !tokens->empty()); !exposed.ok()) {
+    std::fprintf(stderr, "hxdemd: %s\n", exposed.message().c_str());
+    return 1;
+  }
+  std::string credentials_error;
+  std::shared_ptr<grpc::ServerCredentials> credentials = ServerCredentials(flags, &credentials_error);
+  if (!credentials) {
+    std::fprintf(stderr, "hxdemd: %s\n", credentials_error.c_str());
+    return 1;
+  }
+  const size_t token_count = tokens->entries().size();
+  hxdem::server::Authenticator auth(std::move(tokens.value()));
+
   const std::string db_path = (std::filesystem::path(flags.data_dir) / "jobs.sqlite").string();
   auto store = JobStore::Open(db_path);
   if (!store.ok()) {
@@ -69,12 +178,18 @@ int Run(const hxdem::server::DaemonFlags& flags, const sigset_t& stop_signals) {
     return 1;
   }
 
-  hxdem::server::SimulationsService service(manager->get());
+  hxdem::server::SimulationsService service(manager->get(), &auth);
   grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  if (flags.reflection && dlopen(HXDEM_GRPC_REFLECTION_LIBRARY, RTLD_NOW | RTLD_GLOBAL) == nullptr) {
+    // Loading it registers the reflection plugin with every later ServerBuilder.
+    std::fprintf(stderr, "hxdemd: --reflection: cannot load %s: %s\n", HXDEM_GRPC_REFLECTION_LIBRARY,
+                 dlerror());
+    (*manager)->Shutdown();
+    return 1;
+  }
   grpc::ServerBuilder builder;
   int bound_port = 0;
-  builder.AddListeningPort(flags.listen, grpc::InsecureServerCredentials(), &bound_port);
+  builder.AddListeningPort(flags.listen, credentials, &bound_port);
   builder.RegisterService(&service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || bound_port == 0) {
@@ -87,14 +202,32 @@ int Run(const hxdem::server::DaemonFlags& flags, const sigset_t& stop_signals) {
   }
   // Tests and scripts read this line to find a port chosen with port 0.
   const std::string host = flags.listen.substr(0, flags.listen.rfind(':'));
-  std::printf("hxdemd listening on %s:%d (data dir %s, %d worker%s)\n", host.c_str(), bound_port,
-              flags.data_dir.c_str(), flags.workers, flags.workers == 1 ? "" : "s");
+  std::printf("hxdemd listening on %s:%d (data dir %s, %d worker%s, %s, %s)\n", host.c_str(),
+              bound_port, flags.data_dir.c_str(), flags.workers, flags.workers == 1 ? "" : "s",
+              flags.tls_cert.empty() ? "plain text" : "TLS",
+              token_count == 0 ? "no tokens: every caller is admin"
+                               : (std::to_string(token_count) + " token(s)").c_str());
   std::fflush(stdout);
 
-  // Every thread started above inherited the blocked stop signals, so only
-  // this sigwait sees them (no async-signal-safety concerns).
+  // Every thread started above inherited the blocked signals, so only this
+  // sigwait sees them (no async-signal-safety concerns).
   int signal_number = 0;
-  sigwait(&stop_signals, &signal_number);
+  for (;;) {
+    sigwait(&stop_signals, &signal_number);
+    if (signal_number != SIGHUP) break;
+    auto reloaded = hxdem::server::TokenSet::Load(flags.TokensPath());
+    if (!reloaded.ok()) {
+      std::fprintf(stderr, "hxdemd: SIGHUP: keeping the old tokens: %s\n",
+                   reloaded.status().message().c_str());
+    } else if (hxdem::Status exposed = hxdem::server::CheckExposure(flags, !reloaded->empty());
+               !exposed.ok()) {
+      std::fprintf(stderr, "hxdemd: SIGHUP: keeping the old tokens: %s\n", exposed.message().c_str());
+    } else {
+      std::fprintf(stderr, "hxdemd: SIGHUP: %zu token(s) from %s\n", reloaded->entries().size(),
+                   flags.TokensPath().c_str());
+      auth.Replace(std::move(reloaded.value()));
+    }
+  }
   std::fprintf(stderr, "hxdemd: signal %d: stopping; running jobs are re-queued\n", signal_number);
 
   (*manager)->BeginShutdown();  // stop jobs and end watch streams first
@@ -108,7 +241,16 @@ int Run(const hxdem::server::DaemonFlags& flags, const sigset_t& stop_signals) {
 
 int main(int argc, char** argv) {
   const std::vector<std::string> args(argv + 1, argv + argc);
-  auto flags = hxdem::server::ParseDaemonFlags(args, [](const char* name) { return std::getenv(name); });
+  auto getenv = [](const char* name) { return std::getenv(name); };
+  if (!args.empty() && args[0] == "token") {
+    auto cmd = hxdem::server::ParseTokenCommand({args.begin() + 1, args.end()}, getenv);
+    if (!cmd.ok()) {
+      std::fprintf(stderr, "hxdemd: %s\n", cmd.status().message().c_str());
+      return 2;
+    }
+    return RunTokenCommand(cmd.value());
+  }
+  auto flags = hxdem::server::ParseDaemonFlags(args, getenv);
   if (!flags.ok()) {
     std::fprintf(stderr, "hxdemd: %s\n", flags.status().message().c_str());
     return 2;
@@ -123,6 +265,7 @@ int main(int argc, char** argv) {
   sigemptyset(&stop_signals);
   sigaddset(&stop_signals, SIGTERM);
   sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGHUP);  // re-read the tokens file
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
   return Run(flags.value(), stop_signals);
 }

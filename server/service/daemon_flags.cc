@@ -33,11 +33,24 @@ Usage: hxdemd [flags]
   --max-queued N       refuse new jobs while N are queued (default 1000)
   --max-particles N    refuse cases estimated above N particles (default 200000)
   --max-steps N        refuse cases estimated above N time steps (default 50000000)
+  --tls-cert FILE      serve TLS with this PEM certificate (chain); needs --tls-key
+  --tls-key FILE       the PEM private key of --tls-cert
+  --tokens FILE        bearer tokens (default DIR/tokens); with at least one token every
+                       call needs one (`hxdem --token`), and users see only their own jobs
+  --insecure           allow a non-loopback --listen without TLS and tokens
+  --reflection         serve gRPC server reflection (off by default)
   --help               print this text
+
+       hxdemd token add NAME [--role user|admin]   create a token, print it once
+       hxdemd token list                           names and roles
+       hxdemd token remove NAME                    revoke (SIGHUP a running hxdemd)
+  (token commands take --data-dir DIR or --tokens FILE like the server)
 
 On start the server prints "hxdemd listening on HOST:PORT". SIGTERM or SIGINT stops it:
 running jobs are put back in the queue and run again (from the start) after a restart.
-Health checking (grpc.health.v1) and server reflection are enabled.
+SIGHUP re-reads the tokens file. On a loopback address with no tokens every caller may see
+every job (a one-user laptop); anything else needs TLS and tokens, or --insecure.
+Health checking (grpc.health.v1) is always on and needs no token.
 )";
 }
 
@@ -80,13 +93,24 @@ Result<DaemonFlags> ParseDaemonFlags(const std::vector<std::string>& args,
     };
     int64_t n = 0;
     Status s;
-    if (name == "--listen" || name == "--data-dir") {
+    std::string* text_flag = name == "--listen"     ? &flags.listen
+                             : name == "--data-dir" ? &flags.data_dir
+                             : name == "--tls-cert" ? &flags.tls_cert
+                             : name == "--tls-key"  ? &flags.tls_key
+                             : name == "--tokens"   ? &flags.tokens_file
+                                                    : nullptr;
+    if (text_flag != nullptr) {
       if (!take_value() || value.empty()) {
-        return Status::InvalidArgument(name + " needs a value: " +
-                                       (name == "--listen" ? "--listen HOST:PORT"
-                                                           : "--data-dir DIR"));
+        return Status::InvalidArgument(name + " needs a value: " + name +
+                                       (name == "--listen" ? " HOST:PORT"
+                                        : name == "--data-dir" ? " DIR"
+                                                               : " FILE"));
       }
-      (name == "--listen" ? flags.listen : flags.data_dir) = value;
+      *text_flag = value;
+      continue;
+    } else if (name == "--insecure" || name == "--reflection") {
+      if (has_value) return Status::InvalidArgument(name + " takes no value");
+      (name == "--insecure" ? flags.insecure : flags.reflection) = true;
       continue;
     } else if (name == "--workers") {
       if ((s = integer(1, 1024, &n)).ok()) flags.workers = static_cast<int>(n);
@@ -108,7 +132,70 @@ Result<DaemonFlags> ParseDaemonFlags(const std::vector<std::string>& args,
                                    " has no port: use HOST:PORT, e.g. 127.0.0.1:50051 (port 0: any "
                                    "free port)");
   }
+  if (flags.tls_cert.empty() != flags.tls_key.empty()) {
+    return Status::InvalidArgument(
+        "TLS needs both --tls-cert FILE and --tls-key FILE; give both, or neither for plain text");
+  }
   return flags;
+}
+
+std::string DaemonFlags::TokensPath() const {
+  return tokens_file.empty() ? data_dir + "/tokens" : tokens_file;
+}
+
+bool IsLoopbackListen(const std::string& listen) {
+  const std::string host = listen.substr(0, listen.rfind(':'));
+  return host == "localhost" || host == "[::1]" || host.rfind("127.", 0) == 0;
+}
+
+Status CheckExposure(const DaemonFlags& flags, bool have_tokens) {
+  if (IsLoopbackListen(flags.listen) || flags.insecure) return Status::Ok();
+  const bool tls = !flags.tls_cert.empty();
+  if (tls && have_tokens) return Status::Ok();
+  std::string missing = !tls && !have_tokens ? "TLS and tokens" : !tls ? "TLS" : "tokens";
+  return Status::FailedPrecondition(
+      "refusing to listen on " + flags.listen + " without " + missing +
+      ": anyone who reaches the port could read and cancel every job. Add --tls-cert/--tls-key "
+      "and a token (`hxdemd token add NAME --role admin`), listen on 127.0.0.1, or pass "
+      "--insecure on a network you trust");
+}
+
+Result<TokenCommand> ParseTokenCommand(const std::vector<std::string>& args,
+                                       const std::function<const char*(const char*)>& getenv) {
+  TokenCommand cmd;
+  std::string data_dir = DaemonFlags{}.data_dir;
+  if (const char* env = getenv("HXDEM_DATA_DIR"); env && *env) data_dir = env;
+  const char* usage =
+      "usage: hxdemd token add NAME [--role user|admin] | token list | token remove NAME "
+      "[--data-dir DIR | --tokens FILE]";
+  std::vector<std::string> positionals;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--role" || a == "--data-dir" || a == "--tokens") {
+      if (i + 1 >= args.size() || args[i + 1].empty()) {
+        return Status::InvalidArgument(a + " needs a value; " + usage);
+      }
+      const std::string& v = args[++i];
+      (a == "--role" ? cmd.role : a == "--data-dir" ? data_dir : cmd.tokens_file) = v;
+    } else if (a.rfind("--", 0) == 0) {
+      return Status::InvalidArgument("unknown option " + a + "; " + usage);
+    } else {
+      positionals.push_back(a);
+    }
+  }
+  if (positionals.empty()) return Status::InvalidArgument(usage);
+  cmd.action = positionals[0];
+  const bool named = cmd.action == "add" || cmd.action == "remove";
+  if (!named && cmd.action != "list") {
+    return Status::InvalidArgument("unknown token action " + cmd.action + "; " + usage);
+  }
+  if (positionals.size() != (named ? 2u : 1u)) return Status::InvalidArgument(usage);
+  if (named) cmd.name = positionals[1];
+  if (cmd.role != "user" && cmd.role != "admin") {
+    return Status::InvalidArgument("--role " + cmd.role + " is not a role: use user or admin");
+  }
+  if (cmd.tokens_file.empty()) cmd.tokens_file = data_dir + "/tokens";
+  return cmd;
 }
 
 }  // namespace hxdem::server

@@ -15,14 +15,44 @@ namespace hxdem::server {
 
 struct DaemonFlags {
   std::string listen = "127.0.0.1:50051";  // HOST:PORT; port 0 picks a free port
-  std::string data_dir = "var/hxdem";      // jobs.sqlite and jobs/<id>/ live here
+  std::string data_dir = "var/hxdem";      // jobs.sqlite, tokens and jobs/<id>/ live here
   int workers = 1;                         // jobs run at once
   int threads = -1;  // engine threads per job; 0: all cores; -1: the case's (default all cores)
   int64_t max_queued = 1000;               // QUEUED jobs accepted at most
   int64_t max_particles = 200000;          // largest estimated particle count of a case
   int64_t max_steps = 50'000'000;          // largest estimated step count of a case
-  bool help = false;                       // --help: print DaemonUsage() and exit 0
+  std::string tls_cert;     // PEM certificate chain; with tls_key: serve TLS
+  std::string tls_key;      // PEM private key of tls_cert
+  std::string tokens_file;  // bearer tokens; "" = <data_dir>/tokens
+  bool insecure = false;    // allow a non-loopback address without TLS and tokens
+  bool reflection = false;  // serve grpc.reflection.v1alpha (off by default)
+  bool help = false;        // --help: print DaemonUsage() and exit 0
+
+  // tokens_file, or its default beside the job database.
+  std::string TokensPath() const;
 };
+
+// `hxdemd token add NAME --role user|admin`, `hxdemd token list`,
+// `hxdemd token remove NAME`: managing the tokens file without a server.
+struct TokenCommand {
+  std::string action;  // "add", "list" or "remove"
+  std::string name;    // add, remove
+  std::string role = "user";
+  std::string tokens_file;  // as DaemonFlags::TokensPath()
+};
+
+// Whether `listen` (HOST:PORT) names a loopback host: 127.0.0.0/8,
+// localhost or [::1].
+bool IsLoopbackListen(const std::string& listen);
+
+// The rule for exposing the server beyond this machine: a non-loopback
+// address needs TLS and at least one token, or --insecure. The message names
+// what is missing and how to add it; Ok otherwise.
+Status CheckExposure(const DaemonFlags& flags, bool have_tokens);
+
+// Parses the arguments after `hxdemd token` (HXDEM_DATA_DIR read via getenv).
+Result<TokenCommand> ParseTokenCommand(const std::vector<std::string>& args,
+                                       const std::function<const char*(const char*)>& getenv);
 
 // Reads the environment through `getenv` (std::getenv in hxdemd, a map in
 // tests). Unknown flags, missing or malformed values, and values out of range

@@ -69,13 +69,14 @@ void JobManager::Log(const std::string& message) const {
 Result<JobRecord> JobManager::Submit(const v1::Case& c,
                                      const std::map<std::string, std::string>& labels,
                                      int32_t priority, const std::string& request_id,
-                                     bool* created) {
+                                     const std::string& owner, bool* created) {
   JobRecord record;
   record.case_json = casefile::CaseToJson(c);
   record.case_hash = casefile::CaseHash(c);
   record.labels = labels;
   record.priority = priority;
   record.request_id = request_id;
+  record.owner = owner;
   Result<JobRecord> stored = store_->Create(std::move(record), created);
   if (stored.ok()) {
     std::lock_guard<std::mutex> lock(mu_);

@@ -83,8 +83,10 @@ class JobManager {
   // Queues a job for `c` and wakes a worker. REQUIRES: `c` passed
   // casefile::ValidateCase. Idempotent per non-empty request_id (see
   // JobStore::Create); *created tells whether a new job was made.
+  // `owner` is stored with the job (JobRecord::owner).
   Result<JobRecord> Submit(const v1::Case& c, const std::map<std::string, std::string>& labels,
-                           int32_t priority, const std::string& request_id, bool* created);
+                           int32_t priority, const std::string& request_id,
+                           const std::string& owner, bool* created);
   Result<int64_t> CountQueued();
   // See JobStore::FindByRequestId.
   Result<std::optional<JobRecord>> FindByRequestId(const std::string& request_id);

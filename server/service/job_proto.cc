@@ -69,6 +69,7 @@ v1::Job JobToProto(const JobRecord& r, bool with_case) {
   job.set_finished_unix_ms(r.finished_ms);
   job.set_cancel_requested(r.cancel_requested);
   job.set_attempts(r.attempts);
+  job.set_owner(r.owner);
   if (!r.progress_json.empty()) {
     v1::Progress progress;
     if (MessageFromStoreJson(r.progress_json, &progress)) *job.mutable_progress() = progress;

@@ -23,13 +23,22 @@ grpc::Status MissingJobId(const char* method) {
 
 }  // namespace
 
+Result<JobRecord> SimulationsService::VisibleJob(const Caller& caller, const std::string& id) {
+  Result<JobRecord> record = manager_->GetRecord(id);
+  if (record.ok() && !caller.admin && record->owner != caller.name) return JobNotFound(id);
+  return record;
+}
+
 grpc::ServerUnaryReactor* SimulationsService::SubmitJob(grpc::CallbackServerContext* context,
                                                         const v1::SubmitJobRequest* request,
                                                         v1::Job* response) {
-  return Reply(context, DoSubmitJob(*request, response));
+  Caller caller;
+  grpc::Status who = auth_->Identify(*context, &caller);
+  return Reply(context, who.ok() ? DoSubmitJob(caller, *request, response) : who);
 }
 
-grpc::Status SimulationsService::DoSubmitJob(const v1::SubmitJobRequest& request,
+grpc::Status SimulationsService::DoSubmitJob(const Caller& caller,
+                                             const v1::SubmitJobRequest& request,
                                              v1::Job* response) {
   if (manager_->shutting_down()) return ShuttingDownStatus("submit the job again after the restart");
   std::vector<casefile::Violation> violations =
@@ -51,6 +60,13 @@ grpc::Status SimulationsService::DoSubmitJob(const v1::SubmitJobRequest& request
   // is full; a request_id reused for another case is still refused by Submit.
   Result<std::optional<JobRecord>> existing = manager_->FindByRequestId(request.request_id());
   if (!existing.ok()) return ToGrpcStatus(existing.status());
+  // request_ids are unique across the server; another user's must not lead
+  // to (or reveal) their job.
+  auto others = [&](const JobRecord& r) { return !caller.admin && r.owner != caller.name; };
+  const grpc::Status taken(grpc::StatusCode::ALREADY_EXISTS,
+                           "request_id \"" + request.request_id() +
+                               "\" is already in use on this server; use a new request_id");
+  if (existing->has_value() && others(**existing)) return taken;
   if (!existing->has_value()) {
     Result<int64_t> queued = manager_->CountQueued();
     if (!queued.ok()) return ToGrpcStatus(queued.status());
@@ -62,8 +78,9 @@ grpc::Status SimulationsService::DoSubmitJob(const v1::SubmitJobRequest& request
                                                   request.labels().end());
   bool created = false;
   Result<JobRecord> record = manager_->Submit(request.case_(), labels, request.priority(),
-                                              request.request_id(), &created);
+                                              request.request_id(), caller.name, &created);
   if (!record.ok()) return ToGrpcStatus(record.status());
+  if (others(record.value())) return taken;  // lost a race for the request_id
   *response = JobToProto(record.value(), /*with_case=*/true);
   return grpc::Status::OK;
 }
@@ -71,21 +88,35 @@ grpc::Status SimulationsService::DoSubmitJob(const v1::SubmitJobRequest& request
 grpc::ServerUnaryReactor* SimulationsService::GetJob(grpc::CallbackServerContext* context,
                                                      const v1::GetJobRequest* request,
                                                      v1::Job* response) {
-  if (request->job_id().empty()) return Reply(context, MissingJobId("GetJob"));
-  Result<v1::Job> job = manager_->GetJob(request->job_id(), /*with_case=*/true);
-  if (job.ok()) *response = std::move(job.value());
-  return Reply(context, ToGrpcStatus(job.status()));
+  Caller caller;
+  grpc::Status who = auth_->Identify(*context, &caller);
+  return Reply(context, who.ok() ? DoGetJob(caller, *request, response) : who);
+}
+
+grpc::Status SimulationsService::DoGetJob(const Caller& caller, const v1::GetJobRequest& request,
+                                          v1::Job* response) {
+  if (request.job_id().empty()) return MissingJobId("GetJob");
+  Result<v1::Job> job = manager_->GetJob(request.job_id(), /*with_case=*/true);
+  if (!job.ok()) return ToGrpcStatus(job.status());
+  if (!caller.admin && job->owner() != caller.name) {
+    return ToGrpcStatus(JobNotFound(request.job_id()));
+  }
+  *response = std::move(job.value());
+  return grpc::Status::OK;
 }
 
 grpc::ServerUnaryReactor* SimulationsService::ListJobs(grpc::CallbackServerContext* context,
                                                        const v1::ListJobsRequest* request,
                                                        v1::ListJobsResponse* response) {
-  return Reply(context, DoListJobs(*request, response));
+  Caller caller;
+  grpc::Status who = auth_->Identify(*context, &caller);
+  return Reply(context, who.ok() ? DoListJobs(caller, *request, response) : who);
 }
 
-grpc::Status SimulationsService::DoListJobs(const v1::ListJobsRequest& request,
+grpc::Status SimulationsService::DoListJobs(const Caller& caller, const v1::ListJobsRequest& request,
                                             v1::ListJobsResponse* response) {
   ListFilter filter;
+  if (!caller.admin) filter.owner = caller.name;
   if (request.state() != v1::JOB_STATE_UNSPECIFIED) {
     filter.state = StateFromProto(request.state());
     if (!filter.state) {
@@ -105,13 +136,22 @@ grpc::Status SimulationsService::DoListJobs(const v1::ListJobsRequest& request,
 }
 
 grpc::ServerWriteReactor<v1::JobEvent>* SimulationsService::WatchJob(
-    grpc::CallbackServerContext* /*context*/, const v1::WatchJobRequest* request) {
+    grpc::CallbackServerContext* context, const v1::WatchJobRequest* request) {
   const std::string id = request->job_id();
   auto* reactor = new WatchReactor([manager = manager_, id](JobWatcher* w) {
     manager->Unwatch(id, w);
   });
+  Caller caller;
+  if (grpc::Status who = auth_->Identify(*context, &caller); !who.ok()) {
+    reactor->FinishWithError(who);
+    return reactor;
+  }
   if (id.empty()) {
     reactor->FinishWithError(MissingJobId("WatchJob"));
+    return reactor;
+  }
+  if (Result<JobRecord> visible = VisibleJob(caller, id); !visible.ok()) {
+    reactor->FinishWithError(ToGrpcStatus(visible.status()));
     return reactor;
   }
   Status s = manager_->Watch(id, reactor);
@@ -122,14 +162,27 @@ grpc::ServerWriteReactor<v1::JobEvent>* SimulationsService::WatchJob(
 grpc::ServerUnaryReactor* SimulationsService::CancelJob(grpc::CallbackServerContext* context,
                                                         const v1::CancelJobRequest* request,
                                                         v1::Job* response) {
-  if (request->job_id().empty()) return Reply(context, MissingJobId("CancelJob"));
-  Result<v1::Job> job = manager_->Cancel(request->job_id());
-  if (job.ok()) *response = std::move(job.value());
-  return Reply(context, ToGrpcStatus(job.status()));
+  Caller caller;
+  grpc::Status who = auth_->Identify(*context, &caller);
+  return Reply(context, who.ok() ? DoCancelJob(caller, *request, response) : who);
 }
 
-Result<JobRecord> SimulationsService::SucceededJob(const std::string& id, const std::string& what) {
-  Result<JobRecord> record = manager_->GetRecord(id);
+grpc::Status SimulationsService::DoCancelJob(const Caller& caller,
+                                             const v1::CancelJobRequest& request,
+                                             v1::Job* response) {
+  if (request.job_id().empty()) return MissingJobId("CancelJob");
+  if (Result<JobRecord> visible = VisibleJob(caller, request.job_id()); !visible.ok()) {
+    return ToGrpcStatus(visible.status());
+  }
+  Result<v1::Job> job = manager_->Cancel(request.job_id());
+  if (!job.ok()) return ToGrpcStatus(job.status());
+  *response = std::move(job.value());
+  return grpc::Status::OK;
+}
+
+Result<JobRecord> SimulationsService::SucceededJob(const Caller& caller, const std::string& id,
+                                                   const std::string& what) {
+  Result<JobRecord> record = VisibleJob(caller, id);
   if (!record.ok()) return record.status();
   if (record->state != JobState::kSucceeded) {
     std::string hint = IsTerminal(record->state)
@@ -144,13 +197,16 @@ Result<JobRecord> SimulationsService::SucceededJob(const std::string& id, const 
 grpc::ServerUnaryReactor* SimulationsService::GetResults(grpc::CallbackServerContext* context,
                                                          const v1::GetResultsRequest* request,
                                                          v1::JobResults* response) {
-  return Reply(context, DoGetResults(*request, response));
+  Caller caller;
+  grpc::Status who = auth_->Identify(*context, &caller);
+  return Reply(context, who.ok() ? DoGetResults(caller, *request, response) : who);
 }
 
-grpc::Status SimulationsService::DoGetResults(const v1::GetResultsRequest& request,
+grpc::Status SimulationsService::DoGetResults(const Caller& caller,
+                                              const v1::GetResultsRequest& request,
                                               v1::JobResults* response) {
   if (request.job_id().empty()) return MissingJobId("GetResults");
-  Result<JobRecord> record = SucceededJob(request.job_id(), "results");
+  Result<JobRecord> record = SucceededJob(caller, request.job_id(), "results");
   if (!record.ok()) return ToGrpcStatus(record.status());
   if (!MessageFromStoreJson(record->results_json, response)) {
     return ToGrpcStatus(Status::Internal("the stored results of job " + request.job_id() +
@@ -160,9 +216,13 @@ grpc::Status SimulationsService::DoGetResults(const v1::GetResultsRequest& reque
 }
 
 grpc::ServerWriteReactor<v1::ArtifactChunk>* SimulationsService::DownloadArtifact(
-    grpc::CallbackServerContext* /*context*/, const v1::DownloadArtifactRequest* request) {
+    grpc::CallbackServerContext* context, const v1::DownloadArtifactRequest* request) {
+  Caller caller;
+  if (grpc::Status who = auth_->Identify(*context, &caller); !who.ok()) {
+    return DownloadReactor::Failed(who);
+  }
   if (request->job_id().empty()) return DownloadReactor::Failed(MissingJobId("DownloadArtifact"));
-  Result<JobRecord> record = SucceededJob(request->job_id(), "a result file");
+  Result<JobRecord> record = SucceededJob(caller, request->job_id(), "a result file");
   if (!record.ok()) return DownloadReactor::Failed(ToGrpcStatus(record.status()));
   v1::JobResults results;
   if (!MessageFromStoreJson(record->results_json, &results) || !results.has_artifact()) {

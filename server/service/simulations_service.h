@@ -8,14 +8,17 @@
 #pragma once
 
 #include "hxdem/v1/service.grpc.pb.h"
+#include "server/service/authenticator.h"
 #include "server/service/job_manager.h"
 
 namespace hxdem::server {
 
 class SimulationsService final : public v1::Simulations::CallbackService {
  public:
-  // REQUIRES: `manager` outlives the service and the gRPC server using it.
-  explicit SimulationsService(JobManager* manager) : manager_(manager) {}
+  // REQUIRES: `manager` (and `auth`, if given) outlive the service and the
+  // gRPC server using it. Without `auth` every caller is an admin (open mode).
+  explicit SimulationsService(JobManager* manager, const Authenticator* auth = nullptr)
+      : manager_(manager), auth_(auth != nullptr ? auth : &open_) {}
 
   grpc::ServerUnaryReactor* SubmitJob(grpc::CallbackServerContext* context,
                                       const v1::SubmitJobRequest* request,
@@ -38,14 +41,25 @@ class SimulationsService final : public v1::Simulations::CallbackService {
 
  private:
   // The body of each unary method: fills the response or returns the error.
-  grpc::Status DoSubmitJob(const v1::SubmitJobRequest& request, v1::Job* response);
-  grpc::Status DoListJobs(const v1::ListJobsRequest& request, v1::ListJobsResponse* response);
-  grpc::Status DoGetResults(const v1::GetResultsRequest& request, v1::JobResults* response);
+  grpc::Status DoSubmitJob(const Caller& caller, const v1::SubmitJobRequest& request,
+                           v1::Job* response);
+  grpc::Status DoGetJob(const Caller& caller, const v1::GetJobRequest& request, v1::Job* response);
+  grpc::Status DoListJobs(const Caller& caller, const v1::ListJobsRequest& request,
+                          v1::ListJobsResponse* response);
+  grpc::Status DoCancelJob(const Caller& caller, const v1::CancelJobRequest& request,
+                           v1::Job* response);
+  grpc::Status DoGetResults(const Caller& caller, const v1::GetResultsRequest& request,
+                            v1::JobResults* response);
+  // The record of job `id` if `caller` may see it; kNotFound otherwise.
+  Result<JobRecord> VisibleJob(const Caller& caller, const std::string& id);
   // The record of a SUCCEEDED job, or FAILED_PRECONDITION naming its state
   // and what `what` (e.g. "results") needs.
-  Result<JobRecord> SucceededJob(const std::string& id, const std::string& what);
+  Result<JobRecord> SucceededJob(const Caller& caller, const std::string& id,
+                                 const std::string& what);
 
   JobManager* const manager_;
+  const Authenticator open_;  // the open-mode authenticator used when none is given
+  const Authenticator* const auth_;
 };
 
 }  // namespace hxdem::server

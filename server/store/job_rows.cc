@@ -9,7 +9,7 @@ namespace hxdem::server {
 const char* const kJobColumns =
     "seq, id, state, case_json, case_hash, priority, request_id, created_ms, started_ms, finished_ms, "
     "updated_ms, error, cancel_requested, attempts, progress_json, results_json, artifact_path, "
-    "checkpoint_path";
+    "checkpoint_path, owner";
 
 Result<StoredJob> ReadJobColumns(const Statement& stmt, const std::string& db_path) {
   StoredJob row;
@@ -39,6 +39,7 @@ Result<StoredJob> ReadJobColumns(const Statement& stmt, const std::string& db_pa
   job.results_json = stmt.ColumnText(15);
   job.artifact_path = stmt.ColumnText(16);
   job.checkpoint_path = stmt.ColumnText(17);
+  job.owner = stmt.ColumnText(18);
   return row;
 }
 

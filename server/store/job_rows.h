@@ -43,7 +43,5 @@ Result<StoredJob> FindJobOrNotFound(SqliteDb* db, const std::string& id);
 Status AppendEvent(SqliteDb* db, const std::string& id, int64_t time_ms, std::optional<JobState> from,
                    JobState to, const std::string& note);
 
-// The kNotFound every method returns for an unknown id.
-Status JobNotFound(const std::string& id);
 
 }  // namespace hxdem::server

@@ -191,8 +191,8 @@ Result<JobRecord> JobStore::Create(JobRecord job, bool* created) {
 
   const int64_t now = Now();
   Result<Statement> insert = db->Prepare(
-      "INSERT INTO jobs (id, state, case_json, case_hash, priority, request_id, created_ms, updated_ms) "
-      "VALUES (?, 'QUEUED', ?, ?, ?, ?, ?, ?)");
+      "INSERT INTO jobs (id, state, case_json, case_hash, priority, request_id, created_ms, updated_ms, owner) "
+      "VALUES (?, 'QUEUED', ?, ?, ?, ?, ?, ?, ?)");
   if (!insert.ok()) return insert.status();
   std::string id;
   for (int attempt = 0;; ++attempt) {
@@ -204,7 +204,7 @@ Result<JobRecord> JobStore::Create(JobRecord job, bool* created) {
     } else {
       insert->Bind(5, job.request_id);
     }
-    insert->Bind(6, now).Bind(7, now);
+    insert->Bind(6, now).Bind(7, now).Bind(8, job.owner);
     Status s = insert->Run();
     if (s.ok()) break;
     // Only an id collision is worth another try; the failed statement alone was
@@ -268,6 +268,7 @@ Result<ListPage> JobStore::List(const ListFilter& filter) {
 
   std::string sql = std::string("SELECT ") + kJobColumns + " FROM jobs j WHERE 1";
   if (filter.state) sql += " AND j.state = ?";
+  if (filter.owner) sql += " AND j.owner = ?";
   for (size_t i = 0; i < filter.labels.size(); ++i) {
     sql += " AND EXISTS (SELECT 1 FROM job_labels l WHERE l.job_id = j.id AND l.key = ? AND l.value = ?)";
   }
@@ -283,6 +284,7 @@ Result<ListPage> JobStore::List(const ListFilter& filter) {
   if (!stmt.ok()) return stmt.status();
   int index = 1;
   if (filter.state) stmt->Bind(index++, JobStateName(*filter.state));
+  if (filter.owner) stmt->Bind(index++, *filter.owner);
   for (const auto& [key, value] : filter.labels) {
     stmt->Bind(index, key).Bind(index + 1, value);
     index += 2;

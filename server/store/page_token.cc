@@ -92,6 +92,8 @@ Status BadToken(const std::string& token, std::string_view why) {
 uint64_t FilterFingerprint(const ListFilter& filter) {
   Fnv1a h;
   h.Add(filter.state ? JobStateName(*filter.state) : "*");
+  // A token from one user's listing must not page through another's.
+  h.Add(filter.owner ? "owner:" + *filter.owner : "*");
   for (const auto& [key, value] : filter.labels) {  // std::map: a fixed order
     h.Add(key);
     h.Add(value);

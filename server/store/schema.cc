@@ -74,6 +74,14 @@ const std::vector<Migration>& Migrations() {
            "CREATE INDEX jobs_claim_order ON jobs (priority DESC, created_ms, seq) WHERE state = 'QUEUED'",
            "CREATE INDEX jobs_by_state ON jobs (state, created_ms DESC, seq DESC)",
        }},
+      {"v3: job owners",
+       {
+           // The token name that submitted the job; '' for jobs from a server
+           // without tokens (and every job before v3), which only admins see
+           // once tokens are turned on.
+           "ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT ''",
+           "CREATE INDEX jobs_by_owner ON jobs (owner, created_ms DESC, seq DESC)",
+       }},
   };
   return kMigrations;
 }

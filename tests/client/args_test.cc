@@ -31,6 +31,26 @@ std::string ParseError(const Args& a, const char* env = nullptr) {
   return e->message;
 }
 
+TEST(ArgsTest, TokenAndCaFromFlagsOrEnvironment) {
+  ClientEnv env;
+  env.token = "env-token";
+  env.ca = "env-ca.pem";
+  auto from_env = ParseCommandLine({"list"}, env);
+  ASSERT_TRUE(std::holds_alternative<CommandLine>(from_env));
+  EXPECT_EQ(std::get<CommandLine>(from_env).token, "env-token");
+  EXPECT_EQ(std::get<CommandLine>(from_env).ca, "env-ca.pem");
+  // Flags win, anywhere on the line.
+  auto flags = ParseCommandLine({"--token", "t1", "list", "--ca=ca.pem"}, env);
+  ASSERT_TRUE(std::holds_alternative<CommandLine>(flags));
+  EXPECT_EQ(std::get<CommandLine>(flags).token, "t1");
+  EXPECT_EQ(std::get<CommandLine>(flags).ca, "ca.pem");
+  const CommandLine none = ParseOk({"list"});
+  EXPECT_EQ(none.token, "");
+  EXPECT_EQ(none.ca, "");
+  EXPECT_NE(ParseError({"list", "--token="}).find("--token must not be empty"), std::string::npos);
+  EXPECT_NE(ParseError({"list", "--ca"}).find("--ca needs a value"), std::string::npos);
+}
+
 TEST(ArgsTest, SubmitWithEverything) {
   const CommandLine cl = ParseOk({"submit", "case.json", "--label", "study=k", "--label=run=2", "--priority",
                                   "-3", "--request-id", "abc", "--watch"});

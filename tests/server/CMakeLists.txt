@@ -28,6 +28,7 @@ endif()
 # real engine and are compiled in only when the runner library exists.
 if(TARGET hxdem_service)
   add_executable(service_test
+    auth_test.cc
     service_test.cc
     service_stream_test.cc
     daemon_flags_test.cc
@@ -43,9 +44,10 @@ if(TARGET hxdem_service)
   gtest_discover_tests(service_test DISCOVERY_TIMEOUT 30)
 endif()
 
-# hxdemd as a child process: kill -9 and restart, SIGTERM, flags.
+# hxdemd as a child process: kill -9 and restart, SIGTERM, flags, TLS and
+# tokens (daemon_security_test.cc makes a test CA with the openssl CLI).
 if(TARGET hxdemd)
-  add_executable(restart_test restart_test.cc)
+  add_executable(restart_test restart_test.cc daemon_security_test.cc)
   target_link_libraries(restart_test PRIVATE hxdem_proto hxdem_case hxdem_store GTest::gtest_main)
   target_compile_definitions(restart_test PRIVATE HXDEMD_PATH="$<TARGET_FILE:hxdemd>")
   target_compile_options(restart_test PRIVATE ${HXDEM_WARNINGS})

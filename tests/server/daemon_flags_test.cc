@@ -27,6 +27,62 @@ TEST(DaemonFlagsTest, FlagsOverrideEnvironmentOverrideDefaults) {
   EXPECT_EQ(flags->max_steps, 99);
 }
 
+TEST(DaemonFlagsTest, TlsTokensAndExposure) {
+  auto no_env = [](const char*) -> const char* { return nullptr; };
+  auto flags = ParseDaemonFlags({"--data-dir", "d", "--tls-cert", "c.pem", "--tls-key", "k.pem",
+                                 "--reflection", "--insecure"},
+                                no_env);
+  ASSERT_TRUE(flags.ok()) << flags.status().message();
+  EXPECT_EQ(flags->tls_cert, "c.pem");
+  EXPECT_EQ(flags->tls_key, "k.pem");
+  EXPECT_TRUE(flags->reflection);
+  EXPECT_TRUE(flags->insecure);
+  EXPECT_EQ(flags->TokensPath(), "d/tokens");
+  EXPECT_FALSE(ParseDaemonFlags({"--tls-key", "k.pem"}, no_env).ok());
+  EXPECT_FALSE(ParseDaemonFlags({"--insecure=yes"}, no_env).ok());
+
+  for (const char* loopback : {"127.0.0.1:1", "127.1.2.3:0", "localhost:5", "[::1]:7"}) {
+    EXPECT_TRUE(IsLoopbackListen(loopback)) << loopback;
+  }
+  for (const char* open : {"0.0.0.0:1", "[::]:1", "10.0.0.1:2", "example.org:3"}) {
+    EXPECT_FALSE(IsLoopbackListen(open)) << open;
+  }
+  DaemonFlags f;
+  EXPECT_TRUE(CheckExposure(f, false).ok());  // loopback, no tokens: a one-user laptop
+  f.listen = "0.0.0.0:50051";
+  EXPECT_NE(CheckExposure(f, false).message().find("without TLS and tokens"), std::string::npos);
+  EXPECT_NE(CheckExposure(f, true).message().find("without TLS:"), std::string::npos);
+  f.tls_cert = "c";
+  f.tls_key = "k";
+  EXPECT_NE(CheckExposure(f, false).message().find("without tokens"), std::string::npos);
+  EXPECT_TRUE(CheckExposure(f, true).ok());
+  f.tls_cert = f.tls_key = "";
+  f.insecure = true;
+  EXPECT_TRUE(CheckExposure(f, false).ok());
+}
+
+TEST(DaemonFlagsTest, TokenCommands) {
+  auto env = [](const char* name) -> const char* {
+    return std::string(name) == "HXDEM_DATA_DIR" ? "/srv/hx" : nullptr;
+  };
+  auto add = ParseTokenCommand({"add", "alice", "--role", "admin"}, env);
+  ASSERT_TRUE(add.ok()) << add.status().message();
+  EXPECT_EQ(add->action, "add");
+  EXPECT_EQ(add->name, "alice");
+  EXPECT_EQ(add->role, "admin");
+  EXPECT_EQ(add->tokens_file, "/srv/hx/tokens");
+  auto list = ParseTokenCommand({"list", "--tokens", "/etc/t"}, env);
+  ASSERT_TRUE(list.ok());
+  EXPECT_EQ(list->tokens_file, "/etc/t");
+  EXPECT_EQ(ParseTokenCommand({"add", "bob"}, env)->role, "user");
+  EXPECT_FALSE(ParseTokenCommand({}, env).ok());
+  EXPECT_FALSE(ParseTokenCommand({"add"}, env).ok());
+  EXPECT_FALSE(ParseTokenCommand({"list", "x"}, env).ok());
+  EXPECT_FALSE(ParseTokenCommand({"rename", "x"}, env).ok());
+  EXPECT_NE(ParseTokenCommand({"add", "x", "--role", "root"}, env).status().message().find("root"),
+            std::string::npos);
+}
+
 TEST(DaemonFlagsTest, BadValuesAndUnknownFlagsNameTheFlag) {
   auto no_env = [](const char*) -> const char* { return nullptr; };
   auto bad = ParseDaemonFlags({"--workers", "zero"}, no_env);

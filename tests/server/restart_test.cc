@@ -25,11 +25,8 @@
 
 #include "hxdem/v1/service.grpc.pb.h"
 #include "server/store/job_store.h"
+#include "daemon_process.h"
 #include "server_test_support.h"
-
-#ifndef HXDEMD_PATH
-#error "HXDEMD_PATH must name the hxdemd binary (set by tests/server/CMakeLists.txt)"
-#endif
 
 namespace hxdem::server {
 namespace {
@@ -37,91 +34,11 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
+using test_support::Bytes;
+using test_support::Daemon;
 using test_support::IsFinished;
+using test_support::Next;
 using test_support::WaitForJob;
-
-// A running hxdemd child process.
-class Daemon {
- public:
-  // Starts hxdemd on 127.0.0.1:0 over `data_dir`; false (with a message in
-  // *error) if it does not print its address within 30 s.
-  bool Start(const std::string& data_dir, std::string* error) {
-    int out[2];
-    if (pipe(out) != 0) {
-      *error = std::string("pipe: ") + std::strerror(errno);
-      return false;
-    }
-    pid_ = fork();
-    if (pid_ == 0) {
-      dup2(out[1], STDOUT_FILENO);
-      close(out[0]);
-      close(out[1]);
-      execl(HXDEMD_PATH, "hxdemd", "--listen", "127.0.0.1:0", "--data-dir", data_dir.c_str(),
-            static_cast<char*>(nullptr));
-      _exit(127);
-    }
-    close(out[1]);
-    // Kept open while the child lives, so its stdout never hits a closed pipe.
-    stdout_fd_ = out[0];
-    std::string text;
-    const auto until = Clock::now() + 30s;
-    while (Clock::now() < until && text.find('\n') == std::string::npos) {
-      pollfd p{stdout_fd_, POLLIN, 0};
-      if (poll(&p, 1, 100) <= 0) continue;
-      char buffer[256];
-      const ssize_t n = read(stdout_fd_, buffer, sizeof buffer);
-      if (n <= 0) break;
-      text.append(buffer, static_cast<size_t>(n));
-    }
-    const std::string marker = "listening on 127.0.0.1:";
-    const size_t at = text.find(marker);
-    if (at == std::string::npos) {
-      *error = "hxdemd printed no address; its stdout was: \"" + text + "\"";
-      return false;
-    }
-    port_ = std::stoi(text.substr(at + marker.size()));
-    return port_ > 0;
-  }
-
-  // Sends `signal` and waits up to `timeout` for the exit; the wait status,
-  // or -1 on timeout (the child is then killed).
-  int Stop(int signal, std::chrono::seconds timeout) {
-    if (pid_ <= 0) return -1;
-    kill(pid_, signal);
-    const auto until = Clock::now() + timeout;
-    int status = 0;
-    while (Clock::now() < until) {
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        close(stdout_fd_);
-        return status;
-      }
-      std::this_thread::sleep_for(10ms);
-    }
-    kill(pid_, SIGKILL);
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
-    close(stdout_fd_);
-    return -1;
-  }
-
-  ~Daemon() {
-    if (pid_ > 0) Stop(SIGKILL, 5s);
-  }
-
-  std::shared_ptr<grpc::Channel> Channel() const {
-    return grpc::CreateChannel("127.0.0.1:" + std::to_string(port_),
-                               grpc::InsecureChannelCredentials());
-  }
-  std::unique_ptr<v1::Simulations::Stub> Connect() const {
-    return v1::Simulations::NewStub(Channel());
-  }
-
- private:
-  pid_t pid_ = -1;
-  int stdout_fd_ = -1;
-  int port_ = 0;
-};
 
 class RestartTest : public ::testing::Test {
  protected:
@@ -244,74 +161,64 @@ TEST_F(RestartTest, SigtermRequeuesTheRunningJobAndExitsZero) {
   EXPECT_EQ(record->attempts, 1);
 }
 
-// The bytes of a ByteBuffer.
-std::string Bytes(const grpc::ByteBuffer& buffer) {
-  std::vector<grpc::Slice> slices;
-  std::string out;
-  if (!buffer.Dump(&slices).ok()) return out;
-  for (const grpc::Slice& s : slices) out.append(reinterpret_cast<const char*>(s.begin()), s.size());
-  return out;
-}
+// grpc.health.v1 always; server reflection only with --reflection. Spoken
+// with a generic stub and hand-encoded messages (Debian ships neither
+// service's .proto files).
+TEST_F(RestartTest, HealthCheckAlwaysAndReflectionOnlyWithTheFlag) {
+  for (const bool reflection : {false, true}) {
+    SCOPED_TRACE(reflection ? "--reflection" : "no flag");
+    std::string error;
+    Daemon daemon;
+    ASSERT_TRUE(daemon.Start(dir_.string(), &error,
+                             reflection ? std::vector<std::string>{"--reflection"}
+                                        : std::vector<std::string>{}))
+        << error;
+    auto channel = daemon.Channel();
+    std::string health;
+    const grpc::Status healthy = test_support::HealthCheck(channel, &health);
+    ASSERT_TRUE(healthy.ok()) << healthy.error_message();
+    EXPECT_EQ(health, std::string("\x08\x01", 2));
 
-// Waits for the next completion-queue event; false on failure or timeout.
-bool Next(grpc::CompletionQueue* cq) {
-  void* tag = nullptr;
-  bool ok = false;
-  return cq->AsyncNext(&tag, &ok, std::chrono::system_clock::now() + 10s) ==
-             grpc::CompletionQueue::NextStatus::GOT_EVENT &&
-         ok;
-}
-
-// grpc.health.v1 and server reflection, spoken with a generic stub and
-// hand-encoded messages (Debian ships neither service's .proto files).
-TEST_F(RestartTest, HealthCheckAndReflectionAreServed) {
-  std::string error;
-  Daemon daemon;
-  ASSERT_TRUE(daemon.Start(dir_.string(), &error)) << error;
-  auto channel = daemon.Channel();
-  grpc::GenericStub stub(channel);
-  grpc::CompletionQueue cq;
-  {
-    // HealthCheckRequest{service: ""} is empty; SERVING is field 1 = 1.
-    grpc::ClientContext context;
-    context.set_deadline(std::chrono::system_clock::now() + 10s);
-    grpc::ByteBuffer request(nullptr, 0);
-    auto call = stub.PrepareUnaryCall(&context, "/grpc.health.v1.Health/Check", request, &cq);
-    call->StartCall();
-    grpc::ByteBuffer response;
-    grpc::Status status;
-    call->Finish(&response, &status, reinterpret_cast<void*>(1));
-    ASSERT_TRUE(Next(&cq));
-    ASSERT_TRUE(status.ok()) << status.error_message();
-    EXPECT_EQ(Bytes(response), std::string("\x08\x01", 2));
-  }
-  {
-    // ServerReflectionRequest{list_services: ""}: field 7, length 0.
-    grpc::ClientContext context;
-    context.set_deadline(std::chrono::system_clock::now() + 10s);
-    auto call = stub.PrepareCall(
-        &context, "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo", &cq);
-    call->StartCall(reinterpret_cast<void*>(1));
-    ASSERT_TRUE(Next(&cq));
-    grpc::Slice slice(std::string("\x3a\x00", 2));
-    grpc::ByteBuffer request(&slice, 1);
-    call->Write(request, reinterpret_cast<void*>(2));
-    ASSERT_TRUE(Next(&cq));
-    grpc::ByteBuffer response;
-    call->Read(&response, reinterpret_cast<void*>(3));
-    ASSERT_TRUE(Next(&cq));
-    EXPECT_NE(Bytes(response).find("hxdem.v1.Simulations"), std::string::npos);
-    call->WritesDone(reinterpret_cast<void*>(4));
-    ASSERT_TRUE(Next(&cq));
-    grpc::Status status;
-    call->Finish(&status, reinterpret_cast<void*>(5));
-    ASSERT_TRUE(Next(&cq));
-    EXPECT_TRUE(status.ok()) << status.error_message();
-  }
-  cq.Shutdown();
-  void* tag;
-  bool ok;
-  while (cq.Next(&tag, &ok)) {
+    grpc::GenericStub stub(channel);
+    grpc::CompletionQueue cq;
+    {
+      // ServerReflectionRequest{list_services: ""}: field 7, length 0.
+      grpc::ClientContext context;
+      context.set_deadline(std::chrono::system_clock::now() + 10s);
+      auto call = stub.PrepareCall(
+          &context, "/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo", &cq);
+      call->StartCall(reinterpret_cast<void*>(1));
+      ASSERT_TRUE(Next(&cq));
+      grpc::Status status;
+      if (reflection) {
+        grpc::Slice slice(std::string("\x3a\x00", 2));
+        grpc::ByteBuffer request(&slice, 1);
+        call->Write(request, reinterpret_cast<void*>(2));
+        ASSERT_TRUE(Next(&cq));
+        grpc::ByteBuffer response;
+        call->Read(&response, reinterpret_cast<void*>(3));
+        ASSERT_TRUE(Next(&cq));
+        EXPECT_NE(Bytes(response).find("hxdem.v1.Simulations"), std::string::npos);
+        call->WritesDone(reinterpret_cast<void*>(4));
+        ASSERT_TRUE(Next(&cq));
+      } else {
+        // The server answers an unknown method once the client half-closes.
+        call->WritesDone(reinterpret_cast<void*>(4));
+        Next(&cq);
+      }
+      call->Finish(&status, reinterpret_cast<void*>(5));
+      ASSERT_TRUE(Next(&cq));
+      if (reflection) {
+        EXPECT_TRUE(status.ok()) << status.error_message();
+      } else {
+        EXPECT_EQ(status.error_code(), grpc::StatusCode::UNIMPLEMENTED) << status.error_message();
+      }
+    }
+    cq.Shutdown();
+    void* tag;
+    bool ok;
+    while (cq.Next(&tag, &ok)) {
+    }
   }
 }
 

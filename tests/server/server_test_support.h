@@ -7,6 +7,7 @@
 // one test executable may include it.
 #pragma once
 
+#include <grpcpp/generic/generic_stub.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -122,6 +123,50 @@ inline grpc::Status Download(v1::Simulations::Stub* stub, const std::string& id,
     ++*chunks;
   }
   return reader->Finish();
+}
+
+// The bytes of a ByteBuffer.
+inline std::string Bytes(const grpc::ByteBuffer& buffer) {
+  std::vector<grpc::Slice> slices;
+  std::string out;
+  if (!buffer.Dump(&slices).ok()) return out;
+  for (const grpc::Slice& s : slices) out.append(reinterpret_cast<const char*>(s.begin()), s.size());
+  return out;
+}
+
+// Waits for the next completion-queue event; false on failure or timeout.
+inline bool Next(grpc::CompletionQueue* cq) {
+  void* tag = nullptr;
+  bool ok = false;
+  return cq->AsyncNext(&tag, &ok, std::chrono::system_clock::now() + std::chrono::seconds(10)) ==
+             grpc::CompletionQueue::NextStatus::GOT_EVENT &&
+         ok;
+}
+
+// grpc.health.v1.Health/Check for the whole server, spoken with a generic
+// stub (Debian ships no health .proto). *response gets the raw reply:
+// "\x08\x01" is SERVING.
+inline grpc::Status HealthCheck(const std::shared_ptr<grpc::Channel>& channel, std::string* response) {
+  grpc::GenericStub stub(channel);
+  grpc::CompletionQueue cq;
+  grpc::Status status(grpc::StatusCode::UNKNOWN, "no reply");
+  {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    grpc::ByteBuffer request(nullptr, 0);  // HealthCheckRequest{service: ""}
+    auto call = stub.PrepareUnaryCall(&context, "/grpc.health.v1.Health/Check", request, &cq);
+    call->StartCall();
+    grpc::ByteBuffer reply;
+    call->Finish(&reply, &status, reinterpret_cast<void*>(1));
+    if (!Next(&cq)) status = grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "no completion");
+    *response = Bytes(reply);
+  }
+  cq.Shutdown();
+  void* tag;
+  bool ok;
+  while (cq.Next(&tag, &ok)) {
+  }
+  return status;
 }
 
 }  // namespace hxdem::server::test_support

@@ -129,8 +129,9 @@ class ServiceFixture : public ::testing::Test {
     auto manager = JobManager::Start(std::move(store.value()), std::move(runner), options);
     ASSERT_TRUE(manager.ok()) << manager.status().message();
     manager_ = std::move(manager.value());
-    service_ = std::make_unique<SimulationsService>(manager_.get());
+    service_ = std::make_unique<SimulationsService>(manager_.get(), auth_);
 
+    grpc::EnableDefaultHealthCheckService(true);
     grpc::ServerBuilder builder;
     int port = 0;
     builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
@@ -184,6 +185,7 @@ class ServiceFixture : public ::testing::Test {
   }
 
   std::filesystem::path dir_;
+  const Authenticator* auth_ = nullptr;  // set before StartServer; null: open mode
   std::unique_ptr<JobManager> manager_;
   std::unique_ptr<SimulationsService> service_;
   std::unique_ptr<grpc::Server> server_;

@@ -62,6 +62,42 @@ TEST_F(JobStoreTest, ListFiltersByStateAndLabelsNewestFirst) {
   EXPECT_EQ(all->jobs.back().labels.at("owner"), "ana");
 }
 
+TEST_F(JobStoreTest, OwnerIsStoredAndFiltersTheListAndItsPageTokens) {
+  std::unique_ptr<JobStore> store = OpenStore();
+  std::vector<std::string> alice;
+  for (int i = 0; i < 3; ++i) {
+    JobRecord job = NewJob("{\"i\":" + std::to_string(i) + "}");
+    job.owner = i < 2 ? "alice" : "bob";
+    const JobRecord created = MustCreate(store.get(), job);
+    EXPECT_EQ(created.owner, job.owner);
+    if (i < 2) alice.push_back(created.id);
+    clock_ += 10;
+  }
+  EXPECT_EQ(store->Get(alice[0]).value().owner, "alice");
+  ListFilter mine;
+  mine.owner = "alice";
+  mine.page_size = 1;
+  Result<ListPage> first = store->List(mine);
+  ASSERT_TRUE(first.ok()) << first.status().message();
+  ASSERT_EQ(first->jobs.size(), 1u);
+  EXPECT_EQ(first->jobs[0].id, alice[1]);
+  ASSERT_FALSE(first->next_page_token.empty());
+  // Alice's token does not page through bob's (or everyone's) jobs.
+  ListFilter bobs;
+  bobs.owner = "bob";
+  bobs.page_token = first->next_page_token;
+  EXPECT_EQ(store->List(bobs).status().code(), Status::Code::kInvalidArgument);
+  ListFilter everyone;
+  everyone.page_token = first->next_page_token;
+  EXPECT_EQ(store->List(everyone).status().code(), Status::Code::kInvalidArgument);
+  mine.page_token = first->next_page_token;
+  Result<ListPage> second = store->List(mine);
+  ASSERT_TRUE(second.ok());
+  ASSERT_EQ(second->jobs.size(), 1u);
+  EXPECT_EQ(second->jobs[0].id, alice[0]);
+  EXPECT_EQ(second->next_page_token, "");
+}
+
 TEST_F(JobStoreTest, PagesThrough25JobsTenAtATime) {
   std::unique_ptr<JobStore> store = OpenStore(/*fsync=*/false);
   std::set<std::string> all;
