@@ -2,6 +2,7 @@
 // server (RunJob), and prints the results table.
 //
 //   hxdem-run CASE.json --out DIR [--threads N] [--max-particles N] [--quiet]
+//   hxdem-run CASE.json --resolved-config
 //
 // Exit codes: 0 ok, 2 invalid case or usage, 3 run failed, 130 cancelled.
 #include <unistd.h>
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "hxdem/case/case_file.h"
+#include "resolved_config.h"
 #include "results_table.h"
 #include "run_job.h"
 #include "study_from_case.h"
@@ -31,6 +33,7 @@ constexpr int kExitCancelled = 130;  // 128 + SIGINT, as shells report it
 
 constexpr const char* kUsage =
     "usage: hxdem-run CASE.json --out DIR [--threads N] [--max-particles N] [--quiet]\n"
+    "       hxdem-run CASE.json --resolved-config\n"
     "\n"
     "Runs the heat-exchanger study of CASE.json (a hxdem.v1.Case in JSON; see\n"
     "cases/README.md) and writes DIR/results.h5, DIR/results.xmf (open it in\n"
@@ -40,6 +43,9 @@ constexpr const char* kUsage =
     "  --threads N          engine threads, N >= 0 (0: all cores); default: the case's\n"
     "  --max-particles N    refuse a fill above N particles (default 200000)\n"
     "  --quiet              no progress display, only the results\n"
+    "  --resolved-config    print the configuration the case resolves to (defaults,\n"
+    "                       tubes, regions, voidage areas, time step) as JSON and\n"
+    "                       exit without running (used by validation/liggghts/)\n"
     "  --help               this text\n"
     "\n"
     "Ctrl-C stops the run cleanly (a second Ctrl-C kills it at once).\n"
@@ -64,6 +70,7 @@ struct Args {
   int64_t max_particles = 0;
   bool quiet = false;
   bool help = false;
+  bool resolved_config = false;
 };
 
 template <typename T>
@@ -88,6 +95,8 @@ std::string ParseArgs(int argc, char** argv, Args* a) {
       a->help = true;
     } else if (arg == "--quiet" || arg == "-q") {
       a->quiet = true;
+    } else if (arg == "--resolved-config") {
+      a->resolved_config = true;
     } else if (arg == "--out") {
       const auto v = value();
       if (!v || v->empty()) return "--out needs a directory, e.g. --out runs/quick";
@@ -113,7 +122,7 @@ std::string ParseArgs(int argc, char** argv, Args* a) {
   }
   if (a->help) return "";
   if (a->case_path.empty()) return "no case file given";
-  if (a->out_dir.empty()) return "no output directory given: add --out DIR";
+  if (a->out_dir.empty() && !a->resolved_config) return "no output directory given: add --out DIR";
   return "";
 }
 
@@ -138,6 +147,10 @@ int Run(const Args& args) {
                  args.case_path.c_str(), violations.size(), violations.size() == 1 ? "" : "s",
                  hxdem::casefile::FormatViolations(violations).c_str());
     return kExitUsage;
+  }
+  if (args.resolved_config) {
+    std::fputs(hxdem::server::ResolvedConfigJson(hxdem::server::StudyConfigFromCase(c)).c_str(), stdout);
+    return kExitOk;
   }
 
   struct sigaction sa {};

@@ -13,6 +13,9 @@
 #include <string>
 #include <vector>
 
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+
 #include "hxdem/case/case_file.h"
 
 #ifndef HXDEM_RUN_PATH
@@ -96,6 +99,32 @@ TEST_F(HxdemRunTest, UnknownFieldsStopAtTheParseErrorNamingEachPath) {
   EXPECT_NE(err.find("did you mean \"exchanger.width\"?"), std::string::npos) << err;
   EXPECT_NE(err.find("bogus"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+// --resolved-config prints the resolved study configuration (what external
+// tools such as validation/liggghts/ read) and runs nothing.
+TEST_F(HxdemRunTest, ResolvedConfigPrintsDerivedGeometryAndRunsNothing) {
+  const fs::path out_path = dir_ / "resolved.json";
+  const std::string command = std::string("'") + HXDEM_RUN_PATH + "' '" + HXDEM_SOURCE_DIR +
+                              "/cases/quick.json' --resolved-config > '" + out_path.string() + "'";
+  const int status = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << command;
+  std::ifstream in(out_path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  google::protobuf::Struct doc;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(text, &doc).ok()) << text;
+  const auto& f = doc.fields();
+  EXPECT_EQ(f.at("format").string_value(), "hxdem-resolved-config");
+  const auto& geometry = f.at("geometry").struct_value().fields();
+  EXPECT_EQ(geometry.at("tubes").list_value().values_size(), 3);  // quick.json: one column, three rows
+  EXPECT_DOUBLE_EQ(geometry.at("width").number_value(), 0.6);
+  // dt = 0.2 x the Rayleigh time of a 20 mm semi-coke sphere (2.1468e-4 s).
+  const auto& numerics = f.at("numerics").struct_value().fields();
+  EXPECT_NEAR(numerics.at("dt").number_value(), 0.2 * 2.1468e-4, 1e-8);
+  // Default areas derived from the geometry: BL, FAR, MFRL, MFRR and three voidage areas.
+  const auto& analysis = f.at("analysis").struct_value().fields();
+  EXPECT_EQ(analysis.at("regions").list_value().values_size(), 4);
+  EXPECT_GE(analysis.at("voidage_areas").list_value().values_size(), 3);
 }
 
 }  // namespace

@@ -1,0 +1,262 @@
+#!/usr/bin/python3
+"""The hxdem study's analyses, computed from a LIGGGHTS run's dumps.
+
+    analyse.py DECK_DIR [--window T0 T1] [--json OUT.json]
+
+DECK_DIR is what make_deck.py wrote and LIGGGHTS ran in (study.json,
+tracers.dump, all.dump). The definitions are hxdem's (engine/src/study.cc,
+engine/src/analysis.cc), applied to the dumps:
+  - residence time: a tracer leaves when its centre first crosses z = 0, the
+    time interpolated linearly between the two dumps around the crossing
+    (hxdem checks every 10 steps, the tracer dump here every 50); RT = t /
+    mean t over the tracers that left; RT bins by the x at the start of the
+    discharge.
+  - region velocities and solid fractions: every sample interval inside the
+    averaging window, each particle counts with the volume of its sphere
+    inside the area's x-z rectangles (extended over the depth); velocity =
+    sum(m phi v) / sum(m phi) over all samples, solid fraction = mean over
+    samples of solid volume / (area x depth); voidage = 1 - solid fraction.
+  - errors: voidage and velocity from 10 batch means of the samples in time
+    order (as hxdem's voidage error); RT bins from a bootstrap over the bin's
+    tracers (2,000 resamples, 95 % percentile interval; the normalising mean
+    held fixed).
+  - mass balance: net solid volume crossing each plane between samples in
+    the window over the window's time, against the baffle flux v_b W D phi_b,
+    phi_b the solid fraction of the layer 2 to 6 diameters above the baffle.
+  - the window is [average_start_fraction, average_end_fraction] x H / v_b,
+    and ends when the last tracer leaves (hxdem stops the run there).
+Times are physical (simulated x K), velocities physical (simulated / K).
+"""
+import argparse
+import json
+import math
+import os
+import sys
+
+import numpy as np
+
+# Gauss-Legendre nodes for the z integral of the sphere-rectangle volume.
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(48)
+
+
+def _chord_integral(s, rho):
+    """Integral of the chord 2 sqrt(rho^2 - s^2) from -rho to s (clamped)."""
+    rho = np.maximum(rho, 0.0)
+    safe = np.where(rho > 0, rho, 1.0)
+    u = np.clip(s / safe, -1.0, 1.0)
+    inner = s * np.sqrt(np.maximum(rho * rho - s * s, 0.0)) + rho * rho * np.arcsin(u) + 0.5 * math.pi * rho * rho
+    out = np.where(s <= -rho, 0.0, np.where(s >= rho, math.pi * rho * rho, inner))
+    return np.where(rho > 0, out, 0.0)
+
+
+def sphere_rect_volume(xc, zc, r, rect):
+    """Volume of spheres (centres xc, zc; radii r; arrays) inside the prism x0<=x<=x1, z0<=z<=z1."""
+    x0, x1, z0, z1 = rect
+    vol = np.zeros_like(xc)
+    near = (x1 > xc - r) & (x0 < xc + r) & (z1 > zc - r) & (z0 < zc + r)
+    if not near.any():
+        return vol
+    xc, zc, r = xc[near], zc[near], r[near]
+    a, b = x0 - xc, x1 - xc
+    ta = np.arcsin(np.clip((z0 - zc) / r, -1.0, 1.0))
+    tb = np.arcsin(np.clip((z1 - zc) / r, -1.0, 1.0))
+    half = 0.5 * (tb - ta)
+    t = (ta + tb)[:, None] * 0.5 + half[:, None] * _GL_X[None, :]
+    rho = r[:, None] * np.cos(t)
+    area = _chord_integral(b[:, None], rho) - _chord_integral(a[:, None], rho)
+    v = (area * rho * _GL_W[None, :]).sum(axis=1) * half
+    inside = (a <= -r) & (b >= r) & (z0 <= zc - r) & (z1 >= zc + r)
+    v = np.where(inside, 4.0 / 3.0 * math.pi * r ** 3, v)
+    vol[near] = v
+    return vol
+
+
+def read_dump(path):
+    """A LAMMPS text dump with a constant atom count -> (steps, columns, data[frame, atom, column])."""
+    with open(path) as f:
+        lines = f.read().split("\n")
+    if len(lines) < 9:
+        sys.exit(f"analyse: {path} holds no frame")
+    n = int(lines[3])
+    cols = lines[8].split()[2:]
+    per = 9 + n
+    frames = (len(lines) - 1) // per
+    steps = np.array([int(lines[k * per + 1]) for k in range(frames)], dtype=np.int64)
+    body = [" ".join(lines[k * per + 9:k * per + 9 + n]) for k in range(frames)]
+    data = np.array(" ".join(body).split(), dtype=float).reshape(frames, n, len(cols))
+    return steps, cols, data
+
+
+def batch_error(values, nb=10):
+    """Standard error of the mean from nb consecutive batch means (hxdem's AreaAccumulator::Voidages)."""
+    values = np.asarray(values, dtype=float)
+    nb = min(nb, len(values))
+    if nb < 2:
+        return float("nan")
+    idx = (np.arange(len(values)) * nb) // len(values)
+    means = np.array([values[idx == b].mean() for b in range(nb)])
+    return float(math.sqrt(((means - values.mean()) ** 2).sum() / (nb - 1) / nb))
+
+
+def ratio_batch_error(num, den, nb=10):
+    """Batch-means error of sum(num)/sum(den) over samples in time order."""
+    num, den = np.asarray(num, float), np.asarray(den, float)
+    nb = min(nb, len(num))
+    if nb < 2:
+        return float("nan")
+    idx = (np.arange(len(num)) * nb) // len(num)
+    ratios = np.array([num[idx == b].sum() / den[idx == b].sum() for b in range(nb)])
+    whole = num.sum() / den.sum()
+    return float(math.sqrt(((ratios - whole) ** 2).sum() / (nb - 1) / nb))
+
+
+def rt_profile(x0, times, edges, labels, rng_seed=1, resamples=2000):
+    """RT bins as hxdem's RtProfile, plus censored counts and a bootstrap interval of each bin's mean RT."""
+    x0, times = np.asarray(x0, float), np.asarray(times, float)
+    left = np.isfinite(times)
+    mean_t = times[left].mean() if left.any() else float("nan")
+    rt = times / mean_t
+    rng = np.random.default_rng(rng_seed)
+    out = []
+    for b in range(len(edges) - 1):
+        last = b == len(edges) - 2
+        inb = (x0 >= edges[b]) & ((x0 < edges[b + 1]) | (last & (x0 == edges[b + 1])))
+        vals = rt[inb & left]
+        row = dict(label=labels[b] if b < len(labels) else f"bin {b + 1}", x0=edges[b], x1=edges[b + 1],
+                   count=int(len(vals)), censored=int((inb & ~left).sum()),
+                   mean=float(vals.mean()) if len(vals) else float("nan"), ci_lo=float("nan"), ci_hi=float("nan"))
+        if len(vals) >= 2:
+            boots = rng.choice(vals, size=(resamples, len(vals)), replace=True).mean(axis=1)
+            row["ci_lo"], row["ci_hi"] = (float(v) for v in np.percentile(boots, [2.5, 97.5]))
+        out.append(row)
+    return out, float(mean_t)
+
+
+def analyse(deck_dir, window=None):
+    cfg = json.load(open(os.path.join(deck_dir, "study.json")))
+    g, an, num = cfg["geometry"], cfg["analysis"], cfg["numerics"]
+    K, dt = g["time_scale"], num["dt"]
+    d = max(s["diameter"] for s in cfg["sizes"])
+    density = cfg["materials"]["particle"]["density"]
+
+    # Residence times.
+    steps, cols, tr = read_dump(os.path.join(deck_dir, "tracers.dump"))
+    ci = {c: k for k, c in enumerate(cols)}
+    t_phys = steps * dt * K
+    z = tr[:, :, ci["z"]]
+    x0 = tr[0, :, ci["x"]]
+    exit_t = np.full(z.shape[1], np.nan)
+    for k in range(z.shape[1]):
+        below = np.nonzero(z[:, k] < 0.0)[0]
+        if len(below) == 0:
+            continue
+        f_ = below[0]
+        if f_ == 0:
+            exit_t[k] = t_phys[0]
+            continue
+        zp, zn = z[f_ - 1, k], z[f_, k]
+        frac = zp / (zp - zn) if zp > zn else 1.0
+        exit_t[k] = t_phys[f_ - 1] + frac * (t_phys[f_] - t_phys[f_ - 1])
+    edges = an["rt_bin_edges"] or cfg.get("rt_bin_edges_from_hxdem") or []
+    if len(edges) < 2:
+        sys.exit("analyse: the case has automatic RT bins; give analysis.rtBinEdges in the case")
+    bins, mean_t = rt_profile(x0, exit_t, edges, an["rt_bin_labels"])
+    n_out = int(np.isfinite(exit_t).sum())
+    t_stop = float(np.nanmax(exit_t)) if n_out == len(exit_t) else float(t_phys[-1])
+
+    # Samples of every particle.
+    steps_a, cols_a, al = read_dump(os.path.join(deck_dir, "all.dump"))
+    ca = {c: k for k, c in enumerate(cols_a)}
+    ts = steps_a * dt * K
+    t0, t1 = window if window else (an["average_start_fraction"] * an["reference_time"],
+                                     an["average_end_fraction"] * an["reference_time"])
+    t1 = min(t1, t_stop)
+    use = np.nonzero((ts >= t0) & (ts <= t1))[0]
+    if len(use) < 2:
+        sys.exit(f"analyse: fewer than 2 samples in the window [{t0}, {t1}] s")
+    depth = g["depth"]
+
+    def area_series(area):
+        m, mvx, mvz, solid = [], [], [], []
+        a_m2 = sum((r["x1"] - r["x0"]) * (r["z1"] - r["z0"]) for r in area["rects"])
+        for f_ in use:
+            x, zz, rr = al[f_, :, ca["x"]], al[f_, :, ca["z"]], al[f_, :, ca["radius"]]
+            v = sum(sphere_rect_volume(x, zz, rr, (r["x0"], r["x1"], r["z0"], r["z1"])) for r in area["rects"])
+            mw = density * v
+            m.append(mw.sum())
+            mvx.append((mw * al[f_, :, ca["vx"]]).sum() / K)
+            mvz.append((mw * al[f_, :, ca["vz"]]).sum() / K)
+            solid.append(v.sum() / (a_m2 * depth))
+        return np.array(m), np.array(mvx), np.array(mvz), np.array(solid), a_m2
+
+    regions = []
+    for area in an["regions"]:
+        m, mvx, mvz, solid, a_m2 = area_series(area)
+        regions.append(dict(name=area["name"], vx=float(mvx.sum() / m.sum()), vz=float(mvz.sum() / m.sum()),
+                            vz_err=ratio_batch_error(mvz, m), area=a_m2, solid_fraction=float(solid.mean())))
+    voidages = []
+    for area in an["voidage_areas"]:
+        _, _, _, solid, _ = area_series(area)
+        voidages.append(dict(name=area["name"], voidage=float(1.0 - solid.mean()), err=batch_error(solid),
+                             samples=int(len(solid))))
+
+    # Mass balance.
+    vol = 4.0 / 3.0 * math.pi * al[0, :, ca["radius"]] ** 3
+    planes = an["flux_planes_z"]
+    crossed = np.zeros(len(planes))
+    flux_time = 0.0
+    phi_b = []
+    for f_ in use:
+        zb = g["baffle_z0"] - g["baffle_speed"] * ts[f_]
+        x, zz, rr = al[f_, :, ca["x"]], al[f_, :, ca["z"]], al[f_, :, ca["radius"]]
+        layer = sphere_rect_volume(x, zz, rr, (0.0, g["width"], zb + 2 * d, zb + 6 * d)).sum()
+        phi_b.append(layer / (g["width"] * 4 * d * depth))
+        if f_ == 0:
+            continue
+        zp = al[f_ - 1, :, ca["z"]]
+        for k, zpl in enumerate(planes):
+            crossed[k] += vol[(zp >= zpl) & (zz < zpl)].sum() - vol[(zp < zpl) & (zz >= zpl)].sum()
+        flux_time += ts[f_] - ts[f_ - 1]
+    phi_b = float(np.mean(phi_b))
+    expected = g["baffle_speed"] * g["width"] * depth * phi_b
+    flux = [dict(z=zpl, measured=crossed[k] / flux_time, expected=expected,
+                 relative_error=crossed[k] / flux_time / expected - 1.0) for k, zpl in enumerate(planes)]
+    return dict(code="LIGGGHTS 3.8.0", deck=os.path.abspath(deck_dir), window=[t0, t1], samples=int(len(use)),
+                tracers=dict(total=int(len(exit_t)), out=n_out, not_out=int(len(exit_t) - n_out),
+                             mean_residence_time=mean_t),
+                residence=[dict(x0=float(a), time=float(b)) for a, b in zip(x0, exit_t)],
+                rt_profile=bins, regions=regions, voidages=voidages, mass_balance=flux,
+                baffle_layer_solid_fraction=phi_b, particles=int(al.shape[1]), discharge_end=t_stop)
+
+
+def to_json(obj):
+    """JSON text with NaN written as null (JSON has no NaN), as hxdem's summary does."""
+    def clean(o):
+        if isinstance(o, float) and not math.isfinite(o):
+            return None
+        if isinstance(o, dict):
+            return {k: clean(v) for k, v in o.items()}
+        if isinstance(o, list):
+            return [clean(v) for v in o]
+        return o
+    return json.dumps(clean(obj), indent=2) + "\n"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("deck_dir")
+    ap.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"),
+                    help="averaging window, physical seconds (default: the case's)")
+    ap.add_argument("--json", help="write the results here")
+    args = ap.parse_args()
+    res = analyse(args.deck_dir, args.window)
+    text = to_json(res)
+    if args.json:
+        with open(args.json, "w") as f:
+            f.write(text)
+    else:
+        sys.stdout.write(text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,97 @@
+#!/usr/bin/env python3
+"""Tabulates hxdem runs side by side (the sensitivity tables of docs/validation.md).
+
+    sensitivity_table.py RUN_DIR... [--mean NAME=DIR,DIR,...]
+
+Each RUN_DIR holds hxdem-run's summary.json; the column is named after the
+folder. --mean adds a column with the mean of the named runs and, below each
+mean, the sample standard deviation across them (e.g. seeds). Only the
+standard library: runs anywhere hxdem-run's files are.
+"""
+import argparse
+import json
+import math
+import os
+import statistics
+
+
+def load(d):
+    s = json.load(open(os.path.join(d, "summary.json")))
+    q = {}
+    cfg = s["config"]
+    q["particles"] = s["run"]["particles"]
+    q["settle steps"] = s["run"]["settle_steps"]
+    q["dt [s]"] = s["run"]["dt_s"]
+    mb = s["mass_balance"]
+    q["solid fraction above the baffle"] = mb[0]["expected_m3_per_s"] / (
+        cfg["baffle_speed_m_per_s"] * cfg["width_m"] * cfg["depth_m"])
+    for v in s["voidages"]:
+        q[f"voidage {v['name']} [%]"] = (100 * v["voidage"], 100 * v["voidage_std_error"])
+    for r in s["regions"]:
+        q[f"v_z {r['name']} [1e-4 m/s]"] = 1e4 * r["vz_m_per_s"]
+    for b in s["rt_profile"]:
+        q[f"RT {b['label']}"] = (b["rt_mean"], b["count"])
+    rts = [r["rt"] for r in s["residence"] if r["rt"] is not None]
+    q["mean residence time [s]"] = s["tracers"]["mean_residence_time_s"]
+    q["RT max"] = max(rts) if rts else float("nan")
+    q["tracers with RT > 1.5"] = sum(1 for r in rts if r > 1.5)
+    q["tracers left at the stop"] = s["tracers"]["not_out"]
+    q["discharge end [s physical]"] = s["run"]["discharge_time_physical_s"]
+    q["mass balance range [%]"] = (100 * min(m["relative_error"] for m in mb),
+                                   100 * max(m["relative_error"] for m in mb))
+    q["wall time [s]"] = s["run"]["wall_time_s"]
+    return q
+
+
+def cell(v, key):
+    if isinstance(v, tuple):
+        if key.startswith("RT "):
+            return f"{v[0]:.3f} ({v[1]})" if v[0] is not None else f"— ({v[1]})"
+        if key.startswith("mass balance"):
+            return f"{v[0]:+.1f} … {v[1]:+.1f}"
+        return f"{v[0]:.1f} ± {v[1]:.1f}"
+    if isinstance(v, int):
+        return str(v)
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "—"
+    if key.startswith("dt"):
+        return f"{v:.3g}"
+    if key.startswith("solid") or key.startswith("RT"):
+        return f"{v:.3f}"
+    return f"{v:.2f}" if abs(v) < 100 else f"{v:.0f}"
+
+
+def first(v):
+    return v[0] if isinstance(v, tuple) else v
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("runs", nargs="+")
+    ap.add_argument("--mean", action="append", default=[], help="NAME=DIR,DIR,... mean and std across runs")
+    args = ap.parse_args()
+    cols = [(os.path.basename(os.path.normpath(d)), load(d)) for d in args.runs]
+    for spec in args.mean:
+        name, dirs = spec.split("=", 1)
+        qs = [load(d) for d in dirs.split(",")]
+        mean, sd = {}, {}
+        for k in qs[0]:
+            vals = [first(q[k]) for q in qs if first(q[k]) is not None]
+            if vals and all(isinstance(v, (int, float)) for v in vals):
+                mean[k] = statistics.fmean(vals)
+                sd[k] = statistics.stdev(vals) if len(vals) > 1 else float("nan")
+        cols.append((f"{name} mean", mean))
+        cols.append((f"{name} s.d.", sd))
+    keys = list(cols[0][1].keys())
+    rows = [["quantity"] + [c[0] for c in cols]]
+    for k in keys:
+        rows.append([k] + [cell(c[1].get(k), k) for c in cols])
+    w = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    for n, r in enumerate(rows):
+        print("| " + " | ".join(c.ljust(w[i]) for i, c in enumerate(r)) + " |")
+        if n == 0:
+            print("| " + " | ".join("-" * x for x in w) + " |")
+
+
+if __name__ == "__main__":
+    main()
