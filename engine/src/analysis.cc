@@ -115,42 +115,55 @@ FieldAccumulator::FieldAccumulator(int nx, int nz, double x0, double z0, double 
       m_(size_t(nx) * nz, 0.0), mvx_(m_.size(), 0.0), mvz_(m_.size(), 0.0), vol_(m_.size(), 0.0) {}
 
 void FieldAccumulator::Sample(const ParticleStore& p, double velocity_scale) {
-  // Overlaps are computed in parallel into fixed slots, then summed serially
-  // in particle order: the result does not depend on the thread count.
-  constexpr int kSlots = 16;
+  // Overlaps are computed in parallel into per-particle slots, then summed
+  // serially in particle order: the result does not depend on the thread
+  // count. Each particle gets as many slots as the cells its bounding box
+  // touches (CSR offsets), so any cell size is exact: no sphere's overlaps are
+  // dropped however fine the grid. (An earlier fixed 16 slots per particle
+  // lost volume in cells finer than about d/3.)
   const int64_t n = static_cast<int64_t>(p.size());
-  std::vector<int32_t> cell(size_t(n) * kSlots, -1);
-  std::vector<double> vol(size_t(n) * kSlots, 0.0);
-#pragma omp parallel for schedule(dynamic, 512) num_threads(threads_ > 0 ? threads_ : omp_get_max_threads())
-  for (int64_t i = 0; i < n; ++i) {
+  auto range = [&](int64_t i, int& ix0, int& ix1, int& iz0, int& iz1) {
     const Vec3& x = p.x[i];
     const double r = p.radius[i];
-    const int ix0 = std::max(0, static_cast<int>(std::floor((x[0] - r - x0_) / dx_)));
-    const int ix1 = std::min(nx_ - 1, static_cast<int>(std::floor((x[0] + r - x0_) / dx_)));
-    const int iz0 = std::max(0, static_cast<int>(std::floor((x[2] - r - z0_) / dz_)));
-    const int iz1 = std::min(nz_ - 1, static_cast<int>(std::floor((x[2] + r - z0_) / dz_)));
-    int s = 0;
+    ix0 = std::max(0, static_cast<int>(std::floor((x[0] - r - x0_) / dx_)));
+    ix1 = std::min(nx_ - 1, static_cast<int>(std::floor((x[0] + r - x0_) / dx_)));
+    iz0 = std::max(0, static_cast<int>(std::floor((x[2] - r - z0_) / dz_)));
+    iz1 = std::min(nz_ - 1, static_cast<int>(std::floor((x[2] + r - z0_) / dz_)));
+  };
+  std::vector<int64_t> start(size_t(n) + 1, 0);
+  for (int64_t i = 0; i < n; ++i) {
+    int ix0, ix1, iz0, iz1;
+    range(i, ix0, ix1, iz0, iz1);
+    const int64_t cells = (ix1 >= ix0 && iz1 >= iz0) ? int64_t(ix1 - ix0 + 1) * (iz1 - iz0 + 1) : 0;
+    start[i + 1] = start[i] + cells;
+  }
+  std::vector<int32_t> cell(static_cast<size_t>(start[n]), -1);
+  std::vector<double> vol(cell.size(), 0.0);
+#pragma omp parallel for schedule(dynamic, 512) num_threads(threads_ > 0 ? threads_ : omp_get_max_threads())
+  for (int64_t i = 0; i < n; ++i) {
+    int ix0, ix1, iz0, iz1;
+    range(i, ix0, ix1, iz0, iz1);
+    int64_t s = start[i];
     for (int kz = iz0; kz <= iz1; ++kz) {
-      for (int kx = ix0; kx <= ix1 && s < kSlots; ++kx) {
+      for (int kx = ix0; kx <= ix1; ++kx, ++s) {
         const Rect rc{x0_ + kx * dx_, x0_ + (kx + 1) * dx_, z0_ + kz * dz_, z0_ + (kz + 1) * dz_};
-        const double v = SphereRectVolume(x, r, rc);
-        if (v <= 0.0) continue;
-        cell[i * kSlots + s] = kz * nx_ + kx;
-        vol[i * kSlots + s] = v;
-        ++s;
+        const double v = SphereRectVolume(p.x[i], p.radius[i], rc);
+        if (v <= 0.0) continue;  // a corner of the bounding box the sphere misses: slot stays -1
+        cell[s] = kz * nx_ + kx;
+        vol[s] = v;
       }
     }
   }
   for (int64_t i = 0; i < n; ++i) {
     const double density = 1.0 / (p.inv_mass[i] * (4.0 / 3.0 * M_PI * std::pow(p.radius[i], 3)));
-    for (int s = 0; s < kSlots; ++s) {
-      const int32_t c = cell[i * kSlots + s];
-      if (c < 0) break;
-      const double mw = density * vol[i * kSlots + s];
+    for (int64_t s = start[i]; s < start[i + 1]; ++s) {
+      const int32_t c = cell[s];
+      if (c < 0) continue;
+      const double mw = density * vol[s];
       m_[c] += mw;
       mvx_[c] += mw * p.v[i][0] * velocity_scale;
       mvz_[c] += mw * p.v[i][2] * velocity_scale;
-      vol_[c] += vol[i * kSlots + s];
+      vol_[c] += vol[s];
     }
   }
   ++samples_;

@@ -241,6 +241,25 @@ TEST(FieldAccumulatorTest, StraddlingLatticeSolidFractionInInteriorCells) {
   }
 }
 
+// Cells much finer than a sphere (d/8 here: a sphere spans up to 9 x 9 = 81
+// cells) still get all of its volume: the total solid volume over the grid
+// equals the spheres' volume (all inside the grid). (With a fixed 16 overlap
+// slots per particle 84 % of the volume was lost at this cell size.)
+TEST(FieldAccumulatorTest, CellsFinerThanASphereKeepEveryOverlap) {
+  ParticleStore p;
+  AddLattice(p, 1, 3, 1, 3, 0.0, kLatticeR, kDensity, Vec3::Zero());  // 2 x 2 x kNy spheres
+  const double h = 2.0 * kLatticeR / 8.0;  // cell size [m]
+  const int nx = static_cast<int>(std::lround(4 * kA / h)), nz = nx;
+  FieldAccumulator acc(nx, nz, 0.0, 0.0, h, h, kDepth);
+  acc.Sample(p, 1.0);
+  const FieldGrid g = acc.Finish(0.1);
+  double total = 0.0;
+  for (double f : g.solid_fraction) total += f * h * h * kDepth;
+  const double expected = double(p.size()) * SphereVolume(kLatticeR);
+  RecordProperty("solid_volume_ratio", std::to_string(total / expected));
+  EXPECT_NEAR(total, expected, 1e-6 * expected);
+}
+
 TEST(FieldAccumulatorTest, UniformVelocityIsReportedScaledInEveryOccupiedCell) {
   // Spheres in the lower three rows only: the upper rows stay empty.
   const double vx = 0.75, vz = -1.25, scale = 0.25;  // simulated [m/s], 1 / K
