@@ -12,7 +12,9 @@ add_library(hxdem_engine
 )
 target_include_directories(hxdem_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(hxdem_engine PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
+# hxdem_common: the standard-library-only pieces shared with the case library
+# (bed formulas; see common/CMakeLists.txt).
+target_link_libraries(hxdem_engine PUBLIC hxdem_common Eigen3::Eigen OpenMP::OpenMP_CXX)
 target_compile_options(hxdem_engine PRIVATE ${HXDEM_WARNINGS})
 target_compile_definitions(hxdem_engine PRIVATE HXDEM_VERSION="${PROJECT_VERSION}")
 if(HXDEM_NATIVE)

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "hxdem/common/bed_formulas.h"
+
 namespace hxdem {
 
 int MaterialTable::Add(Material m) {
@@ -51,7 +53,7 @@ MaterialTable MaterialTable::PaperDefaults() {
   const int steel = t.Add({"steel", 7800.0, 7e10, 0.3});
   t.SetPair(coke, coke, {0.6, 0.05, 0.5});
   t.SetPair(coke, steel, {0.4, 0.05, 0.5});
-  t.SetPair(steel, steel, {0.4, 0.05, 0.5});  // never used (walls do not touch walls)
+  // steel-steel keeps the table's default: walls never touch walls.
   return t;
 }
 
@@ -71,7 +73,7 @@ PairCoefficients ComputePairCoefficients(const Material& a, const Material& b,
 }
 
 double RayleighTime(const Material& m, double radius) {
-  return M_PI * radius * std::sqrt(m.density / m.shear_modulus) / (0.1631 * m.poisson + 0.8766);
+  return bed::RayleighTime(radius, m.density, m.shear_modulus, m.poisson);
 }
 
 }  // namespace hxdem

@@ -21,7 +21,6 @@ using Clock = std::chrono::steady_clock;
 
 constexpr int kBaffle = 0;           // wall index of the baffle
 constexpr int kCheckEvery = 10;      // steps between tracer / flux checks
-constexpr double kFillPacking = 0.6; // solid fraction the fill aims at once settled
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
@@ -88,7 +87,7 @@ void AddWalls(const StudyConfig& c, double wall_top, Simulation& sim) {
 }
 
 // Jittered lattice fill of the storage area, reproducible from the seed: as
-// many particles as the bed holds at kFillPacking below fill_height.
+// many particles as FillCount says.
 // Returns the top of the lattice.
 Result<double> Fill(const StudyConfig& c, internal::Rng& rng, Simulation& sim) {
   const double dmax = internal::MaxDiameter(c);
@@ -100,12 +99,7 @@ Result<double> Fill(const StudyConfig& c, internal::Rng& rng, Simulation& sim) {
                                    std::to_string(c.depth) + " m) is too small for one particle");
   }
   const double sx = c.width / nx, sy = c.depth / ny;
-  double tube_area = 0.0;
-  for (const TubeSpec& t : c.tubes) {
-    if (t.z < c.fill_height) tube_area += M_PI * t.radius * t.radius;
-  }
-  const double volume = (c.width * (c.fill_height - c.baffle_z0) - tube_area) * c.depth;
-  const int64_t target = static_cast<int64_t>(kFillPacking * volume / internal::MeanSphereVolume(c));
+  const int64_t target = FillCount(c);
   if (target > c.max_particles) {
     return Status::InvalidArgument("the fill would make " + std::to_string(target) +
                                    " particles; the limit (max_particles) is " +

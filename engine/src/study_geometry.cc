@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "hxdem/common/bed_formulas.h"
 #include "hxdem/study.h"
 #include "study_internal.h"
 
@@ -38,15 +39,6 @@ double MaxDiameter(const StudyConfig& c) {
   return d;
 }
 
-double MeanSphereVolume(const StudyConfig& c) {
-  double v = 0.0, w = 0.0;
-  for (const SizeClass& s : c.sizes) {
-    v += s.number_fraction * M_PI / 6.0 * s.diameter * s.diameter * s.diameter;
-    w += s.number_fraction;
-  }
-  return w > 0 ? v / w : 0.0;
-}
-
 std::vector<double> TubeColumns(const StudyConfig& c) {
   std::vector<double> xs;
   for (const TubeSpec& t : c.tubes) {
@@ -59,6 +51,13 @@ std::vector<double> TubeColumns(const StudyConfig& c) {
 }
 
 }  // namespace internal
+
+int64_t FillCount(const StudyConfig& c) {
+  bed::MeanSphereVolume mean;
+  for (const SizeClass& s : c.sizes) mean.Add(s.diameter, s.number_fraction);
+  return bed::FillCount(c.width, c.depth, c.baffle_z0, c.fill_height,
+                        bed::TubeAreaBelow(c.tubes, c.fill_height), mean.value());
+}
 
 std::vector<std::string> CheckStudyConfig(const StudyConfig& c) {
   std::vector<std::string> e;

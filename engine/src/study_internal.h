@@ -8,7 +8,6 @@
 namespace hxdem::internal {
 
 double MaxDiameter(const StudyConfig& c);
-double MeanSphereVolume(const StudyConfig& c);
 // Distinct x positions of tube centres (1 mm tolerance), sorted.
 std::vector<double> TubeColumns(const StudyConfig& c);
 

@@ -1,5 +1,5 @@
 # hxdem_case: parse, validate, serialize and hash case files. Depends on the
-# generated protos only, never on the engine (the client links it for
+# generated protos and hxdem_common only, never on the engine (the client links it for
 # `hxdem validate`).
 add_library(hxdem_case STATIC
   case_defaults.cc
@@ -13,6 +13,8 @@ add_library(hxdem_case STATIC
 )
 target_include_directories(hxdem_case PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hxdem_case PUBLIC hxdem_proto)
+# hxdem_common for the bed formulas shared with the engine (header-only,
+# standard library only: the case library stays engine-free).
+target_link_libraries(hxdem_case PUBLIC hxdem_proto hxdem_common)
 target_compile_options(hxdem_case PRIVATE ${HXDEM_WARNINGS})
 set_target_properties(hxdem_case PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -3,6 +3,7 @@
 #include "runner/study_from_case.h"
 
 #include <algorithm>
+#include <atomic>
 #include <string>
 #include <utility>
 #include <vector>
@@ -157,6 +158,109 @@ TEST(StudyConfigFromCase, EveryRollingModelMapsToItsEngineModel) {
     EXPECT_EQ(StudyConfigFromCase(c).contact.rolling_model, engine_model)
         << hxdem::v1::RollingModel_Name(proto_model);
   }
+}
+
+// One set of defaults: an empty case means the engine's default study. The
+// areas are the one derived difference: an empty list means "none" to the
+// engine and "the default areas" to a case, so the expected config gets
+// DefaultRegions/DefaultVoidageAreas of the default geometry (BL = 2 d,
+// FAR = tube radius + d = d without tubes; case.proto).
+TEST(StudyConfigFromCase, EmptyCaseIsTheEngineDefault) {
+  StudyConfig expected;
+  const double d = expected.sizes[0].diameter;
+  expected.regions = DefaultRegions(expected, 2.0 * d, d);
+  expected.voidage_areas = DefaultVoidageAreas(expected);
+  const StudyConfig s = StudyConfigFromCase(hxdem::v1::Case{});
+  EXPECT_TRUE(s == expected) << "a default in proto/case/case_defaults.cc differs from "
+                                "engine/include/hxdem/study.h (or MaterialTable::PaperDefaults)";
+  // The fields most likely to drift, named so a failure says which.
+  EXPECT_EQ(s.materials, expected.materials);
+  EXPECT_EQ(s.sizes, expected.sizes);
+  EXPECT_EQ(s.tracer_z0, expected.tracer_z0);
+  EXPECT_EQ(s.contact, expected.contact);
+  EXPECT_EQ(s.max_particles, expected.max_particles);
+}
+
+// The particles the engine's fill makes, observed: RunStudy reports the count
+// once the bed is filled; the run is stopped as settling begins.
+int64_t EngineFillCount(const StudyConfig& config) {
+  std::atomic<bool> stop{false};
+  int64_t particles = -1;
+  const ProgressObserver observer = [&](const Progress& p) {
+    if (p.phase == Phase::kSettling) {
+      particles = p.particles;
+      stop = true;
+    }
+  };
+  Result<StudyResult> r = RunStudy(config, observer, &stop);
+  EXPECT_FALSE(r.ok());
+  if (!r.ok() && r.status().code() != Status::Code::kCancelled) return -1;
+  return particles;
+}
+
+// A small bed (a few hundred particles) with `tubes` tubes of 0.12 m.
+hxdem::v1::Case SmallBed(double width, double fill_height, int tubes) {
+  hxdem::v1::Case c;
+  c.mutable_exchanger()->set_width(width);
+  c.mutable_exchanger()->set_depth(0.1);
+  c.mutable_exchanger()->set_fill_height(fill_height);
+  c.mutable_numerics()->set_threads(1);
+  auto* g = c.mutable_tube_grid();
+  for (int k = 0; k < tubes; ++k) g->add_column_x(width * (k + 1) / (tubes + 1));
+  if (tubes > 0) g->add_row_z(0.4), g->set_diameter(0.12);
+  return c;
+}
+
+// One home for the fill count: the validator's estimate is the engine's count,
+// by formula (hxdem::FillCount) and by the particles the fill actually makes.
+TEST(StudyConfigFromCase, EstimateIsTheEngineFillCount) {
+  struct Named {
+    const char* name;
+    hxdem::v1::Case c;
+  };
+  hxdem::v1::Case poly = SmallBed(0.5, 0.9, 1);
+  auto* dist = poly.mutable_particles()->mutable_distribution();
+  auto* a = dist->add_classes();
+  a->set_diameter(0.04), a->set_number_fraction(0.6);
+  auto* b = dist->add_classes();
+  b->set_diameter(0.03), b->set_number_fraction(0.4);
+  const std::vector<Named> cases = {
+      {"paper.json", Load("paper.json")},
+      {"quick.json", Load("quick.json")},
+      {"defaults", hxdem::v1::Case{}},
+      {"small, no tubes", SmallBed(0.4, 0.85, 0)},
+      {"small, two tubes", SmallBed(0.6, 0.85, 2)},
+      {"polydisperse", poly},
+  };
+  for (const Named& n : cases) {
+    EXPECT_EQ(casefile::EstimateParticleCount(n.c), FillCount(StudyConfigFromCase(n.c))) << n.name;
+  }
+  for (const Named& n : {cases[3], cases[4], cases[5]}) {  // small enough to fill here
+    EXPECT_EQ(EngineFillCount(StudyConfigFromCase(n.c)), casefile::EstimateParticleCount(n.c)) << n.name;
+  }
+}
+
+// A case at the limit passes validation and the engine accepts it; one
+// particle over, both refuse it.
+TEST(StudyConfigFromCase, CaseAtTheParticleLimitPassesBothOrNeither) {
+  const hxdem::v1::Case c = SmallBed(0.6, 0.85, 2);
+  const int64_t n = casefile::EstimateParticleCount(c);
+  ASSERT_GT(n, 100);
+  casefile::Limits at_limit;
+  at_limit.max_particles = n;
+  EXPECT_TRUE(casefile::ValidateCase(c, at_limit).empty()) << casefile::FormatViolations(casefile::ValidateCase(c, at_limit));
+  StudyConfig config = StudyConfigFromCase(c);
+  config.max_particles = n;
+  EXPECT_EQ(EngineFillCount(config), n);
+
+  casefile::Limits below = at_limit;
+  below.max_particles = n - 1;
+  EXPECT_FALSE(casefile::ValidateCase(c, below).empty());
+  config.max_particles = n - 1;
+  Result<StudyResult> refused = RunStudy(config, nullptr, nullptr);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), Status::Code::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("max_particles"), std::string::npos) << refused.status().message();
 }
 
 }  // namespace

@@ -32,6 +32,7 @@ enum class RestitutionMode { kAttractiveTail, kClipped };
 enum class RollingModel { kConstantTorque, kConstantTorqueLiteral, kCdt, kEpsd, kNone };
 
 struct ContactOptions {
+  friend bool operator==(const ContactOptions&, const ContactOptions&) = default;
   RestitutionMode restitution_mode = RestitutionMode::kAttractiveTail;
   RollingModel rolling_model = RollingModel::kConstantTorque;
   double epsd_damping_ratio = 0.3;  // eta_r / eta_r,crit for kEpsd [-]

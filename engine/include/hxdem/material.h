@@ -18,6 +18,7 @@ struct Material {
   double shear_modulus = 0.0;  // Pa
   double poisson = 0.0;        // [-]
   double YoungsModulus() const { return 2.0 * shear_modulus * (1.0 + poisson); }
+  bool operator==(const Material&) const = default;
 };
 
 // Interaction properties of a pair of materials (symmetric).
@@ -25,6 +26,7 @@ struct PairProperties {
   double friction = 0.0;          // static (Coulomb) friction coefficient mu_s [-]
   double rolling_friction = 0.0;  // rolling friction coefficient mu_r [-]
   double restitution = 0.5;       // normal coefficient of restitution e, in (0, 1]
+  bool operator==(const PairProperties&) const = default;
 };
 
 // Material list plus a symmetric pair table. Index 0.. into `materials`.
@@ -36,6 +38,7 @@ class MaterialTable {
   const Material& material(int i) const { return materials_[i]; }
   const PairProperties& pair(int a, int b) const { return pairs_[a * kMax + b]; }
   Status Validate() const;
+  bool operator==(const MaterialTable&) const = default;
 
   // Paper Table 1: material 0 = semi-coke, 1 = steel.
   static MaterialTable PaperDefaults();
@@ -64,7 +67,7 @@ PairCoefficients ComputePairCoefficients(const Material& a, const Material& b,
                                          const PairProperties& p);
 
 // Rayleigh time step for a particle of radius r [m] of material m:
-//   t_R = pi r sqrt(rho/G) / (0.1631 v + 0.8766)
+//   t_R = pi r sqrt(rho/G) / (0.1631 v + 0.8766)  (hxdem/common/bed_formulas.h)
 double RayleighTime(const Material& m, double radius);
 
 }  // namespace hxdem

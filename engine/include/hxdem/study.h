@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "hxdem/common/bed_formulas.h"
 #include "hxdem/contact_options.h"
 #include "hxdem/material.h"
 #include "hxdem/status.h"
@@ -25,26 +26,35 @@ namespace hxdem {
 
 struct Rect {  // an axis-aligned rectangle in the x-z plane [m]
   double x0 = 0, x1 = 0, z0 = 0, z1 = 0;
+  bool operator==(const Rect&) const = default;
 };
 
 // A named set of rectangles (a flow region or a voidage area).
 struct NamedArea {
   std::string name;
   std::vector<Rect> rects;
+  bool operator==(const NamedArea&) const = default;
 };
 
 struct TubeSpec {
   double x = 0, z = 0;  // centre [m]
   double radius = 0;    // [m]
+  bool operator==(const TubeSpec&) const = default;
 };
 
 // A size class of a polydisperse mixture: diameter [m] and number fraction.
 struct SizeClass {
   double diameter = 0.04;
   double number_fraction = 1.0;
+  bool operator==(const SizeClass&) const = default;
 };
 
+// Defaults: the paper's reference case, the same as the case library's
+// (proto/case/case_defaults.cc); study_from_case_test checks that
+// StudyConfigFromCase(Case{}) equals StudyConfig{}.
 struct StudyConfig {
+  bool operator==(const StudyConfig&) const = default;
+
   // Materials: index 0 particles, index 1 walls (paper Table 1 by default).
   MaterialTable materials = MaterialTable::PaperDefaults();
   int particle_material = 0;
@@ -107,7 +117,7 @@ struct StudyConfig {
   double slow_cell_threshold = 0.1;  // data-driven regions: |vz| < (1 - t) x bulk
   std::vector<double> pattern_times_physical;  // tracer-layer snapshots at these times [s]
   std::vector<double> flux_planes_z;           // mass-balance planes; empty: automatic
-  int64_t max_particles = 200000;              // refuse fills above this
+  int64_t max_particles = bed::kDefaultMaxParticles;  // refuse fills above this
 };
 
 enum class Phase { kQueued, kFilling, kSettling, kDischarging, kAnalysing, kWriting, kDone };
@@ -229,6 +239,12 @@ struct StudyResult {
 // Checks the configuration (geometry, materials, numerics) and returns every
 // problem found, each naming the field and a fix. Empty: valid.
 std::vector<std::string> CheckStudyConfig(const StudyConfig& c);
+
+// Particles the fill makes (exactly: the fill places this many):
+// bed::FillCount of the bed from the baffle to fill_height, less the tubes
+// below the fill height, at bed::kFillPacking. The case library's
+// EstimateParticleCount gives the same number for the same case.
+int64_t FillCount(const StudyConfig& c);
 
 // Runs the whole study on this thread. `stop` (may be null) is polled at least
 // every ~0.2 s of wall time; when it becomes true the study returns

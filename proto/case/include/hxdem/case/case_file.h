@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "hxdem/common/bed_formulas.h"
 #include "hxdem/v1/case.pb.h"
 
 namespace hxdem::casefile {
@@ -27,7 +28,7 @@ struct Violation {
 
 // Resource limits a case must respect (a server's or the CLI's settings).
 struct Limits {
-  int64_t max_particles = 200000;
+  int64_t max_particles = bed::kDefaultMaxParticles;
   int64_t max_steps = 50'000'000;
 };
 
@@ -59,9 +60,11 @@ std::string CaseToJson(const hxdem::v1::Case& c);
 // hashes on every platform and run; any change of a set field changes it.
 std::string CaseHash(const hxdem::v1::Case& c);
 
-// Particles the fill would make: (bed volume from the baffle to the fill
-// height, less the tubes) x 0.6 random packing / mean sphere volume.
-// Uses defaults for absent fields; 0 for a degenerate geometry.
+// Particles the fill would make: bed::FillCount (bed volume from the baffle
+// to the fill height, less the tubes below the fill height, x 0.6 random
+// packing / mean sphere volume, truncated), the same formula and so the same
+// count as the engine's fill (hxdem::FillCount). Uses defaults for absent
+// fields; 0 for a degenerate geometry.
 int64_t EstimateParticleCount(const hxdem::v1::Case& c);
 
 // Time steps the study would take: (settle max time + expected discharge
