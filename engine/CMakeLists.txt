@@ -7,6 +7,7 @@ add_library(hxdem_engine
   src/simulation.cc
   src/neighbor_list.cc
   src/analysis.cc
+  src/discharge_recorder.cc
   src/study_geometry.cc
   src/study.cc
 )

@@ -1,16 +1,18 @@
-// The study's phases: fill, settle, tag the tracer layer, discharge; the
-// analyses run while the discharge proceeds (no post-hoc reconstruction).
+// The study as named phases, in the manner of a physics step made of named
+// stages: Fill, Settle, TagTracers, Discharge, Summarise (RunStudy at the end
+// of this file calls them in order). The measurements of the discharge are
+// the DischargeRecorder's (hxdem/discharge_recorder.h); they run while the
+// discharge proceeds (no post-hoc reconstruction).
 #include "hxdem/study.h"
-
-#include <omp.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 
-#include "hxdem/analysis.h"
+#include "hxdem/discharge_recorder.h"
 #include "hxdem/simulation.h"
 #include "study_internal.h"
 
@@ -89,7 +91,7 @@ void AddWalls(const StudyConfig& c, double wall_top, Simulation& sim) {
 // Jittered lattice fill of the storage area, reproducible from the seed: as
 // many particles as FillCount says.
 // Returns the top of the lattice.
-Result<double> Fill(const StudyConfig& c, internal::Rng& rng, Simulation& sim) {
+Result<double> FillLattice(const StudyConfig& c, internal::Rng& rng, Simulation& sim) {
   const double dmax = internal::MaxDiameter(c);
   const double s = 1.05 * dmax;
   const int nx = static_cast<int>(std::floor(c.width / s));
@@ -138,25 +140,7 @@ Result<double> Fill(const StudyConfig& c, internal::Rng& rng, Simulation& sim) {
   return z + s;
 }
 
-std::vector<double> AutomaticBins(const StudyConfig& c) {
-  const double d = internal::MaxDiameter(c);
-  const int n = std::max(1, static_cast<int>(std::floor(c.width / std::max(2.0 * d, c.width / 30.0))));
-  std::vector<double> e;
-  for (int k = 0; k <= n; ++k) e.push_back(c.width * k / n);
-  return e;
-}
-
-}  // namespace
-
-Result<StudyResult> RunStudy(const StudyConfig& c, const ProgressObserver& observer,
-                             const std::atomic<bool>* stop) {
-  if (std::vector<std::string> errors = CheckStudyConfig(c); !errors.empty()) return Join(errors);
-  Reporter report(observer, stop);
-  const auto t_start = Clock::now();
-  const double K = c.time_scale;
-  const double d = internal::MaxDiameter(c);
-  internal::Rng rng{c.seed};
-
+SimulationOptions OptionsFor(const StudyConfig& c) {
   SimulationOptions opt;
   opt.dt = c.dt;
   opt.dt_fraction = c.dt_fraction;
@@ -168,269 +152,220 @@ Result<StudyResult> RunStudy(const StudyConfig& c, const ProgressObserver& obser
     opt.box.lo = Vec3(0, 0, 0);
     opt.box.hi = Vec3(0, c.depth, 0);
   }
-  Simulation sim(c.materials, opt);
+  return opt;
+}
 
-  // Phase 1: fill.
-  Progress prog;
-  prog.phase = Phase::kFilling;
-  report.Maybe(prog, true);
-  Result<double> top = Fill(c, rng, sim);
-  if (!top.ok()) return top.status();
-  const double wall_top = std::max(c.wall_top > 0 ? c.wall_top : 0.0, top.value() + 2.0 * d);
-  AddWalls(c, wall_top, sim);
-  if (Status s = sim.Prepare(); !s.ok()) return s;
-  const int64_t n = static_cast<int64_t>(sim.particles().size());
-  prog.particles = n;
+// One run of the study: the state the phases share. Each phase reports its
+// progress and returns a Status (kCancelled when the stop flag was raised).
+class StudyRun {
+ public:
+  StudyRun(const StudyConfig& c, const ProgressObserver& observer, const std::atomic<bool>* stop)
+      : c_(c),
+        report_(observer, stop),
+        t_start_(Clock::now()),
+        k_(c.time_scale),
+        d_(internal::MaxDiameter(c)),
+        rng_{c.seed},
+        sim_(c.materials, OptionsFor(c)),
+        t_ref_physical_(c.height / c.baffle_speed) {
+    prog_.time_scale = k_;
+  }
 
-  // Expected work, for the fraction done: settling ~1 s simulated (a guess
+  // The jittered lattice fill below fill_height, the walls, the neighbour grid.
+  Status Fill();
+  // Steps with the baffle fixed until the bed is at rest (settle criterion).
+  Status Settle();
+  // Tags the tracer layer and picks the tracked trajectories; makes the recorder.
+  Status TagTracers();
+  // Moves the baffle down until every tracer has left or the time limit,
+  // observing the bed with the recorder every kCheckEvery steps.
+  Status Discharge();
+  // The result: the recorder's tables, the final particles, the run statistics.
+  StudyResult Summarise();
+
+ private:
+  // Fraction of the whole study done: settling ~1 s simulated (a guess
   // corrected as it goes), discharge over the reference time H / v_b.
-  const double t_ref_physical = c.height / c.baffle_speed;
-  const double settle_guess = std::min(1.0, c.settle_max_time);
-  auto fraction = [&](double settle_t, double physical_t, bool discharging) {
-    const double settle_steps = (discharging ? settle_t : std::max(settle_t, settle_guess)) / sim.dt();
-    const double discharge_steps = t_ref_physical / K / sim.dt();
-    const double done = settle_t / sim.dt() + physical_t / K / sim.dt();
+  double Fraction(double physical_t, bool discharging) const {
+    const double settle_guess = std::min(1.0, c_.settle_max_time);
+    const double settle_steps = (discharging ? settle_t_ : std::max(settle_t_, settle_guess)) / sim_.dt();
+    const double discharge_steps = t_ref_physical_ / k_ / sim_.dt();
+    const double done = settle_t_ / sim_.dt() + physical_t / k_ / sim_.dt();
     return std::min(0.99, done / (settle_steps + discharge_steps));
-  };
+  }
+  // index_of_[id]: the particle's index now (the simulation re-sorts them).
+  void Reindex() {
+    const ParticleStore& p = sim_.particles();
+    for (int64_t i = 0; i < n_; ++i) index_of_[p.id[i]] = static_cast<int32_t>(i);
+  }
 
-  // Phase 2: settle with the baffle fixed.
-  prog.phase = Phase::kSettling;
-  report.Maybe(prog, true);
+  const StudyConfig& c_;
+  Reporter report_;
+  const Clock::time_point t_start_;
+  const double k_;  // time scale K
+  const double d_;  // largest diameter [m]
+  internal::Rng rng_;
+  Simulation sim_;
+  const double t_ref_physical_;  // H / v_b [s]
+  Progress prog_;
+  int64_t n_ = 0;
+  double settle_t_ = 0.0;
+  int64_t settle_steps_ = 0;
+  std::vector<int32_t> index_of_;
+  std::optional<DischargeRecorder> recorder_;
+};
+
+Status StudyRun::Fill() {
+  prog_.phase = Phase::kFilling;
+  report_.Maybe(prog_, true);
+  Result<double> top = FillLattice(c_, rng_, sim_);
+  if (!top.ok()) return top.status();
+  const double wall_top = std::max(c_.wall_top > 0 ? c_.wall_top : 0.0, top.value() + 2.0 * d_);
+  AddWalls(c_, wall_top, sim_);
+  if (Status s = sim_.Prepare(); !s.ok()) return s;
+  n_ = static_cast<int64_t>(sim_.particles().size());
+  prog_.particles = n_;
+  return Status::Ok();
+}
+
+Status StudyRun::Settle() {
+  prog_.phase = Phase::kSettling;
+  report_.Maybe(prog_, true);
   const int64_t check_steps =
-      std::max<int64_t>(1, static_cast<int64_t>(std::lround(c.settle_check_interval / sim.dt())));
-  const double speed_limit = c.settle_speed_fraction * c.baffle_speed * K;
-  double settle_t = 0.0;
+      std::max<int64_t>(1, static_cast<int64_t>(std::lround(c_.settle_check_interval / sim_.dt())));
+  const double speed_limit = c_.settle_speed_fraction * c_.baffle_speed * k_;
   for (;;) {
     for (int64_t k = 0; k < check_steps; k += kCheckEvery) {
-      sim.Step(std::min<int64_t>(kCheckEvery, check_steps - k));
-      if (report.Stopped()) return Status::Cancelled("cancelled while settling");
-      settle_t = sim.time();
-      prog.sim_time = settle_t;
-      prog.step = sim.step_count();
-      prog.fraction = fraction(settle_t, 0.0, false);
-      report.Maybe(prog);
+      sim_.Step(std::min<int64_t>(kCheckEvery, check_steps - k));
+      if (report_.Stopped()) return Status::Cancelled("cancelled while settling");
+      settle_t_ = sim_.time();
+      prog_.sim_time = settle_t_;
+      prog_.step = sim_.step_count();
+      prog_.fraction = Fraction(0.0, false);
+      report_.Maybe(prog_);
     }
-    const double ke = sim.KineticEnergy() / n;
-    const double vmax = sim.MaxSpeed();
-    if (ke < c.settle_ke_per_particle && vmax < speed_limit) break;
-    if (settle_t >= c.settle_max_time) {
+    const double ke = sim_.KineticEnergy() / n_;
+    const double vmax = sim_.MaxSpeed();
+    if (ke < c_.settle_ke_per_particle && vmax < speed_limit) break;
+    if (settle_t_ >= c_.settle_max_time) {
       std::ostringstream o;
-      o << "the bed did not come to rest within settle_max_time = " << c.settle_max_time
-        << " s (kinetic energy " << ke << " J per particle, limit " << c.settle_ke_per_particle
+      o << "the bed did not come to rest within settle_max_time = " << c_.settle_max_time
+        << " s (kinetic energy " << ke << " J per particle, limit " << c_.settle_ke_per_particle
         << "; largest speed " << vmax << " m/s, limit " << speed_limit
         << "): raise settle_max_time or relax the settling thresholds";
       return Status::FailedPrecondition(o.str());
     }
   }
-  const int64_t settle_steps = sim.step_count();
+  settle_steps_ = sim_.step_count();
+  return Status::Ok();
+}
 
-  // Phase 3: tag the tracer layer, and pick the tracked trajectories evenly across the width.
-  ParticleStore& p = sim.particles();
-  std::vector<int64_t> tracer_ids;
-  std::vector<double> tracer_x0;
-  std::vector<int32_t> index_of(n);
-  auto reindex = [&]() {
-    for (int64_t i = 0; i < n; ++i) index_of[p.id[i]] = static_cast<int32_t>(i);
-  };
-  reindex();
-  for (int64_t id = 0; id < n; ++id) {
-    const int32_t i = index_of[id];
-    if (p.x[i][2] >= c.tracer_z0 && p.x[i][2] <= c.tracer_z1 && p.x[i][0] >= 0 && p.x[i][0] <= c.width) {
+Status StudyRun::TagTracers() {
+  ParticleStore& p = sim_.particles();
+  index_of_.assign(n_, 0);
+  Reindex();
+  TracerLayer layer;
+  for (int64_t id = 0; id < n_; ++id) {
+    const int32_t i = index_of_[id];
+    if (p.x[i][2] >= c_.tracer_z0 && p.x[i][2] <= c_.tracer_z1 && p.x[i][0] >= 0 && p.x[i][0] <= c_.width) {
       p.tags[i] |= kTagTracer;
-      tracer_ids.push_back(id);
-      tracer_x0.push_back(p.x[i][0]);
+      layer.ids.push_back(id);
+      layer.x0.push_back(p.x[i][0]);
     }
   }
-  if (tracer_ids.empty()) {
-    return Status::FailedPrecondition("no particle lies in the tracer band z in [" + std::to_string(c.tracer_z0) +
-                                      ", " + std::to_string(c.tracer_z1) +
+  if (layer.ids.empty()) {
+    return Status::FailedPrecondition("no particle lies in the tracer band z in [" + std::to_string(c_.tracer_z0) +
+                                      ", " + std::to_string(c_.tracer_z1) +
                                       "] m after settling: widen the band or raise fill_height");
   }
-  std::vector<int64_t> tracked;
-  if (c.tracked_particles > 0) {
-    std::vector<size_t> order(tracer_ids.size());
+  // The tracked trajectories, evenly across the width.
+  if (c_.tracked_particles > 0) {
+    std::vector<size_t> order(layer.ids.size());
     for (size_t k = 0; k < order.size(); ++k) order[k] = k;
     std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-      return tracer_x0[a] != tracer_x0[b] ? tracer_x0[a] < tracer_x0[b] : tracer_ids[a] < tracer_ids[b];
+      return layer.x0[a] != layer.x0[b] ? layer.x0[a] < layer.x0[b] : layer.ids[a] < layer.ids[b];
     });
-    const size_t m = std::min<size_t>(c.tracked_particles, order.size());
+    const size_t m = std::min<size_t>(c_.tracked_particles, order.size());
     for (size_t k = 0; k < m; ++k) {
-      const int64_t id = tracer_ids[order[(2 * k + 1) * order.size() / (2 * m)]];
-      tracked.push_back(id);
-      p.tags[index_of[id]] |= kTagTracked;
+      const int64_t id = layer.ids[order[(2 * k + 1) * order.size() / (2 * m)]];
+      layer.tracked.push_back(id);
+      p.tags[index_of_[id]] |= kTagTracked;
     }
   }
-  prog.tracers_total = static_cast<int64_t>(tracer_ids.size());
+  prog_.tracers_total = static_cast<int64_t>(layer.ids.size());
+  recorder_.emplace(c_, std::move(layer), p, index_of_, t_ref_physical_, sim_.threads());
+  return Status::Ok();
+}
 
-  // Analyses.
-  const double fz1 = c.field_z1 > c.field_z0 ? c.field_z1 : c.height;
-  const int fnx = std::max(1, static_cast<int>(std::lround(c.width / c.field_dx)));
-  const int fnz = std::max(1, static_cast<int>(std::lround((fz1 - c.field_z0) / c.field_dz)));
-  FieldAccumulator field(fnx, fnz, 0.0, c.field_z0, c.width / fnx, (fz1 - c.field_z0) / fnz, c.depth);
-  AreaAccumulator regions(c.regions, c.depth);
-  AreaAccumulator voids(c.voidage_areas, c.depth);
-  field.set_threads(sim.threads());
-  regions.set_threads(sim.threads());
-  voids.set_threads(sim.threads());
-  std::vector<double> planes = c.flux_planes_z;
-  if (planes.empty()) planes = {0.0, 0.25 * c.height, 0.5 * c.height, 0.75 * c.height};
-  FluxCounter flux(planes);
-  std::vector<double> baffle_layer;  // solid fraction just above the baffle, per sample
-  std::vector<double> patterns = c.pattern_times_physical;
-  if (patterns.empty()) {
-    for (double f : {0.0, 0.25, 0.5, 0.75, 1.0}) patterns.push_back(f * t_ref_physical);
+Status StudyRun::Discharge() {
+  prog_.phase = Phase::kDischarging;
+  report_.Maybe(prog_, true);
+  DischargeRecorder& rec = *recorder_;
+  const double t0 = sim_.time();
+  sim_.SetWallVelocity(kBaffle, Vec3(0, 0, -c_.baffle_speed * k_));
+  while (rec.tracers_out() < rec.tracers_total() && rec.physical_time() < c_.max_physical_time) {
+    sim_.Step(kCheckEvery);
+    if (report_.Stopped()) return Status::Cancelled("cancelled while discharging");
+    Reindex();
+    const double t = sim_.time() - t0;
+    rec.Observe(sim_.particles(), index_of_, t, sim_.walls()[kBaffle].point[2]);
+    prog_.sim_time = t;
+    prog_.physical_time = rec.physical_time();
+    prog_.step = sim_.step_count();
+    prog_.tracers_out = rec.tracers_out();
+    prog_.fraction = Fraction(rec.physical_time(), true);
+    report_.Maybe(prog_);
   }
-  std::sort(patterns.begin(), patterns.end());
-  size_t next_pattern = 0;
+  rec.Finish(sim_.particles(), index_of_);
+  return Status::Ok();
+}
 
+StudyResult StudyRun::Summarise() {
+  prog_.phase = Phase::kAnalysing;
+  report_.Maybe(prog_, true);
   StudyResult out;
-  std::vector<double> exit_time(tracer_ids.size(), std::numeric_limits<double>::quiet_NaN());
-  std::vector<double> z_prev(n), z_now(n), volume(n);
-  for (int64_t id = 0; id < n; ++id) {
-    const int32_t i = index_of[id];
-    z_prev[id] = p.x[i][2];
-    volume[id] = 4.0 / 3.0 * M_PI * std::pow(p.radius[i], 3);
-  }
-  std::vector<Trajectory> traj(tracked.size());
-  for (size_t k = 0; k < tracked.size(); ++k) traj[k].id = tracked[k];
-
-  auto record_pattern = [&](double physical) {
-    PatternSnapshot snap;
-    snap.physical_time = physical;
-    for (int64_t id : tracer_ids) {
-      snap.ids.push_back(id);
-      snap.positions.push_back(p.x[index_of[id]]);
-    }
-    out.patterns.push_back(std::move(snap));
-  };
-
-  // Phase 4: discharge.
-  prog.phase = Phase::kDischarging;
-  report.Maybe(prog, true);
-  const double t0 = sim.time();
-  sim.SetWallVelocity(kBaffle, Vec3(0, 0, -c.baffle_speed * K));
-  const double sample_dt = c.sample_interval_physical / K;
-  const double avg_t0 = c.average_start_fraction * t_ref_physical;
-  const double avg_t1 = c.average_end_fraction * t_ref_physical;
-  double next_sample = 0.0, flux_time = 0.0, t_prev = 0.0;
-  int64_t out_count = 0;
-  double physical = 0.0;
-  while (out_count < static_cast<int64_t>(tracer_ids.size()) && physical < c.max_physical_time) {
-    sim.Step(kCheckEvery);
-    if (report.Stopped()) return Status::Cancelled("cancelled while discharging");
-    reindex();
-    const double t = sim.time() - t0;
-    physical = t * K;
-    // Tracers crossing the outlet z = 0, time interpolated between checks.
-    for (size_t k = 0; k < tracer_ids.size(); ++k) {
-      if (!std::isnan(exit_time[k])) continue;
-      const int32_t i = index_of[tracer_ids[k]];
-      const double z = p.x[i][2], zp = z_prev[tracer_ids[k]];
-      if (z < 0.0) {
-        const double f = zp > z ? zp / (zp - z) : 1.0;
-        exit_time[k] = (t_prev + f * (t - t_prev)) * K;
-        p.tags[i] |= kTagLeft;
-        ++out_count;
-      }
-    }
-    for (int64_t id = 0; id < n; ++id) z_now[id] = p.x[index_of[id]][2];
-    const bool averaging = physical >= avg_t0 && physical <= avg_t1;
-    if (averaging) {
-      flux.Crossings(z_prev, z_now, volume);
-      flux_time += (t - t_prev) * K;
-    }
-    z_prev.swap(z_now);
-    t_prev = t;
-    while (next_pattern < patterns.size() && physical >= patterns[next_pattern]) {
-      record_pattern(physical);
-      ++next_pattern;
-    }
-    if (t >= next_sample) {
-      next_sample += sample_dt;
-      for (Trajectory& tr : traj) {
-        tr.physical_time.push_back(physical);
-        tr.positions.push_back(p.x[index_of[tr.id]]);
-      }
-      if (averaging) {
-        field.Sample(p, 1.0 / K);
-        regions.Sample(p, 1.0 / K);
-        voids.Sample(p, 1.0 / K);
-        const double zb = sim.walls()[kBaffle].point[2];
-        const Rect layer{0.0, c.width, zb + 2.0 * d, zb + 6.0 * d};
-        double v = 0.0;
-        for (int64_t i = 0; i < n; ++i) v += SphereRectVolume(p.x[i], p.radius[i], layer);
-        baffle_layer.push_back(v / (c.width * 4.0 * d * c.depth));
-      }
-    }
-    prog.sim_time = t;
-    prog.physical_time = physical;
-    prog.step = sim.step_count();
-    prog.tracers_out = out_count;
-    prog.fraction = fraction(settle_t, physical, true);
-    report.Maybe(prog);
-  }
-  if (next_pattern < patterns.size() || out.patterns.empty() ||
-      out.patterns.back().physical_time < physical) {
-    record_pattern(physical);
-  }
-
-  // Phase 5: analyses.
-  prog.phase = Phase::kAnalysing;
-  report.Maybe(prog, true);
-  out.tracers_total = static_cast<int64_t>(tracer_ids.size());
-  out.tracers_out = out_count;
-  double sum = 0.0;
-  for (double e : exit_time) sum += std::isnan(e) ? 0.0 : e;
-  out.mean_residence_time = out_count > 0 ? sum / out_count : std::numeric_limits<double>::quiet_NaN();
-  for (size_t k = 0; k < tracer_ids.size(); ++k) {
-    out.tracers.push_back({tracer_ids[k], tracer_x0[k], exit_time[k], exit_time[k] / out.mean_residence_time});
-  }
-  const std::vector<double> edges = c.rt_bin_edges.size() >= 2 ? c.rt_bin_edges : AutomaticBins(c);
-  out.rt_profile = RtProfile(out.tracers, edges, c.rt_bin_edges.size() >= 2 ? c.rt_bin_labels
-                                                                          : std::vector<std::string>{});
-  out.field = field.Finish(c.slow_cell_threshold);
-  out.regions = regions.Velocities();
-  out.voidages = voids.Voidages();
-  double phi_b = 0.0;
-  for (double f : baffle_layer) phi_b += f;
-  phi_b = baffle_layer.empty() ? 0.0 : phi_b / baffle_layer.size();
-  const double expected = c.baffle_speed * c.width * c.depth * phi_b;
-  for (size_t k = 0; k < planes.size(); ++k) {
-    FluxCheck fc;
-    fc.z = planes[k];
-    fc.measured = flux_time > 0 ? flux.volume()[k] / flux_time : 0.0;
-    fc.expected = expected;
-    fc.relative_error = expected > 0 ? fc.measured / expected - 1.0 : 0.0;
-    out.flux.push_back(fc);
-  }
-  out.trajectories = std::move(traj);
+  recorder_->Summarise(&out);
+  const ParticleStore& p = sim_.particles();
   FinalParticles& fp = out.final_state;
-  for (int64_t id = 0; id < n; ++id) {
-    const int32_t i = index_of[id];
+  for (int64_t id = 0; id < n_; ++id) {
+    const int32_t i = index_of_[id];
     fp.id.push_back(id);
     fp.position.push_back(p.x[i]);
-    fp.velocity.push_back(p.v[i] / K);
+    fp.velocity.push_back(p.v[i] / k_);
     fp.radius.push_back(p.radius[i]);
     fp.tags.push_back(p.tags[i]);
   }
   RunStatistics& st = out.stats;
-  st.particles = n;
-  st.steps = sim.step_count();
-  st.settle_steps = settle_steps;
-  st.discharge_steps = sim.step_count() - settle_steps;
-  st.dt = sim.dt();
-  st.rayleigh_time = sim.rayleigh_time();
-  st.time_scale = K;
-  st.settle_time = settle_t;
-  st.discharge_physical_time = physical;
-  st.wall_seconds = Seconds(t_start, Clock::now());
-  st.particle_steps_per_second = st.wall_seconds > 0 ? double(st.steps) * n / st.wall_seconds : 0.0;
-  st.threads = sim.threads();
+  st.particles = n_;
+  st.steps = sim_.step_count();
+  st.settle_steps = settle_steps_;
+  st.discharge_steps = sim_.step_count() - settle_steps_;
+  st.dt = sim_.dt();
+  st.rayleigh_time = sim_.rayleigh_time();
+  st.time_scale = k_;
+  st.settle_time = settle_t_;
+  st.discharge_physical_time = recorder_->physical_time();
+  st.wall_seconds = Seconds(t_start_, Clock::now());
+  st.particle_steps_per_second = st.wall_seconds > 0 ? double(st.steps) * n_ / st.wall_seconds : 0.0;
+  st.threads = sim_.threads();
   st.engine_version = EngineVersion();
-  prog.phase = Phase::kAnalysing;
-  prog.fraction = 1.0;
-  report.Maybe(prog, true);
+  prog_.phase = Phase::kAnalysing;
+  prog_.fraction = 1.0;
+  report_.Maybe(prog_, true);
   return out;
+}
+
+}  // namespace
+
+Result<StudyResult> RunStudy(const StudyConfig& c, const ProgressObserver& observer,
+                             const std::atomic<bool>* stop) {
+  if (std::vector<std::string> errors = CheckStudyConfig(c); !errors.empty()) return Join(errors);
+  StudyRun run(c, observer, stop);
+  if (Status s = run.Fill(); !s.ok()) return s;
+  if (Status s = run.Settle(); !s.ok()) return s;
+  if (Status s = run.TagTracers(); !s.ok()) return s;
+  if (Status s = run.Discharge(); !s.ok()) return s;
+  return run.Summarise();
 }
 
 }  // namespace hxdem

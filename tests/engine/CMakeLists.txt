@@ -34,13 +34,13 @@ target_compile_definitions(engine_purity_test PRIVATE HXDEM_SOURCE_DIR="${HXDEM_
 # The study: its analyses and geometry (analysis.cc, study_geometry.cc)
 # against hand-built configurations with known answers (milliseconds each),
 # and its phases end to end (study.cc).
-foreach(name analysis_test study_geometry_test study_phases_test)
+foreach(name analysis_test discharge_recorder_test study_geometry_test study_phases_test)
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE hxdem_engine GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${HXDEM_WARNINGS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endforeach()
-foreach(name analysis_test study_geometry_test)
+foreach(name analysis_test discharge_recorder_test study_geometry_test)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30
                        PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" LABELS engine)
 endforeach()

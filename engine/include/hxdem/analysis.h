@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hxdem/particles.h"
@@ -38,6 +39,18 @@ class FieldAccumulator {
   int64_t samples() const { return samples_; }
   void set_threads(int n) { threads_ = n; }  // OpenMP threads for Sample (0: all)
 
+  // The running sums, plain data (a checkpoint saves and restores them).
+  struct Sums {
+    std::vector<double> m, mvx, mvz, vol;
+    int64_t samples = 0;
+  };
+  Sums sums() const { return {m_, mvx_, mvz_, vol_, samples_}; }
+  // REQUIRES: `s` came from sums() of an accumulator on the same grid.
+  void set_sums(Sums s) {
+    m_ = std::move(s.m), mvx_ = std::move(s.mvx), mvz_ = std::move(s.mvz), vol_ = std::move(s.vol);
+    samples_ = s.samples;
+  }
+
  private:
   int threads_ = 0;
   int nx_, nz_;
@@ -58,6 +71,17 @@ class AreaAccumulator {
   std::vector<VoidageResult> Voidages() const;
   const std::vector<NamedArea>& areas() const { return areas_; }
   void set_threads(int n) { threads_ = n; }  // OpenMP threads for Sample (0: all)
+
+  // The running sums, plain data (a checkpoint saves and restores them).
+  struct Sums {
+    std::vector<double> m, mvx, mvz;
+    std::vector<std::vector<double>> solid;  // per area, per sample
+  };
+  Sums sums() const { return {m_, mvx_, mvz_, solid_}; }
+  // REQUIRES: `s` came from sums() of an accumulator over the same areas.
+  void set_sums(Sums s) {
+    m_ = std::move(s.m), mvx_ = std::move(s.mvx), mvz_ = std::move(s.mvz), solid_ = std::move(s.solid);
+  }
 
  private:
   int threads_ = 0;
@@ -84,6 +108,8 @@ class FluxCounter {
                  const std::vector<double>& volume);
   const std::vector<double>& planes() const { return z_; }
   const std::vector<double>& volume() const { return volume_; }
+  // REQUIRES: one volume per plane (a checkpoint restores volume()).
+  void set_volume(std::vector<double> v) { volume_ = std::move(v); }
 
  private:
   std::vector<double> z_;

@@ -134,6 +134,7 @@ struct Progress {
   int64_t particles = 0;
   int64_t tracers_out = 0;
   int64_t tracers_total = 0;
+  double time_scale = 1.0;      // K of the study: physical_time = sim_time x K in discharge
 };
 
 // Called from the simulation thread at most every ~0.2 s of wall time.

@@ -1,0 +1,195 @@
+#include "hxdem/discharge_recorder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+
+#include "hxdem/common/bed_formulas.h"
+#include "study_internal.h"
+
+namespace hxdem {
+namespace {
+
+FieldAccumulator MakeField(const StudyConfig& c) {
+  const double fz1 = c.field_z1 > c.field_z0 ? c.field_z1 : c.height;
+  const int fnx = std::max(1, static_cast<int>(std::lround(c.width / c.field_dx)));
+  const int fnz = std::max(1, static_cast<int>(std::lround((fz1 - c.field_z0) / c.field_dz)));
+  return FieldAccumulator(fnx, fnz, 0.0, c.field_z0, c.width / fnx, (fz1 - c.field_z0) / fnz, c.depth);
+}
+
+std::vector<double> FluxPlanes(const StudyConfig& c) {
+  std::vector<double> planes = c.flux_planes_z;
+  if (planes.empty()) planes = {0.0, 0.25 * c.height, 0.5 * c.height, 0.75 * c.height};
+  return planes;
+}
+
+std::vector<double> PatternTimes(const StudyConfig& c, double t_ref_physical) {
+  std::vector<double> patterns = c.pattern_times_physical;
+  if (patterns.empty()) {
+    for (double f : {0.0, 0.25, 0.5, 0.75, 1.0}) patterns.push_back(f * t_ref_physical);
+  }
+  std::sort(patterns.begin(), patterns.end());
+  return patterns;
+}
+
+std::vector<double> AutomaticBins(const StudyConfig& c) {
+  const double d = internal::MaxDiameter(c);
+  const int n = std::max(1, static_cast<int>(std::floor(c.width / std::max(2.0 * d, c.width / 30.0))));
+  std::vector<double> e;
+  for (int k = 0; k <= n; ++k) e.push_back(c.width * k / n);
+  return e;
+}
+
+}  // namespace
+
+DischargeRecorder::DischargeRecorder(const StudyConfig& c, TracerLayer layer, const ParticleStore& p,
+                                     const std::vector<int32_t>& index_of, double t_ref_physical,
+                                     int threads)
+    : c_(c),
+      layer_(std::move(layer)),
+      k_(c.time_scale),
+      d_(internal::MaxDiameter(c)),
+      sample_dt_(c.sample_interval_physical / c.time_scale),
+      avg_t0_(c.average_start_fraction * t_ref_physical),
+      avg_t1_(c.average_end_fraction * t_ref_physical),
+      pattern_times_(PatternTimes(c, t_ref_physical)),
+      field_(MakeField(c)),
+      regions_(c.regions, c.depth),
+      voids_(c.voidage_areas, c.depth),
+      flux_(FluxPlanes(c)) {
+  field_.set_threads(threads);
+  regions_.set_threads(threads);
+  voids_.set_threads(threads);
+  const int64_t n = static_cast<int64_t>(p.size());
+  s_.exit_time.assign(layer_.ids.size(), std::numeric_limits<double>::quiet_NaN());
+  s_.z_prev.resize(n);
+  z_now_.resize(n);
+  volume_.resize(n);
+  for (int64_t id = 0; id < n; ++id) {
+    const int32_t i = index_of[id];
+    s_.z_prev[id] = p.x[i][2];
+    volume_[id] = bed::SphereVolumeOfRadius(p.radius[i]);
+  }
+  s_.trajectories.resize(layer_.tracked.size());
+  for (size_t k = 0; k < layer_.tracked.size(); ++k) s_.trajectories[k].id = layer_.tracked[k];
+}
+
+void DischargeRecorder::RecordPattern(const ParticleStore& p, const std::vector<int32_t>& index_of) {
+  PatternSnapshot snap;
+  snap.physical_time = s_.physical;
+  for (int64_t id : layer_.ids) {
+    snap.ids.push_back(id);
+    snap.positions.push_back(p.x[index_of[id]]);
+  }
+  s_.patterns.push_back(std::move(snap));
+}
+
+void DischargeRecorder::Observe(ParticleStore& p, const std::vector<int32_t>& index_of, double t,
+                                double baffle_z) {
+  const double K = k_;
+  const double physical = t * K;
+  s_.physical = physical;
+  // Tracers crossing the outlet z = 0, time interpolated between observations.
+  for (size_t k = 0; k < layer_.ids.size(); ++k) {
+    if (!std::isnan(s_.exit_time[k])) continue;
+    const int32_t i = index_of[layer_.ids[k]];
+    const double z = p.x[i][2], zp = s_.z_prev[layer_.ids[k]];
+    if (z < 0.0) {
+      const double f = zp > z ? zp / (zp - z) : 1.0;
+      s_.exit_time[k] = (s_.t_prev + f * (t - s_.t_prev)) * K;
+      p.tags[i] |= kTagLeft;
+      ++s_.tracers_out;
+    }
+  }
+  const int64_t n = static_cast<int64_t>(p.size());
+  for (int64_t id = 0; id < n; ++id) z_now_[id] = p.x[index_of[id]][2];
+  const bool averaging = physical >= avg_t0_ && physical <= avg_t1_;
+  if (averaging) {
+    flux_.Crossings(s_.z_prev, z_now_, volume_);
+    s_.flux_time += (t - s_.t_prev) * K;
+  }
+  s_.z_prev.swap(z_now_);
+  s_.t_prev = t;
+  while (s_.next_pattern < pattern_times_.size() && physical >= pattern_times_[s_.next_pattern]) {
+    RecordPattern(p, index_of);
+    ++s_.next_pattern;
+  }
+  if (t >= s_.next_sample) {
+    s_.next_sample += sample_dt_;
+    for (Trajectory& tr : s_.trajectories) {
+      tr.physical_time.push_back(physical);
+      tr.positions.push_back(p.x[index_of[tr.id]]);
+    }
+    if (averaging) {
+      field_.Sample(p, 1.0 / K);
+      regions_.Sample(p, 1.0 / K);
+      voids_.Sample(p, 1.0 / K);
+      const Rect layer{0.0, c_.width, baffle_z + 2.0 * d_, baffle_z + 6.0 * d_};
+      double v = 0.0;
+      for (int64_t i = 0; i < n; ++i) v += SphereRectVolume(p.x[i], p.radius[i], layer);
+      s_.baffle_layer.push_back(v / (c_.width * 4.0 * d_ * c_.depth));
+    }
+  }
+}
+
+void DischargeRecorder::Finish(const ParticleStore& p, const std::vector<int32_t>& index_of) {
+  if (s_.next_pattern < pattern_times_.size() || s_.patterns.empty() ||
+      s_.patterns.back().physical_time < s_.physical) {
+    RecordPattern(p, index_of);
+  }
+}
+
+void DischargeRecorder::Summarise(StudyResult* out) const {
+  const StudyConfig& c = c_;
+  out->tracers_total = tracers_total();
+  out->tracers_out = s_.tracers_out;
+  double sum = 0.0;
+  for (double e : s_.exit_time) sum += std::isnan(e) ? 0.0 : e;
+  out->mean_residence_time =
+      s_.tracers_out > 0 ? sum / s_.tracers_out : std::numeric_limits<double>::quiet_NaN();
+  for (size_t k = 0; k < layer_.ids.size(); ++k) {
+    out->tracers.push_back(
+        {layer_.ids[k], layer_.x0[k], s_.exit_time[k], s_.exit_time[k] / out->mean_residence_time});
+  }
+  const bool bins_given = c.rt_bin_edges.size() >= 2;
+  out->rt_profile = RtProfile(out->tracers, bins_given ? c.rt_bin_edges : AutomaticBins(c),
+                              bins_given ? c.rt_bin_labels : std::vector<std::string>{});
+  out->field = field_.Finish(c.slow_cell_threshold);
+  out->regions = regions_.Velocities();
+  out->voidages = voids_.Voidages();
+  double phi_b = 0.0;
+  for (double f : s_.baffle_layer) phi_b += f;
+  phi_b = s_.baffle_layer.empty() ? 0.0 : phi_b / s_.baffle_layer.size();
+  const double expected = c.baffle_speed * c.width * c.depth * phi_b;
+  for (size_t k = 0; k < flux_.planes().size(); ++k) {
+    FluxCheck fc;
+    fc.z = flux_.planes()[k];
+    fc.measured = s_.flux_time > 0 ? flux_.volume()[k] / s_.flux_time : 0.0;
+    fc.expected = expected;
+    fc.relative_error = expected > 0 ? fc.measured / expected - 1.0 : 0.0;
+    out->flux.push_back(fc);
+  }
+  out->patterns = s_.patterns;
+  out->trajectories = s_.trajectories;
+}
+
+DischargeRecorder::State DischargeRecorder::state() const {
+  State s = s_;
+  s.field = field_.sums();
+  s.regions = regions_.sums();
+  s.voidages = voids_.sums();
+  s.flux_volume = flux_.volume();
+  return s;
+}
+
+void DischargeRecorder::set_state(State s) {
+  field_.set_sums(std::move(s.field));
+  regions_.set_sums(std::move(s.regions));
+  voids_.set_sums(std::move(s.voidages));
+  flux_.set_volume(std::move(s.flux_volume));
+  s_ = std::move(s);
+}
+
+}  // namespace hxdem
