@@ -4,6 +4,7 @@ add_executable(hxdem-bench
   main.cc
   bench_flags.cc
   slab_bed.cc
+  bed_file.cc
 )
 target_link_libraries(hxdem-bench PRIVATE hxdem_engine)
 target_compile_options(hxdem-bench PRIVATE ${HXDEM_WARNINGS})

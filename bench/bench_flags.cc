@@ -1,6 +1,7 @@
 #include "bench_flags.h"
 
 #include <charconv>
+#include <cmath>
 #include <cstdlib>
 #include <string_view>
 
@@ -19,12 +20,12 @@ Status ParseInt(std::string_view flag, std::string_view text, int64_t min, int64
   return Status::Ok();
 }
 
-Status ParseSeconds(std::string_view flag, std::string_view text, double* out) {
+Status ParsePositive(std::string_view flag, std::string_view text, const char* what, double* out) {
   const std::string s(text);
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || end != s.c_str() + s.size() || !(v > 0.0)) {
-    return Status::InvalidArgument(std::string(flag) + ": expected a time > 0 in seconds, got '" + s + "'");
+  if (s.empty() || end != s.c_str() + s.size() || !(v > 0.0) || !std::isfinite(v)) {
+    return Status::InvalidArgument(std::string(flag) + ": expected " + what + " > 0, got '" + s + "'");
   }
   *out = v;
   return Status::Ok();
@@ -46,17 +47,26 @@ Status ParseSizes(std::string_view text, std::vector<int64_t>* out) {
 }  // namespace
 
 std::string BenchUsage() {
-  return "usage: hxdem-bench [--quick] [--steps N] [--sizes N1,N2,...] [--threads N]\n"
-         "                   [--repeats N] [--base N] [--settle S]\n"
+  return "usage: hxdem-bench [--quick] [--steps N] [--sizes N1,N2,...] [--tile N] [--threads N]\n"
+         "                   [--repeats N] [--base N] [--settle-max S] [--rest-speed V] [--rest-ke J]\n"
+         "                   [--dt S] [--bed FILE]\n"
          "  --steps N         timed steps per repetition (default 2000)\n"
-         "  --sizes list      particle counts of the scaling sweep (default 5000,20000,80000;\n"
-         "                    empty to skip)\n"
+         "  --sizes list      particle counts of the scaling sweep, multiples of --tile\n"
+         "                    (default 5000,20000,80000,320000; empty to skip)\n"
+         "  --tile N          the sweep's beds are copies of one settled bed of N spheres\n"
+         "                    along the periodic depth (default 5000)\n"
          "  --threads N       thread count of the 'all threads' figures (default: all cores)\n"
          "  --repeats N       timings per figure, median quoted (default 3)\n"
          "  --base N          particles in the reference bed (default 12000)\n"
-         "  --settle S        settling time simulated for every bed [s] (default 0.3)\n"
-         "  --quick           smoke run: 3000 particles, sizes 1500,6000, 200 steps, 1 repeat,\n"
-         "                    0.08 s settling\n";
+         "  --settle-max S    settle each bed until at rest, for at most S s simulated (default 4)\n"
+         "  --rest-speed V    at rest: every sphere slower than V m/s (default 0.01)\n"
+         "  --rest-ke J       at rest: kinetic energy below J joule per sphere (default 1e-7)\n"
+         "  --dt S            time step of the timed runs [s] (default 2e-5)\n"
+         "  --bed FILE        time the bed in FILE instead (lines 'id x y z radius', SI; the\n"
+         "                    12,000-sphere slab of bench/vs_liggghts.sh): --steps steps on\n"
+         "                    exactly --threads threads, --repeats times from the bed as read\n"
+         "  --quick           smoke run: 3000 particles, tile 1500, sizes 1500,6000, 200 steps,\n"
+         "                    1 repeat\n";
 }
 
 Result<BenchFlags> ParseBenchFlags(int argc, const char* const* argv) {
@@ -67,9 +77,9 @@ Result<BenchFlags> ParseBenchFlags(int argc, const char* const* argv) {
       f.quick = true;
       f.base_particles = 3000;
       f.sizes = {1500, 6000};
+      f.tile = 1500;
       f.steps = 200;
       f.repeats = 1;
-      f.settle_s = 0.08;
     }
   }
   for (int i = 1; i < argc; ++i) {
@@ -97,12 +107,29 @@ Result<BenchFlags> ParseBenchFlags(int argc, const char* const* argv) {
       f.repeats = static_cast<int>(n);
     } else if (a == "--base") {
       s = ParseInt(a, v, 100, &f.base_particles);
-    } else if (a == "--settle") {
-      s = ParseSeconds(a, v, &f.settle_s);
+    } else if (a == "--tile") {
+      s = ParseInt(a, v, 100, &f.tile);
+    } else if (a == "--settle-max") {
+      s = ParsePositive(a, v, "a time in seconds", &f.settle_max_s);
+    } else if (a == "--rest-speed") {
+      s = ParsePositive(a, v, "a speed in m/s", &f.rest_speed);
+    } else if (a == "--rest-ke") {
+      s = ParsePositive(a, v, "an energy in J", &f.rest_ke);
+    } else if (a == "--dt") {
+      s = ParsePositive(a, v, "a time step in seconds", &f.dt);
+    } else if (a == "--bed") {
+      f.bed = std::string(v);
+      if (f.bed.empty()) s = Status::InvalidArgument("--bed: expected a file name");
     } else {
       return Status::InvalidArgument(std::string(a) + ": unknown flag\n" + BenchUsage());
     }
     if (!s.ok()) return s;
+  }
+  for (int64_t n : f.sizes) {
+    if (n % f.tile != 0) {
+      return Status::InvalidArgument("--sizes: " + std::to_string(n) + " is not a multiple of the tile (" +
+                                     std::to_string(f.tile) + " spheres): change --sizes or --tile");
+    }
   }
   return f;
 }

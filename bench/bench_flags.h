@@ -11,20 +11,25 @@ namespace hxdem::bench {
 
 struct BenchFlags {
   int64_t base_particles = 12000;  // the reference bed (3.0 m x 0.2 m slab)
-  std::vector<int64_t> sizes = {5000, 20000, 80000};  // scaling sweep
+  std::vector<int64_t> sizes = {5000, 20000, 80000, 320000};  // scaling sweep
+  int64_t tile = 5000;             // sweep beds are copies of this settled bed
   int64_t steps = 2000;            // timed steps per repetition
   int repeats = 3;                 // timings per figure; the median is quoted
   int threads = 0;                 // "all threads" count; 0: omp_get_num_procs()
-  double settle_s = 0.3;           // settling time simulated, every bed [s]
+  double settle_max_s = 4.0;       // give up settling after this simulated time [s]
+  double rest_speed = 0.01;        // at rest: every sphere slower than this [m/s]
+  double rest_ke = 1e-7;           // at rest: kinetic energy per sphere below this [J]
   double settle_dt_fraction = 0.2; // of the Rayleigh time, while settling
   double dt = 2e-5;                // timing time step [s]
+  std::string bed;                 // --bed: time this bed file instead
   bool quick = false;
   bool help = false;
 };
 
-// Parses --steps N, --sizes a,b,c, --threads N, --repeats N, --base N,
-// --settle S, --quick, --help. --quick replaces the defaults
-// by a small smoke run (under a minute); explicit flags still apply after it.
+// Parses --steps N, --sizes a,b,c, --tile N, --threads N, --repeats N,
+// --base N, --settle-max S, --rest-speed V, --rest-ke J, --dt S, --bed FILE,
+// --quick, --help. --quick replaces the defaults by a small smoke run (under
+// a minute); explicit flags still apply after it.
 Result<BenchFlags> ParseBenchFlags(int argc, const char* const* argv);
 
 std::string BenchUsage();

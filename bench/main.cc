@@ -1,35 +1,38 @@
 // hxdem-bench: throughput of the DEM engine on a settled paper-case bed.
 //
-// 1. Settle a 12,000-sphere slab (3.0 m x 0.2 m, periodic depth) once, at a
-//    larger time step (0.2 Rayleigh time) than the timed runs.
+// 1. Settle a 12,000-sphere slab (3.0 m x 0.2 m, periodic depth) until it is
+//    at rest (every sphere slower than --rest-speed, kinetic energy below
+//    --rest-ke per sphere), at a larger time step (0.2 Rayleigh time) than the
+//    timed runs.
 // 2. Time `steps` steps at dt = 2e-5 s on one thread and on all threads,
 //    restoring the settled state before each of `repeats` repetitions; quote
 //    the median.
-// 3. Repeat for the sweep sizes (slab width scaled with N, same height) on all
-//    threads and report each cost per particle-step as a ratio to the base
-//    bed's: a linear-cost engine stays within +-30%.
-// Prints figures only; exit status 0 unless a setup step fails (2 for bad
-// flags).
+// 3. Scaling: settle one tile bed (--tile spheres, same height), make each
+//    sweep size from copies of it along the periodic depth (exactly at rest,
+//    histories carried), time it on all threads and report its cost per
+//    particle-step as a ratio to the base bed's: a linear-cost engine stays
+//    within +-30%.
+// With --bed FILE it instead times a bed read from a file (the LIGGGHTS-settled
+// bed of bench/vs_liggghts.sh, which compares the two codes side by side).
+// Prints figures only (no reference figures from elsewhere: ratios against
+// another code are measured by vs_liggghts.sh); exit status 0 unless a setup
+// step fails (2 for bad flags).
 #include <omp.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <vector>
 
+#include "bed_file.h"
 #include "bench_flags.h"
 #include "slab_bed.h"
 
 namespace hxdem::bench {
 namespace {
 
-// Reference throughputs [particle-steps/s] for this bed (the project's brief:
-// LIGGGHTS-PUBLIC on the same 2-core machine) and the targets.
-constexpr double kLigggtsOneCore = 3.9e6;
-constexpr double kLigggtsBoth = 8.5e6;
-constexpr double kTargetPerCore = 8e6;
-constexpr double kTargetBoth = 1.6e7;
 constexpr double kLinearTolerance = 0.30;
 
 struct Timing {
@@ -82,28 +85,86 @@ Result<Timing> TimeBed(const SlabSpec& spec, const SimulationState& settled, con
   return t;
 }
 
-Result<SettledBed> Settle(const SlabSpec& spec, const BenchFlags& flags, int threads) {
-  Result<SettledBed> bed = SettleSlab(spec, flags.settle_s, flags.settle_dt_fraction, threads);
-  if (!bed.ok()) return bed;
-  std::printf("settled %7lld particles (%.2f m slab): %lld steps of %.3g s = %.3f s simulated in %.1f s wall; "
-              "KE %.3g J, max speed %.3f m/s\n",
-              static_cast<long long>(spec.particles), spec.width(), static_cast<long long>(bed->steps),
-              bed->dt, bed->simulated_s, bed->wall_s, bed->kinetic_energy, bed->max_speed);
+RestCriterion Rest(const BenchFlags& flags) {
+  RestCriterion rest;
+  rest.max_speed = flags.rest_speed;
+  rest.kinetic_energy_per_particle = flags.rest_ke;
+  rest.max_simulated_s = flags.settle_max_s;
+  return rest;
+}
+
+void PrintSettled(const SlabSpec& spec, const SettledBed& bed) {
+  std::printf("settled %7lld particles (%.2f m x %.2f m slab) to rest: %lld steps of %.3g s = %.3f s simulated "
+              "in %.1f s wall; KE %.3g J (%.2g J/particle), max speed %.3g m/s\n",
+              static_cast<long long>(spec.particles), spec.width(), spec.depth, static_cast<long long>(bed.steps),
+              bed.dt, bed.simulated_s, bed.wall_s, bed.kinetic_energy,
+              bed.kinetic_energy / static_cast<double>(spec.particles), bed.max_speed);
   std::fflush(stdout);
+}
+
+Result<SettledBed> Settle(const SlabSpec& spec, const BenchFlags& flags, int threads) {
+  Result<SettledBed> bed = SettleSlab(spec, Rest(flags), flags.settle_dt_fraction, threads);
+  if (bed.ok()) PrintSettled(spec, bed.value());
   return bed;
+}
+
+// --bed FILE: the bed as read (at rest, no history), timed `repeats` times.
+int RunBed(const BenchFlags& flags) {
+  Result<std::vector<Sphere>> spheres = ReadBedFile(flags.bed);
+  if (!spheres.ok()) {
+    std::fprintf(stderr, "hxdem-bench: %s\n", spheres.status().message().c_str());
+    return 1;
+  }
+  SlabSpec spec;
+  spec.particles = static_cast<int64_t>(spheres->size());
+  Result<SimulationState> state = StateFromSpheres(spec, spheres.value());
+  if (!state.ok()) {
+    std::fprintf(stderr, "hxdem-bench: %s: %s\n", flags.bed.c_str(), state.status().message().c_str());
+    return 1;
+  }
+  const int threads = flags.threads > 0 ? flags.threads : omp_get_num_procs();
+  Result<std::unique_ptr<Simulation>> made = RestoredSlab(spec, state.value(), flags.dt, threads);
+  if (!made.ok()) {
+    std::fprintf(stderr, "hxdem-bench: %s: %s\n", flags.bed.c_str(), made.status().message().c_str());
+    return 1;
+  }
+  Simulation& sim = *made.value();
+  std::vector<double> runs;
+  int64_t builds = 0;
+  for (int r = 0; r < flags.repeats; ++r) {
+    if (Status s = sim.RestoreState(state.value()); !s.ok()) {
+      std::fprintf(stderr, "hxdem-bench: %s\n", s.message().c_str());
+      return 1;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    sim.Step(flags.steps);
+    runs.push_back(Seconds(t0));
+    builds = sim.stats().neighbour_builds;
+  }
+  const double ps = static_cast<double>(spec.particles) * static_cast<double>(flags.steps);
+  const double median = Median(runs);
+  const SimulationStats st = sim.stats();
+  std::printf("bed: file=%s particles=%lld threads=%d steps=%lld dt=%.3g repeats=%d seconds=%.4f "
+              "particle_steps_per_s=%.6g builds=%lld contacts_per_particle=%.3f max_speed=%.3g\n",
+              flags.bed.c_str(), static_cast<long long>(spec.particles), sim.threads(),
+              static_cast<long long>(flags.steps), sim.dt(), flags.repeats, median, ps / median,
+              static_cast<long long>(builds),
+              2.0 * static_cast<double>(st.active_contacts) / static_cast<double>(spec.particles), sim.MaxSpeed());
+  return 0;
 }
 
 void PrintTiming(const Timing& t, const BenchFlags& flags) {
   std::printf("  %7lld particles, %2d thread(s): %.3g particle-steps/s, %.1f ns/particle-step "
               "(median of %d x %lld steps: %.2f s), %lld neighbour builds, %.2f contacts/particle, "
-              "%.2f list pairs/particle\n",
+              "%.2f list pairs/particle, %.0f bytes/particle\n",
               static_cast<long long>(t.particles), t.threads, t.particle_steps_per_s, t.ns_per_particle_step,
               flags.repeats, static_cast<long long>(flags.steps), t.median_s, static_cast<long long>(t.builds),
-              t.coordination, t.list_entries);
+              t.coordination, t.list_entries, t.bytes_per_particle);
   std::fflush(stdout);
 }
 
 int Run(const BenchFlags& flags) {
+  if (!flags.bed.empty()) return RunBed(flags);
   const auto start = std::chrono::steady_clock::now();
   const int all = flags.threads > 0 ? flags.threads : omp_get_num_procs();
   std::printf("hxdem-bench%s: paper-case bed, d = 40 mm, periodic depth 0.2 m, dt = %.3g s, "
@@ -131,34 +192,38 @@ int Run(const BenchFlags& flags) {
   const Timing& one = base_timings.front();
   const Timing& both = base_timings.back();
   std::printf("  memory: %.0f bytes/particle (engine particles + lists)\n", both.bytes_per_particle);
-  std::printf("reference: LIGGGHTS-PUBLIC ~%.2g particle-steps/s on 1 core, %.2g on both; target %.2g per "
-              "core, %.2g on both\n",
-              kLigggtsOneCore, kLigggtsBoth, kTargetPerCore, kTargetBoth);
-  std::printf("hxdem: %.3g on 1 thread (%.2fx LIGGGHTS, %.0f%% of target)", one.particle_steps_per_s,
-              one.particle_steps_per_s / kLigggtsOneCore, 100.0 * one.particle_steps_per_s / kTargetPerCore);
+  std::printf("hxdem: %.3g particle-steps/s on 1 thread", one.particle_steps_per_s);
   if (base_timings.size() > 1) {
-    std::printf("; %.3g on %d threads (%.2fx LIGGGHTS on both, %.0f%% of target; speed-up %.2f)",
-                both.particle_steps_per_s, all, both.particle_steps_per_s / kLigggtsBoth,
-                100.0 * both.particle_steps_per_s / kTargetBoth,
+    std::printf(", %.3g on %d threads (speed-up %.2f)", both.particle_steps_per_s, both.threads,
                 both.particle_steps_per_s / one.particle_steps_per_s);
   }
-  std::printf("\n");
+  std::printf("; bench/vs_liggghts.sh measures LIGGGHTS beside it\n");
   std::fflush(stdout);
 
   if (!flags.sizes.empty()) {
-    std::printf("scaling (all %d threads, cost per particle-step relative to %lld particles, linear "
-                "within +-%.0f%%):\n",
-                all, static_cast<long long>(base.particles), 100 * kLinearTolerance);
+    SlabSpec tile = base;
+    tile.particles = flags.tile;
+    Result<SettledBed> tiled = Settle(tile, flags, all);
+    if (!tiled.ok()) {
+      std::fprintf(stderr, "settling the %lld-sphere tile failed: %s\n", static_cast<long long>(flags.tile),
+                   tiled.status().message().c_str());
+      return 1;
+    }
+    std::printf("scaling (all %d threads, beds of copies of the %lld-sphere tile along the periodic depth; cost "
+                "per particle-step relative to the %lld-particle bed, linear within +-%.0f%%):\n",
+                all, static_cast<long long>(flags.tile), static_cast<long long>(base.particles),
+                100 * kLinearTolerance);
     bool linear = true;
+    std::string row;
     for (int64_t n : flags.sizes) {
-      SlabSpec spec = base;
-      spec.particles = n;
-      Result<SettledBed> b = Settle(spec, flags, all);
-      if (!b.ok()) {
-        std::fprintf(stderr, "settling %lld failed: %s\n", static_cast<long long>(n), b.status().message().c_str());
+      SlabSpec spec;
+      Result<SimulationState> state =
+          TileAlongDepth(tile, tiled->state, static_cast<int>(n / flags.tile), &spec);
+      if (!state.ok()) {
+        std::fprintf(stderr, "tiling %lld failed: %s\n", static_cast<long long>(n), state.status().message().c_str());
         return 1;
       }
-      Result<Timing> t = TimeBed(spec, b->state, flags, all);
+      Result<Timing> t = TimeBed(spec, state.value(), flags, all);
       if (!t.ok()) {
         std::fprintf(stderr, "timing %lld failed: %s\n", static_cast<long long>(n), t.status().message().c_str());
         return 1;
@@ -169,8 +234,14 @@ int Run(const BenchFlags& flags) {
       linear &= ok;
       std::printf("    cost ratio %lld / %lld: %.2f %s\n", static_cast<long long>(n),
                   static_cast<long long>(base.particles), ratio, ok ? "(linear)" : "(OUTSIDE +-30%)");
+      char cell[96];
+      std::snprintf(cell, sizeof cell, " %lld: %.1f ns (%.2f), %.0f B |", static_cast<long long>(n),
+                    t->ns_per_particle_step, ratio, t->bytes_per_particle);
+      row += cell;
       std::fflush(stdout);
     }
+    std::printf("scaling row (ns/particle-step (ratio to %lld: %.1f ns), bytes/particle): |%s\n",
+                static_cast<long long>(base.particles), both.ns_per_particle_step, row.c_str());
     std::printf("scaling: %s\n", linear ? "linear within +-30%" : "NOT linear within +-30%");
   }
   std::printf("total benchmark time %.1f s\n", Seconds(start));

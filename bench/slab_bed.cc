@@ -1,6 +1,8 @@
 #include "slab_bed.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <random>
 #include <string>
@@ -26,6 +28,7 @@ SimulationOptions SlabOptions(const SlabSpec& spec, double dt, double dt_fractio
   o.box.periodic[1] = true;
   o.box.lo = Vec3(0, 0, 0);
   o.box.hi = Vec3(0, spec.depth, 0);
+  o.skin = 0.2 * spec.radius;  // 4 mm, the engine's default, stated: bench/liggghts/common.in uses it too
   return o;
 }
 
@@ -66,21 +69,139 @@ Status FillSlab(const SlabSpec& spec, Simulation& sim) {
   return Status::Ok();
 }
 
-Result<SettledBed> SettleSlab(const SlabSpec& spec, double simulated_s, double dt_fraction, int threads) {
+Status SettleToRest(Simulation& sim, const RestCriterion& rest, SettledBed& bed) {
+  bed.dt = sim.dt();
+  const int64_t chunk = std::max<int64_t>(1, std::llround(rest.check_every_s / sim.dt()));
+  const double n = static_cast<double>(sim.particles().size());
+  const double t_start = sim.time();
+  const int64_t steps_start = sim.step_count();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (;;) {
+    sim.Step(chunk);
+    bed.kinetic_energy = sim.KineticEnergy();
+    bed.max_speed = sim.MaxSpeed();
+    if (bed.max_speed < rest.max_speed && bed.kinetic_energy < rest.kinetic_energy_per_particle * n) break;
+    if (sim.time() - t_start >= rest.max_simulated_s) {
+      char msg[256];
+      std::snprintf(msg, sizeof msg,
+                    "bed still moving after %.2f s simulated (max speed %.3g m/s, KE %.3g J; at rest means "
+                    "< %.3g m/s and < %.3g J): raise --settle-max",
+                    sim.time() - t_start, bed.max_speed, bed.kinetic_energy, rest.max_speed,
+                    rest.kinetic_energy_per_particle * n);
+      return Status::FailedPrecondition(msg);
+    }
+  }
+  bed.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  bed.steps = sim.step_count() - steps_start;
+  bed.simulated_s = sim.time() - t_start;
+  bed.state = sim.SaveState();
+  return Status::Ok();
+}
+
+Result<SettledBed> SettleSlab(const SlabSpec& spec, const RestCriterion& rest, double dt_fraction, int threads) {
   Simulation sim(MaterialTable::PaperDefaults(), SlabOptions(spec, 0.0, dt_fraction, threads));
   if (Status s = FillSlab(spec, sim); !s.ok()) return s;
   if (Status s = sim.Prepare(); !s.ok()) return s;
   SettledBed bed;
-  bed.dt = sim.dt();
-  bed.steps = std::llround(simulated_s / sim.dt());
-  const auto t0 = std::chrono::steady_clock::now();
-  sim.Step(bed.steps);
-  bed.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  bed.simulated_s = sim.time();
-  bed.kinetic_energy = sim.KineticEnergy();
-  bed.max_speed = sim.MaxSpeed();
-  bed.state = sim.SaveState();
+  if (Status s = SettleToRest(sim, rest, bed); !s.ok()) return s;
   return bed;
+}
+
+namespace {
+
+// The walls FillSlab adds, as a state carries them.
+void SetWalls(const SlabSpec& spec, SimulationState& s) {
+  const size_t walls = 3;  // floor, left, right (FillSlab)
+  s.wall_points = {Vec3::Zero(), Vec3::Zero(), Vec3(spec.width(), 0, 0)};
+  s.wall_points_at_build = s.wall_points;
+  s.wall_velocities.assign(walls, Vec3::Zero());
+}
+
+}  // namespace
+
+Result<SimulationState> StateFromSpheres(const SlabSpec& spec, const std::vector<Sphere>& spheres) {
+  if (static_cast<int64_t>(spheres.size()) != spec.particles) {
+    return Status::InvalidArgument("bed has " + std::to_string(spheres.size()) + " spheres, the slab expects " +
+                                   std::to_string(spec.particles));
+  }
+  const Material& coke = MaterialTable::PaperDefaults().material(0);
+  SimulationState s;
+  for (const Sphere& b : spheres) {
+    const double r = b.radius;
+    if (!(r > 0.0) || !(b.x[0] >= r * 0.5 && b.x[0] <= spec.width() - r * 0.5) || !(b.x[2] >= r * 0.5) ||
+        !(b.x[1] >= -r && b.x[1] <= spec.depth + r)) {
+      char msg[320];
+      std::snprintf(msg, sizeof msg,
+                    "sphere %lld at (%g, %g, %g) m, radius %g m, is not inside the %.3f m x %.3f m slab "
+                    "(x in [0, width], periodic y in [0, depth), z >= 0): is the bed for this slab?",
+                    static_cast<long long>(b.id), b.x[0], b.x[1], b.x[2], r, spec.width(), spec.depth);
+      return Status::InvalidArgument(msg);
+    }
+    s.particles.Add(b.id, b.x, r, coke.density, 0);
+  }
+  s.x_at_build = s.particles.x;
+  SetWalls(spec, s);
+  return s;
+}
+
+Result<SimulationState> TileAlongDepth(const SlabSpec& tile, const SimulationState& state, int copies,
+                                       SlabSpec* out) {
+  if (copies < 1) return Status::InvalidArgument("copies must be >= 1");
+  const ParticleStore& p = state.particles;
+  const int64_t n = static_cast<int64_t>(p.size());
+  if (n != tile.particles) return Status::InvalidArgument("the state does not hold the tile's spheres");
+  int64_t max_id = 0;
+  for (int64_t id : p.id) max_id = std::max(max_id, id);
+  const int64_t stride = max_id + 1;  // id of copy c = id + c * stride
+  std::vector<double> y_of(static_cast<size_t>(stride), 0.0);
+  for (int64_t i = 0; i < n; ++i) y_of[p.id[i]] = p.x[i][1];
+  SimulationState s;
+  for (int c = 0; c < copies; ++c) {
+    for (int64_t i = 0; i < n; ++i) {
+      Vec3 x = p.x[i];
+      x[1] += c * tile.depth;
+      s.particles.Add(p.id[i] + c * stride, x, p.radius[i], 1.0, p.material[i]);
+      ParticleStore& q = s.particles;
+      q.inv_mass.back() = p.inv_mass[i];
+      q.inv_inertia.back() = p.inv_inertia[i];
+      q.v.back() = p.v[i];
+      q.w.back() = p.w[i];
+      q.f.back() = p.f[i];
+      q.t.back() = p.t[i];
+      q.tags.back() = p.tags[i];
+    }
+  }
+  for (const ContactHistory& h : state.contacts) {
+    for (int c = 0; c < copies; ++c) {
+      ContactHistory k = h;
+      k.a = h.a + c * stride;
+      if (h.b < 0) {  // a wall contact: the same wall
+        s.contacts.push_back(k);
+        continue;
+      }
+      // A pair across the tile's periodic boundary joins this copy's sphere
+      // near y = depth to the next copy's sphere near y = 0 (and back).
+      int cb = c;
+      const double dy = y_of[h.a] - y_of[h.b];
+      if (dy > 0.5 * tile.depth) cb = (c + 1) % copies;
+      if (dy < -0.5 * tile.depth) cb = (c + copies - 1) % copies;
+      const int64_t a = h.a + c * stride, b = h.b + cb * stride;
+      k.a = std::min(a, b);
+      k.b = std::max(a, b);
+      if (a > b) {  // histories are oriented for the smaller id
+        k.tangential = -h.tangential;
+        k.rolling = -h.rolling;
+      }
+      s.contacts.push_back(k);
+    }
+  }
+  *out = tile;
+  out->particles = n * copies;
+  out->depth = tile.depth * copies;
+  out->width_per_particle = tile.width_per_particle / copies;
+  s.x_at_build = s.particles.x;
+  SetWalls(*out, s);
+  return s;
 }
 
 Result<std::unique_ptr<Simulation>> RestoredSlab(const SlabSpec& spec, const SimulationState& state,

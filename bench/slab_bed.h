@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "hxdem/simulation.h"
 #include "hxdem/status.h"
@@ -41,9 +42,41 @@ struct SettledBed {
   double dt = 0;              // settling time step [s]
 };
 
-// Fills and settles a slab for `simulated_s` seconds at `dt_fraction` of the
-// Rayleigh time (larger than the timing dt, to make settling cheap).
-Result<SettledBed> SettleSlab(const SlabSpec& spec, double simulated_s, double dt_fraction, int threads);
+// When a bed counts as at rest: every sphere slower than `max_speed` and the
+// kinetic energy (translation + rotation) below `kinetic_energy_per_particle`
+// times the sphere count.
+struct RestCriterion {
+  double max_speed = 0.01;                   // [m/s]
+  double kinetic_energy_per_particle = 1e-7;  // [J]: ~2 mm/s rms for a 40 mm coke sphere
+  double check_every_s = 0.05;               // simulated time between checks [s]
+  double max_simulated_s = 4.0;              // give up (FailedPrecondition) after this [s]
+};
+
+// Fills a slab and steps it at `dt_fraction` of the Rayleigh time (larger than
+// the timing dt, to make settling cheap) until it is at rest.
+Result<SettledBed> SettleSlab(const SlabSpec& spec, const RestCriterion& rest, double dt_fraction, int threads);
+
+// Steps `sim` until it meets `rest`; fills `bed` (steps, time, wall time, KE,
+// max speed, state). Fails if the bed is still moving after rest.max_simulated_s.
+Status SettleToRest(Simulation& sim, const RestCriterion& rest, SettledBed& bed);
+
+// The state of a slab holding `spheres` at rest, without contact history
+// (a bed read from a file). Checks every sphere lies inside the slab of `spec`
+// (spec.particles must equal the sphere count).
+struct Sphere {
+  int64_t id = 0;
+  Vec3 x = Vec3::Zero();
+  double radius = 0;
+};
+Result<SimulationState> StateFromSpheres(const SlabSpec& spec, const std::vector<Sphere>& spheres);
+
+// `copies` copies of a settled periodic slab side by side along the periodic
+// depth: the same width, `copies` times the depth and sphere count. Ids,
+// positions and contact histories are replicated (a contact across the tile's
+// periodic boundary joins neighbouring copies), so the tiled bed carries the
+// same forces as the tile and is at rest too. Returns the tiled spec in `out`.
+Result<SimulationState> TileAlongDepth(const SlabSpec& tile, const SimulationState& state, int copies,
+                                       SlabSpec* out);
 
 // A simulation of the same slab at time step `dt` [s] on `threads` threads,
 // restored to `state`.
