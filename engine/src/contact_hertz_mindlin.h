@@ -42,6 +42,16 @@ struct ContactCoeffs {
   double rolling = 0;  // mu_r
 };
 
+// One side's share of a pair's result, as the gather sums it: the force on
+// the owner (the partner subtracts it), the torque on this side, and the
+// constant-torque rolling magnitude mu_r |F_n| r_c for this side [N m] (its
+// direction, the sphere's own spin, is applied per sphere in the gather).
+struct PairSide {
+  Vec3 force = Vec3::Zero();   // [N]
+  Vec3 torque = Vec3::Zero();  // [N m]
+  double roll = 0.0;           // [N m]
+};
+
 struct NormalTangentialForce {
   Vec3 force;       // on this particle [N]
   double fn = 0;    // signed normal force (positive = repulsive) [N]

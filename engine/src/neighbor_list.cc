@@ -140,9 +140,9 @@ void BuildPairList(const std::vector<Vec3>& x, const std::vector<double>& radius
   list.rev_start.assign(n + 1, 0);
   for (int32_t j : list.j) ++list.rev_start[j + 1];
   for (int i = 0; i < n; ++i) list.rev_start[i + 1] += list.rev_start[i];
-  list.rev_pair.resize(list.j.size());
+  list.rev_pos.resize(list.j.size());
   std::vector<int32_t> fill(list.rev_start.begin(), list.rev_start.end() - 1);
-  for (size_t k = 0; k < list.j.size(); ++k) list.rev_pair[fill[list.j[k]]++] = static_cast<int32_t>(k);
+  for (size_t k = 0; k < list.j.size(); ++k) list.rev_pos[k] = fill[list.j[k]]++;
 }
 
 std::vector<int32_t> CellOrder(const CellGrid& grid) {

@@ -4,9 +4,12 @@
 // closer than r_i + r_j + skin lies in neighbouring cells. The list is a half
 // list in CSR form: particle i owns the pairs (i, j) with j > i, ordered by
 // neighbour cell then cell content; the order depends only on the positions
-// and particle order, never on the thread count. A reverse index lists, for
-// each particle, the pairs it is the second member of, so forces can be
-// gathered per particle in a fixed order without atomics.
+// and particle order, never on the thread count. A reverse index numbers, for
+// each particle, the pairs it is the second member of (in increasing pair
+// order): pair k's partner-side result goes to slot rev_pos[k], and the
+// partner's slots are [rev_start[j], rev_start[j+1]). Forces are then
+// gathered per particle, in a fixed order, from two contiguous runs, without
+// atomics.
 #pragma once
 
 #include <cstdint>
@@ -55,8 +58,8 @@ void BuildCellGrid(const std::vector<Vec3>& x, double min_cell, const PeriodicBo
 struct PairList {
   std::vector<int32_t> start;  // size n + 1: pairs of owner i are [start[i], start[i+1])
   std::vector<int32_t> j;      // partner index (> owner)
-  std::vector<int32_t> rev_start;  // size n + 1
-  std::vector<int32_t> rev_pair;   // pair indices where the particle is the partner
+  std::vector<int32_t> rev_start;  // size n + 1: partner slots of particle j are [rev_start[j], rev_start[j+1])
+  std::vector<int32_t> rev_pos;    // size of j: the partner slot of pair k
   size_t size() const { return j.size(); }
 };
 

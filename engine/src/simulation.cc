@@ -9,7 +9,9 @@
 
 #include "contact_hertz_mindlin.h"
 #include "neighbor_list.h"
+#include "pair_kernel.h"
 #include "rolling_friction.h"
+#include "work_team.h"
 
 namespace hxdem {
 
@@ -24,12 +26,13 @@ struct Simulation::Impl {
   internal::PairList pairs;
   std::vector<Vec3> pair_xi;     // tangential spring, oriented for the owner
   std::vector<Vec3> pair_mr;     // EPSD rolling torque on the owner (empty unless EPSD)
-  std::vector<Vec3> pair_f;      // force on the owner this step
-  std::vector<Vec3> pair_ti;     // torque on the owner
-  std::vector<Vec3> pair_tj;     // torque on the partner
-  // Constant-torque rolling: mu_r |F_n| r_c for owner and partner [N m]; the
-  // direction (each sphere's own spin) is applied per particle in the gather.
-  std::vector<Eigen::Vector2d> pair_roll;
+  // This step's result of each pair, written by the pair loop in two copies
+  // so the gather reads each particle's contributions as two contiguous runs:
+  // pair_owner[k] for the owner, pair_partner[rev_pos[k]] for the partner
+  // (one scattered write instead of a scattered read per pair: a store does
+  // not stall the loop as a load does).
+  std::vector<internal::PairSide> pair_owner;
+  std::vector<internal::PairSide> pair_partner;
   std::vector<int32_t> wall_start;  // particle-wall list, CSR by particle
   std::vector<int32_t> wall_id;
   std::vector<Vec3> wall_xi;
@@ -39,6 +42,15 @@ struct Simulation::Impl {
   std::vector<ContactCoeffs> coeffs;  // [material a * kMax + material b]
   double skin = 0;
   double rmax = 0;
+  // The step loop's team (work_team.h), sized in Prepare.
+  std::unique_ptr<internal::TeamBarrier> barrier;
+  std::unique_ptr<internal::BlockQueue> queue;
+  struct alignas(64) PerThread {
+    double max2 = 0.0;  // largest squared displacement of the blocks this thread ran
+    internal::PairBatch batch;  // the vectorised pair kernel's scratch
+  };
+  std::vector<PerThread> per_thread;
+  int kernel_width = 0;  // lanes of the vectorised pair kernel; 0: the scalar path
 };
 
 namespace {
@@ -46,22 +58,27 @@ namespace {
 constexpr int kMax = MaterialTable::kMax;
 
 // The two variants whose torque acts along the sphere's own spin: the
-// per-contact magnitudes are summed in the gather (pair_roll).
+// per-contact magnitudes are summed in the gather (PairSide::roll).
 bool SphereSpinTorque(RollingModel m) {
   return m == RollingModel::kConstantTorque || m == RollingModel::kConstantTorqueLiteral;
 }
 
+// Particles per block of work in the step loop: small enough that a thread
+// preempted by another process holds back little, large enough that taking a
+// block (one atomic increment) costs nothing (~100 particles x ~100 ns).
+constexpr int64_t kStepBlock = 128;
+
 // Fixed-order parallel sum: blocks of 4096 summed in parallel, then serially.
 template <typename F>
 double DeterministicSum(size_t n, int threads, F term) {
-  constexpr size_t kBlock = 4096;
-  const size_t nb = (n + kBlock - 1) / kBlock;
+  constexpr size_t kSumBlock = 4096;
+  const size_t nb = (n + kSumBlock - 1) / kSumBlock;
   std::vector<double> part(nb, 0.0);
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (size_t b = 0; b < nb; ++b) {
     double s = 0.0;
-    const size_t end = std::min(n, (b + 1) * kBlock);
-    for (size_t i = b * kBlock; i < end; ++i) s += term(i);
+    const size_t end = std::min(n, (b + 1) * kSumBlock);
+    for (size_t i = b * kSumBlock; i < end; ++i) s += term(i);
     part[b] = s;
   }
   double total = 0.0;
@@ -96,6 +113,15 @@ Status Simulation::Prepare() {
     const int max_threads = options_.threads > 0 ? options_.threads : omp_get_num_procs();
     const int per = std::max(1, options_.min_particles_per_thread);
     threads_ = std::clamp(static_cast<int>(n / per), 1, std::max(1, max_threads));
+    impl_->barrier = std::make_unique<internal::TeamBarrier>(threads_);
+    impl_->queue = std::make_unique<internal::BlockQueue>(threads_);
+    impl_->per_thread.assign(threads_, Impl::PerThread{});
+    // The vectorised kernel covers the rolling models whose pair term is the
+    // constant-torque magnitude (or none); EPSD (per-pair history) and cdt
+    // (a per-pair torque) run on the scalar path.
+    const RollingModel rm = options_.contact.rolling_model;
+    const bool vector_model = SphereSpinTorque(rm) || rm == RollingModel::kNone;
+    impl_->kernel_width = options_.scalar_pair_kernel || !vector_model ? 0 : internal::PairKernelWidth();
   }
   for (size_t i = 0; i < n; ++i) {
     if (particles_.material[i] < 0 || particles_.material[i] >= materials_.size()) {
@@ -172,8 +198,7 @@ Status Simulation::Prepare() {
   prepared_ = true;
   impl_->x_build = particles_.x;
   BuildLists(std::move(history));
-  PairForces();
-  GatherAndWallForces(/*kick=*/false);
+  AllForces();
   return Status::Ok();
 }
 
@@ -198,11 +223,8 @@ void Simulation::BuildLists(std::vector<ContactHistory> old) {
   const bool epsd = options_.contact.rolling_model == RollingModel::kEpsd;
   m.pair_xi.assign(np, Vec3::Zero());
   m.pair_mr.assign(epsd ? np : 0, Vec3::Zero());
-  m.pair_f.assign(np, Vec3::Zero());
-  m.pair_ti.assign(np, Vec3::Zero());
-  m.pair_tj.assign(np, Vec3::Zero());
-  m.pair_roll.assign(SphereSpinTorque(options_.contact.rolling_model) ? np : 0,
-                     Eigen::Vector2d::Zero());
+  m.pair_owner.assign(np, internal::PairSide{});
+  m.pair_partner.assign(np, internal::PairSide{});
   // Particle-wall candidates: gap below the skin.
   m.wall_start.assign(n + 1, 0);
   m.wall_id.clear();
@@ -278,45 +300,124 @@ std::vector<ContactHistory> Simulation::Contacts() const {
   return out;
 }
 
+// Design note: one parallel region per Step() call (more only when a list
+// rebuild interrupts it), two synchronisation points per step. Velocity Verlet
+// in stages,
+//   A(s)  per particle: gather the forces of step s-1 (pair buffers + walls),
+//         its second half kick, then step s's first half kick and drift
+//   sync  (serial: walls move, the displacement check decides a rebuild)
+//   B(s)  pair forces of step s into the per-pair buffers
+//   sync  (serial: time advances)
+// A fuses what was two loops: particle i's second half kick of step s-1 and
+// first half kick of step s need only its own force, so the same floating
+// point operations happen in the same order as with separate stages (results
+// are bitwise those of the unfused loop). The first A of a call has no
+// pending gather (the forces are complete when Step returns); the last step
+// ends with a gather and second half kick. Work is shared in blocks of kStepBlock
+// particles (work_team.h).
 void Simulation::Step(int64_t nsteps) {
-  for (int64_t s = 0; s < nsteps; ++s) {
-    const double moved2 = IntegrateFirstHalf();
-    UpdateNeighbours(moved2);
-    PairForces();
-    GatherAndWallForces(/*kick=*/true);
-    time_ += dt_;
-    ++step_;
+  Impl& m = *impl_;
+  const int64_t n = static_cast<int64_t>(particles_.size());
+  const int64_t blocks = (n + kStepBlock - 1) / kStepBlock;
+  const int team = threads_;
+  int64_t s = 0;          // steps of this call whose forces are complete
+  bool drifted = false;   // step s's first half is done (its forces are not)
+  while (s < nsteps) {
+    const int64_t s0 = s;
+    const bool resume = drifted;  // after a rebuild: step s's pair forces are next
+    bool rebuild = false;
+    int64_t reached = s;
+    m.queue->Reset(blocks);
+#pragma omp parallel num_threads(team) if (team > 1)
+    {
+#pragma omp single
+      m.barrier->SetThreads(omp_get_num_threads());  // the team OpenMP gave (its end synchronises)
+      const int t = omp_get_thread_num();
+      Impl::PerThread& mine = m.per_thread[t];
+      int64_t ls = s0;
+      bool skip_first_half = resume;
+      for (;;) {
+        if (!skip_first_half) {
+          // A(ls): the previous step's gather + second half kick (pending
+          // unless this is the call's first step), then this step's first half.
+          const bool gather = ls > s0;
+          mine.max2 = 0.0;
+          m.queue->Run(t, [&](int64_t b) {
+            const int64_t lo = b * kStepBlock, hi = std::min(n, lo + kStepBlock);
+            const double d2 = gather ? GatherAndWallForces(lo, hi, /*kick=*/true, /*drift=*/true)
+                                     : IntegrateFirstHalf(lo, hi);
+            mine.max2 = std::max(mine.max2, d2);
+          });
+          m.barrier->Wait([&] {
+            double max2 = 0.0;
+            for (const Impl::PerThread& q : m.per_thread) max2 = std::max(max2, q.max2);
+            MoveWalls();
+            rebuild = RebuildDue(max2);
+            m.queue->Reset(blocks);
+          });
+          if (rebuild) break;  // every thread sees the same decision; rebuilt after the region
+        }
+        skip_first_half = false;
+        // B(ls): pair forces.
+        m.queue->Run(t, [&](int64_t b) {
+          const int64_t lo = b * kStepBlock, hi = std::min(n, lo + kStepBlock);
+          PairForces(lo, hi, t);
+        });
+        ++ls;
+        m.barrier->Wait([&] {
+          time_ += dt_;
+          ++step_;
+          m.queue->Reset(blocks);
+        });
+        if (ls == nsteps) {
+          // The last step's gather and second half kick.
+          m.queue->Run(t, [&](int64_t b) {
+            const int64_t lo = b * kStepBlock, hi = std::min(n, lo + kStepBlock);
+            GatherAndWallForces(lo, hi, /*kick=*/true, /*drift=*/false);
+          });
+          break;
+        }
+      }
+      if (t == 0) reached = ls;
+    }  // the region's end joins the team
+    s = reached;
+    drifted = rebuild;
+    if (rebuild) Rebuild();
   }
 }
 
-double Simulation::IntegrateFirstHalf() {
+double Simulation::IntegrateFirstHalf(int64_t begin, int64_t end) {
   ParticleStore& p = particles_;
   const std::vector<Vec3>& x_build = impl_->x_build;
   const double h = 0.5 * dt_, dt = dt_;
   const Vec3 g = options_.gravity;
-  const int64_t n = static_cast<int64_t>(p.size());
   double max2 = 0.0;  // largest squared displacement since the last build (one pass, not two)
-#pragma omp parallel for schedule(static) reduction(max : max2) num_threads(threads_)
-  for (int64_t i = 0; i < n; ++i) {
+  for (int64_t i = begin; i < end; ++i) {
     p.v[i] += (p.f[i] * p.inv_mass[i] + g) * h;
     p.w[i] += p.t[i] * (p.inv_inertia[i] * h);
     p.x[i] += p.v[i] * dt;
     max2 = std::max(max2, (p.x[i] - x_build[i]).squaredNorm());
   }
-  for (Wall& w : walls_) {
-    if (w.kind == WallKind::kPlane) w.point += w.velocity * dt;
-  }
   return max2;
 }
 
-void Simulation::UpdateNeighbours(double max2) {
-  Impl& m = *impl_;
+void Simulation::MoveWalls() {
+  for (Wall& w : walls_) {
+    if (w.kind == WallKind::kPlane) w.point += w.velocity * dt_;
+  }
+}
+
+bool Simulation::RebuildDue(double max2) const {
+  const Impl& m = *impl_;
   double wall_move = 0.0;
   for (size_t w = 0; w < walls_.size(); ++w) {
     wall_move = std::max(wall_move, (walls_[w].point - m.wall_point_build[w]).norm());
   }
-  const double half = 0.5 * m.skin;
-  if (!force_rebuild_ && std::sqrt(max2) + wall_move < half) return;
+  return force_rebuild_ || std::sqrt(max2) + wall_move >= 0.5 * m.skin;
+}
+
+void Simulation::Rebuild() {
+  Impl& m = *impl_;
   force_rebuild_ = false;
   std::vector<ContactHistory> history = Contacts();
   WrapPeriodic();
@@ -329,19 +430,86 @@ void Simulation::UpdateNeighbours(double max2) {
   BuildLists(std::move(history));
 }
 
-void Simulation::PairForces() {
+void Simulation::AllForces() {
+  const int64_t n = static_cast<int64_t>(particles_.size());
+  const int64_t blocks = (n + kStepBlock - 1) / kStepBlock;
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int64_t b = 0; b < blocks; ++b) {
+    PairForces(b * kStepBlock, std::min(n, (b + 1) * kStepBlock), omp_get_thread_num());
+  }
+#pragma omp parallel for schedule(static) num_threads(threads_)
+  for (int64_t b = 0; b < blocks; ++b) {
+    GatherAndWallForces(b * kStepBlock, std::min(n, (b + 1) * kStepBlock), /*kick=*/false, /*drift=*/false);
+  }
+}
+
+void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
   Impl& m = *impl_;
+  ParticleStore& p = particles_;
+  const bool ctorque = SphereSpinTorque(options_.contact.rolling_model);
+  internal::PairBatch& b = m.per_thread[thread].batch;
+  b.Reserve(m.pairs.start[end] - m.pairs.start[begin]);
+  // Gather: the touching pairs' inputs, structure of arrays; the others get
+  // zero results and history, as on the scalar path.
+  int64_t c = 0;
+  for (int64_t i = begin; i < end; ++i) {
+    const Vec3 xi = p.x[i];
+    const double ri = p.radius[i];
+    const int mi = p.material[i];
+    for (int32_t k = m.pairs.start[i]; k < m.pairs.start[i + 1]; ++k) {
+      const int32_t j = m.pairs.j[k];
+      Vec3 d = xi - p.x[j];
+      m.per.MinimumImage(d);
+      const double r2 = d.squaredNorm();
+      const double rs = ri + p.radius[j];
+      if (r2 >= rs * rs) {
+        m.pair_xi[k].setZero();
+        m.pair_owner[k] = internal::PairSide{};
+        m.pair_partner[m.pairs.rev_pos[k]] = internal::PairSide{};
+        continue;
+      }
+      const Vec3 dv = p.v[i] - p.v[j];
+      const ContactCoeffs& cc = m.coeffs[mi * kMax + p.material[j]];
+      b.dx[c] = d[0], b.dy[c] = d[1], b.dz[c] = d[2], b.r2[c] = r2;
+      b.ri[c] = ri, b.rj[c] = p.radius[j];
+      b.dvx[c] = dv[0], b.dvy[c] = dv[1], b.dvz[c] = dv[2];
+      b.wix[c] = p.w[i][0], b.wiy[c] = p.w[i][1], b.wiz[c] = p.w[i][2];
+      b.wjx[c] = p.w[j][0], b.wjy[c] = p.w[j][1], b.wjz[c] = p.w[j][2];
+      b.inv_mi[c] = p.inv_mass[i], b.inv_mj[c] = p.inv_mass[j];
+      b.e_star[c] = cc.e_star, b.g_star[c] = cc.g_star, b.damp[c] = cc.damp;
+      b.friction[c] = cc.friction, b.rolling[c] = cc.rolling;
+      b.xix[c] = m.pair_xi[k][0], b.xiy[c] = m.pair_xi[k][1], b.xiz[c] = m.pair_xi[k][2];
+      b.pair[c] = k;
+      ++c;
+    }
+  }
+  b.size = c;
+  internal::PairKernel(b, options_.contact.restitution_mode == RestitutionMode::kClipped, dt_, m.kernel_width);
+  // Scatter the results.
+  for (int64_t q = 0; q < c; ++q) {
+    const int32_t k = b.pair[q];
+    m.pair_xi[k] = Vec3(b.xix[q], b.xiy[q], b.xiz[q]);
+    const Vec3 f(b.fx[q], b.fy[q], b.fz[q]);
+    m.pair_owner[k] = {f, Vec3(b.tix[q], b.tiy[q], b.tiz[q]), ctorque ? b.roll_i[q] : 0.0};
+    m.pair_partner[m.pairs.rev_pos[k]] = {f, Vec3(b.tjx[q], b.tjy[q], b.tjz[q]), ctorque ? b.roll_j[q] : 0.0};
+  }
+}
+
+void Simulation::PairForces(int64_t begin, int64_t end, int thread) {
+  Impl& m = *impl_;
+  if (m.kernel_width > 0) {
+    PairForcesBatched(begin, end, thread);
+    return;
+  }
   ParticleStore& p = particles_;
   const double dt = dt_;
   const ContactOptions& co = options_.contact;
   const bool epsd = co.rolling_model == RollingModel::kEpsd;
   const bool ctorque = SphereSpinTorque(co.rolling_model);
   const bool cdt = co.rolling_model == RollingModel::kCdt;
-  const int64_t n = static_cast<int64_t>(p.size());
 
   // Stage: pair forces, one slot per listed pair.
-#pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
-  for (int64_t i = 0; i < n; ++i) {
+  for (int64_t i = begin; i < end; ++i) {
     const Vec3 xi = p.x[i];
     const double ri = p.radius[i];
     const int mi = p.material[i];
@@ -354,10 +522,8 @@ void Simulation::PairForces() {
       if (r2 >= rs * rs) {
         m.pair_xi[k].setZero();
         if (epsd) m.pair_mr[k].setZero();
-        m.pair_f[k].setZero();
-        m.pair_ti[k].setZero();
-        m.pair_tj[k].setZero();
-        if (ctorque) m.pair_roll[k].setZero();
+        m.pair_owner[k] = internal::PairSide{};
+        m.pair_partner[m.pairs.rev_pos[k]] = internal::PairSide{};
         continue;
       }
       const double dist = std::sqrt(r2);
@@ -374,8 +540,10 @@ void Simulation::PairForces() {
       const Vec3 nxft = nrm.cross(ft);
       Vec3 ti = -ci * nxft, tj = -cj * nxft;
       const double fabs_n = std::abs(nt.fn);
+      double roll_i = 0.0, roll_j = 0.0;
       if (ctorque) {
-        m.pair_roll[k] = Eigen::Vector2d(c.rolling * fabs_n * ci, c.rolling * fabs_n * cj);
+        roll_i = c.rolling * fabs_n * ci;
+        roll_j = c.rolling * fabs_n * cj;
       } else if (epsd) {
         const double ii = 1.0 / p.inv_inertia[i] + ci * ci / p.inv_mass[i];
         const double ij = 1.0 / p.inv_inertia[j] + cj * cj / p.inv_mass[j];
@@ -388,15 +556,14 @@ void Simulation::PairForces() {
         ti -= tr;
         tj += tr;
       }
-      m.pair_f[k] = nt.force;
-      m.pair_ti[k] = ti;
-      m.pair_tj[k] = tj;
+      m.pair_owner[k] = {nt.force, ti, roll_i};
+      m.pair_partner[m.pairs.rev_pos[k]] = {nt.force, tj, roll_j};
     }
   }
 
 }
 
-void Simulation::GatherAndWallForces(bool kick) {
+double Simulation::GatherAndWallForces(int64_t begin, int64_t end, bool kick, bool drift) {
   Impl& m = *impl_;
   ParticleStore& p = particles_;
   const double dt = dt_;
@@ -405,23 +572,23 @@ void Simulation::GatherAndWallForces(bool kick) {
   const bool ctorque = SphereSpinTorque(co.rolling_model);
   const bool stick = co.rolling_model == RollingModel::kConstantTorque;
   const bool cdt = co.rolling_model == RollingModel::kCdt;
-  const int64_t n = static_cast<int64_t>(p.size());
   const Vec3 gravity = options_.gravity;
   const double half_dt = 0.5 * dt;
-#pragma omp parallel for schedule(static) num_threads(threads_)
-  for (int64_t i = 0; i < n; ++i) {
+  double max2 = 0.0;
+  for (int64_t i = begin; i < end; ++i) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     double roll = 0.0;  // constant-torque rolling resistance available [N m]
     for (int32_t k = m.pairs.start[i]; k < m.pairs.start[i + 1]; ++k) {
-      f += m.pair_f[k];
-      t += m.pair_ti[k];
-      if (ctorque) roll += m.pair_roll[k][0];
+      const internal::PairSide& o = m.pair_owner[k];
+      f += o.force;
+      t += o.torque;
+      if (ctorque) roll += o.roll;
     }
-    for (int32_t q = m.pairs.rev_start[i]; q < m.pairs.rev_start[i + 1]; ++q) {
-      const int32_t k = m.pairs.rev_pair[q];
-      f -= m.pair_f[k];
-      t += m.pair_tj[k];
-      if (ctorque) roll += m.pair_roll[k][1];
+    for (int32_t q = m.pairs.rev_start[i]; q < m.pairs.rev_start[i + 1]; ++q) {  // in pair order
+      const internal::PairSide& o = m.pair_partner[q];
+      f -= o.force;
+      t += o.torque;
+      if (ctorque) roll += o.roll;
     }
     const Vec3 xi = p.x[i];
     const double ri = p.radius[i];
@@ -477,7 +644,14 @@ void Simulation::GatherAndWallForces(bool kick) {
       p.v[i] += (f * p.inv_mass[i] + gravity) * half_dt;
       p.w[i] += t * (p.inv_inertia[i] * half_dt);
     }
+    if (drift) {  // the next step's first half (as IntegrateFirstHalf)
+      p.v[i] += (p.f[i] * p.inv_mass[i] + gravity) * half_dt;
+      p.w[i] += p.t[i] * (p.inv_inertia[i] * half_dt);
+      p.x[i] += p.v[i] * dt;
+      max2 = std::max(max2, (p.x[i] - m.x_build[i]).squaredNorm());
+    }
   }
+  return max2;
 }
 
 }  // namespace hxdem
@@ -512,14 +686,15 @@ SimulationStats Simulation::stats() const {
   s.neighbour_builds = builds_;
   s.pair_entries = static_cast<int64_t>(m.pairs.size());
   int64_t active = 0;
-  for (const Vec3& f : m.pair_f) active += f.isZero(0.0) ? 0 : 1;
+  for (const internal::PairSide& o : m.pair_owner) active += o.force.isZero(0.0) ? 0 : 1;
   s.active_contacts = active;
   const size_t n = particles_.size();
   const size_t np = m.pairs.size();
   const size_t nw = m.wall_id.size();
   s.bytes = n * (5 * sizeof(Vec3) + 3 * sizeof(double) + sizeof(int64_t) + 2 * sizeof(int32_t)) +
             n * sizeof(Vec3) /* x_build */ + 4 * (n + 1) * sizeof(int32_t) /* CSR starts */ +
-            np * (2 * sizeof(int32_t) + 4 * sizeof(Vec3)) + m.pair_mr.size() * sizeof(Vec3) +
+            np * (2 * sizeof(int32_t) + sizeof(Vec3) + 2 * sizeof(internal::PairSide)) +
+            m.pair_mr.size() * sizeof(Vec3) +
             nw * (sizeof(int32_t) + sizeof(Vec3)) + m.wall_mr.size() * sizeof(Vec3) +
             (m.grid.cell_start.size() + m.grid.items.size()) * sizeof(int32_t);
   return s;

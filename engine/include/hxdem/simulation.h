@@ -47,6 +47,10 @@ struct SimulationOptions {
   // and barriers cost more than they save on small systems, and far more
   // when the machine is oversubscribed. Results do not depend on it.
   int min_particles_per_thread = 1000;
+  // Use the scalar pair kernel even where the vectorised one (AVX-512/AVX2,
+  // engine/src/pair_kernel.h) would run. Results are bitwise the same either
+  // way; this exists to check that (determinism_test).
+  bool scalar_pair_kernel = false;
   ContactOptions contact;
   PeriodicBox box;
 };
@@ -138,11 +142,22 @@ class Simulation {
 
  private:
   struct Impl;
-  double IntegrateFirstHalf();  // returns the largest squared displacement since the last build
-  void UpdateNeighbours(double max_displacement2);
+  // The stages, each on a range of particles [begin, end) (a block of the
+  // step's work; see Step in simulation.cc for how blocks and threads meet).
+  // Returns the largest squared displacement since the last build.
+  double IntegrateFirstHalf(int64_t begin, int64_t end);
+  void MoveWalls();
+  bool RebuildDue(double max_displacement2) const;
+  void Rebuild();
   void BuildLists(std::vector<ContactHistory> history);
-  void PairForces();
-  void GatherAndWallForces(bool kick);
+  // The pairs owned by particles [begin, end), on thread `thread`'s scratch.
+  void PairForces(int64_t begin, int64_t end, int thread);
+  void PairForcesBatched(int64_t begin, int64_t end, int thread);  // the vectorised path
+  // Sums forces and torques; with `kick`, the second half kick; with `drift`
+  // also the next step's first half (IntegrateFirstHalf) for the same
+  // particles, and returns its largest squared displacement (else 0).
+  double GatherAndWallForces(int64_t begin, int64_t end, bool kick, bool drift);
+  void AllForces();  // PairForces + GatherAndWallForces over all particles, no kick
   void WrapPeriodic();
 
   MaterialTable materials_;

@@ -1,0 +1,65 @@
+// Vectorised Hertz-Mindlin pair kernel (internal).
+//
+// The pair loop (simulation.cc, PairForces) collects a block's touching pairs
+// into a structure-of-arrays batch (PairBatch), this kernel computes their
+// forces W pairs at a time (AVX-512: 8, AVX2: 4 lanes; chosen at run time),
+// and the loop writes the results back. It computes exactly what the scalar
+// path (contact_hertz_mindlin.h, HertzMindlin, and the pair loop around it)
+// computes: the same IEEE operations in the same order on each lane, no fused
+// multiply-add, no reciprocal approximations; branches become selects. So the
+// two paths agree bitwise (tests/engine/determinism_test.cc checks it), and
+// results do not depend on the CPU's vector width.
+//
+// It covers the rolling models whose pair term is the constant-torque
+// magnitude (or none): constant torque with and without the stick limit,
+// none. EPSD (per-pair history) and cdt (a per-pair torque) run on the scalar
+// path.
+//
+// The vector code lives in its own translation units (pair_kernel_avx2.cc,
+// pair_kernel_avx512.cc), compiled with those instruction sets only, and
+// uses no inline functions shared with the rest of the engine, so no
+// AVX code can leak into code that runs on a CPU without it.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "pair_kernel_view.h"
+
+namespace hxdem::internal {
+
+// One block's touching pairs, structure of arrays. Inputs are filled by the
+// pair loop; the kernel writes the outputs (and updates xi in place).
+struct PairBatch {
+  // Inputs, per pair.
+  std::vector<double> dx, dy, dz;      // x_i - x_j, minimum image [m]
+  std::vector<double> r2;              // |d|^2 [m^2]
+  std::vector<double> ri, rj;          // radii [m]
+  std::vector<double> dvx, dvy, dvz;   // v_i - v_j [m/s]
+  std::vector<double> wix, wiy, wiz;   // spins [rad/s]
+  std::vector<double> wjx, wjy, wjz;
+  std::vector<double> inv_mi, inv_mj;  // [1/kg]
+  std::vector<double> e_star, g_star, damp, friction, rolling;  // ContactCoeffs
+  // In and out: tangential spring (oriented for the owner) [m].
+  std::vector<double> xix, xiy, xiz;
+  // Outputs: force on the owner [N], torques on owner and partner [N m], the
+  // constant-torque magnitudes mu_r |F_n| r_c of both sides [N m].
+  std::vector<double> fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz, roll_i, roll_j;
+  std::vector<int32_t> pair;           // pair index k
+  int64_t size = 0;
+
+  // Room for `n` pairs plus a vector's padding.
+  void Reserve(int64_t n);
+  PairBatchView View();
+};
+
+// Computes pairs [0, batch.size) of the batch; the padding lanes beyond it
+// are computed from copies of pair 0 and ignored. `clipped`: F_n >= 0
+// (RestitutionMode::kClipped). `width` is 8 or 4 (PairKernelWidth()).
+void PairKernel(PairBatch& batch, bool clipped, double dt, int width);
+
+// The widest kernel this CPU runs: 8 (AVX-512F), 4 (AVX2), or 0 (none: use
+// the scalar path).
+int PairKernelWidth();
+
+}  // namespace hxdem::internal

@@ -1,0 +1,107 @@
+// The vector kernel's body (see pair_kernel.h). Included by
+// pair_kernel_avx2.cc and pair_kernel_avx512.cc inside an anonymous
+// namespace, after they define the lane count kW, the vector types V
+// (kW doubles) and VL (kW int64) and V Sqrt(V) (IEEE square root).
+//
+// Each line mirrors the scalar code it replaces (the pair loop in
+// simulation.cc and HertzMindlin in contact_hertz_mindlin.h), with the same
+// operations in the same order: Eigen evaluates a 3-vector dot product as
+// (a0 b0 + a1 b1) + a2 b2 and everything else component by component, and
+// this build contracts no multiply-add. Do not "simplify" one without the
+// other: determinism_test compares the two paths bitwise.
+
+inline V Load(const double* p) {
+  V v;
+  __builtin_memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void Store(double* p, V v) { __builtin_memcpy(p, &v, sizeof v); }
+inline V Abs(V x) {  // clears the sign bit, as std::abs (|-0| = +0)
+  return (V)((VL)x & (VL{} + 0x7fffffffffffffffL));
+}
+inline V Dot(V ax, V ay, V az, V bx, V by, V bz) { return (ax * bx + ay * by) + az * bz; }
+
+void Kernel(const PairBatchView& b, bool clipped, double dt) {
+  const V zero = V{};
+  for (long s = 0; s < b.size; s += kW) {
+    // Geometry (pair loop).
+    const V dx = Load(b.dx + s), dy = Load(b.dy + s), dz = Load(b.dz + s);
+    const V ri = Load(b.ri + s), rj = Load(b.rj + s);
+    const V rs = ri + rj;
+    const V dist = Sqrt(Load(b.r2 + s));
+    const V nx = dx / dist, ny = dy / dist, nz = dz / dist;
+    const V delta = rs - dist;
+    const V ci = ri - 0.5 * delta, cj = rj - 0.5 * delta;
+    // vrel = v_i - v_j - ci w_i x n - cj w_j x n
+    const V wix = Load(b.wix + s), wiy = Load(b.wiy + s), wiz = Load(b.wiz + s);
+    const V wjx = Load(b.wjx + s), wjy = Load(b.wjy + s), wjz = Load(b.wjz + s);
+    const V vrx = (Load(b.dvx + s) - ci * (wiy * nz - wiz * ny)) - cj * (wjy * nz - wjz * ny);
+    const V vry = (Load(b.dvy + s) - ci * (wiz * nx - wix * nz)) - cj * (wjz * nx - wjx * nz);
+    const V vrz = (Load(b.dvz + s) - ci * (wix * ny - wiy * nx)) - cj * (wjx * ny - wjy * nx);
+    const V r_eff = ri * rj / rs;
+    const V m_eff = 1.0 / (Load(b.inv_mi + s) + Load(b.inv_mj + s));
+    const V e_star = Load(b.e_star + s), g_star = Load(b.g_star + s), damp = Load(b.damp + s);
+
+    // HertzMindlin.
+    const V vn = Dot(vrx, vry, vrz, nx, ny, nz);
+    const V vtx = vrx - vn * nx, vty = vry - vn * ny, vtz = vrz - vn * nz;
+    const V sq = Sqrt(r_eff * delta);
+    const V sn = 2.0 * e_star * sq;
+    const V st = 8.0 * g_star * sq;
+    V fn = (2.0 / 3.0) * sn * delta - damp * Sqrt(sn * m_eff) * vn;
+    if (clipped) fn = fn < zero ? zero : fn;
+    // Rotate the stored spring into the tangent plane, keeping its length.
+    V xix = Load(b.xix + s), xiy = Load(b.xiy + s), xiz = Load(b.xiz + s);
+    const V xi2 = Dot(xix, xiy, xiz, xix, xiy, xiz);
+    {
+      const V dn = Dot(xix, xiy, xiz, nx, ny, nz);
+      const V px = xix - dn * nx, py = xiy - dn * ny, pz = xiz - dn * nz;
+      const V p2 = Dot(px, py, pz, px, py, pz);
+      const V scale = Sqrt(xi2 / p2);
+      const auto rotate = xi2 > zero, rescale = p2 > zero;
+      xix = rotate ? (rescale ? px * scale : px) : xix;
+      xiy = rotate ? (rescale ? py * scale : py) : xiy;
+      xiz = rotate ? (rescale ? pz * scale : pz) : xiz;
+    }
+    xix = xix + vtx * dt;
+    xiy = xiy + vty * dt;
+    xiz = xiz + vtz * dt;
+    const V gt = damp * Sqrt(st * m_eff);
+    V ftx = -st * xix - gt * vtx, fty = -st * xiy - gt * vty, ftz = -st * xiz - gt * vtz;
+    const V ft2 = Dot(ftx, fty, ftz, ftx, fty, ftz);
+    const V fabs_n = Abs(fn);
+    const V fmax = Load(b.friction + s) * fabs_n;
+    {
+      const auto slide = ft2 > fmax * fmax;
+      const V cap = fmax / Sqrt(ft2);
+      const V cx = ftx * cap, cy = fty * cap, cz = ftz * cap;
+      xix = slide ? -(cx + gt * vtx) / st : xix;
+      xiy = slide ? -(cy + gt * vty) / st : xiy;
+      xiz = slide ? -(cz + gt * vtz) / st : xiz;
+      ftx = slide ? cx : ftx;
+      fty = slide ? cy : fty;
+      ftz = slide ? cz : ftz;
+    }
+    const V fx = fn * nx + ftx, fy = fn * ny + fty, fz = fn * nz + ftz;
+    Store(b.xix + s, xix);
+    Store(b.xiy + s, xiy);
+    Store(b.xiz + s, xiz);
+    Store(b.fx + s, fx);
+    Store(b.fy + s, fy);
+    Store(b.fz + s, fz);
+
+    // Torques (pair loop): ft = F - F_n n, t_i = -ci n x ft, t_j = -cj n x ft.
+    const V tx = fx - fn * nx, ty = fy - fn * ny, tz = fz - fn * nz;
+    const V nxftx = ny * tz - nz * ty, nxfty = nz * tx - nx * tz, nxftz = nx * ty - ny * tx;
+    const V mci = -ci, mcj = -cj;
+    Store(b.tix + s, mci * nxftx);
+    Store(b.tiy + s, mci * nxfty);
+    Store(b.tiz + s, mci * nxftz);
+    Store(b.tjx + s, mcj * nxftx);
+    Store(b.tjy + s, mcj * nxfty);
+    Store(b.tjz + s, mcj * nxftz);
+    const V rolling = Load(b.rolling + s);
+    Store(b.roll_i + s, rolling * fabs_n * ci);
+    Store(b.roll_j + s, rolling * fabs_n * cj);
+  }
+}

@@ -1,0 +1,23 @@
+// The pair batch as plain pointers, for the vector translation units
+// (pair_kernel_avx2.cc, pair_kernel_avx512.cc), which include nothing but
+// this and the intrinsics: see pair_kernel.h.
+#pragma once
+
+namespace hxdem::internal {
+
+struct PairBatchView {
+  // Inputs (see PairBatch in pair_kernel.h for units).
+  const double *dx, *dy, *dz, *r2, *ri, *rj, *dvx, *dvy, *dvz, *wix, *wiy, *wiz, *wjx, *wjy, *wjz;
+  const double *inv_mi, *inv_mj, *e_star, *g_star, *damp, *friction, *rolling;
+  // In and out.
+  double *xix, *xiy, *xiz;
+  // Outputs.
+  double *fx, *fy, *fz, *tix, *tiy, *tiz, *tjx, *tjy, *tjz, *roll_i, *roll_j;
+  long size;  // pairs, padded to a multiple of the vector width
+};
+
+// The vector kernels, one per instruction set. REQUIRES: the CPU supports it.
+void PairKernelAvx512(const PairBatchView& b, bool clipped, double dt);
+void PairKernelAvx2(const PairBatchView& b, bool clipped, double dt);
+
+}  // namespace hxdem::internal
