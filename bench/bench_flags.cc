@@ -50,6 +50,7 @@ std::string BenchUsage() {
   return "usage: hxdem-bench [--quick] [--steps N] [--sizes N1,N2,...] [--tile N] [--threads N]\n"
          "                   [--repeats N] [--base N] [--settle-max S] [--rest-speed V] [--rest-ke J]\n"
          "                   [--dt S] [--bed FILE]\n"
+         "                   [--scalar-kernel]\n"
          "  --steps N         timed steps per repetition (default 2000)\n"
          "  --sizes list      particle counts of the scaling sweep, multiples of --tile\n"
          "                    (default 5000,20000,80000,320000; empty to skip)\n"
@@ -65,6 +66,8 @@ std::string BenchUsage() {
          "  --bed FILE        time the bed in FILE instead (lines 'id x y z radius', SI; the\n"
          "                    12,000-sphere slab of bench/vs_liggghts.sh): --steps steps on\n"
          "                    exactly --threads threads, --repeats times from the bed as read\n"
+         "  --scalar-kernel   use the scalar pair kernel (the vectorised one gives bitwise the\n"
+         "                    same results; this measures what it gains)\n"
          "  --quick           smoke run: 3000 particles, tile 1500, sizes 1500,6000, 200 steps,\n"
          "                    1 repeat\n";
 }
@@ -85,6 +88,10 @@ Result<BenchFlags> ParseBenchFlags(int argc, const char* const* argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string_view a(argv[i]);
     if (a == "--quick") continue;
+    if (a == "--scalar-kernel") {
+      f.scalar_kernel = true;
+      continue;
+    }
     if (a == "--help" || a == "-h") {
       f.help = true;
       continue;

@@ -164,6 +164,7 @@ void PrintTiming(const Timing& t, const BenchFlags& flags) {
 }
 
 int Run(const BenchFlags& flags) {
+  UseScalarPairKernel(flags.scalar_kernel);
   if (!flags.bed.empty()) return RunBed(flags);
   const auto start = std::chrono::steady_clock::now();
   const int all = flags.threads > 0 ? flags.threads : omp_get_num_procs();

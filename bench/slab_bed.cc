@@ -17,14 +17,18 @@ namespace {
 constexpr double kPitch = 0.041;   // lattice spacing [m] for d = 40 mm: 1 mm gaps
 constexpr double kJitter = 4e-4;   // [m] < half the gap, so no overlaps
 constexpr double kSpeed = 0.05;    // initial random velocity scale [m/s]
+bool scalar_pair_kernel = false;
 
 }  // namespace
+
+void UseScalarPairKernel(bool scalar) { scalar_pair_kernel = scalar; }
 
 SimulationOptions SlabOptions(const SlabSpec& spec, double dt, double dt_fraction, int threads) {
   SimulationOptions o;
   o.dt = dt;
   o.dt_fraction = dt_fraction;
   o.threads = threads;
+  o.scalar_pair_kernel = scalar_pair_kernel;
   o.box.periodic[1] = true;
   o.box.lo = Vec3(0, 0, 0);
   o.box.hi = Vec3(0, spec.depth, 0);

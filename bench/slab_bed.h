@@ -27,6 +27,10 @@ struct SlabSpec {
 // `dt` [s] if > 0, else `dt_fraction` of the Rayleigh time.
 SimulationOptions SlabOptions(const SlabSpec& spec, double dt, double dt_fraction, int threads);
 
+// Process-wide: the benchmark's simulations use the scalar pair kernel
+// (--scalar-kernel).
+void UseScalarPairKernel(bool scalar);
+
 // Adds the three walls and fills the slab on a jittered, staggered lattice
 // (pitch 41 mm, at most +-0.4 mm jitter: no initial overlaps) with small
 // random velocities. REQUIRES: `sim` has no particles or walls yet.

@@ -77,6 +77,7 @@ if ! command -v liggghts >/dev/null || ! { command -v mpirun || command -v mpiru
   $sudo apt-get install -y -q liggghts openmpi-bin
 fi
 mpirun=$(command -v mpirun || command -v mpirun.openmpi)
+mkdir -p "$work"
 # --bind-to none: neither code is pinned to a core (hxdem's threads are not
 # either), so both meet the machine's other load the same way; yield when idle:
 # a rank waiting for its neighbour gives the core up instead of spinning (as
@@ -86,8 +87,7 @@ mpi() {
     liggghts "${@:2}"
 }
 
-mkdir -p "$work"
-version=$({ liggghts -h 2>/dev/null || true; } | grep -m1 -o 'LIGGGHTS-PUBLIC [0-9.]*' || true)
+version=$({ (cd "$work" && liggghts -log none -h 2>/dev/null) || true; } | grep -m1 -o 'LIGGGHTS-PUBLIC [0-9.]*' || true)
 echo "vs_liggghts: ${version:-LIGGGHTS}, $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 echo "load before: $(cut -d' ' -f1-3 /proc/loadavg)"
 

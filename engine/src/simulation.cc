@@ -33,6 +33,10 @@ struct Simulation::Impl {
   // not stall the loop as a load does).
   std::vector<internal::PairSide> pair_owner;
   std::vector<internal::PairSide> pair_partner;
+  // 0: the pair is apart and its results and history are already zero, so a
+  // pair that stays apart costs one byte read a step instead of three
+  // scattered zero writes. 1: touching now, or unknown (after a build).
+  std::vector<uint8_t> pair_touching;
   std::vector<int32_t> wall_start;  // particle-wall list, CSR by particle
   std::vector<int32_t> wall_id;
   std::vector<Vec3> wall_xi;
@@ -225,6 +229,7 @@ void Simulation::BuildLists(std::vector<ContactHistory> old) {
   m.pair_mr.assign(epsd ? np : 0, Vec3::Zero());
   m.pair_owner.assign(np, internal::PairSide{});
   m.pair_partner.assign(np, internal::PairSide{});
+  m.pair_touching.assign(np, 1);
   // Particle-wall candidates: gap below the skin.
   m.wall_start.assign(n + 1, 0);
   m.wall_id.clear();
@@ -463,11 +468,15 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
       const double r2 = d.squaredNorm();
       const double rs = ri + p.radius[j];
       if (r2 >= rs * rs) {
-        m.pair_xi[k].setZero();
-        m.pair_owner[k] = internal::PairSide{};
-        m.pair_partner[m.pairs.rev_pos[k]] = internal::PairSide{};
+        if (m.pair_touching[k]) {
+          m.pair_xi[k].setZero();
+          m.pair_owner[k] = internal::PairSide{};
+          m.pair_partner[m.pairs.rev_pos[k]] = internal::PairSide{};
+          m.pair_touching[k] = 0;
+        }
         continue;
       }
+      m.pair_touching[k] = 1;
       const Vec3 dv = p.v[i] - p.v[j];
       const ContactCoeffs& cc = m.coeffs[mi * kMax + p.material[j]];
       b.dx[c] = d[0], b.dy[c] = d[1], b.dz[c] = d[2], b.r2[c] = r2;
@@ -520,12 +529,16 @@ void Simulation::PairForces(int64_t begin, int64_t end, int thread) {
       const double r2 = d.squaredNorm();
       const double rs = ri + p.radius[j];
       if (r2 >= rs * rs) {
-        m.pair_xi[k].setZero();
-        if (epsd) m.pair_mr[k].setZero();
-        m.pair_owner[k] = internal::PairSide{};
-        m.pair_partner[m.pairs.rev_pos[k]] = internal::PairSide{};
+        if (m.pair_touching[k]) {
+          m.pair_xi[k].setZero();
+          if (epsd) m.pair_mr[k].setZero();
+          m.pair_owner[k] = internal::PairSide{};
+          m.pair_partner[m.pairs.rev_pos[k]] = internal::PairSide{};
+          m.pair_touching[k] = 0;
+        }
         continue;
       }
+      m.pair_touching[k] = 1;
       const double dist = std::sqrt(r2);
       const Vec3 nrm = d / dist;
       const double delta = rs - dist;
@@ -685,6 +698,7 @@ SimulationStats Simulation::stats() const {
   s.steps = step_;
   s.neighbour_builds = builds_;
   s.pair_entries = static_cast<int64_t>(m.pairs.size());
+  s.pair_kernel_lanes = m.kernel_width;
   int64_t active = 0;
   for (const internal::PairSide& o : m.pair_owner) active += o.force.isZero(0.0) ? 0 : 1;
   s.active_contacts = active;
@@ -693,7 +707,7 @@ SimulationStats Simulation::stats() const {
   const size_t nw = m.wall_id.size();
   s.bytes = n * (5 * sizeof(Vec3) + 3 * sizeof(double) + sizeof(int64_t) + 2 * sizeof(int32_t)) +
             n * sizeof(Vec3) /* x_build */ + 4 * (n + 1) * sizeof(int32_t) /* CSR starts */ +
-            np * (2 * sizeof(int32_t) + sizeof(Vec3) + 2 * sizeof(internal::PairSide)) +
+            np * (2 * sizeof(int32_t) + sizeof(Vec3) + 2 * sizeof(internal::PairSide) + sizeof(uint8_t)) +
             m.pair_mr.size() * sizeof(Vec3) +
             nw * (sizeof(int32_t) + sizeof(Vec3)) + m.wall_mr.size() * sizeof(Vec3) +
             (m.grid.cell_start.size() + m.grid.items.size()) * sizeof(int32_t);

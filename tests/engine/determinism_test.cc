@@ -11,6 +11,7 @@
 // steps are compared.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <random>
@@ -30,10 +31,14 @@ constexpr int kSettleSteps = 500;
 constexpr int kSteps = 2000;
 constexpr double kWidth = 0.8, kDepth = 0.164;  // [m]
 
-std::unique_ptr<Simulation> BuildBed(int threads, RollingModel rolling = RollingModel::kConstantTorque) {
+std::unique_ptr<Simulation> BuildBed(int threads, RollingModel rolling = RollingModel::kConstantTorque,
+                                     bool scalar_kernel = false,
+                                     RestitutionMode restitution = RestitutionMode::kAttractiveTail) {
   SimulationOptions o;
   o.threads = threads;
   o.contact.rolling_model = rolling;
+  o.contact.restitution_mode = restitution;
+  o.scalar_pair_kernel = scalar_kernel;
   o.min_particles_per_thread = 1;  // use exactly `threads`
   o.box.periodic[1] = true;
   o.box.lo = Vec3(0, 0, 0);
@@ -136,6 +141,40 @@ TEST(DeterminismRollingModelsTest, EveryRollingModelTwoThreadsMatchOneThreadBitw
     SCOPED_TRACE("rolling model " + std::to_string(static_cast<int>(model)));
     ExpectBitwiseEqual(two->particles(), one->particles());
     EXPECT_GT(one->stats().active_contacts, 200);  // 270-300 after 500 steps
+  }
+}
+
+// The vectorised pair kernel (engine/src/pair_kernel.h) against the scalar
+// path, for every model it covers and both restitution modes: bitwise equal
+// states after the busy early steps (thousands of collisions, sliding and
+// rolling contacts, list rebuilds), the vector path on two threads, the
+// scalar one on one. On a CPU without AVX2 both runs take the scalar path and
+// the test still checks thread-count independence.
+TEST(DeterminismKernelTest, VectorisedPairKernelMatchesScalarPathBitwise) {
+  for (RestitutionMode mode : {RestitutionMode::kAttractiveTail, RestitutionMode::kClipped}) {
+    for (RollingModel model :
+         {RollingModel::kConstantTorque, RollingModel::kConstantTorqueLiteral, RollingModel::kNone}) {
+      std::unique_ptr<Simulation> scalar = BuildBed(1, model, /*scalar_kernel=*/true, mode);
+      std::unique_ptr<Simulation> vector = BuildBed(2, model, /*scalar_kernel=*/false, mode);
+      ASSERT_TRUE(scalar->Prepare().ok());
+      ASSERT_TRUE(vector->Prepare().ok());
+      EXPECT_EQ(scalar->stats().pair_kernel_lanes, 0);
+      if (vector->stats().pair_kernel_lanes == 0) {
+        std::printf("note: this CPU has no AVX2: the vectorised kernel is not exercised\n");
+      }
+      scalar->Step(kSettleSteps);
+      vector->Step(kSettleSteps);
+      SCOPED_TRACE("rolling model " + std::to_string(static_cast<int>(model)) + ", restitution mode " +
+                   std::to_string(static_cast<int>(mode)));
+      ExpectBitwiseEqual(vector->particles(), scalar->particles());
+      const std::vector<ContactHistory> hs = scalar->Contacts(), hv = vector->Contacts();
+      ASSERT_EQ(hs.size(), hv.size());
+      ASSERT_GT(hs.size(), 200u);  // sliding and sticking springs carried
+      for (size_t k = 0; k < hs.size(); ++k) {
+        ASSERT_EQ(0, std::memcmp(&hs[k].tangential, &hv[k].tangential, sizeof(Vec3))) << "contact " << k;
+      }
+      EXPECT_GT(scalar->stats().neighbour_builds, 5);
+    }
   }
 }
 

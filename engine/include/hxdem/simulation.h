@@ -88,6 +88,7 @@ struct SimulationStats {
   int64_t pair_entries = 0;    // Verlet-list entries (pairs within cutoff + skin)
   int64_t active_contacts = 0; // at the last step
   size_t bytes = 0;            // engine memory held for particles and lists
+  int pair_kernel_lanes = 0;   // lanes of the vectorised pair kernel in use; 0: the scalar path
 };
 
 class Simulation {
