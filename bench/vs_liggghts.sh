@@ -19,9 +19,19 @@
 # Usage: bench/vs_liggghts.sh [--rounds 5] [--steps 5000] [--build build]
 #                             [--work build/vs_liggghts] [--resettle]
 #                             [--settle-chunk 2500] [--settle-chunks 40]
+#                             [--baseline PATH] [--stress N]
+# --baseline PATH: also time another hxdem-bench binary (e.g. one built from an
+# earlier commit) in the same rounds, as "baseline"; its rows and its ratio to
+# hxdem are printed too.
+# --stress N: run `stress --cpu N` (N busy processes) beside every timed run:
+# the loaded-core figures (a core taken by another program, as on a shared
+# machine).
 # Run from anywhere; a Release build of hxdem-bench must exist (see README.md).
 # The machine's other load changes the figures: the script prints it; quote it.
 set -euo pipefail
+# The whole script is one brace group, read before it runs: editing the file
+# while it runs cannot change what a running instance does.
+{
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 root=$(cd "$here/.." && pwd)
@@ -32,6 +42,8 @@ work=""
 resettle=0
 settle_chunk=2500   # steps between rest checks while settling (dt 4e-5 s: 0.1 s)
 settle_chunks=40    # at most 4 s simulated
+baseline=""
+stress_cpus=0
 dt=2e-5
 settle_dt=4e-5      # 0.19 Rayleigh time of a 40 mm coke sphere (2.15e-4 s)
 # At rest: translational KE below 1e-3 J (8e-8 J a sphere, ~2 mm/s rms) and
@@ -52,6 +64,8 @@ while [[ $# -gt 0 ]]; do
     --resettle) resettle=1; shift ;;
     --settle-chunk) settle_chunk="$2"; shift 2 ;;
     --settle-chunks) settle_chunks="$2"; shift 2 ;;
+    --baseline) baseline="$2"; shift 2 ;;
+    --stress) stress_cpus="$2"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "vs_liggghts.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
@@ -151,18 +165,37 @@ run_liggghts() {  # $1: ranks; prints particle-steps/s
       -var deckdir "$here/liggghts" -var data bed.data -var dt "$dt" -var steps "$steps")
   awk '/^Loop time of/ { printf "%.6g\n", $12 * $9 / $4 }' "$log"
 }
-run_hxdem() {  # $1: threads; prints particle-steps/s
-  "$bench" --bed "$bed" --threads "$1" --steps "$steps" --dt "$dt" |
+run_hxdem() {  # $1: threads, $2: the hxdem-bench binary; prints particle-steps/s
+  "$2" --bed "$bed" --threads "$1" --steps "$steps" --dt "$dt" |
     awk '/^bed:/ { for (i = 1; i <= NF; ++i) if ($i ~ /^particle_steps_per_s=/) { sub(/.*=/, "", $i); print $i } }'
 }
 
+if ! [[ "$stress_cpus" =~ ^[0-9]+$ ]]; then
+  echo "vs_liggghts.sh: --stress must be a count of busy processes, got '$stress_cpus'" >&2
+  exit 2
+fi
+if [[ $stress_cpus -gt 0 ]]; then
+  command -v stress >/dev/null || { echo "vs_liggghts.sh: --stress needs 'stress' (apt-get install stress)" >&2; exit 1; }
+  setsid stress --cpu "$stress_cpus" >/dev/null 2>&1 &  # its own process group: stopped with its workers
+  stress_pid=$!
+  trap 'kill -- "-$stress_pid" 2>/dev/null' EXIT
+  echo "stress --cpu $stress_cpus running beside every timed run (pid $stress_pid)"
+fi
 configs=("liggghts 1" "hxdem 1" "liggghts 2" "hxdem 2")
+if [[ -n "$baseline" ]]; then
+  [[ -x "$baseline" ]] || { echo "vs_liggghts.sh: --baseline $baseline is not an executable" >&2; exit 2; }
+  configs+=("baseline 1" "baseline 2")
+fi
 declare -A results
 for ((r = 0; r < rounds; ++r)); do
   echo "round $((r + 1))/$rounds (load before: $(cut -d' ' -f1-3 /proc/loadavg))"
   for ((c = 0; c < ${#configs[@]}; ++c)); do
     read -r code n <<<"${configs[(c + r) % ${#configs[@]}]}"
-    if [[ $code == liggghts ]]; then v=$(run_liggghts "$n"); else v=$(run_hxdem "$n"); fi
+    case $code in
+      liggghts) v=$(run_liggghts "$n") ;;
+      hxdem) v=$(run_hxdem "$n" "$bench") ;;
+      baseline) v=$(run_hxdem "$n" "$baseline") ;;
+    esac
     if [[ -z "$v" ]]; then
       echo "vs_liggghts.sh: $code on $n failed to report a time (see $work)" >&2
       exit 1
@@ -179,7 +212,7 @@ stats() { tr ' ' '\n' | grep . | sort -g | awk '{ v[NR] = $1 } END {
 ratios() { paste -d' ' <(tr ' ' '\n' <<<"$1" | grep .) <(tr ' ' '\n' <<<"$2" | grep .) | awk '{ print $1 / $2 }' | tr '\n' ' '; }
 
 echo
-echo "$particles spheres, $steps steps of $dt s, $rounds interleaved rounds; particle-steps/s, median (min-max)"
+echo "$particles spheres, $steps steps of $dt s, $rounds interleaved rounds$([[ $stress_cpus -gt 0 ]] && echo ", stress --cpu $stress_cpus beside"); particle-steps/s, median (min-max)"
 echo "load at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
 printf '| %-7s | %-26s | %-26s | %-16s | %-22s |\n' threads "LIGGGHTS" "hxdem" "ratio of medians" "per-round ratio"
 printf '| %-7s | %-26s | %-26s | %-16s | %-22s |\n' --- --- --- --- ---
@@ -193,3 +226,16 @@ done
 read -r sm slo shi <<<"$(ratios "${results[hxdem 2]}" "${results[hxdem 1]}" | stats)"
 read -r lsm lslo lshi <<<"$(ratios "${results[liggghts 2]}" "${results[liggghts 1]}" | stats)"
 echo "2-over-1 speed-up, per-round median (min-max): hxdem ${sm}x ($slo-$shi), LIGGGHTS ${lsm}x ($lslo-$lshi)"
+if [[ -n "$baseline" ]]; then
+  echo "baseline ($baseline):"
+  for n in 1 2; do
+    read -r bm blo bhi <<<"$(stats <<<"${results[baseline $n]}")"
+    read -r qm qlo qhi <<<"$(ratios "${results[hxdem $n]}" "${results[baseline $n]}" | stats)"
+    read -r gm glo ghi <<<"$(ratios "${results[baseline $n]}" "${results[liggghts $n]}" | stats)"
+    echo "  $n thread(s): baseline $bm ($blo-$bhi); hxdem/baseline per round ${qm}x ($qlo-$qhi); baseline/LIGGGHTS ${gm}x ($glo-$ghi)"
+  done
+  read -r bsm bslo bshi <<<"$(ratios "${results[baseline 2]}" "${results[baseline 1]}" | stats)"
+  echo "  baseline 2-over-1 speed-up ${bsm}x ($bslo-$bshi)"
+fi
+exit 0
+}
