@@ -17,6 +17,7 @@ void PairBatch::Reserve(int64_t n) {
     v->resize(want);
   }
   pair.resize(want);
+  owner.resize(want);
 }
 
 PairBatchView PairBatch::View() {

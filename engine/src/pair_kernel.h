@@ -46,6 +46,7 @@ struct PairBatch {
   // constant-torque magnitudes mu_r |F_n| r_c of both sides [N m].
   std::vector<double> fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz, roll_i, roll_j;
   std::vector<int32_t> pair;           // pair index k
+  std::vector<int32_t> owner;          // its owner i
   int64_t size = 0;
 
   // Room for `n` pairs plus a vector's padding.

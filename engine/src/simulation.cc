@@ -26,12 +26,15 @@ struct Simulation::Impl {
   internal::PairList pairs;
   std::vector<Vec3> pair_xi;     // tangential spring, oriented for the owner
   std::vector<Vec3> pair_mr;     // EPSD rolling torque on the owner (empty unless EPSD)
-  // This step's result of each pair, written by the pair loop in two copies
-  // so the gather reads each particle's contributions as two contiguous runs:
-  // pair_owner[k] for the owner, pair_partner[rev_pos[k]] for the partner
-  // (one scattered write instead of a scattered read per pair: a store does
-  // not stall the loop as a load does).
-  std::vector<internal::PairSide> pair_owner;
+  // This step's pair results, as the gather sums them. The owner's side is
+  // summed by the pair loop itself (it visits an owner's pairs in pair order):
+  // owner_sum[i], one per particle. The partner's side is written to the
+  // partner's reverse-index slot, pair_partner[rev_pos[k]] (one scattered
+  // write instead of a scattered read per pair: a store does not stall the
+  // loop as a load does), so the gather reads contiguous runs. Skipping the
+  // zero results of pairs apart changes no sum: a sum that starts at +0 is
+  // never -0, and x + 0 = x for every other x.
+  std::vector<internal::PairSide> owner_sum;
   std::vector<internal::PairSide> pair_partner;
   // 0: the pair is apart and its results and history are already zero, so a
   // pair that stays apart costs one byte read a step instead of three
@@ -227,7 +230,7 @@ void Simulation::BuildLists(std::vector<ContactHistory> old) {
   const bool epsd = options_.contact.rolling_model == RollingModel::kEpsd;
   m.pair_xi.assign(np, Vec3::Zero());
   m.pair_mr.assign(epsd ? np : 0, Vec3::Zero());
-  m.pair_owner.assign(np, internal::PairSide{});
+  m.owner_sum.assign(n, internal::PairSide{});
   m.pair_partner.assign(np, internal::PairSide{});
   m.pair_touching.assign(np, 1);
   // Particle-wall candidates: gap below the skin.
@@ -461,6 +464,7 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
     const Vec3 xi = p.x[i];
     const double ri = p.radius[i];
     const int mi = p.material[i];
+    m.owner_sum[i] = internal::PairSide{};
     for (int32_t k = m.pairs.start[i]; k < m.pairs.start[i + 1]; ++k) {
       const int32_t j = m.pairs.j[k];
       Vec3 d = xi - p.x[j];
@@ -470,7 +474,6 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
       if (r2 >= rs * rs) {
         if (m.pair_touching[k]) {
           m.pair_xi[k].setZero();
-          m.pair_owner[k] = internal::PairSide{};
           m.pair_partner[m.pairs.rev_pos[k]] = internal::PairSide{};
           m.pair_touching[k] = 0;
         }
@@ -489,6 +492,7 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
       b.friction[c] = cc.friction, b.rolling[c] = cc.rolling;
       b.xix[c] = m.pair_xi[k][0], b.xiy[c] = m.pair_xi[k][1], b.xiz[c] = m.pair_xi[k][2];
       b.pair[c] = k;
+      b.owner[c] = static_cast<int32_t>(i);
       ++c;
     }
   }
@@ -499,7 +503,10 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
     const int32_t k = b.pair[q];
     m.pair_xi[k] = Vec3(b.xix[q], b.xiy[q], b.xiz[q]);
     const Vec3 f(b.fx[q], b.fy[q], b.fz[q]);
-    m.pair_owner[k] = {f, Vec3(b.tix[q], b.tiy[q], b.tiz[q]), ctorque ? b.roll_i[q] : 0.0};
+    internal::PairSide& o = m.owner_sum[b.owner[q]];  // in pair order within each owner
+    o.force += f;
+    o.torque += Vec3(b.tix[q], b.tiy[q], b.tiz[q]);
+    if (ctorque) o.roll += b.roll_i[q];
     m.pair_partner[m.pairs.rev_pos[k]] = {f, Vec3(b.tjx[q], b.tjy[q], b.tjz[q]), ctorque ? b.roll_j[q] : 0.0};
   }
 }
@@ -522,6 +529,7 @@ void Simulation::PairForces(int64_t begin, int64_t end, int thread) {
     const Vec3 xi = p.x[i];
     const double ri = p.radius[i];
     const int mi = p.material[i];
+    internal::PairSide own;  // the owner's side, summed in pair order
     for (int32_t k = m.pairs.start[i]; k < m.pairs.start[i + 1]; ++k) {
       const int32_t j = m.pairs.j[k];
       Vec3 d = xi - p.x[j];
@@ -532,7 +540,6 @@ void Simulation::PairForces(int64_t begin, int64_t end, int thread) {
         if (m.pair_touching[k]) {
           m.pair_xi[k].setZero();
           if (epsd) m.pair_mr[k].setZero();
-          m.pair_owner[k] = internal::PairSide{};
           m.pair_partner[m.pairs.rev_pos[k]] = internal::PairSide{};
           m.pair_touching[k] = 0;
         }
@@ -569,9 +576,12 @@ void Simulation::PairForces(int64_t begin, int64_t end, int thread) {
         ti -= tr;
         tj += tr;
       }
-      m.pair_owner[k] = {nt.force, ti, roll_i};
+      own.force += nt.force;
+      own.torque += ti;
+      if (ctorque) own.roll += roll_i;
       m.pair_partner[m.pairs.rev_pos[k]] = {nt.force, tj, roll_j};
     }
+    m.owner_sum[i] = own;
   }
 
 }
@@ -589,14 +599,9 @@ double Simulation::GatherAndWallForces(int64_t begin, int64_t end, bool kick, bo
   const double half_dt = 0.5 * dt;
   double max2 = 0.0;
   for (int64_t i = begin; i < end; ++i) {
-    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-    double roll = 0.0;  // constant-torque rolling resistance available [N m]
-    for (int32_t k = m.pairs.start[i]; k < m.pairs.start[i + 1]; ++k) {
-      const internal::PairSide& o = m.pair_owner[k];
-      f += o.force;
-      t += o.torque;
-      if (ctorque) roll += o.roll;
-    }
+    const internal::PairSide& own = m.owner_sum[i];  // the owned pairs, summed in pair order
+    Vec3 f = own.force, t = own.torque;
+    double roll = ctorque ? own.roll : 0.0;  // constant-torque rolling resistance available [N m]
     for (int32_t q = m.pairs.rev_start[i]; q < m.pairs.rev_start[i + 1]; ++q) {  // in pair order
       const internal::PairSide& o = m.pair_partner[q];
       f -= o.force;
@@ -700,14 +705,15 @@ SimulationStats Simulation::stats() const {
   s.pair_entries = static_cast<int64_t>(m.pairs.size());
   s.pair_kernel_lanes = m.kernel_width;
   int64_t active = 0;
-  for (const internal::PairSide& o : m.pair_owner) active += o.force.isZero(0.0) ? 0 : 1;
+  for (const internal::PairSide& o : m.pair_partner) active += o.force.isZero(0.0) ? 0 : 1;  // one slot a pair
   s.active_contacts = active;
   const size_t n = particles_.size();
   const size_t np = m.pairs.size();
   const size_t nw = m.wall_id.size();
   s.bytes = n * (5 * sizeof(Vec3) + 3 * sizeof(double) + sizeof(int64_t) + 2 * sizeof(int32_t)) +
             n * sizeof(Vec3) /* x_build */ + 4 * (n + 1) * sizeof(int32_t) /* CSR starts */ +
-            np * (2 * sizeof(int32_t) + sizeof(Vec3) + 2 * sizeof(internal::PairSide) + sizeof(uint8_t)) +
+            n * sizeof(internal::PairSide) /* owner_sum */ +
+            np * (2 * sizeof(int32_t) + sizeof(Vec3) + sizeof(internal::PairSide) + sizeof(uint8_t)) +
             m.pair_mr.size() * sizeof(Vec3) +
             nw * (sizeof(int32_t) + sizeof(Vec3)) + m.wall_mr.size() * sizeof(Vec3) +
             (m.grid.cell_start.size() + m.grid.items.size()) * sizeof(int32_t);
