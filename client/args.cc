@@ -34,6 +34,8 @@ const std::vector<CommandSpec>& Commands() {
       {"results", {{"format", true}}, {"JOB_ID"}},
       {"fetch", {{"out", true}}, {"JOB_ID"}},
       {"validate", {}, {"CASE.json"}},
+      {"delete", {}, {"JOB_ID"}},
+      {"info", {}, {}},
   };
   return kCommands;
 }
@@ -255,6 +257,8 @@ std::variant<CommandArgs, CliError> Interpret(const RawArgs& raw) {
   if (name == "status") return StatusArgs{first};
   if (name == "watch") return WatchArgs{first};
   if (name == "cancel") return CancelArgs{first};
+  if (name == "delete") return DeleteArgs{first};
+  if (name == "info") return InfoArgs{};
   if (name == "results") {
     ResultsArgs r;
     r.job_id = first;

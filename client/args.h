@@ -58,6 +58,12 @@ struct CancelArgs {
   std::string job_id;
 };
 
+struct DeleteArgs {
+  std::string job_id;
+};
+
+struct InfoArgs {};
+
 enum class OutputFormat { kTable, kJson, kCsv };
 
 struct ResultsArgs {
@@ -75,7 +81,7 @@ struct ValidateArgs {
 };
 
 using CommandArgs = std::variant<HelpArgs, SubmitArgs, ListArgs, StatusArgs, WatchArgs, CancelArgs,
-                                 ResultsArgs, FetchArgs, ValidateArgs>;
+                                 ResultsArgs, FetchArgs, ValidateArgs, DeleteArgs, InfoArgs>;
 
 struct CommandLine {
   std::string server;  // HOST:PORT, resolved: --server, then HXDEM_SERVER, then the default

@@ -80,6 +80,53 @@ CommandStatus RunCancel(const CancelArgs& args, Session& session, const Io& io) 
   return std::nullopt;
 }
 
+CommandStatus RunDelete(const DeleteArgs& args, Session& session, const Io& io) {
+  hxdem::v1::DeleteJobRequest request;
+  request.set_job_id(args.job_id);
+  hxdem::v1::DeleteJobResponse response;
+  const grpc::Status status = session.Unary(&Stub::DeleteJob, request, &response);
+  if (status.error_code() == grpc::StatusCode::FAILED_PRECONDITION) {
+    return CliError{ExitCode::kUsage, status.error_message()};
+  }
+  if (!status.ok()) return session.ErrorFrom(status, RpcKind::kOther, "delete job " + args.job_id);
+  io.out << "job " << response.job_id() << " deleted (" << response.freed_bytes()
+         << " bytes of result files freed)\n";
+  return std::nullopt;
+}
+
+CommandStatus RunInfo(const InfoArgs&, Session& session, const Io& io) {
+  hxdem::v1::ServerInfo info;
+  const grpc::Status status =
+      session.Unary(&Stub::GetServerInfo, hxdem::v1::GetServerInfoRequest(), &info);
+  if (!status.ok()) return session.ErrorFrom(status, RpcKind::kOther, "read the server's status");
+  auto mib = [](int64_t bytes) {
+    return bytes < (10 << 20) ? std::to_string((bytes + 512) >> 10) + " KiB"
+                              : std::to_string((bytes + (1 << 19)) >> 20) + " MiB";
+  };
+  io.out << "server:        " << session.address() << " (hxdemd " << info.version() << ")\n";
+  io.out << "you:           "
+         << (info.tokens_required() ? info.caller() + (info.caller_is_admin() ? " (admin)" : " (user)")
+                                    : std::string("no tokens on this server: every caller is admin"))
+         << '\n';
+  io.out << "disk:          " << mib(info.data_bytes()) << " used by the data directory, "
+         << mib(info.free_bytes()) << " free\n";
+  io.out << "jobs:         ";
+  for (const char* state : {"QUEUED", "RUNNING", "SUCCEEDED", "FAILED", "CANCELLED"}) {
+    const auto it = info.jobs_by_state().find(state);
+    io.out << ' ' << state << ' ' << (it == info.jobs_by_state().end() ? 0 : it->second);
+  }
+  io.out << '\n';
+  io.out << "limits:        " << info.max_particles() << " particles, " << info.max_steps()
+         << " steps, " << info.max_queued() << " queued jobs\n";
+  io.out << "interruptions: a job is FAILED after " << info.max_interruptions()
+         << " server deaths\n";
+  io.out << "retention:     "
+         << (info.retain_days() > 0 ? "finished jobs deleted after " + std::to_string(info.retain_days()) + " days"
+                                    : std::string("finished jobs kept"))
+         << '\n';
+  return std::nullopt;
+}
+
 CliError NotReadyError(const std::string& job_id, const grpc::Status& refusal, Session& session) {
   hxdem::v1::Job job;
   if (!LookUpJob(session, job_id, &job).ok()) {

@@ -30,6 +30,8 @@ CommandStatus RunSubmit(const SubmitArgs& args, Session& session, const Io& io);
 CommandStatus RunList(const ListArgs& args, Session& session, const Io& io);
 CommandStatus RunStatus(const StatusArgs& args, Session& session, const Io& io);
 CommandStatus RunCancel(const CancelArgs& args, Session& session, const Io& io);
+CommandStatus RunDelete(const DeleteArgs& args, Session& session, const Io& io);
+CommandStatus RunInfo(const InfoArgs& args, Session& session, const Io& io);
 // Ends when the job does: ok for SUCCEEDED, kJobFailed (with the reason) or kJobCancelled.
 CommandStatus RunWatch(const WatchArgs& args, Session& session, const Io& io);
 CommandStatus RunResults(const ResultsArgs& args, Session& session, const Io& io);

@@ -16,6 +16,8 @@ commands:
   results ID          residence times, region velocities, voidages, mass balance
   fetch ID --out F    download the job's HDF5 result file (checksum verified)
   validate CASE.json  check a case file offline, with the server's rules
+  delete ID           remove a finished job and its result files
+  info                the server's limits, disk use and job counts
   help [COMMAND]      this text, or a command's
 
 global options:
@@ -103,6 +105,20 @@ Checks the case file offline with the same rules (and the default limits) the
 server applies. Exit 0 when valid; 2 with one line per problem otherwise.
 )";
 
+constexpr char kDelete[] = R"(usage: hxdem delete JOB_ID
+
+Removes a finished (SUCCEEDED, FAILED or CANCELLED) job from the server: its
+record, history and result files. A queued or running job must be cancelled
+first (exit 1). A user token deletes only its own jobs. Servers may also delete
+old jobs by themselves (hxdemd --retain-days); fetch what you need to keep.
+)";
+
+constexpr char kInfo[] = R"(usage: hxdem info
+
+The server's version, who you are to it, its disk use and free space, job
+counts per state, limits and retention.
+)";
+
 constexpr char kHelp[] = R"(usage: hxdem help [COMMAND]
 )";
 
@@ -117,6 +133,8 @@ std::string HelpText(const std::string& topic) {
   if (topic == "results") return kResults;
   if (topic == "fetch") return kFetch;
   if (topic == "validate") return kValidate;
+  if (topic == "delete") return kDelete;
+  if (topic == "info") return kInfo;
   if (topic == "help") return kHelp;
   return kOverview;
 }

@@ -69,6 +69,8 @@ int RunCli(const std::vector<std::string>& args, const ClientEnv& env, std::ostr
         if constexpr (std::is_same_v<T, StatusArgs>) return RunStatus(a, session, io);
         if constexpr (std::is_same_v<T, WatchArgs>) return RunWatch(a, session, io);
         if constexpr (std::is_same_v<T, CancelArgs>) return RunCancel(a, session, io);
+        if constexpr (std::is_same_v<T, DeleteArgs>) return RunDelete(a, session, io);
+        if constexpr (std::is_same_v<T, InfoArgs>) return RunInfo(a, session, io);
         if constexpr (std::is_same_v<T, ResultsArgs>) return RunResults(a, session, io);
         if constexpr (std::is_same_v<T, FetchArgs>) return RunFetch(a, session, io);
         return std::nullopt;  // help and validate were handled above

@@ -37,6 +37,7 @@ if(TARGET hxdem_proto AND TARGET hxdem_case AND TARGET hxdem_store)
   target_link_libraries(hxdem_service PUBLIC hxdem_proto hxdem_case hxdem_store hxdem_common gRPC::grpc++
                                               Eigen3::Eigen Threads::Threads)
   target_compile_options(hxdem_service PRIVATE ${HXDEM_WARNINGS})
+  target_compile_definitions(hxdem_service PRIVATE HXDEM_VERSION="${PROJECT_VERSION}")
 
   # The production JobRunner (RunJob from server/runner) and the daemon.
   if(TARGET hxdem_runner)

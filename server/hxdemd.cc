@@ -20,7 +20,10 @@
 #include <string>
 #include <vector>
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <fstream>
 #include <sstream>
@@ -137,6 +140,35 @@ int Run(const hxdem::server::DaemonFlags& flags, const sigset_t& stop_signals) {
                  flags.data_dir.c_str(), ec.message().c_str());
     return 1;
   }
+  // One server per data directory: two would both re-queue and run the
+  // other's jobs. The lock lives as long as this process (the kernel drops
+  // it on any exit, kill -9 included), so a stale lock file is harmless.
+  const std::string lock_path = (std::filesystem::path(flags.data_dir) / "hxdemd.lock").string();
+  const int lock_fd = open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock_fd < 0) {
+    std::fprintf(stderr, "hxdemd: cannot open %s: %s; choose a writable --data-dir\n",
+                 lock_path.c_str(), std::strerror(errno));
+    return 1;
+  }
+  if (flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
+    char holder[32] = {0};
+    const ssize_t n = pread(lock_fd, holder, sizeof holder - 1, 0);
+    std::string pid = n > 0 ? std::string(holder, static_cast<size_t>(n)) : "";
+    while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+    std::fprintf(stderr,
+                 "hxdemd: another hxdemd%s is already serving the data directory %s; stop it "
+                 "first, or give this one its own --data-dir\n",
+                 pid.empty() ? "" : (" (pid " + pid + ")").c_str(), flags.data_dir.c_str());
+    close(lock_fd);
+    return 1;
+  }
+  const std::string pid_text = std::to_string(getpid()) + "\n";
+  if (ftruncate(lock_fd, 0) != 0 ||
+      pwrite(lock_fd, pid_text.data(), pid_text.size(), 0) != static_cast<ssize_t>(pid_text.size())) {
+    std::fprintf(stderr, "hxdemd: warning: cannot write the pid into %s: %s\n", lock_path.c_str(),
+                 std::strerror(errno));
+  }
+
   auto tokens = hxdem::server::TokenSet::Load(flags.TokensPath());
   if (!tokens.ok()) {
     std::fprintf(stderr, "hxdemd: %s\n", tokens.status().message().c_str());
@@ -166,6 +198,8 @@ int Run(const hxdem::server::DaemonFlags& flags, const sigset_t& stop_signals) {
   options.data_dir = flags.data_dir;
   options.workers = flags.workers;
   options.max_queued = flags.max_queued;
+  options.max_interruptions = flags.max_interruptions;
+  options.retain_days = flags.retain_days;
   options.limits.max_particles = flags.max_particles;
   options.limits.max_steps = flags.max_steps;
   hxdem::server::RunJobOptions run_options;
@@ -259,6 +293,9 @@ int main(int argc, char** argv) {
     std::fputs(hxdem::server::DaemonUsage().c_str(), stdout);
     return 0;
   }
+  // A file-size limit (ulimit -f) or a full disk must fail the write, which
+  // the server reports and survives, not kill the process with SIGXFSZ.
+  signal(SIGXFSZ, SIG_IGN);
   // Block the stop signals before any thread exists, so all threads inherit
   // the mask and Run() can collect them with sigwait.
   sigset_t stop_signals;

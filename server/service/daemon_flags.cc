@@ -33,6 +33,10 @@ Usage: hxdemd [flags]
   --max-queued N       refuse new jobs while N are queued (default 1000)
   --max-particles N    refuse cases estimated above N particles (default 200000)
   --max-steps N        refuse cases estimated above N time steps (default 50000000)
+  --max-interruptions N  a job the server died under N times is FAILED instead of run
+                       again (default 3; 0: no cap)
+  --retain-days N      delete finished jobs (record and files) N days after they end
+                       (default 0: keep them; `hxdem delete JOB` removes one at once)
   --tls-cert FILE      serve TLS with this PEM certificate (chain); needs --tls-key
   --tls-key FILE       the PEM private key of --tls-cert
   --tokens FILE        bearer tokens (default DIR/tokens); with at least one token every
@@ -46,6 +50,7 @@ Usage: hxdemd [flags]
        hxdemd token remove NAME                    revoke (SIGHUP a running hxdemd)
   (token commands take --data-dir DIR or --tokens FILE like the server)
 
+One hxdemd per data directory: a second one refuses to start (DIR/hxdemd.lock, flock).
 On start the server prints "hxdemd listening on HOST:PORT". SIGTERM or SIGINT stops it:
 running jobs are put back in the queue and run again (from the start) after a restart.
 SIGHUP re-reads the tokens file. On a loopback address with no tokens every caller may see
@@ -122,6 +127,10 @@ Result<DaemonFlags> ParseDaemonFlags(const std::vector<std::string>& args,
       if ((s = integer(1, kInt64Max, &n)).ok()) flags.max_particles = n;
     } else if (name == "--max-steps") {
       if ((s = integer(1, kInt64Max, &n)).ok()) flags.max_steps = n;
+    } else if (name == "--max-interruptions") {
+      if ((s = integer(0, 1000, &n)).ok()) flags.max_interruptions = static_cast<int>(n);
+    } else if (name == "--retain-days") {
+      if ((s = integer(0, 36500, &n)).ok()) flags.retain_days = static_cast<int>(n);
     } else {
       return Status::InvalidArgument("unknown flag " + args[i] + "; see hxdemd --help");
     }

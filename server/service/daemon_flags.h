@@ -21,6 +21,8 @@ struct DaemonFlags {
   int64_t max_queued = 1000;               // QUEUED jobs accepted at most
   int64_t max_particles = 200000;          // largest estimated particle count of a case
   int64_t max_steps = 50'000'000;          // largest estimated step count of a case
+  int max_interruptions = 3;  // a job the server died under this often is FAILED; 0: no cap
+  int retain_days = 0;        // delete finished jobs older than this; 0: keep them
   std::string tls_cert;     // PEM certificate chain; with tls_key: serve TLS
   std::string tls_key;      // PEM private key of tls_cert
   std::string tokens_file;  // bearer tokens; "" = <data_dir>/tokens

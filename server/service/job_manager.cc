@@ -34,19 +34,28 @@ Result<std::unique_ptr<JobManager>> JobManager::Start(std::unique_ptr<JobStore> 
     return Status::Internal("cannot create the job directory " + jobs_dir.string() + ": " +
                             ec.message() + "; choose a writable --data-dir");
   }
-  Result<std::vector<std::string>> requeued = store->RequeueInterrupted();
-  if (!requeued.ok()) return requeued.status();
+  // Jobs still RUNNING here were running when the previous server died (a
+  // clean shutdown re-queues them itself).
+  Result<Recovery> recovered = store->RecoverCrashed(options.max_interruptions);
+  if (!recovered.ok()) return recovered.status();
 
   std::unique_ptr<JobManager> manager(
       new JobManager(std::move(store), std::move(runner), std::move(options)));
-  manager->requeued_at_start_ = std::move(requeued.value());
+  manager->requeued_at_start_ = std::move(recovered->requeued);
   for (const std::string& id : manager->requeued_at_start_) {
     manager->Log("job " + id + " was interrupted by the previous server; queued to run again");
+  }
+  for (const std::string& id : recovered->failed) {
+    Result<JobRecord> r = manager->store_->Get(id);
+    manager->Log("job " + id + " FAILED: " + (r.ok() ? r->error : "interrupted too often"));
   }
   {
     std::lock_guard<std::mutex> lock(manager->mu_);
     for (int i = 0; i < manager->options_.workers; ++i) {
       manager->workers_.emplace_back([m = manager.get()] { m->WorkerLoop(); });
+    }
+    if (manager->options_.retain_days > 0) {
+      manager->retention_ = std::thread([m = manager.get()] { m->RetentionLoop(); });
     }
   }
   return manager;
@@ -102,6 +111,11 @@ Result<v1::Job> JobManager::GetJob(const std::string& id, bool with_case) {
   v1::Job job = JobToProto(record.value(), with_case);
   if (record->state == JobState::kRunning) {
     std::lock_guard<std::mutex> lock(channels_mu_);
+    if (auto gone = unrecorded_.find(id); gone != unrecorded_.end()) {
+      v1::Job terminal = gone->second;
+      if (with_case) *terminal.mutable_case_() = job.case_();
+      return terminal;
+    }
     auto it = channels_.find(id);
     if (it != channels_.end()) {
       if (std::optional<v1::Progress> live = it->second->LatestProgress()) {
@@ -145,9 +159,11 @@ Status JobManager::Watch(const std::string& id, JobWatcher* watcher) {
   }
   Result<JobRecord> record = store_->Get(id);
   if (!record.ok()) return record.status();
-  if (IsTerminal(record->state)) {
+  auto gone = unrecorded_.find(id);
+  if (IsTerminal(record->state) || gone != unrecorded_.end()) {
     v1::JobEvent event;
-    *event.mutable_job() = JobToProto(record.value(), /*with_case=*/false);
+    *event.mutable_job() =
+        gone != unrecorded_.end() ? gone->second : JobToProto(record.value(), /*with_case=*/false);
     watcher->OnEvent(event);
     return Status::Ok();
   }
@@ -196,14 +212,113 @@ void JobManager::PublishStored(const std::string& id) {
 void JobManager::FinishJob(const std::string& id, JobState state, const std::string& error,
                            const std::string& results_json, const std::string& artifact_path) {
   Status s = store_->Finish(id, state, error, results_json, artifact_path);
-  if (!s.ok()) {
-    // The job stays RUNNING in the store and runs again after a restart.
-    Log("cannot record job " + id + " as " + JobStateName(state) + ": " + s.message());
-  } else {
+  if (s.ok()) {
     Log("job " + id + " " + JobStateName(state) + (error.empty() ? "" : ": " + error));
+    PublishStored(id);
+    return;
   }
-  PublishStored(id);
+  // Disk full or an I/O error. A FAILED record with the reason is a much
+  // smaller write (no results) and may still fit.
+  Log("cannot record job " + id + " as " + JobStateName(state) + ": " + s.message());
+  const std::string reason = std::string("the run ended ") + JobStateName(state) +
+                             " but the server could not record it (" + s.message() +
+                             "); free space in the server's data directory and submit again";
+  Status fallback = store_->Finish(id, JobState::kFailed, reason, "", "");
+  if (fallback.ok()) {
+    Log("job " + id + " FAILED: " + reason);
+    PublishStored(id);
+    return;
+  }
+  // Nothing can be written. Watchers and GetJob get the FAILED job from
+  // memory; the store still says RUNNING, so it runs again after a restart.
+  Log("cannot record job " + id + " as FAILED either: " + fallback.message());
+  Result<JobRecord> record = store_->Get(id);
+  v1::Job job;
+  if (record.ok()) {
+    job = JobToProto(record.value(), /*with_case=*/false);
+  } else {
+    job.set_id(id);
+  }
+  job.set_state(v1::JOB_STATE_FAILED);
+  job.set_error(reason + "; the failure could not be recorded either (" + fallback.message() +
+                "), so the job runs again when the server restarts");
+  job.set_finished_unix_ms(std::chrono::duration_cast<std::chrono::milliseconds>(
+                               std::chrono::system_clock::now().time_since_epoch())
+                               .count());
+  std::lock_guard<std::mutex> lock(channels_mu_);
+  unrecorded_[id] = job;
+  auto it = channels_.find(id);
+  if (it == channels_.end()) return;
+  it->second->PublishJob(job);
+  channels_.erase(it);
 }
+
+Result<int64_t> JobManager::Delete(const std::string& id) {
+  Result<JobRecord> removed = store_->Delete(id);
+  if (!removed.ok()) return removed.status();
+  const std::filesystem::path dir = JobDir(options_.data_dir, id);
+  int64_t bytes = 0;
+  std::error_code ec;
+  for (auto it = std::filesystem::recursive_directory_iterator(dir, ec);
+       !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec)) {
+    if (it->is_regular_file(ec)) bytes += static_cast<int64_t>(it->file_size(ec));
+  }
+  std::filesystem::remove_all(dir, ec);
+  if (ec) Log("job " + id + " deleted, but removing " + dir.string() + " failed: " + ec.message());
+  return bytes;
+}
+
+Result<int> JobManager::DeleteExpired(int limit) {
+  if (options_.retain_days <= 0) return 0;
+  const int64_t now_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                             std::chrono::system_clock::now().time_since_epoch())
+                             .count();
+  const int64_t cutoff = now_ms - int64_t{options_.retain_days} * 24 * 3600 * 1000;
+  Result<std::vector<std::string>> expired = store_->FinishedBefore(cutoff, limit);
+  if (!expired.ok()) return expired.status();
+  int deleted = 0;
+  for (const std::string& id : expired.value()) {
+    Result<int64_t> freed = Delete(id);
+    if (!freed.ok()) {
+      Log("retention: cannot delete job " + id + ": " + freed.status().message());
+      continue;
+    }
+    ++deleted;
+    Log("retention: deleted job " + id + " (finished over " + std::to_string(options_.retain_days) +
+        " days ago, " + std::to_string(freed.value()) + " bytes of files)");
+  }
+  return deleted;
+}
+
+void JobManager::RetentionLoop() {
+  std::unique_lock<std::mutex> lock(mu_);
+  while (!shutting_down_) {
+    lock.unlock();
+    Result<int> deleted = DeleteExpired();
+    if (!deleted.ok()) Log("retention: " + deleted.status().message());
+    lock.lock();
+    retention_cv_.wait_for(lock, options_.retention_interval, [&] { return shutting_down_.load(); });
+  }
+}
+
+Result<JobManager::DiskUse> JobManager::Disk() const {
+  DiskUse use;
+  std::error_code ec;
+  for (auto it = std::filesystem::recursive_directory_iterator(options_.data_dir, ec);
+       !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec)) {
+    std::error_code file_ec;
+    if (it->is_regular_file(file_ec)) use.data_bytes += static_cast<int64_t>(it->file_size(file_ec));
+  }
+  if (ec) {
+    return Status::Internal("cannot read the data directory " + options_.data_dir + ": " + ec.message());
+  }
+  const std::filesystem::space_info space = std::filesystem::space(options_.data_dir, ec);
+  if (ec) return Status::Internal("cannot stat " + options_.data_dir + ": " + ec.message());
+  use.free_bytes = static_cast<int64_t>(space.available);
+  return use;
+}
+
+Result<std::map<JobState, int64_t>> JobManager::CountByState() { return store_->CountByState(); }
 
 void JobManager::WorkerLoop() {
   std::unique_lock<std::mutex> lock(mu_);
@@ -314,6 +429,7 @@ void JobManager::BeginShutdown() {
     for (auto& [id, job] : running_) job->stop = true;
   }
   wake_cv_.notify_all();
+  retention_cv_.notify_all();
   std::lock_guard<std::mutex> lock(channels_mu_);
   for (auto& [id, channel] : channels_) {
     channel->Close(ShuttingDownStatus("watch job " + id + " again after the restart"));
@@ -331,6 +447,7 @@ void JobManager::Shutdown() {
     workers.swap(workers_);
   }
   for (std::thread& t : workers) t.join();
+  if (retention_.joinable()) retention_.join();
   Result<std::vector<std::string>> requeued = store_->RequeueInterrupted();
   if (!requeued.ok()) {
     Log("cannot re-queue the interrupted jobs (they are re-queued at the next start): " +

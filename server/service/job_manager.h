@@ -13,7 +13,12 @@
 // put back to QUEUED, not cancelled or failed; the next start runs them again
 // from the beginning (the engine is deterministic, so the results are those
 // of an uninterrupted run). After a crash the same happens in Start(), via
-// JobStore::RequeueInterrupted.
+// JobStore::RecoverCrashed, which counts the interruption and fails a job
+// the server died under max_interruptions times.
+//
+// A failed write at the end of a job (disk full, I/O error) never leaves its
+// watchers hanging: the manager records FAILED with the reason instead, and
+// if even that cannot be written it publishes the FAILED job from memory.
 //
 // Thread safety: every public method may be called from any thread.
 #pragma once
@@ -61,6 +66,12 @@ struct JobManagerOptions {
   std::chrono::milliseconds watch_interval{250};    // progress events to watchers
   std::chrono::milliseconds persist_interval{2000}; // progress snapshots to the store
   std::chrono::milliseconds poll_interval{1000};    // idle workers re-check the store
+  // A job the server died under this many times is FAILED, not run again
+  // (JobStore::RecoverCrashed); 0: no cap.
+  int max_interruptions = 3;
+  // Finished jobs older than this are deleted (record and files); 0: kept.
+  int retain_days = 0;
+  std::chrono::milliseconds retention_interval{std::chrono::hours(1)};  // how often to look
   // Operational messages (job started/finished/failed); empty: stderr.
   std::function<void(const std::string&)> log;
 };
@@ -79,6 +90,20 @@ class JobManager {
   const JobManagerOptions& options() const { return options_; }
   // Ids that Start() put back to QUEUED.
   const std::vector<std::string>& requeued_at_start() const { return requeued_at_start_; }
+
+  // Deletes finished job `id` (JobStore::Delete) and its directory; the
+  // bytes of files removed.
+  Result<int64_t> Delete(const std::string& id);
+  // Deletes the finished jobs older than retain_days (at most `limit` of
+  // them); how many. The retention thread calls it every retention_interval.
+  Result<int> DeleteExpired(int limit = 1000);
+
+  struct DiskUse {
+    int64_t data_bytes = 0;  // the data directory's files (database, job files)
+    int64_t free_bytes = 0;  // available to this process on its file system
+  };
+  Result<DiskUse> Disk() const;
+  Result<std::map<JobState, int64_t>> CountByState();
 
   // Queues a job for `c` and wakes a worker. REQUIRES: `c` passed
   // casefile::ValidateCase. Idempotent per non-empty request_id (see
@@ -132,6 +157,7 @@ class JobManager {
   void PublishStored(const std::string& id);
   std::shared_ptr<JobChannel> ChannelFor(const v1::Job& job);
   void Log(const std::string& message) const;
+  void RetentionLoop();
 
   const std::unique_ptr<JobStore> store_;
   const JobRunner runner_;
@@ -141,14 +167,20 @@ class JobManager {
   std::atomic<bool> shutting_down_{false};
   std::mutex mu_;  // guards running_, wake_seq_, workers_, joined_
   std::condition_variable wake_cv_;
+  std::condition_variable retention_cv_;  // wakes the retention thread at shutdown
   uint64_t wake_seq_ = 0;  // bumped by Submit; workers wait for a change
   std::map<std::string, std::shared_ptr<RunningJob>> running_;
   std::vector<std::thread> workers_;
+  std::thread retention_;
   bool joined_ = false;
 
   // Lock order: channels_mu_ before any channel's lock; never mu_ inside it.
   std::mutex channels_mu_;
   std::map<std::string, std::shared_ptr<JobChannel>> channels_;
+  // Jobs whose end could not be written to the store at all (disk full, I/O
+  // error): the terminal Job watchers and GetJob see. The store still says
+  // RUNNING, so the job runs again after a restart. Guarded by channels_mu_.
+  std::map<std::string, v1::Job> unrecorded_;
 };
 
 }  // namespace hxdem::server

@@ -70,6 +70,8 @@ v1::Job JobToProto(const JobRecord& r, bool with_case) {
   job.set_cancel_requested(r.cancel_requested);
   job.set_attempts(r.attempts);
   job.set_owner(r.owner);
+  job.set_heartbeat_unix_ms(r.heartbeat_ms);
+  job.set_interruptions(r.interruptions);
   if (!r.progress_json.empty()) {
     v1::Progress progress;
     if (MessageFromStoreJson(r.progress_json, &progress)) *job.mutable_progress() = progress;

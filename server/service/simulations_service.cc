@@ -232,4 +232,55 @@ grpc::ServerWriteReactor<v1::ArtifactChunk>* SimulationsService::DownloadArtifac
   return new DownloadReactor(record->artifact_path, results.artifact());
 }
 
+grpc::ServerUnaryReactor* SimulationsService::DeleteJob(grpc::CallbackServerContext* context,
+                                                        const v1::DeleteJobRequest* request,
+                                                        v1::DeleteJobResponse* response) {
+  Caller caller;
+  grpc::Status who = auth_->Identify(*context, &caller);
+  return Reply(context, who.ok() ? DoDeleteJob(caller, *request, response) : who);
+}
+
+grpc::Status SimulationsService::DoDeleteJob(const Caller& caller,
+                                             const v1::DeleteJobRequest& request,
+                                             v1::DeleteJobResponse* response) {
+  if (request.job_id().empty()) return MissingJobId("DeleteJob");
+  if (Result<JobRecord> visible = VisibleJob(caller, request.job_id()); !visible.ok()) {
+    return ToGrpcStatus(visible.status());
+  }
+  Result<int64_t> freed = manager_->Delete(request.job_id());
+  if (!freed.ok()) return ToGrpcStatus(freed.status());
+  response->set_job_id(request.job_id());
+  response->set_freed_bytes(freed.value());
+  return grpc::Status::OK;
+}
+
+grpc::ServerUnaryReactor* SimulationsService::GetServerInfo(grpc::CallbackServerContext* context,
+                                                            const v1::GetServerInfoRequest*,
+                                                            v1::ServerInfo* response) {
+  Caller caller;
+  grpc::Status who = auth_->Identify(*context, &caller);
+  return Reply(context, who.ok() ? DoGetServerInfo(caller, response) : who);
+}
+
+grpc::Status SimulationsService::DoGetServerInfo(const Caller& caller, v1::ServerInfo* response) {
+  const JobManagerOptions& o = manager_->options();
+  response->set_version(HXDEM_VERSION);
+  Result<JobManager::DiskUse> disk = manager_->Disk();
+  if (!disk.ok()) return ToGrpcStatus(disk.status());
+  response->set_data_bytes(disk->data_bytes);
+  response->set_free_bytes(disk->free_bytes);
+  Result<std::map<JobState, int64_t>> counts = manager_->CountByState();
+  if (!counts.ok()) return ToGrpcStatus(counts.status());
+  for (const auto& [state, n] : counts.value()) (*response->mutable_jobs_by_state())[JobStateName(state)] = n;
+  response->set_retain_days(o.retain_days);
+  response->set_max_queued(o.max_queued);
+  response->set_max_particles(o.limits.max_particles);
+  response->set_max_steps(o.limits.max_steps);
+  response->set_max_interruptions(o.max_interruptions);
+  response->set_tokens_required(!auth_->open());
+  response->set_caller(caller.name);
+  response->set_caller_is_admin(caller.admin);
+  return grpc::Status::OK;
+}
+
 }  // namespace hxdem::server

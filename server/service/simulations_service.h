@@ -38,6 +38,12 @@ class SimulationsService final : public v1::Simulations::CallbackService {
                                        v1::JobResults* response) override;
   grpc::ServerWriteReactor<v1::ArtifactChunk>* DownloadArtifact(
       grpc::CallbackServerContext* context, const v1::DownloadArtifactRequest* request) override;
+  grpc::ServerUnaryReactor* DeleteJob(grpc::CallbackServerContext* context,
+                                      const v1::DeleteJobRequest* request,
+                                      v1::DeleteJobResponse* response) override;
+  grpc::ServerUnaryReactor* GetServerInfo(grpc::CallbackServerContext* context,
+                                          const v1::GetServerInfoRequest* request,
+                                          v1::ServerInfo* response) override;
 
  private:
   // The body of each unary method: fills the response or returns the error.
@@ -50,6 +56,9 @@ class SimulationsService final : public v1::Simulations::CallbackService {
                            v1::Job* response);
   grpc::Status DoGetResults(const Caller& caller, const v1::GetResultsRequest& request,
                             v1::JobResults* response);
+  grpc::Status DoDeleteJob(const Caller& caller, const v1::DeleteJobRequest& request,
+                           v1::DeleteJobResponse* response);
+  grpc::Status DoGetServerInfo(const Caller& caller, v1::ServerInfo* response);
   // The record of job `id` if `caller` may see it; kNotFound otherwise.
   Result<JobRecord> VisibleJob(const Caller& caller, const std::string& id);
   // The record of a SUCCEEDED job, or FAILED_PRECONDITION naming its state

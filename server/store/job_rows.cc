@@ -9,7 +9,7 @@ namespace hxdem::server {
 const char* const kJobColumns =
     "seq, id, state, case_json, case_hash, priority, request_id, created_ms, started_ms, finished_ms, "
     "updated_ms, error, cancel_requested, attempts, progress_json, results_json, artifact_path, "
-    "checkpoint_path, owner";
+    "checkpoint_path, owner, heartbeat_ms, interruptions, last_interruption";
 
 Result<StoredJob> ReadJobColumns(const Statement& stmt, const std::string& db_path) {
   StoredJob row;
@@ -40,6 +40,9 @@ Result<StoredJob> ReadJobColumns(const Statement& stmt, const std::string& db_pa
   job.artifact_path = stmt.ColumnText(16);
   job.checkpoint_path = stmt.ColumnText(17);
   job.owner = stmt.ColumnText(18);
+  job.heartbeat_ms = stmt.ColumnInt(19);
+  job.interruptions = static_cast<int32_t>(stmt.ColumnInt(20));
+  job.last_interruption = stmt.ColumnText(21);
   return row;
 }
 

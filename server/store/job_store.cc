@@ -70,10 +70,12 @@ Status ValidateNewJob(const JobRecord& job) {
 // matched, explains why: the job does not exist, or it is in the wrong state.
 Status UpdateRunningJob(SqliteDb* db, const std::string& id, const char* column, const std::string& value,
                         int64_t now_ms, const char* what) {
+  // Any write about a running job is a sign of life: it refreshes the heartbeat.
   Result<Statement> stmt = db->Prepare(std::string("UPDATE jobs SET ") + column +
-                                       " = ?, updated_ms = ? WHERE id = ? AND state = 'RUNNING'");
+                                       " = ?, updated_ms = ?, heartbeat_ms = ? WHERE id = ? AND "
+                                       "state = 'RUNNING'");
   if (!stmt.ok()) return stmt.status();
-  stmt->Bind(1, value).Bind(2, now_ms).Bind(3, id);
+  stmt->Bind(1, value).Bind(2, now_ms).Bind(3, now_ms).Bind(4, id);
   Status s = stmt->Run();
   if (!s.ok()) return s;
   if (db->changes() == 1) return Status::Ok();
@@ -135,7 +137,7 @@ Result<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path, JobSto
     return Status::InvalidArgument("job store busy_timeout_ms is " + std::to_string(options.busy_timeout_ms) +
                                    "; use 0 (fail at once) or a positive wait in milliseconds");
   }
-  Result<std::unique_ptr<SqliteDb>> opened = SqliteDb::Open(path);
+  Result<std::unique_ptr<SqliteDb>> opened = SqliteDb::Open(path, options.vfs);
   if (!opened.ok()) return opened.status();
   std::unique_ptr<SqliteDb> db = std::move(opened).value();
 
@@ -337,10 +339,10 @@ Result<std::optional<JobRecord>> JobStore::ClaimNext() {
 
   const int64_t now = Now();
   Result<Statement> claim = db->Prepare(
-      "UPDATE jobs SET state = 'RUNNING', started_ms = ?, updated_ms = ?, attempts = attempts + 1 "
-      "WHERE id = ?");
+      "UPDATE jobs SET state = 'RUNNING', started_ms = ?, updated_ms = ?, heartbeat_ms = ?, "
+      "attempts = attempts + 1 WHERE id = ?");
   if (!claim.ok()) return claim.status();
-  claim->Bind(1, now).Bind(2, now).Bind(3, id);
+  claim->Bind(1, now).Bind(2, now).Bind(3, now).Bind(4, id);
   Status s = claim->Run();
   if (s.ok()) {
     s = AppendEvent(db, id, now, JobState::kQueued, JobState::kRunning,
@@ -357,6 +359,16 @@ Result<std::optional<JobRecord>> JobStore::ClaimNext() {
 Status JobStore::SaveProgress(const std::string& id, const std::string& progress_json) {
   std::lock_guard<std::mutex> lock(mu_);
   return UpdateRunningJob(db_.get(), id, "progress_json", progress_json, Now(), "progress");
+}
+
+Status JobStore::Heartbeat(const std::string& id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  const int64_t now = Now();
+  Result<Statement> beat =
+      db_->Prepare("UPDATE jobs SET heartbeat_ms = ? WHERE id = ? AND state = 'RUNNING'");
+  if (!beat.ok()) return beat.status();
+  beat->Bind(1, now).Bind(2, id);
+  return beat->Run();
 }
 
 Status JobStore::SaveCheckpoint(const std::string& id, const std::string& path) {
@@ -440,62 +452,146 @@ Result<JobRecord> JobStore::RequestCancel(const std::string& id) {
 }
 
 Result<std::vector<std::string>> JobStore::RequeueInterrupted() {
+  Result<Recovery> done = Requeue(/*count_crash=*/false, 0);
+  if (!done.ok()) return done.status();
+  return std::move(done->requeued);
+}
+
+Result<Recovery> JobStore::RecoverCrashed(int max_interruptions) {
+  return Requeue(/*count_crash=*/true, max_interruptions);
+}
+
+Result<Recovery> JobStore::Requeue(bool count_crash, int max_interruptions) {
   std::lock_guard<std::mutex> lock(mu_);
   SqliteDb* db = db_.get();
   Result<Transaction> txn = Transaction::Begin(db, Transaction::Kind::kWrite);
   if (!txn.ok()) return txn.status();
-  Result<Statement> running =
-      db->Prepare("SELECT id, cancel_requested, attempts FROM jobs WHERE state = 'RUNNING' ORDER BY seq");
+  Result<Statement> running = db->Prepare(
+      "SELECT id, cancel_requested, attempts, interruptions, heartbeat_ms FROM jobs "
+      "WHERE state = 'RUNNING' ORDER BY seq");
   if (!running.ok()) return running.status();
   struct Interrupted {
     std::string id;
     bool cancel_requested;
-    int64_t attempts;
+    int64_t attempts, interruptions, heartbeat_ms;
   };
   std::vector<Interrupted> jobs;
   for (;;) {
     Result<bool> row = running->Step();
     if (!row.ok()) return row.status();
     if (!row.value()) break;
-    jobs.push_back({running->ColumnText(0), running->ColumnInt(1) != 0, running->ColumnInt(2)});
+    jobs.push_back({running->ColumnText(0), running->ColumnInt(1) != 0, running->ColumnInt(2),
+                    running->ColumnInt(3), running->ColumnInt(4)});
   }
+  running->Reset();
 
   const int64_t now = Now();
   // started_ms goes back to 0: a QUEUED job has not started; the claim history
   // stays in job_events. progress_json and checkpoint_path are kept for the resume.
-  Result<Statement> requeue =
-      db->Prepare("UPDATE jobs SET state = 'QUEUED', started_ms = 0, updated_ms = ? WHERE id = ?");
-  Result<Statement> cancel =
-      db->Prepare("UPDATE jobs SET state = 'CANCELLED', finished_ms = ?, updated_ms = ? WHERE id = ?");
+  Result<Statement> requeue = db->Prepare(
+      "UPDATE jobs SET state = 'QUEUED', started_ms = 0, updated_ms = ?, interruptions = ?, "
+      "last_interruption = ? WHERE id = ?");
+  Result<Statement> end = db->Prepare(
+      "UPDATE jobs SET state = ?, finished_ms = ?, updated_ms = ?, error = ?, interruptions = ?, "
+      "last_interruption = ? WHERE id = ?");
   if (!requeue.ok()) return requeue.status();
-  if (!cancel.ok()) return cancel.status();
-  std::vector<std::string> requeued;
+  if (!end.ok()) return end.status();
+  Recovery recovery;
   for (const Interrupted& job : jobs) {
+    const int64_t count = job.interruptions + (count_crash ? 1 : 0);
+    std::string what = "the server stopped during attempt " + std::to_string(job.attempts);
+    if (count_crash) {
+      what = "the server died during attempt " + std::to_string(job.attempts) +
+             (job.heartbeat_ms > 0 ? ", " + std::to_string((now - job.heartbeat_ms) / 1000) +
+                                         " s after the job's last heartbeat"
+                                   : "");
+    }
     Status s;
+    JobState to = JobState::kQueued;
+    std::string error;
     if (job.cancel_requested) {
-      // The user asked to stop it; running it again would ignore them.
-      cancel->Reset();
-      cancel->Bind(1, now).Bind(2, now).Bind(3, job.id);
-      s = cancel->Run();
-      if (s.ok()) {
-        s = AppendEvent(db, job.id, now, JobState::kRunning, JobState::kCancelled,
-                        "server stopped after cancel was requested");
-      }
-    } else {
+      to = JobState::kCancelled;  // the user asked to stop it; running it again would ignore them
+      error = "server stopped after cancel was requested";
+    } else if (count_crash && max_interruptions > 0 && count >= max_interruptions) {
+      to = JobState::kFailed;
+      error = "interrupted " + std::to_string(count) + " times (last: " + what +
+              "); not run again, so a job that brings the server down cannot crash-loop it. "
+              "Check the server log and the case's memory estimate, then submit it again";
+    }
+    if (to == JobState::kQueued) {
       requeue->Reset();
-      requeue->Bind(1, now).Bind(2, job.id);
+      requeue->Bind(1, now).Bind(2, count).Bind(3, count_crash ? what : std::string()).Bind(4, job.id);
       s = requeue->Run();
-      if (s.ok()) {
-        s = AppendEvent(db, job.id, now, JobState::kRunning, JobState::kQueued,
-                        "requeued: the server stopped during attempt " + std::to_string(job.attempts));
-      }
-      requeued.push_back(job.id);
+      if (s.ok()) s = AppendEvent(db, job.id, now, JobState::kRunning, JobState::kQueued, "requeued: " + what);
+      recovery.requeued.push_back(job.id);
+    } else {
+      end->Reset();
+      end->Bind(1, JobStateName(to)).Bind(2, now).Bind(3, now).Bind(4, error).Bind(5, count);
+      end->Bind(6, count_crash ? what : std::string()).Bind(7, job.id);
+      s = end->Run();
+      if (s.ok()) s = AppendEvent(db, job.id, now, JobState::kRunning, to, error);
+      (to == JobState::kFailed ? recovery.failed : recovery.cancelled).push_back(job.id);
     }
     if (!s.ok()) return s;
   }
   Status s = txn->Commit();
   if (!s.ok()) return s;
-  return requeued;
+  return recovery;
+}
+
+Result<JobRecord> JobStore::Delete(const std::string& id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  SqliteDb* db = db_.get();
+  Result<Transaction> txn = Transaction::Begin(db, Transaction::Kind::kWrite);
+  if (!txn.ok()) return txn.status();
+  Result<StoredJob> job = FindJobOrNotFound(db, id);
+  if (!job.ok()) return job.status();
+  if (!IsTerminal(job->job.state)) {
+    return Status::FailedPrecondition("job " + id + " is " + JobStateName(job->job.state) +
+                                      ": only a finished job can be deleted; cancel it first");
+  }
+  Result<Statement> del = db->Prepare("DELETE FROM jobs WHERE id = ?");  // labels, events cascade
+  if (!del.ok()) return del.status();
+  del->Bind(1, id);
+  Status s = del->Run();
+  if (s.ok()) s = txn->Commit();
+  if (!s.ok()) return s;
+  return std::move(job->job);
+}
+
+Result<std::vector<std::string>> JobStore::FinishedBefore(int64_t cutoff_ms, int limit) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Result<Statement> stmt = db_->Prepare(
+      "SELECT id FROM jobs WHERE finished_ms > 0 AND finished_ms < ? AND "
+      "state IN ('SUCCEEDED','FAILED','CANCELLED') ORDER BY finished_ms LIMIT ?");
+  if (!stmt.ok()) return stmt.status();
+  stmt->Bind(1, cutoff_ms).Bind(2, int64_t{limit});
+  std::vector<std::string> ids;
+  for (;;) {
+    Result<bool> row = stmt->Step();
+    if (!row.ok()) return row.status();
+    if (!row.value()) return ids;
+    ids.push_back(stmt->ColumnText(0));
+  }
+}
+
+Result<std::map<JobState, int64_t>> JobStore::CountByState() {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::map<JobState, int64_t> counts;
+  for (JobState s : {JobState::kQueued, JobState::kRunning, JobState::kSucceeded, JobState::kFailed,
+                     JobState::kCancelled}) {
+    counts[s] = 0;
+  }
+  Result<Statement> stmt = db_->Prepare("SELECT state, COUNT(*) FROM jobs GROUP BY state");
+  if (!stmt.ok()) return stmt.status();
+  for (;;) {
+    Result<bool> row = stmt->Step();
+    if (!row.ok()) return row.status();
+    if (!row.value()) return counts;
+    if (std::optional<JobState> state = ParseJobState(stmt->ColumnText(0))) {
+      counts[*state] = stmt->ColumnInt(1);
+    }
+  }
 }
 
 Result<int64_t> JobStore::CountQueued() {

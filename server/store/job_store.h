@@ -79,6 +79,18 @@ struct JobRecord {
   // Who submitted it: the token name (hxdemd token add NAME); "" when the
   // server runs without tokens. Users see only their own jobs.
   std::string owner;
+  // RUNNING: the last sign of life (claim or progress) [unix ms]; kept after.
+  int64_t heartbeat_ms = 0;
+  // Claims that ended with the server dying rather than a clean shutdown.
+  int32_t interruptions = 0;
+  std::string last_interruption;  // what the last of them was, in words
+};
+
+// What RecoverCrashed did with the jobs a dead server left RUNNING.
+struct Recovery {
+  std::vector<std::string> requeued;   // back to QUEUED
+  std::vector<std::string> failed;     // interrupted too often: FAILED
+  std::vector<std::string> cancelled;  // their cancel had been requested
 };
 
 struct ListFilter {
@@ -117,6 +129,9 @@ struct JobStoreOptions {
   // commits on power loss or an OS crash. Default FULL: the store must never lose a
   // job, and the write rate (a few commits per job per second) makes fsync cheap.
   bool fsync_every_commit = true;
+  // The SQLite VFS to open the file with; "" = the default. Tests register a
+  // VFS that fails writes (disk full) to check what the server does then.
+  std::string vfs;
 };
 
 class JobStore {
@@ -188,8 +203,29 @@ class JobStore {
   // REQUIRES: no other live process is running jobs from this database.
   Result<std::vector<std::string>> RequeueInterrupted();
 
+  // At the start of a server after a crash (the previous one did not shut
+  // down cleanly, so its RUNNING jobs were interrupted by its death): like
+  // RequeueInterrupted, but each such job counts one interruption, and a job
+  // interrupted `max_interruptions` times (> 0) becomes FAILED with "interrupted
+  // N times (last: ...)" instead of running again, so a job that kills the
+  // server cannot crash-loop it.
+  Result<Recovery> RecoverCrashed(int max_interruptions);
+
+  // Refreshes a RUNNING job's heartbeat (SaveProgress does too).
+  Status Heartbeat(const std::string& id);
+
+  // Removes a finished job and its history. kFailedPrecondition for a QUEUED
+  // or RUNNING one (cancel it first). Returns the record as it was, so the
+  // caller can remove the job's files.
+  Result<JobRecord> Delete(const std::string& id);
+
+  // Ids of finished jobs with finished_ms < cutoff_ms, oldest first, at most `limit`.
+  Result<std::vector<std::string>> FinishedBefore(int64_t cutoff_ms, int limit);
+
   // Number of QUEUED jobs waiting to be claimed.
   Result<int64_t> CountQueued();
+  // Jobs per state (every state present, zeros included).
+  Result<std::map<JobState, int64_t>> CountByState();
 
   // The job's transition history, oldest first; kNotFound for an unknown id.
   Result<std::vector<JobEvent>> Events(const std::string& id);
@@ -197,6 +233,8 @@ class JobStore {
  private:
   JobStore(std::unique_ptr<SqliteDb> db, JobStoreOptions options);
   int64_t Now() const;
+  // RequeueInterrupted (count_crash false) and RecoverCrashed (true).
+  Result<Recovery> Requeue(bool count_crash, int max_interruptions);
 
   std::mutex mu_;  // guards db_: one statement or transaction at a time
   std::unique_ptr<SqliteDb> db_;

@@ -82,6 +82,17 @@ const std::vector<Migration>& Migrations() {
            "ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT ''",
            "CREATE INDEX jobs_by_owner ON jobs (owner, created_ms DESC, seq DESC)",
        }},
+      {"v4: heartbeats and crash counts",
+       {
+           // heartbeat_ms: the last sign of life of a RUNNING job (claim,
+           // progress); interruptions: claims that ended with the server dying
+           // (not a clean shutdown); last_interruption: what the last one was.
+           "ALTER TABLE jobs ADD COLUMN heartbeat_ms INTEGER NOT NULL DEFAULT 0",
+           "ALTER TABLE jobs ADD COLUMN interruptions INTEGER NOT NULL DEFAULT 0",
+           "ALTER TABLE jobs ADD COLUMN last_interruption TEXT NOT NULL DEFAULT ''",
+           // Retention looks finished jobs up by age.
+           "CREATE INDEX jobs_by_finish ON jobs (finished_ms) WHERE finished_ms > 0",
+       }},
   };
   return kMigrations;
 }

@@ -57,7 +57,8 @@ class Statement {
 class SqliteDb {
  public:
   // Opens (creating if needed) the database file `path` read-write.
-  static Result<std::unique_ptr<SqliteDb>> Open(const std::string& path);
+  // `vfs`: a registered SQLite VFS name, "" for the default.
+  static Result<std::unique_ptr<SqliteDb>> Open(const std::string& path, const std::string& vfs = "");
   ~SqliteDb();
   SqliteDb(const SqliteDb&) = delete;
   SqliteDb& operator=(const SqliteDb&) = delete;

@@ -51,6 +51,13 @@ TEST(ArgsTest, TokenAndCaFromFlagsOrEnvironment) {
   EXPECT_NE(ParseError({"list", "--ca"}).find("--ca needs a value"), std::string::npos);
 }
 
+TEST(ArgsTest, DeleteAndInfo) {
+  EXPECT_EQ(std::get<DeleteArgs>(ParseOk({"delete", "j-1"}).args).job_id, "j-1");
+  EXPECT_TRUE(std::holds_alternative<InfoArgs>(ParseOk({"info"}).args));
+  EXPECT_NE(ParseError({"delete"}).find("needs JOB_ID"), std::string::npos);
+  EXPECT_NE(ParseError({"info", "x"}).find("unexpected argument"), std::string::npos);
+}
+
 TEST(ArgsTest, SubmitWithEverything) {
   const CommandLine cl = ParseOk({"submit", "case.json", "--label", "study=k", "--label=run=2", "--priority",
                                   "-3", "--request-id", "abc", "--watch"});

@@ -27,15 +27,17 @@ endif()
 # Most tests inject a scripted runner; the EngineServiceTest cases run the
 # real engine and are compiled in only when the runner library exists.
 if(TARGET hxdem_service)
+  find_package(SQLite3 REQUIRED)  # service_fault_test.cc's faulty VFS
   add_executable(service_test
     auth_test.cc
+    service_fault_test.cc
     service_test.cc
     service_stream_test.cc
     daemon_flags_test.cc
     file_digest_test.cc
     grpc_status_test.cc
   )
-  target_link_libraries(service_test PRIVATE hxdem_service GTest::gtest_main)
+  target_link_libraries(service_test PRIVATE hxdem_service SQLite::SQLite3 GTest::gtest_main)
   if(TARGET hxdem_engine_job_runner)
     target_link_libraries(service_test PRIVATE hxdem_engine_job_runner)
     target_compile_definitions(service_test PRIVATE HXDEM_HAVE_ENGINE_RUNNER=1)

@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -51,6 +52,10 @@ class Daemon {
       dup2(out[1], STDOUT_FILENO);
       close(out[0]);
       close(out[1]);
+      if (file_size_limit > 0) {
+        const rlimit limit{file_size_limit, file_size_limit};
+        setrlimit(RLIMIT_FSIZE, &limit);
+      }
       if (!stderr_path.empty()) {
         const int err = open(stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
         if (err >= 0) dup2(err, STDERR_FILENO);
@@ -116,6 +121,8 @@ class Daemon {
     return grpc::CreateChannel("127.0.0.1:" + std::to_string(port_), credentials);
   }
   int port() const { return port_; }
+  // RLIMIT_FSIZE of the child [bytes] (a stand-in for a full disk); 0: none.
+  rlim_t file_size_limit = 0;
   pid_t pid() const { return pid_; }
   std::unique_ptr<v1::Simulations::Stub> Connect() const {
     return v1::Simulations::NewStub(Channel());

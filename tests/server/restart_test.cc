@@ -17,6 +17,8 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <thread>
 
@@ -220,6 +222,76 @@ TEST_F(RestartTest, HealthCheckAlwaysAndReflectionOnlyWithTheFlag) {
     while (cq.Next(&tag, &ok)) {
     }
   }
+}
+
+TEST_F(RestartTest, ASecondDaemonOnTheSameDataDirectoryRefusesToStart) {
+  std::string error;
+  Daemon first;
+  ASSERT_TRUE(first.Start(dir_.string(), &error)) << error;
+  const std::string err_path = (dir_ / "second.err").string();
+  Daemon second;
+  EXPECT_FALSE(second.Start(dir_.string(), &error, {}, err_path));
+  std::ifstream in(err_path);
+  const std::string message((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(message.find("another hxdemd (pid " + std::to_string(first.pid()) +
+                         ") is already serving the data directory"),
+            std::string::npos)
+      << message;
+  // The first one is unharmed, and once it is gone a new one may start.
+  v1::Job job;
+  EXPECT_EQ(test_support::GetJob(first.Connect().get(), "j-0000000000000000", &job).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+  first.Stop(SIGKILL, 10s);
+  Daemon third;
+  EXPECT_TRUE(third.Start(dir_.string(), &error)) << error;
+}
+
+// A job the server dies under (kill -9 here, an OOM kill in the issue) runs
+// again twice, then is FAILED instead of crash-looping the server.
+TEST_F(RestartTest, AJobTheServerDiesUnderThreeTimesFails) {
+  std::string error;
+  std::string id;
+  for (int attempt = 1; attempt <= 3; ++attempt) {
+    Daemon daemon;
+    ASSERT_TRUE(daemon.Start(dir_.string(), &error)) << error;
+    auto stub = daemon.Connect();
+    if (attempt == 1) id = Submit(stub.get(), case_, "poison");
+    v1::Job job;
+    ASSERT_TRUE(WaitForJob(stub.get(), id, Simulating, 60s, &job))
+        << "attempt " << attempt << ": state " << v1::JobState_Name(job.state());
+    EXPECT_EQ(job.attempts(), attempt);
+    EXPECT_EQ(job.interruptions(), attempt - 1);
+    EXPECT_GT(job.heartbeat_unix_ms(), 0);
+    daemon.Stop(SIGKILL, 10s);
+  }
+  Daemon last;
+  ASSERT_TRUE(last.Start(dir_.string(), &error, {}, (dir_ / "last.err").string())) << error;
+  v1::Job job;
+  ASSERT_TRUE(test_support::GetJob(last.Connect().get(), id, &job).ok());
+  EXPECT_EQ(job.state(), v1::JOB_STATE_FAILED);
+  EXPECT_EQ(job.interruptions(), 3);
+  EXPECT_EQ(job.error().rfind("interrupted 3 times (last: the server died during attempt 3, ", 0), 0u)
+      << job.error();
+  std::this_thread::sleep_for(500ms);
+  EXPECT_EQ(test_support::GetJob(last.Connect().get(), id, &job).ok() ? job.attempts() : -1, 3)
+      << "the job ran a fourth time";
+}
+
+// RLIMIT_FSIZE below the size of the result file: writing it fails (EFBIG,
+// not SIGXFSZ), the job is FAILED with the reason, the server lives on.
+TEST_F(RestartTest, AResultFileThatCannotBeWrittenFailsTheJobNotTheServer) {
+  std::string error;
+  Daemon daemon;
+  daemon.file_size_limit = 160 * 1024;  // the tiny case's results.h5 is ~250 KiB
+  ASSERT_TRUE(daemon.Start(dir_.string(), &error)) << error;
+  auto stub = daemon.Connect();
+  const std::string id = Submit(stub.get(), case_, "too-big");
+  v1::Job job;
+  ASSERT_TRUE(WaitForJob(stub.get(), id, IsFinished, 120s, &job));
+  EXPECT_EQ(job.state(), v1::JOB_STATE_FAILED);
+  EXPECT_FALSE(job.error().empty());
+  std::printf("FAILED job error: %s\n", job.error().c_str());
+  EXPECT_TRUE(test_support::GetJob(stub.get(), id, &job).ok()) << "the server died";
 }
 
 TEST_F(RestartTest, HelpExitsZeroAndBadFlagExitsTwo) {

@@ -119,13 +119,14 @@ class ServiceFixture : public ::testing::Test {
   void StartServer(JobRunner runner, int64_t max_queued = JobManagerOptions{}.max_queued) {
     dir_ = test_support::FreshTestDir("hxdem_service_test");
     std::filesystem::create_directories(dir_);
-    auto store = JobStore::Open((dir_ / "jobs.sqlite").string());
+    auto store = JobStore::Open((dir_ / "jobs.sqlite").string(), store_options_);
     ASSERT_TRUE(store.ok()) << store.status().message();
     JobManagerOptions options;
     options.data_dir = dir_.string();
     options.poll_interval = 200ms;
     options.log = [](const std::string&) {};
     options.max_queued = max_queued;
+    options.retain_days = retain_days_;
     auto manager = JobManager::Start(std::move(store.value()), std::move(runner), options);
     ASSERT_TRUE(manager.ok()) << manager.status().message();
     manager_ = std::move(manager.value());
@@ -186,6 +187,8 @@ class ServiceFixture : public ::testing::Test {
 
   std::filesystem::path dir_;
   const Authenticator* auth_ = nullptr;  // set before StartServer; null: open mode
+  JobStoreOptions store_options_;        // set before StartServer (a clock, a VFS)
+  int retain_days_ = 0;                  // JobManagerOptions::retain_days
   std::unique_ptr<JobManager> manager_;
   std::unique_ptr<SimulationsService> service_;
   std::unique_ptr<grpc::Server> server_;

@@ -270,5 +270,80 @@ TEST_F(JobStoreTest, RequeueInterruptedRunsJobsAgainButHonoursCancels) {
   EXPECT_EQ(again.value()->checkpoint_path, "/ckpt/a");
 }
 
+TEST_F(JobStoreTest, RecoverCrashedCountsInterruptionsAndFailsAJobAtTheCap) {
+  std::unique_ptr<JobStore> store = OpenStore();
+  JobRecord poison = MustCreate(store.get(), NewJob("{\"poison\":1}"));
+  for (int attempt = 1; attempt <= 3; ++attempt) {
+    Result<std::optional<JobRecord>> claimed = store->ClaimNext();
+    ASSERT_OK(claimed);
+    ASSERT_TRUE(claimed->has_value()) << "attempt " << attempt;
+    EXPECT_EQ(claimed.value()->heartbeat_ms, clock_.load()) << "a claim is a heartbeat";
+    clock_ += 5000;
+    ASSERT_OK(store->SaveProgress(poison.id, "{}"));
+    EXPECT_EQ(store->Get(poison.id)->heartbeat_ms, clock_.load()) << "so is a progress report";
+    clock_ += 7000;  // the server dies 7 s after the last heartbeat
+    store.reset();
+    store = OpenStore();
+    Result<Recovery> recovered = store->RecoverCrashed(3);
+    ASSERT_OK(recovered);
+    const JobRecord after = store->Get(poison.id).value();
+    EXPECT_EQ(after.interruptions, attempt);
+    EXPECT_NE(after.last_interruption.find("attempt " + std::to_string(attempt) + ", 7 s after"),
+              std::string::npos)
+        << after.last_interruption;
+    if (attempt < 3) {
+      EXPECT_EQ(recovered->requeued, std::vector<std::string>{poison.id});
+      EXPECT_EQ(after.state, JobState::kQueued);
+    } else {
+      EXPECT_TRUE(recovered->requeued.empty());
+      EXPECT_EQ(recovered->failed, std::vector<std::string>{poison.id});
+      EXPECT_EQ(after.state, JobState::kFailed);
+      EXPECT_EQ(after.error.rfind("interrupted 3 times (last: the server died during attempt 3", 0), 0u)
+          << after.error;
+      EXPECT_FALSE(store->ClaimNext()->has_value());
+    }
+  }
+}
+
+TEST_F(JobStoreTest, ACleanShutdownIsNotAnInterruption) {
+  std::unique_ptr<JobStore> store = OpenStore();
+  JobRecord job = MustCreate(store.get(), NewJob("{\"j\":1}"));
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_TRUE(store->ClaimNext()->has_value());
+    ASSERT_OK(store->RequeueInterrupted());  // SIGTERM
+    Result<Recovery> recovered = store->RecoverCrashed(3);  // the next start: nothing RUNNING
+    ASSERT_OK(recovered);
+    EXPECT_TRUE(recovered->requeued.empty());
+  }
+  EXPECT_EQ(store->Get(job.id)->interruptions, 0);
+  EXPECT_EQ(store->Get(job.id)->attempts, 5);
+  EXPECT_EQ(store->Get(job.id)->state, JobState::kQueued);
+}
+
+TEST_F(JobStoreTest, DeleteRemovesOnlyFinishedJobsAndRetentionFindsOldOnes) {
+  std::unique_ptr<JobStore> store = OpenStore();
+  JobRecord old_job = MustCreate(store.get(), NewJob("{\"a\":1}"));
+  JobRecord new_job = MustCreate(store.get(), NewJob("{\"b\":1}"));
+  JobRecord queued = MustCreate(store.get(), NewJob("{\"c\":1}"));
+  ASSERT_OK(store->RequestCancel(old_job.id));  // finished at clock_
+  clock_ += 10000;
+  ASSERT_OK(store->RequestCancel(new_job.id));
+  EXPECT_EQ(store->FinishedBefore(clock_, 10).value(), std::vector<std::string>{old_job.id});
+  EXPECT_EQ(store->FinishedBefore(clock_ + 1, 1).value(), std::vector<std::string>{old_job.id});
+  EXPECT_EQ(store->FinishedBefore(clock_ + 1, 10)->size(), 2u);
+
+  Result<JobRecord> refused = store->Delete(queued.id);
+  EXPECT_EQ(refused.status().code(), Status::Code::kFailedPrecondition);
+  EXPECT_NE(refused.status().message().find("cancel it first"), std::string::npos);
+  ASSERT_OK(store->Delete(old_job.id));
+  EXPECT_EQ(store->Get(old_job.id).status().code(), Status::Code::kNotFound);
+  EXPECT_EQ(store->Events(old_job.id).status().code(), Status::Code::kNotFound);
+  EXPECT_EQ(store->Delete(old_job.id).status().code(), Status::Code::kNotFound);
+  const std::map<JobState, int64_t> counts = store->CountByState().value();
+  EXPECT_EQ(counts.at(JobState::kCancelled), 1);
+  EXPECT_EQ(counts.at(JobState::kQueued), 1);
+  EXPECT_EQ(counts.at(JobState::kSucceeded), 0);
+}
+
 }  // namespace
 }  // namespace hxdem::server::store_test
