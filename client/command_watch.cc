@@ -1,6 +1,8 @@
 // `hxdem watch ID`: follow a job's progress until it ends.
 
+#include <algorithm>
 #include <chrono>
+#include <thread>
 
 #include "commands.h"
 #include "job_format.h"
@@ -50,41 +52,74 @@ CommandStatus Outcome(const hxdem::v1::Job& job, ProgressBar* bar) {
 
 }  // namespace
 
+// Reconnecting after the server went away (a restart): waits of 0.5, 1, 2,
+// 4, 8, 8, ... s, for at most kReconnectFor in a row.
+constexpr double kFirstRetryDelay = 0.5;
+constexpr double kMaxRetryDelay = 8.0;
+constexpr double kReconnectFor = 300.0;
+
 CommandStatus WatchUntilDone(const std::string& job_id, Session& session, const Io& io) {
-  grpc::ClientContext ctx;
-  session.PrepareStream(&ctx);
-  hxdem::v1::WatchJobRequest request;
-  request.set_job_id(job_id);
-  std::unique_ptr<grpc::ClientReader<hxdem::v1::JobEvent>> reader = session.stub().WatchJob(&ctx, request);
-
   ProgressBar bar(io.out, io.out_is_terminal);
-  hxdem::v1::Job last;  // the latest whole Job seen
-  bool have_job = false;
-  hxdem::v1::JobEvent event;
-  while (reader->Read(&event)) {
-    if (event.has_job()) {
-      last = event.job();
-      have_job = true;
-      if (IsTerminal(last.state())) break;
-      bar.Update(SnapshotOfJob(last), NowSeconds());
-    } else if (event.has_progress()) {
-      bar.Update(ToSnapshot(event.progress()), NowSeconds());
-    }
-  }
-  if (have_job && IsTerminal(last.state())) {
-    ctx.TryCancel();  // the server ends the stream itself; do not wait on it
-    (void)reader->Finish();
-    return Outcome(last, &bar);
-  }
-  const grpc::Status status = reader->Finish();
-  bar.Finish("");
-  if (!status.ok()) return session.ErrorFrom(status, RpcKind::kOther, "watch job " + job_id);
+  double delay = kFirstRetryDelay;
+  double outage_since = -1;  // NowSeconds() when the server was lost; < 0: connected
+  for (;;) {
+    grpc::ClientContext ctx;
+    session.PrepareStream(&ctx);
+    hxdem::v1::WatchJobRequest request;
+    request.set_job_id(job_id);
+    std::unique_ptr<grpc::ClientReader<hxdem::v1::JobEvent>> reader =
+        session.stub().WatchJob(&ctx, request);
 
-  // The stream ended cleanly without a terminal Job: ask once more.
-  hxdem::v1::Job job;
-  const grpc::Status got = LookUpJob(session, job_id, &job);
-  if (!got.ok()) return session.ErrorFrom(got, RpcKind::kOther, "look up job " + job_id);
-  return Outcome(job, &bar);
+    hxdem::v1::Job last;  // the latest whole Job seen on this stream
+    bool have_job = false;
+    hxdem::v1::JobEvent event;
+    while (reader->Read(&event)) {
+      if (outage_since >= 0) {
+        io.err << "hxdem: reconnected to " << session.address() << "; following job " << job_id << " again\n";
+        outage_since = -1;
+        delay = kFirstRetryDelay;
+      }
+      if (event.has_job()) {
+        last = event.job();
+        have_job = true;
+        if (IsTerminal(last.state())) break;
+        bar.Update(SnapshotOfJob(last), NowSeconds());
+      } else if (event.has_progress()) {
+        bar.Update(ToSnapshot(event.progress()), NowSeconds());
+      }
+    }
+    if (have_job && IsTerminal(last.state())) {
+      ctx.TryCancel();  // the server ends the stream itself; do not wait on it
+      (void)reader->Finish();
+      return Outcome(last, &bar);
+    }
+    const grpc::Status status = reader->Finish();
+    if (status.error_code() == grpc::StatusCode::UNAVAILABLE) {
+      // The server stopped (its jobs re-queue) or is not back yet: the job
+      // lives on in its store, so wait for the server and carry on.
+      const double now = NowSeconds();
+      if (outage_since < 0) {
+        outage_since = now;
+        bar.Finish("");
+        io.err << "hxdem: lost " << session.address() << " (" << status.error_message()
+               << "); reconnecting with backoff for up to " << FormatDuration(kReconnectFor)
+               << " (Ctrl-C stops watching, not the job)\n";
+      }
+      if (now - outage_since < kReconnectFor) {
+        std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+        delay = std::min(2 * delay, kMaxRetryDelay);
+        continue;
+      }
+    }
+    bar.Finish("");
+    if (!status.ok()) return session.ErrorFrom(status, RpcKind::kOther, "watch job " + job_id);
+
+    // The stream ended cleanly without a terminal Job: ask once more.
+    hxdem::v1::Job job;
+    const grpc::Status got = LookUpJob(session, job_id, &job);
+    if (!got.ok()) return session.ErrorFrom(got, RpcKind::kOther, "look up job " + job_id);
+    return Outcome(job, &bar);
+  }
 }
 
 CommandStatus RunWatch(const WatchArgs& args, Session& session, const Io& io) {

@@ -44,7 +44,10 @@ std::string FormatProgressLine(const ProgressSnapshot& p, int bar_width) {
   line += pct;
   line += "  ETA " + FormatDuration(p.eta_seconds);
   if (p.tracers_total > 0) {
-    line += "  tracers " + std::to_string(p.tracers_out) + "/" + std::to_string(p.tracers_total);
+    // The discharge ends when the last tracer is out: how many are still in
+    // says more than how many have left.
+    line += "  tracers in " + std::to_string(p.tracers_total - p.tracers_out) + " of " +
+            std::to_string(p.tracers_total);
   }
   return line;
 }

@@ -11,6 +11,7 @@ add_library(hxdem_engine
   src/discharge_recorder.cc
   src/study_geometry.cc
   src/study.cc
+  src/progress_estimate.cc
 )
 target_include_directories(hxdem_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

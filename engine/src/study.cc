@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "hxdem/discharge_recorder.h"
+#include "hxdem/progress_estimate.h"
 #include "hxdem/simulation.h"
 #include "study_internal.h"
 
@@ -38,10 +39,16 @@ class Reporter {
     if (!force && Seconds(last_, now) < 0.2) return;
     last_ = now;
     const double elapsed = Seconds(start_, now);
-    if (p.fraction > 1e-3) p.eta_seconds = elapsed * (1.0 - p.fraction) / p.fraction;
+    // The ETA: the steps still expected at the step rate of the last 30 s.
+    rate_.Add(elapsed, p.step);
+    const double rate = rate_.Rate();
+    p.eta_seconds = steps_left_ >= 0 && rate > 0 ? double(steps_left_) / rate : -1.0;
+    if (p.fraction >= 1.0) p.eta_seconds = 0.0;
     if (elapsed > 0) p.particle_steps_per_second = double(p.step) * p.particles / elapsed;
     if (obs_) obs_(p);
   }
+  // Time steps still expected until the end of the study; < 0 unknown.
+  void SetStepsLeft(double steps) { steps_left_ = steps; }
   double Elapsed() const { return Seconds(start_, Clock::now()); }
 
  private:
@@ -49,6 +56,8 @@ class Reporter {
   const std::atomic<bool>* stop_;
   Clock::time_point start_ = Clock::now();
   Clock::time_point last_ = Clock::time_point::min();
+  StepRate rate_;
+  double steps_left_ = -1.0;
 };
 
 Status Join(const std::vector<std::string>& errors) {
@@ -167,7 +176,8 @@ class StudyRun {
         d_(internal::MaxDiameter(c)),
         rng_{c.seed},
         sim_(c.materials, OptionsFor(c)),
-        t_ref_physical_(c.height / c.baffle_speed) {
+        t_ref_physical_(c.height / c.baffle_speed),
+        end_(c.max_physical_time) {
     prog_.time_scale = k_;
   }
 
@@ -184,13 +194,18 @@ class StudyRun {
   StudyResult Summarise();
 
  private:
-  // Fraction of the whole study done: settling ~1 s simulated (a guess
-  // corrected as it goes), discharge over the reference time H / v_b.
-  double Fraction(double physical_t, bool discharging) const {
+  // Fraction of the whole study done, in time steps: settling ~1 s simulated
+  // (a guess corrected as it goes); the discharge until its predicted end
+  // (DischargeEnd: every tracer out, or max_physical_time), which before the
+  // discharge starts is at least H / v_b. Also tells the reporter how many
+  // steps are left, for the ETA.
+  double Fraction(double physical_t, bool discharging) {
     const double settle_guess = std::min(1.0, c_.settle_max_time);
     const double settle_steps = (discharging ? settle_t_ : std::max(settle_t_, settle_guess)) / sim_.dt();
-    const double discharge_steps = t_ref_physical_ / k_ / sim_.dt();
+    const double end_t = discharging ? end_.EndTime() : std::min(t_ref_physical_, c_.max_physical_time);
+    const double discharge_steps = end_t / k_ / sim_.dt();
     const double done = settle_t_ / sim_.dt() + physical_t / k_ / sim_.dt();
+    report_.SetStepsLeft(std::max(0.0, settle_steps + discharge_steps - done));
     return std::min(0.99, done / (settle_steps + discharge_steps));
   }
   // index_of_[id]: the particle's index now (the simulation re-sorts them).
@@ -207,6 +222,7 @@ class StudyRun {
   internal::Rng rng_;
   Simulation sim_;
   const double t_ref_physical_;  // H / v_b [s]
+  DischargeEnd end_;             // predicted end of the discharge
   Progress prog_;
   int64_t n_ = 0;
   double settle_t_ = 0.0;
@@ -313,6 +329,7 @@ Status StudyRun::Discharge() {
     prog_.physical_time = rec.physical_time();
     prog_.step = sim_.step_count();
     prog_.tracers_out = rec.tracers_out();
+    end_.Add(rec.physical_time(), rec.tracers_out(), rec.tracers_total());
     prog_.fraction = Fraction(rec.physical_time(), true);
     report_.Maybe(prog_);
   }

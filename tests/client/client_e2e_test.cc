@@ -87,10 +87,11 @@ class ScratchDir {
 // the "hxdemd listening on HOST:PORT" line it prints at start.
 class Daemon {
  public:
-  static std::optional<Daemon> Start(const fs::path& scratch, std::string* error) {
+  static std::optional<Daemon> Start(const fs::path& scratch, std::string* error,
+                                     const std::string& listen = "127.0.0.1:0") {
     const std::string data_dir = (scratch / "data").string();
     std::optional<Child> child =
-        Child::Spawn({HXDEMD_PATH, "--listen", "127.0.0.1:0", "--data-dir", data_dir, "--workers", "1",
+        Child::Spawn({HXDEMD_PATH, "--listen", listen, "--data-dir", data_dir, "--workers", "1",
                       "--threads", "1"},
                      {}, scratch.string(), error);
     if (!child) return std::nullopt;
@@ -124,9 +125,9 @@ class ClientE2eTest : public ::testing::Test {
  protected:
   void SetUp() override { ASSERT_FALSE(scratch_.path().empty()) << "cannot create a scratch directory"; }
 
-  void StartDaemon() {
+  void StartDaemon(const std::string& listen = "127.0.0.1:0") {
     std::string error;
-    std::optional<Daemon> started = Daemon::Start(scratch_.path(), &error);
+    std::optional<Daemon> started = Daemon::Start(scratch_.path(), &error, listen);
     ASSERT_TRUE(started.has_value()) << error;
     daemon_.emplace(std::move(*started));
   }
@@ -321,6 +322,33 @@ TEST_F(ClientE2eTest, CancelRunningJobEndsWatchWithExitFour) {
 
   EXPECT_TRUE(WaitForState(id, "CANCELLED", 10));
   EXPECT_EQ(Hxdem({"results", id}).exit_code, 4);
+}
+
+// `hxdem watch` across a server restart: it reconnects with backoff and
+// follows the job (re-queued by the SIGTERM) on the new server to its end.
+TEST_F(ClientE2eTest, WatchReconnectsAcrossAServerRestart) {
+  ASSERT_NO_FATAL_FAILURE(StartDaemon());
+  const std::string address = daemon_->address();
+  const ProcessResult submitted = Hxdem({"submit", CasePath(/*slow=*/true)});
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.err;
+  const std::string id = FirstLine(submitted.out);
+  ASSERT_TRUE(WaitForState(id, "RUNNING", 60));
+  std::string error;
+  std::optional<Child> watch = Child::Spawn({HXDEM_CLIENT_PATH, "watch", id, "--server", address},
+                                            {{"HXDEM_SERVER", std::nullopt}}, scratch_.path().string(), &error);
+  ASSERT_TRUE(watch.has_value()) << error;
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  daemon_.reset();  // SIGTERM: the job goes back to the queue
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // the watch is now retrying
+  ASSERT_NO_FATAL_FAILURE(StartDaemon(address));
+  ASSERT_TRUE(WaitForState(id, "RUNNING", 60));
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  ASSERT_EQ(Hxdem({"cancel", id}).exit_code, 0);
+  const ProcessResult watched = watch->Wait(60);
+  EXPECT_EQ(watched.exit_code, 4) << watched.out << watched.err;  // the job's own end: CANCELLED
+  EXPECT_NE(watched.err.find("reconnecting with backoff"), std::string::npos) << watched.err;
+  EXPECT_NE(watched.err.find("reconnected to " + address), std::string::npos) << watched.err;
+  EXPECT_NE(watched.err.find("CANCELLED"), std::string::npos) << watched.err;
 }
 
 }  // namespace

@@ -29,7 +29,7 @@ TEST(FormatDurationTest, Ranges) {
 
 TEST(FormatProgressLineTest, PlainAndBar) {
   EXPECT_EQ(FormatProgressLine(Snap("discharging", 0.42, 187, 120, 480), 0),
-            "discharging  42.0%  ETA 3m07s  tracers 120/480");
+            "discharging  42.0%  ETA 3m07s  tracers in 360 of 480");
   EXPECT_EQ(FormatProgressLine(Snap("filling", 0.5), 10), "filling     [#####.....]  50.0%  ETA --");
   // Out-of-range fractions are clamped, never overflow the bar.
   EXPECT_EQ(FormatProgressLine(Snap("done", 1.7), 4), "done        [####] 100.0%  ETA --");

@@ -13,6 +13,7 @@ set(HXDEM_ENGINE_TESTS
   dt_test
   thread_options_test
   engine_purity_test
+  progress_estimate_test
 )
 
 foreach(name IN LISTS HXDEM_ENGINE_TESTS)
