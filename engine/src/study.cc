@@ -196,17 +196,18 @@ class StudyRun {
  private:
   // Fraction of the whole study done, in time steps: settling ~1 s simulated
   // (a guess corrected as it goes); the discharge until its predicted end
-  // (DischargeEnd: every tracer out, or max_physical_time), which before the
-  // discharge starts is at least H / v_b. Also tells the reporter how many
-  // steps are left, for the ETA.
+  // (DischargeEnd: every tracer out, or max_physical_time; before a tracer
+  // has left only the time limit is known). Never decreases: a later
+  // predicted end holds the fraction still while the ETA grows. Also tells
+  // the reporter how many steps are left, for the ETA.
   double Fraction(double physical_t, bool discharging) {
     const double settle_guess = std::min(1.0, c_.settle_max_time);
     const double settle_steps = (discharging ? settle_t_ : std::max(settle_t_, settle_guess)) / sim_.dt();
-    const double end_t = discharging ? end_.EndTime() : std::min(t_ref_physical_, c_.max_physical_time);
-    const double discharge_steps = end_t / k_ / sim_.dt();
+    const double discharge_steps = end_.EndTime() / k_ / sim_.dt();
     const double done = settle_t_ / sim_.dt() + physical_t / k_ / sim_.dt();
     report_.SetStepsLeft(std::max(0.0, settle_steps + discharge_steps - done));
-    return std::min(0.99, done / (settle_steps + discharge_steps));
+    fraction_ = std::max(fraction_, std::min(0.99, done / (settle_steps + discharge_steps)));
+    return fraction_;
   }
   // index_of_[id]: the particle's index now (the simulation re-sorts them).
   void Reindex() {
@@ -223,6 +224,7 @@ class StudyRun {
   Simulation sim_;
   const double t_ref_physical_;  // H / v_b [s]
   DischargeEnd end_;             // predicted end of the discharge
+  double fraction_ = 0.0;        // the largest fraction reported so far
   Progress prog_;
   int64_t n_ = 0;
   double settle_t_ = 0.0;
