@@ -94,9 +94,12 @@ CommandStatus WatchUntilDone(const std::string& job_id, Session& session, const 
       return Outcome(last, &bar);
     }
     const grpc::Status status = reader->Finish();
-    if (status.error_code() == grpc::StatusCode::UNAVAILABLE) {
-      // The server stopped (its jobs re-queue) or is not back yet: the job
-      // lives on in its store, so wait for the server and carry on.
+    // UNAVAILABLE: the server stopped (its jobs re-queue) or is not back yet;
+    // CANCELLED: a server shutting down cancels the calls still open (this
+    // client cancels only after the terminal Job). The job lives on in the
+    // server's store, so wait for the server and carry on.
+    if (status.error_code() == grpc::StatusCode::UNAVAILABLE ||
+        status.error_code() == grpc::StatusCode::CANCELLED) {
       const double now = NowSeconds();
       if (outage_since < 0) {
         outage_since = now;
