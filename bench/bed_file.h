@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "hxdem/status.h"
+#include "hxdem/common/status.h"
 #include "slab_bed.h"
 
 namespace hxdem::bench {

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "hxdem/status.h"
+#include "hxdem/common/status.h"
 
 namespace hxdem::bench {
 

@@ -8,8 +8,8 @@
 #include <memory>
 #include <vector>
 
+#include "hxdem/common/status.h"
 #include "hxdem/simulation.h"
-#include "hxdem/status.h"
 
 namespace hxdem::bench {
 

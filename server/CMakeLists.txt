@@ -13,9 +13,10 @@ find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
 
 # hxdem_service: the Simulations service, job manager, watch/download streams
-# and error mapping. It needs the engine's headers (Progress, StudyResult) but
-# not its library: the simulation comes in as a JobRunner, so the service
-# tests run without the engine.
+# and error mapping. Protos, the case library and the store only, no engine
+# header: the simulation comes in as a JobRunner speaking protos (the runner
+# translates, server/runner/results_proto.h), so the service tests run
+# without the engine.
 if(TARGET hxdem_proto AND TARGET hxdem_case AND TARGET hxdem_store)
   add_library(hxdem_service STATIC
     service/authenticator.cc
@@ -30,12 +31,9 @@ if(TARGET hxdem_proto AND TARGET hxdem_case AND TARGET hxdem_store)
     service/tokens.cc
     service/watch_reactor.cc
   )
-  target_include_directories(hxdem_service PUBLIC
-    ${PROJECT_SOURCE_DIR}
-    ${PROJECT_SOURCE_DIR}/engine/include
-  )
+  target_include_directories(hxdem_service PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(hxdem_service PUBLIC hxdem_proto hxdem_case hxdem_store hxdem_common gRPC::grpc++
-                                              Eigen3::Eigen Threads::Threads)
+                                              Threads::Threads)
   target_compile_options(hxdem_service PRIVATE ${HXDEM_WARNINGS})
   target_compile_definitions(hxdem_service PRIVATE HXDEM_VERSION="${PROJECT_VERSION}")
 

@@ -36,7 +36,7 @@ endif()
 
 if(TARGET hxdem_engine AND TARGET hxdem_case AND TARGET hxdem_proto
    AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/study_from_case.cc)
-  add_library(hxdem_runner study_from_case.cc run_job.cc resolved_config.cc)
+  add_library(hxdem_runner study_from_case.cc run_job.cc resolved_config.cc results_proto.cc)
   target_include_directories(hxdem_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(hxdem_runner PUBLIC hxdem_results hxdem_engine hxdem_case hxdem_proto)
   target_compile_options(hxdem_runner PRIVATE ${HXDEM_WARNINGS})

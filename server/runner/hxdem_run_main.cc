@@ -159,8 +159,7 @@ int Run(const Args& args) {
   sa.sa_flags = SA_RESETHAND;  // the second Ctrl-C gets the default: terminate
   sigaction(SIGINT, &sa, nullptr);
 
-  const double k = hxdem::server::StudyConfigFromCase(c).time_scale;
-  hxdem::server::TerminalProgress display(stderr, isatty(STDERR_FILENO) == 1, k);
+  hxdem::server::TerminalProgress display(stderr, isatty(STDERR_FILENO) == 1);
   hxdem::ProgressObserver observer;
   if (!args.quiet) {
     observer = [&display](const hxdem::Progress& p) { display.Update(p, NowSeconds()); };

@@ -8,7 +8,7 @@
 
 #include <string>
 
-#include "hxdem/status.h"
+#include "hxdem/common/status.h"
 #include "hxdem/study.h"
 
 namespace hxdem::server {

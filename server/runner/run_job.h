@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <string>
 
-#include "hxdem/status.h"
+#include "hxdem/common/status.h"
 #include "hxdem/study.h"
 #include "hxdem/v1/case.pb.h"
 #include "job_outputs.h"

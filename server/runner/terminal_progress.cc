@@ -40,7 +40,7 @@ std::string FormatDuration(double seconds) {
   return buf;
 }
 
-std::string FormatProgressLine(const Progress& p, double time_scale, int width) {
+std::string FormatProgressLine(const Progress& p, int width) {
   const double fraction = std::clamp(p.fraction, 0.0, 1.0);
   constexpr int kBar = 20;
   const int filled = static_cast<int>(fraction * kBar + 0.5);
@@ -51,7 +51,7 @@ std::string FormatProgressLine(const Progress& p, double time_scale, int width) 
                 "%s [%s] %5.1f%%  sim %.3g s  phys %.0f s (K=%g)  tracers %lld/%lld  "
                 "%.2e p-steps/s  ETA %s",
                 PhaseLabel(p.phase), bar.c_str(), fraction * 100.0, p.sim_time, p.physical_time,
-                time_scale, static_cast<long long>(p.tracers_out),
+                p.time_scale, static_cast<long long>(p.tracers_out),
                 static_cast<long long>(p.tracers_total), p.particle_steps_per_second,
                 FormatDuration(p.eta_seconds).c_str());
   std::string line = buf;
@@ -68,11 +68,11 @@ void TerminalProgress::Update(const Progress& p, double now_s) {
   last_time_s_ = now_s;
   if (tty_) {
     // Leave one column free: writing the last column wraps on some terminals.
-    const std::string line = FormatProgressLine(p, time_scale_, TerminalWidth(out_) - 1);
+    const std::string line = FormatProgressLine(p, TerminalWidth(out_) - 1);
     std::fprintf(out_, "\r%s\x1b[K", line.c_str());  // ESC[K: clear the rest of the row
     line_open_ = true;
   } else {
-    std::fprintf(out_, "%s\n", FormatProgressLine(p, time_scale_, 0).c_str());
+    std::fprintf(out_, "%s\n", FormatProgressLine(p, 0).c_str());
   }
   std::fflush(out_);
 }

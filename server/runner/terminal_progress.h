@@ -19,15 +19,14 @@ namespace hxdem::server {
 // "1h02m", "3m05s", "42s"; "--" when unknown (negative).
 std::string FormatDuration(double seconds);
 
-// The status line for `p`, at most `width` characters (0: no limit).
-// `time_scale` is K, shown so physical times read right.
-std::string FormatProgressLine(const Progress& p, double time_scale, int width);
+// The status line for `p`, at most `width` characters (0: no limit). K
+// (p.time_scale) is shown so physical times read right.
+std::string FormatProgressLine(const Progress& p, int width);
 
 class TerminalProgress {
  public:
   // `out` is not owned and must outlive this object.
-  TerminalProgress(std::FILE* out, bool is_tty, double time_scale)
-      : out_(out), tty_(is_tty), time_scale_(time_scale) {}
+  TerminalProgress(std::FILE* out, bool is_tty) : out_(out), tty_(is_tty) {}
 
   // Shows `p` if enough time has passed since the last line (or the phase
   // changed). `now_s` is a monotonic clock reading [s].
@@ -41,7 +40,6 @@ class TerminalProgress {
  private:
   std::FILE* out_;
   bool tty_;
-  double time_scale_;
   bool shown_ = false;
   bool line_open_ = false;  // a '\r' line is on screen without '\n'
   Phase last_phase_ = Phase::kQueued;

@@ -1,7 +1,8 @@
 // The production JobRunner: the shared "run one job" path of the local runner
 // (server/runner/run_job.h), so hxdemd and hxdem-run produce the same files.
-// Kept apart from the rest of hxdem_service so the service can be built and
-// tested without linking the engine.
+// The one file of server/service/ that sees the engine's types: kept apart
+// from hxdem_service (its own library, hxdem_engine_job_runner) so the
+// service builds, and is tested, without the engine or its headers.
 #pragma once
 
 #include "run_job.h"  // server/runner/
@@ -10,7 +11,8 @@
 namespace hxdem::server {
 
 // Calls RunJob(case, out_dir, options, observer, stop) and hands its HDF5
-// path and StudyResult to the JobManager. `options` carries the server's
+// path and results, translated to protos by the runner (results_proto.h), to
+// the JobManager. `options` carries the server's
 // overrides (hxdemd --threads, --max-particles).
 JobRunner EngineJobRunner(RunJobOptions options);
 

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-#include "hxdem/status.h"
+#include "hxdem/common/status.h"
 
 namespace hxdem::server {
 

@@ -13,7 +13,7 @@
 #include <grpcpp/support/status.h>
 
 #include "hxdem/case/case_file.h"
-#include "hxdem/status.h"
+#include "hxdem/common/status.h"
 
 namespace hxdem::server {
 

@@ -370,11 +370,9 @@ void JobManager::RunClaimed(const JobRecord& record) {
               "the stored case of job " + id + " cannot be parsed; submit the case again", "", "");
     return;
   }
-  const double time_scale = c.has_time_scale() ? c.time_scale() : 1.0;
 
   auto last_persist = std::chrono::steady_clock::now();
-  const ProgressObserver observer = [&](const Progress& p) {
-    const v1::Progress proto = ProgressToProto(p, time_scale);
+  const ProgressCallback observer = [&](const v1::Progress& proto) {
     channel->PublishProgress(proto);
     const auto now = std::chrono::steady_clock::now();
     if (now - last_persist >= options_.persist_interval) {
@@ -397,7 +395,9 @@ void JobManager::RunClaimed(const JobRecord& record) {
   unregister();
 
   if (output.ok()) {
-    v1::JobResults results = ResultsToProto(output->result, id, record.case_hash);
+    v1::JobResults results = std::move(output->results);
+    results.set_job_id(id);
+    results.mutable_stats()->set_case_hash(record.case_hash);
     Result<FileDigest> digest = Sha256File(output->artifact_path);
     if (!digest.ok()) {
       FinishJob(id, JobState::kFailed,

@@ -36,26 +36,31 @@
 #include <vector>
 
 #include "hxdem/case/case_file.h"
-#include "hxdem/status.h"
-#include "hxdem/study.h"
+#include "hxdem/common/status.h"
 #include "hxdem/v1/service.pb.h"
-#include "server/store/job_store.h"
 #include "server/service/job_channel.h"
+#include "server/store/job_store.h"
 
 namespace hxdem::server {
 
 // What one finished run leaves behind.
 struct JobRunOutput {
   std::string artifact_path;  // the HDF5 result file DownloadArtifact serves
-  StudyResult result;         // the tables GetResults serves
+  v1::JobResults results;     // the tables GetResults serves (job id, case hash
+                              // and artifact are filled in by the JobManager)
 };
+
+// Receives a running job's progress, K included (called on the job's thread).
+using ProgressCallback = std::function<void(const v1::Progress&)>;
 
 // Runs one job's study into `out_dir` (created by the runner if needed).
 // Contract as hxdem::server::RunJob (server/runner/run_job.h): polls `stop`
-// and returns kCancelled soon after it becomes true; calls `observer` from
-// the calling thread. Injected so tests can run the service without the engine.
+// and returns kCancelled soon after it becomes true; calls `progress` from
+// the calling thread. Injected so tests can run the service without the
+// engine; the production runner is EngineJobRunner (engine_job_runner.h),
+// which translates the engine's types in the runner (results_proto.h).
 using JobRunner = std::function<Result<JobRunOutput>(
-    const v1::Case& c, const std::string& out_dir, const ProgressObserver& observer,
+    const v1::Case& c, const std::string& out_dir, const ProgressCallback& progress,
     const std::atomic<bool>* stop)>;
 
 struct JobManagerOptions {

@@ -26,35 +26,6 @@ std::optional<JobState> StateFromProto(v1::JobState state) {
   }
 }
 
-v1::Phase PhaseToProto(Phase phase) {
-  switch (phase) {
-    case Phase::kQueued: return v1::PHASE_QUEUED;
-    case Phase::kFilling: return v1::PHASE_FILLING;
-    case Phase::kSettling: return v1::PHASE_SETTLING;
-    case Phase::kDischarging: return v1::PHASE_DISCHARGING;
-    case Phase::kAnalysing: return v1::PHASE_ANALYSING;
-    case Phase::kWriting: return v1::PHASE_WRITING;
-    case Phase::kDone: return v1::PHASE_DONE;
-  }
-  return v1::PHASE_UNSPECIFIED;
-}
-
-v1::Progress ProgressToProto(const Progress& p, double time_scale) {
-  v1::Progress out;
-  out.set_phase(PhaseToProto(p.phase));
-  out.set_sim_time(p.sim_time);
-  out.set_physical_time(p.physical_time);
-  out.set_step(p.step);
-  out.set_fraction(p.fraction);
-  out.set_eta(p.eta_seconds);
-  out.set_particle_steps_per_second(p.particle_steps_per_second);
-  out.set_particles(p.particles);
-  out.set_tracers_out(p.tracers_out);
-  out.set_tracers_total(p.tracers_total);
-  out.set_time_scale(time_scale);
-  return out;
-}
-
 v1::Job JobToProto(const JobRecord& r, bool with_case) {
   v1::Job job;
   job.set_id(r.id);
@@ -81,72 +52,6 @@ v1::Job JobToProto(const JobRecord& r, bool with_case) {
     if (MessageFromStoreJson(r.case_json, &c)) *job.mutable_case_() = c;
   }
   return job;
-}
-
-v1::JobResults ResultsToProto(const StudyResult& r, const std::string& job_id,
-                              const std::string& case_hash) {
-  v1::JobResults out;
-  out.set_job_id(job_id);
-
-  v1::RunStatistics* s = out.mutable_stats();
-  s->set_particles(r.stats.particles);
-  s->set_steps(r.stats.steps);
-  s->set_settle_steps(r.stats.settle_steps);
-  s->set_discharge_steps(r.stats.discharge_steps);
-  s->set_dt(r.stats.dt);
-  s->set_rayleigh_time(r.stats.rayleigh_time);
-  s->set_time_scale(r.stats.time_scale);
-  s->set_settle_time(r.stats.settle_time);
-  s->set_discharge_physical_time(r.stats.discharge_physical_time);
-  s->set_wall_time(r.stats.wall_seconds);
-  s->set_particle_steps_per_second(r.stats.particle_steps_per_second);
-  s->set_threads(r.stats.threads);
-  s->set_engine_version(r.stats.engine_version);
-  s->set_case_hash(case_hash);
-
-  out.set_tracers_total(r.tracers_total);
-  out.set_tracers_out(r.tracers_out);
-  out.set_mean_residence_time(r.mean_residence_time);
-  for (const RtBin& b : r.rt_profile) {
-    v1::RtBin* pb = out.add_rt_profile();
-    pb->set_label(b.label);
-    pb->set_x0(b.x0);
-    pb->set_x1(b.x1);
-    pb->set_count(b.count);
-    pb->set_mean(b.mean);
-    pb->set_min(b.min);
-    pb->set_max(b.max);
-  }
-  for (const TracerResidence& t : r.tracers) {
-    v1::TracerResidence* pt = out.add_tracers();
-    pt->set_id(t.id);
-    pt->set_x0(t.x0);
-    pt->set_time(t.time);
-    pt->set_rt(t.rt);
-  }
-  for (const RegionVelocity& g : r.regions) {
-    v1::RegionVelocity* pg = out.add_regions();
-    pg->set_name(g.name);
-    pg->set_vx(g.vx);
-    pg->set_vz(g.vz);
-    pg->set_area(g.area);
-    pg->set_solid_fraction(g.solid_fraction);
-  }
-  for (const VoidageResult& v : r.voidages) {
-    v1::Voidage* pv = out.add_voidages();
-    pv->set_name(v.name);
-    pv->set_voidage(v.voidage);
-    pv->set_std_error(v.std_error);
-    pv->set_samples(v.samples);
-  }
-  for (const FluxCheck& f : r.flux) {
-    v1::MassBalance* pf = out.add_mass_balance();
-    pf->set_z(f.z);
-    pf->set_measured(f.measured);
-    pf->set_expected(f.expected);
-    pf->set_relative_error(f.relative_error);
-  }
-  return out;
 }
 
 std::string MessageToStoreJson(const google::protobuf::Message& message) {

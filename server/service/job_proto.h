@@ -1,6 +1,7 @@
-// Translations between the server's internal types (JobRecord, the engine's
-// Progress and StudyResult) and the hxdem.v1 wire messages, and the JSON the
-// server keeps in the job store.
+// Translations between the server's job records and the hxdem.v1 wire
+// messages, and the JSON the server keeps in the job store. (The engine's
+// Progress and StudyResult become protos in the runner: server/runner/
+// results_proto.h.)
 //
 // What the store holds for a job (all protobuf JSON, so it stays readable in
 // sqlite3 and round-trips doubles exactly, NaN included):
@@ -13,7 +14,6 @@
 
 #include <google/protobuf/message.h>
 
-#include "hxdem/study.h"
 #include "hxdem/v1/service.pb.h"
 #include "server/store/job_store.h"
 
@@ -23,21 +23,11 @@ v1::JobState StateToProto(JobState state);
 // std::nullopt for JOB_STATE_UNSPECIFIED (and unknown values).
 std::optional<JobState> StateFromProto(v1::JobState state);
 
-v1::Phase PhaseToProto(Phase phase);
-
-// `time_scale` is the case's K, reported with the progress for display.
-v1::Progress ProgressToProto(const Progress& progress, double time_scale);
-
 // The Job message for a stored record. `with_case`: also parse case_json into
 // Job.case (GetJob / SubmitJob); the stored progress_json fills Job.progress.
 // Stored JSON that fails to parse is left out (it was written by this server,
 // so that is a bug, not a user error, and must not fail the call).
 v1::Job JobToProto(const JobRecord& record, bool with_case);
-
-// The tabular results of a finished study. `case_hash` goes into the run
-// statistics; the artifact is filled in by the caller.
-v1::JobResults ResultsToProto(const StudyResult& result, const std::string& job_id,
-                              const std::string& case_hash);
 
 // Protobuf JSON for the store (field names as in the proto, compact).
 std::string MessageToStoreJson(const google::protobuf::Message& message);

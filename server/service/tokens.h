@@ -23,7 +23,7 @@
 #include <string_view>
 #include <vector>
 
-#include "hxdem/status.h"
+#include "hxdem/common/status.h"
 
 namespace hxdem::server {
 

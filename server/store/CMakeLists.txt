@@ -1,5 +1,5 @@
-# hxdem_store: the server's durable job store on SQLite. No protobuf, no engine
-# link: only the header-only hxdem/status.h from engine/include.
+# hxdem_store: the server's durable job store on SQLite. No protobuf, no
+# engine: Status and Result<T> come from hxdem_common.
 find_package(SQLite3 REQUIRED)
 
 add_library(hxdem_store STATIC
@@ -10,12 +10,9 @@ add_library(hxdem_store STATIC
   sqlite_db.cc
 )
 # Sources include "server/store/..." from the repository root.
-target_include_directories(hxdem_store PUBLIC
-  ${PROJECT_SOURCE_DIR}
-  ${PROJECT_SOURCE_DIR}/engine/include
-)
+target_include_directories(hxdem_store PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(hxdem_store PRIVATE ${HXDEM_WARNINGS})
 target_link_libraries(hxdem_store
-  PUBLIC Threads::Threads
+  PUBLIC hxdem_common Threads::Threads
   PRIVATE SQLite::SQLite3
 )

@@ -9,7 +9,7 @@
 #include <optional>
 #include <string>
 
-#include "hxdem/status.h"
+#include "hxdem/common/status.h"
 #include "server/store/job_store.h"
 
 namespace hxdem::server {

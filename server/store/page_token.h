@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <string>
 
-#include "hxdem/status.h"
+#include "hxdem/common/status.h"
 #include "server/store/job_store.h"
 
 namespace hxdem::server {

@@ -13,7 +13,7 @@
 
 #include <cstdint>
 
-#include "hxdem/status.h"
+#include "hxdem/common/status.h"
 
 namespace hxdem::server {
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <string_view>
 
-#include "hxdem/status.h"
+#include "hxdem/common/status.h"
 
 struct sqlite3;
 struct sqlite3_stmt;

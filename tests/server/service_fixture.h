@@ -50,7 +50,7 @@ class FakeRunner {
   std::atomic<bool> hold_at_gate{false};
 
   JobRunner AsRunner() {
-    return [this](const v1::Case&, const std::string& out_dir, const ProgressObserver& observer,
+    return [this](const v1::Case&, const std::string& out_dir, const ProgressCallback& observer,
                   const std::atomic<bool>* stop) { return Run(out_dir, observer, stop); };
   }
   void OpenGate() {
@@ -65,7 +65,7 @@ class FakeRunner {
   }
 
  private:
-  Result<JobRunOutput> Run(const std::string& out_dir, const ProgressObserver& observer,
+  Result<JobRunOutput> Run(const std::string& out_dir, const ProgressCallback& observer,
                            const std::atomic<bool>* stop) {
     {
       std::unique_lock<std::mutex> lock(mu_);
@@ -74,13 +74,14 @@ class FakeRunner {
       while (hold_at_gate && !stop->load()) gate_cv_.wait_for(lock, 10ms);
     }
     const auto start = Clock::now();
-    Progress p;
-    p.phase = Phase::kDischarging;
-    p.tracers_total = 5;
+    v1::Progress p;
+    p.set_phase(v1::PHASE_DISCHARGING);
+    p.set_tracers_total(5);
+    p.set_time_scale(2000);
     while (Clock::now() - start < duration) {
       if (stop->load()) return Status::Cancelled("stopped");
-      p.step += 100;
-      p.fraction = std::min(1.0, (Clock::now() - start) / std::chrono::duration<double>(duration));
+      p.set_step(p.step() + 100);
+      p.set_fraction(std::min(1.0, (Clock::now() - start) / std::chrono::duration<double>(duration)));
       observer(p);
       std::this_thread::sleep_for(20ms);
     }
@@ -91,17 +92,24 @@ class FakeRunner {
     out.close();
     JobRunOutput output;
     output.artifact_path = path;
-    output.result.tracers_total = 5;
-    output.result.tracers_out = 5;
-    output.result.stats.particles = 150;
-    output.result.stats.time_scale = 2000;
+    v1::JobResults& r = output.results;
+    r.set_tracers_total(5);
+    r.set_tracers_out(5);
+    r.mutable_stats()->set_particles(150);
+    r.mutable_stats()->set_time_scale(2000);
     for (int i = 0; i < 5; ++i) {
-      output.result.tracers.push_back({100 + i, 0.05 * i, 10.0 + i, (10.0 + i) / 12.0});
+      v1::TracerResidence* t = r.add_tracers();
+      t->set_id(100 + i), t->set_x0(0.05 * i), t->set_time(10.0 + i), t->set_rt((10.0 + i) / 12.0);
     }
-    output.result.rt_profile.push_back({"No. 1", 0.0, 0.1, 2, 0.9, 0.8, 1.0});
-    output.result.regions.push_back({"MFRC", 0.0, -6e-4, 0.01, 0.6});
-    output.result.voidages.push_back({"A", 0.4, 0.01, 12});
-    output.result.flux.push_back({0.1, 1.2e-5, 1.2e-5, 0.0});
+    v1::RtBin* bin = r.add_rt_profile();
+    bin->set_label("No. 1"), bin->set_x1(0.1), bin->set_count(2), bin->set_mean(0.9), bin->set_min(0.8),
+        bin->set_max(1.0);
+    v1::RegionVelocity* region = r.add_regions();
+    region->set_name("MFRC"), region->set_vz(-6e-4), region->set_area(0.01), region->set_solid_fraction(0.6);
+    v1::Voidage* voidage = r.add_voidages();
+    voidage->set_name("A"), voidage->set_voidage(0.4), voidage->set_std_error(0.01), voidage->set_samples(12);
+    v1::MassBalance* mb = r.add_mass_balance();
+    mb->set_z(0.1), mb->set_measured(1.2e-5), mb->set_expected(1.2e-5);
     return output;
   }
 

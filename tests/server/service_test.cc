@@ -343,7 +343,7 @@ TEST_F(ServiceTest, ShutdownPutsTheRunningJobBackInTheQueue) {
 }
 
 TEST_F(ServiceFixture, FailedRunIsFailedWithTheEngineMessage) {
-  StartServer([](const v1::Case&, const std::string&, const ProgressObserver&,
+  StartServer([](const v1::Case&, const std::string&, const ProgressCallback&,
                  const std::atomic<bool>*) -> Result<JobRunOutput> {
     return Status::FailedPrecondition("the bed did not settle within settle.maxTime = 10 s");
   });

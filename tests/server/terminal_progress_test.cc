@@ -26,11 +26,12 @@ Progress MakeProgress() {
   p.tracers_total = 300;
   p.particle_steps_per_second = 3.1e6;
   p.eta_seconds = 185;
+  p.time_scale = 300;
   return p;
 }
 
 TEST(TerminalProgressTest, LineShowsPhasePercentTimesTracersRateAndEta) {
-  const std::string line = FormatProgressLine(MakeProgress(), 300, 0);
+  const std::string line = FormatProgressLine(MakeProgress(), 0);
   EXPECT_NE(line.find("discharging"), std::string::npos) << line;
   EXPECT_NE(line.find("42.0%"), std::string::npos) << line;
   EXPECT_NE(line.find("sim 1.5 s"), std::string::npos) << line;
@@ -39,7 +40,7 @@ TEST(TerminalProgressTest, LineShowsPhasePercentTimesTracersRateAndEta) {
   EXPECT_NE(line.find("3.10e+06 p-steps/s"), std::string::npos) << line;
   EXPECT_NE(line.find("ETA 3m05s"), std::string::npos) << line;
   EXPECT_NE(line.find("[########............]"), std::string::npos) << line;
-  EXPECT_EQ(FormatProgressLine(MakeProgress(), 300, 30).size(), 30u);
+  EXPECT_EQ(FormatProgressLine(MakeProgress(), 30).size(), 30u);
 }
 
 TEST(TerminalProgressTest, DurationFormats) {
@@ -54,7 +55,7 @@ std::string Captured(const std::function<void(TerminalProgress&)>& drive, bool t
   size_t size = 0;
   std::FILE* f = open_memstream(&buf, &size);
   {
-    TerminalProgress t(f, tty, 300);
+    TerminalProgress t(f, tty);
     drive(t);
   }
   std::fclose(f);

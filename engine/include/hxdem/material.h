@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "hxdem/status.h"
+#include "hxdem/common/status.h"
 
 namespace hxdem {
 

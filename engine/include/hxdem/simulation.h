@@ -26,10 +26,10 @@
 #include <memory>
 #include <vector>
 
+#include "hxdem/common/status.h"
 #include "hxdem/contact_options.h"
 #include "hxdem/material.h"
 #include "hxdem/particles.h"
-#include "hxdem/status.h"
 #include "hxdem/vec.h"
 #include "hxdem/walls.h"
 

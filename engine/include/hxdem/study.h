@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "hxdem/common/bed_formulas.h"
+#include "hxdem/common/status.h"
 #include "hxdem/contact_options.h"
 #include "hxdem/material.h"
-#include "hxdem/status.h"
 #include "hxdem/vec.h"
 
 namespace hxdem {

@@ -1,8 +1,10 @@
-// Status and Result<T>: how the engine reports errors a user can act on.
+// Status and Result<T>: the one error style of hxdem (engine, case library,
+// runner, store, service, client) for errors a user can act on.
 //
 // Modelled on LevelDB's Status and Jolt's Result: cheap when OK, a named kind
-// plus a message that says what is wrong and how to fix it otherwise. Nothing in
-// the engine throws across its API or exits the process.
+// plus a message that says what is wrong and how to fix it otherwise. Nothing
+// throws across an API or exits the process. In common/ (standard library
+// only) so that the store and the client need not reach into the engine.
 #pragma once
 
 #include <optional>
