@@ -14,6 +14,16 @@ endif()
 option(HXDEM_NATIVE "Tune the engine for this CPU (-march=native)" OFF)
 option(HXDEM_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(HXDEM_WERROR "Treat warnings as errors" OFF)
+# libFuzzer binaries (clang only): instruments everything for coverage and
+# ASan/UBSan; see fuzz/CMakeLists.txt and docs/operations.md.
+option(HXDEM_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+if(HXDEM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HXDEM_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -g -O1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 set(HXDEM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 if(HXDEM_WERROR)
@@ -25,7 +35,7 @@ find_package(OpenMP REQUIRED)
 find_package(Threads REQUIRED)
 
 # Dependencies point inward: engine <- server (and local runner); proto <- server, client.
-foreach(dir common engine proto server client bench)
+foreach(dir common engine proto server client bench fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

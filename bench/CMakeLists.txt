@@ -11,3 +11,8 @@ target_compile_options(hxdem-bench PRIVATE ${HXDEM_WARNINGS})
 if(HXDEM_NATIVE)
   target_compile_options(hxdem-bench PRIVATE -march=native)
 endif()
+
+# The service's load test (bench/load/).
+if(TARGET hxdem_case AND TARGET hxdem_proto)
+  add_subdirectory(load)
+endif()

@@ -136,6 +136,13 @@ std::string FormatJobDetail(const Job& job) {
   line("started", FormatUnixMs(job.started_unix_ms()));
   line("finished", FormatUnixMs(job.finished_unix_ms()));
   line("attempts", std::to_string(job.attempts()));
+  if (job.interruptions() > 0) {
+    line("interrupted", std::to_string(job.interruptions()) + " time" + (job.interruptions() == 1 ? "" : "s") +
+                            " by a server that died");
+  }
+  if (job.state() == hxdem::v1::JOB_STATE_RUNNING && job.heartbeat_unix_ms() > 0) {
+    line("heartbeat", FormatUnixMs(job.heartbeat_unix_ms()));
+  }
   return s;
 }
 

@@ -188,7 +188,9 @@ int Run(const hxdem::server::DaemonFlags& flags, const sigset_t& stop_signals) {
   hxdem::server::Authenticator auth(std::move(tokens.value()));
 
   const std::string db_path = (std::filesystem::path(flags.data_dir) / "jobs.sqlite").string();
-  auto store = JobStore::Open(db_path);
+  hxdem::server::JobStoreOptions store_options;
+  store_options.fsync_every_commit = flags.fsync_every_commit;
+  auto store = JobStore::Open(db_path, store_options);
   if (!store.ok()) {
     std::fprintf(stderr, "hxdemd: %s\n", store.status().message().c_str());
     return 1;

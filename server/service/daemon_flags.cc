@@ -33,6 +33,9 @@ Usage: hxdemd [flags]
   --max-queued N       refuse new jobs while N are queued (default 1000)
   --max-particles N    refuse cases estimated above N particles (default 200000)
   --max-steps N        refuse cases estimated above N time steps (default 50000000)
+  --store-sync full|normal  full (default): fsync every job-store commit, so an accepted
+                       job survives a power cut; normal: faster submits, survives any
+                       crash of hxdemd but may lose the last commits on a power cut
   --max-interruptions N  a job the server died under N times is FAILED instead of run
                        again (default 3; 0: no cap)
   --retain-days N      delete finished jobs (record and files) N days after they end
@@ -112,6 +115,13 @@ Result<DaemonFlags> ParseDaemonFlags(const std::vector<std::string>& args,
                                                                : " FILE"));
       }
       *text_flag = value;
+      continue;
+    } else if (name == "--store-sync") {
+      if (!take_value() || (value != "full" && value != "normal")) {
+        return Status::InvalidArgument("--store-sync needs full (fsync every commit, the default) or "
+                                       "normal (survives a process crash, not a power cut)");
+      }
+      flags.fsync_every_commit = value == "full";
       continue;
     } else if (name == "--insecure" || name == "--reflection") {
       if (has_value) return Status::InvalidArgument(name + " takes no value");

@@ -21,6 +21,10 @@ struct DaemonFlags {
   int64_t max_queued = 1000;               // QUEUED jobs accepted at most
   int64_t max_particles = 200000;          // largest estimated particle count of a case
   int64_t max_steps = 50'000'000;          // largest estimated step count of a case
+  // true: every commit is fsynced (SQLite synchronous=FULL; survives power
+  // loss); false (--store-sync normal): WAL synchronous=NORMAL, which survives
+  // any process crash but may lose the last commits on power loss.
+  bool fsync_every_commit = true;
   int max_interruptions = 3;  // a job the server died under this often is FAILED; 0: no cap
   int retain_days = 0;        // delete finished jobs older than this; 0: keep them
   std::string tls_cert;     // PEM certificate chain; with tls_key: serve TLS

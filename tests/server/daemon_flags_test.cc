@@ -39,6 +39,14 @@ TEST(DaemonFlagsTest, TlsTokensAndExposure) {
   EXPECT_TRUE(flags->insecure);
   EXPECT_EQ(flags->TokensPath(), "d/tokens");
   EXPECT_FALSE(ParseDaemonFlags({"--tls-key", "k.pem"}, no_env).ok());
+  EXPECT_TRUE(flags->fsync_every_commit);
+  EXPECT_FALSE(ParseDaemonFlags({"--store-sync", "normal"}, no_env)->fsync_every_commit);
+  EXPECT_FALSE(ParseDaemonFlags({"--store-sync", "off"}, no_env).ok());
+  auto caps = ParseDaemonFlags({"--max-interruptions", "0", "--retain-days=30"}, no_env);
+  ASSERT_TRUE(caps.ok()) << caps.status().message();
+  EXPECT_EQ(caps->max_interruptions, 0);
+  EXPECT_EQ(caps->retain_days, 30);
+  EXPECT_FALSE(ParseDaemonFlags({"--retain-days", "-1"}, no_env).ok());
   EXPECT_FALSE(ParseDaemonFlags({"--insecure=yes"}, no_env).ok());
 
   for (const char* loopback : {"127.0.0.1:1", "127.1.2.3:0", "localhost:5", "[::1]:7"}) {
