@@ -46,18 +46,34 @@ void CheckFinite(const google::protobuf::Message& m, const std::string& prefix, 
     auto report = [&](const std::string& p, double v) {
       if (!std::isfinite(v)) out->Add(p, "must be a finite number, got " + Num(v) + "; give a real value");
     };
+    // proto3 enums are open: a number with no name (e.g. 99) parses and would
+    // silently act as some default. Refuse it, naming the accepted values.
+    auto report_enum = [&](const std::string& p, int v) {
+      const google::protobuf::EnumDescriptor* e = field->enum_type();
+      if (e->FindValueByNumber(v) != nullptr) return;
+      std::string names;
+      for (int k = 0; k < e->value_count(); ++k) {
+        if (e->value(k)->number() == 0) continue;  // the UNSPECIFIED placeholder
+        names += (names.empty() ? "" : ", ") + e->value(k)->name();
+      }
+      out->Add(p, std::to_string(v) + " is not a " + e->name() + ": use one of " + names);
+    };
     if (field->is_repeated()) {
       const int n = refl->FieldSize(m, field);
       for (int i = 0; i < n; ++i) {
         const std::string p = path + "[" + std::to_string(i) + "]";
         if (field->cpp_type() == FieldDescriptor::CPPTYPE_DOUBLE) {
           report(p, refl->GetRepeatedDouble(m, field, i));
+        } else if (field->cpp_type() == FieldDescriptor::CPPTYPE_ENUM) {
+          report_enum(p, refl->GetRepeatedEnumValue(m, field, i));
         } else if (field->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE) {
           CheckFinite(refl->GetRepeatedMessage(m, field, i), p, out);
         }
       }
     } else if (field->cpp_type() == FieldDescriptor::CPPTYPE_DOUBLE) {
       report(path, refl->GetDouble(m, field));
+    } else if (field->cpp_type() == FieldDescriptor::CPPTYPE_ENUM) {
+      report_enum(path, refl->GetEnumValue(m, field));
     } else if (field->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE && refl->HasField(m, field)) {
       CheckFinite(refl->GetMessage(m, field), path, out);
     }

@@ -286,5 +286,24 @@ TEST(ValidateCase, StaggeredSingleColumnNeedsOffset) {
   EXPECT_TRUE(vs.empty()) << FormatViolations(vs);
 }
 
+// Issue 9: a numeric enum value with no name used to pass and silently act
+// as the default model. From JSON and from a proto alike it is refused,
+// naming the accepted values.
+TEST(ValidateCase, UnknownEnumNumbersAreRefused) {
+  hxdem::v1::Case c;
+  std::vector<Violation> errors;
+  ASSERT_TRUE(ParseCaseJson(R"({"numerics": {"rollingModel": 99}})", &c, &errors)) << FormatViolations(errors);
+  auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "numerics.rollingModel", "99 is not a RollingModel: use one of ROLLING_MODEL_CONSTANT_TORQUE");
+  EXPECT_EQ(For(vs, "numerics.rollingModel").find("UNSPECIFIED"), std::string::npos);
+
+  hxdem::v1::Case p;
+  p.mutable_numerics()->set_restitution_mode(static_cast<hxdem::v1::RestitutionMode>(-3));
+  vs = Validate(p);
+  EXPECT_VIOLATION(vs, "numerics.restitutionMode", "-3 is not a RestitutionMode");
+  p.mutable_numerics()->set_restitution_mode(hxdem::v1::RESTITUTION_MODE_CLIPPED);
+  EXPECT_TRUE(Validate(p).empty()) << FormatViolations(Validate(p));
+}
+
 }  // namespace
 }  // namespace hxdem::casefile
