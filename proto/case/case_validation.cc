@@ -13,6 +13,7 @@
 #include <google/protobuf/message.h>
 
 #include "case_estimates_internal.h"
+#include "hxdem/common/bed_formulas.h"
 #include "case_validation_internal.h"
 #include "hxdem/case/case_defaults.h"
 
@@ -328,6 +329,23 @@ std::vector<Violation> ValidateCase(const hxdem::v1::Case& c, const Limits& limi
   CheckNumerics(d, &out);
   CheckAnalysis(d, &out);
   CheckLimits(d, limits, &out);
+  // The step estimate assumes the tracers leave in about 1.25 H / v; the run
+  // may last until stop.maxPhysicalTime if they do not. A limit the user set
+  // must itself fit the step limit (the default 4000 s is judged by the
+  // estimate above), or a case with maxPhysicalTime = 1e15 would pass.
+  if (c.stop().has_max_physical_time() && std::isfinite(d.stop().max_physical_time()) &&
+      d.time_scale() >= 1) {
+    const int64_t worst = bed::StepEstimate(
+        std::max(d.settle().max_time(), 0.0) + d.stop().max_physical_time() / d.time_scale(),
+        TimeStepOfCase(d));
+    if (worst > limits.max_steps || worst == 0) {
+      out.Add("stop.maxPhysicalTime",
+              "a discharge that runs to " + Num(d.stop().max_physical_time()) + " s physical would take about " +
+                  (worst == 0 ? std::string("more than 9e18") : Count(worst)) + " time steps at timeScale " +
+                  Num(d.time_scale()) + " (dt " + Num(TimeStepOfCase(d)) + " s); the limit is " +
+                  Count(limits.max_steps) + ": lower stop.maxPhysicalTime, raise timeScale, or raise --max-steps");
+    }
+  }
   return out.Take();
 }
 

@@ -305,5 +305,19 @@ TEST(ValidateCase, UnknownEnumNumbersAreRefused) {
   EXPECT_TRUE(Validate(p).empty()) << FormatViolations(Validate(p));
 }
 
+// Issue 9: maxPhysicalTime = 1e15 passed, because the step estimate assumes
+// the tracers leave in about 1.25 H / v. A limit set in the case must fit
+// the step limit by itself.
+TEST(ValidateCase, AnExplicitMaxPhysicalTimeMustFitTheStepLimit) {
+  hxdem::v1::Case c = SmallCase();
+  c.mutable_stop()->set_max_physical_time(1e15);
+  auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "stop.maxPhysicalTime", "a discharge that runs to 1e+15 s physical");
+  EXPECT_VIOLATION(vs, "stop.maxPhysicalTime", "lower stop.maxPhysicalTime");
+  c.mutable_stop()->set_max_physical_time(2000);
+  vs = Validate(c);
+  EXPECT_TRUE(For(vs, "stop.maxPhysicalTime").empty()) << FormatViolations(vs);
+}
+
 }  // namespace
 }  // namespace hxdem::casefile
