@@ -61,6 +61,13 @@ void CheckFinite(const google::protobuf::Message& m, const std::string& prefix, 
     };
     if (field->is_repeated()) {
       const int n = refl->FieldSize(m, field);
+      if (n > kMaxListLength) {
+        // Checked first and alone: 200,000 entries must cost neither 200,000
+        // violations nor the memory the run would allocate per entry.
+        out->Add(path, "lists " + Count(n) + " entries; at most " + Count(kMaxListLength) +
+                           " are accepted: shorten the list");
+        continue;
+      }
       for (int i = 0; i < n; ++i) {
         const std::string p = path + "[" + std::to_string(i) + "]";
         if (field->cpp_type() == FieldDescriptor::CPPTYPE_DOUBLE) {
@@ -79,6 +86,27 @@ void CheckFinite(const google::protobuf::Message& m, const std::string& prefix, 
       CheckFinite(refl->GetMessage(m, field), path, out);
     }
   }
+}
+
+bool HasOverlongList(const google::protobuf::Message& m) {
+  using google::protobuf::FieldDescriptor;
+  const auto* desc = m.GetDescriptor();
+  const auto* refl = m.GetReflection();
+  for (int f = 0; f < desc->field_count(); ++f) {
+    const FieldDescriptor* field = desc->field(f);
+    if (field->is_repeated()) {
+      const int n = refl->FieldSize(m, field);
+      if (n > kMaxListLength) return true;
+      if (field->cpp_type() != FieldDescriptor::CPPTYPE_MESSAGE) continue;
+      for (int i = 0; i < n; ++i) {
+        if (HasOverlongList(refl->GetRepeatedMessage(m, field, i))) return true;
+      }
+    } else if (field->cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE && refl->HasField(m, field) &&
+               HasOverlongList(refl->GetMessage(m, field))) {
+      return true;
+    }
+  }
+  return false;
 }
 
 namespace {
@@ -291,6 +319,11 @@ void CheckAnalysis(const Case& d, ViolationList* out) {
              "the averaging window needs 0 <= averageStartFraction < averageEndFraction <= 1, got [" +
                  Num(s) + ", " + Num(e) + "]");
   }
+  if (a.tracked_trajectories() > kMaxListLength) {
+    out->Add("analysis.trackedTrajectories", "asks for " + Count(a.tracked_trajectories()) +
+                                                 " recorded paths; at most " + Count(kMaxListLength) +
+                                                 " are accepted (each is kept for the whole discharge)");
+  }
   if (a.tracked_trajectories() < 0) {
     out->Add("analysis.trackedTrajectories", "must be >= 0, got " + std::to_string(a.tracked_trajectories()));
   }
@@ -319,6 +352,9 @@ void CheckLimits(const Case& d, const Limits& limits, ViolationList* out) {
 std::vector<Violation> ValidateCase(const hxdem::v1::Case& c, const Limits& limits) {
   ViolationList out;
   CheckFinite(c, "", &out);
+  // An over-long list stops validation here: the checks below go through
+  // lists entry by entry, and the case is refused anyway.
+  if (HasOverlongList(c)) return out.Take();
   const Case d = WithDefaults(c);
   CheckMaterial(d.materials().particle(), "materials.particle", &out);
   CheckMaterial(d.materials().wall(), "materials.wall", &out);

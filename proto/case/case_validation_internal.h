@@ -28,9 +28,16 @@ std::string Num(double v);
 // A count with thousands separators: 2400000 -> "2,400,000".
 std::string Count(int64_t n);
 
+// The most entries any list of a case may have (tubes, areas, bins, pattern
+// times, planes, ...), and the most tracked trajectories.
+inline constexpr int kMaxListLength = 1000;
+
 // Every double in the message tree that is NaN or infinite (JSON accepts
-// "NaN" and "Infinity" for doubles). `prefix` is the path of `m`.
+// "NaN" and "Infinity" for doubles), every enum number without a name, and
+// every list longer than kMaxListLength. `prefix` is the path of `m`.
 void CheckFinite(const google::protobuf::Message& m, const std::string& prefix, ViolationList* out);
+// Whether any list in the message tree is longer than kMaxListLength.
+bool HasOverlongList(const google::protobuf::Message& m);
 
 // Exchanger, tubes, baffle and tracer band. REQUIRES: d has defaults applied.
 void CheckGeometry(const hxdem::v1::Case& d, ViolationList* out);

@@ -47,7 +47,18 @@ grpc::Status SimulationsService::DoSubmitJob(const Caller& caller,
     violations.insert(violations.begin(),
                       {"case", "no case given: set SubmitJobRequest.case to the study to run"});
   }
+  constexpr int kMaxLabels = 64;
+  constexpr size_t kMaxLabelKey = 128, kMaxLabelValue = 1024;
+  if (request.labels_size() > kMaxLabels) {
+    violations.push_back({"labels", std::to_string(request.labels_size()) + " labels; at most " +
+                                        std::to_string(kMaxLabels) + " are accepted"});
+  }
   for (const auto& [key, value] : request.labels()) {
+    if (key.size() > kMaxLabelKey || value.size() > kMaxLabelValue) {
+      violations.push_back({"labels", "a label key is at most " + std::to_string(kMaxLabelKey) +
+                                          " bytes and a value at most " + std::to_string(kMaxLabelValue) +
+                                          "; shorten label \"" + key.substr(0, 32) + "\""});
+    }
     if (key.empty()) {
       violations.push_back({"labels", "a label has an empty key (value \"" + value +
                                           "\"): give every label a non-empty key"});

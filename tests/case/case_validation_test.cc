@@ -1,4 +1,5 @@
 // ValidateCase: each bad case names the field and says what is wrong.
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -317,6 +318,27 @@ TEST(ValidateCase, AnExplicitMaxPhysicalTimeMustFitTheStepLimit) {
   c.mutable_stop()->set_max_physical_time(2000);
   vs = Validate(c);
   EXPECT_TRUE(For(vs, "stop.maxPhysicalTime").empty()) << FormatViolations(vs);
+}
+
+// Issue 9: 200,000 voidage areas, 200,000 pattern times and 2e9 tracked
+// trajectories passed validation. Each list is bounded, and refused with one
+// violation, not one per entry.
+TEST(ValidateCase, ListsAndTrackedTrajectoriesAreBounded) {
+  hxdem::v1::Case c = SmallCase();
+  for (int i = 0; i < 200000; ++i) {
+    c.mutable_output()->add_pattern_times(std::nan(""));  // would also be 200,000 non-finite values
+    auto* area = c.mutable_analysis()->add_voidage_areas();
+    area->set_name("a" + std::to_string(i));
+  }
+  c.mutable_analysis()->set_tracked_trajectories(2000000000);
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "output.patternTimes", "lists 200,000 entries; at most 1,000");
+  EXPECT_VIOLATION(vs, "analysis.voidageAreas", "lists 200,000 entries; at most 1,000");
+  EXPECT_LT(vs.size(), 20u) << "one violation per list, not per entry";
+  // Without the long lists the trajectory count is refused on its own.
+  hxdem::v1::Case t = SmallCase();
+  t.mutable_analysis()->set_tracked_trajectories(2000000000);
+  EXPECT_VIOLATION(Validate(t), "analysis.trackedTrajectories", "2,000,000,000 recorded paths; at most 1,000");
 }
 
 }  // namespace

@@ -170,5 +170,18 @@ TEST_F(HousekeepingTest, ServerInfoReportsDiskUseCountsAndLimits) {
   EXPECT_FALSE(info.version().empty());
 }
 
+TEST_F(HousekeepingTest, LabelsAreBoundedInNumberAndSize) {
+  std::map<std::string, std::string> many;
+  for (int i = 0; i < 65; ++i) many["k" + std::to_string(i)] = "v";
+  v1::Job job;
+  grpc::Status s = Submit(TinyCase(), &job, "", many);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("65 labels; at most 64"), std::string::npos) << s.error_message();
+  s = Submit(TinyCase(), &job, "", {{"k", std::string(2000, 'x')}});
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("at most 1024"), std::string::npos) << s.error_message();
+  EXPECT_TRUE(Submit(TinyCase(), &job, "", {{"study", "k-sweep"}}).ok());
+}
+
 }  // namespace
 }  // namespace hxdem::server::service_test
