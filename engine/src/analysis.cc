@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 
 namespace hxdem {
 
@@ -299,8 +300,9 @@ std::vector<VoidageResult> AreaAccumulator::Voidages() const {
   return out;
 }
 
-std::vector<RtBin> RtProfile(const std::vector<TracerResidence>& tracers,
-                             const std::vector<double>& edges, const std::vector<std::string>& labels) {
+std::vector<RtBin> RtProfile(const std::vector<TracerResidence>& tracers, const std::vector<double>& edges,
+                             const std::vector<std::string>& labels, double stop_rt) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<RtBin> bins;
   for (size_t b = 0; b + 1 < edges.size(); ++b) {
     RtBin bin;
@@ -311,9 +313,8 @@ std::vector<RtBin> RtProfile(const std::vector<TracerResidence>& tracers,
     bin.max = -std::numeric_limits<double>::infinity();
     bins.push_back(bin);
   }
-  std::vector<double> sum(bins.size(), 0.0);
+  std::vector<std::vector<double>> rts(bins.size());
   for (const TracerResidence& t : tracers) {
-    if (!std::isfinite(t.rt)) continue;
     auto it = std::upper_bound(edges.begin(), edges.end(), t.x0);
     if (it == edges.begin()) continue;
     size_t b = static_cast<size_t>(it - edges.begin()) - 1;
@@ -321,16 +322,39 @@ std::vector<RtBin> RtProfile(const std::vector<TracerResidence>& tracers,
       if (t.x0 == edges.back() && !bins.empty()) b = bins.size() - 1; else continue;
     }
     RtBin& bin = bins[b];
+    if (!std::isfinite(t.rt)) {
+      ++bin.censored;
+      continue;
+    }
     ++bin.count;
-    sum[b] += t.rt;
+    rts[b].push_back(t.rt);
     bin.min = std::min(bin.min, t.rt);
     bin.max = std::max(bin.max, t.rt);
   }
+  constexpr int kResamples = 2000;
+  std::mt19937_64 rng(20240611);  // fixed: the interval is reproducible
+  std::vector<double> means(kResamples);
   for (size_t b = 0; b < bins.size(); ++b) {
-    if (bins[b].count > 0) {
-      bins[b].mean = sum[b] / bins[b].count;
-    } else {
-      bins[b].min = bins[b].max = bins[b].mean = std::numeric_limits<double>::quiet_NaN();
+    RtBin& bin = bins[b];
+    const std::vector<double>& v = rts[b];
+    double sum = 0.0;
+    for (double x : v) sum += x;
+    bin.mean = v.empty() ? nan : sum / v.size();
+    if (v.empty()) bin.min = bin.max = nan;
+    const int64_t all = bin.count + bin.censored;
+    bin.mean_censored_at_stop =
+        bin.censored == 0 ? bin.mean : (all > 0 ? (sum + bin.censored * stop_rt) / all : nan);
+    bin.ci_lo = bin.ci_hi = nan;
+    if (v.size() >= 2) {
+      std::uniform_int_distribution<size_t> pick(0, v.size() - 1);
+      for (double& m : means) {
+        double s = 0.0;
+        for (size_t k = 0; k < v.size(); ++k) s += v[pick(rng)];
+        m = s / v.size();
+      }
+      std::sort(means.begin(), means.end());
+      bin.ci_lo = means[static_cast<size_t>(0.025 * (kResamples - 1))];
+      bin.ci_hi = means[static_cast<size_t>(0.975 * (kResamples - 1))];
     }
   }
   return bins;

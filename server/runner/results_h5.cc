@@ -156,6 +156,10 @@ void WriteObservables(H5Writer& w, const StudyResult& r) {
   w.Doubles(prof + "/mean", Column(r.rt_profile, &RtBin::mean), kOne);
   w.Doubles(prof + "/min", Column(r.rt_profile, &RtBin::min), kOne);
   w.Doubles(prof + "/max", Column(r.rt_profile, &RtBin::max), kOne);
+  w.Doubles(prof + "/ci95_low", Column(r.rt_profile, &RtBin::ci_lo), kOne);
+  w.Doubles(prof + "/ci95_high", Column(r.rt_profile, &RtBin::ci_hi), kOne);
+  w.Int64s(prof + "/censored", Column(r.rt_profile, &RtBin::censored), kOne);
+  w.Doubles(prof + "/mean_censored_at_stop", Column(r.rt_profile, &RtBin::mean_censored_at_stop), kOne);
 }
 
 void WriteFields(H5Writer& w, const StudyResult& r) {

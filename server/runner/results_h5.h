@@ -15,7 +15,8 @@
 //   /particles/tracers/box, /particles/final/box   H5MD box (dimension, boundary, edges)
 //   /particles/final/{position,velocity,radius,id,tags}   state at the end
 //   /observables/residence/{id,x0,time,rt}         per tracer
-//   /observables/rt_profile/{label,x0,x1,count,mean,min,max}
+//   /observables/rt_profile/{label,x0,x1,count,mean,min,max,ci95_low,ci95_high,
+//                            censored,mean_censored_at_stop}
 //   /fields/{vx,vz,solid_fraction,slow_cell} [nz][nx], attrs nx,nz,x0,z0,dx,dz,samples
 //   /fields/x [nx], /fields/z [nz]                 cell centres
 //   /trajectories/<id>/{time,position}

@@ -60,6 +60,10 @@ void WriteTracers(JsonWriter& j, const StudyResult& r) {
     j.NumberField("rt_mean", b.mean);
     j.NumberField("rt_min", b.min);
     j.NumberField("rt_max", b.max);
+    j.NumberField("rt_ci95_low", b.ci_lo);
+    j.NumberField("rt_ci95_high", b.ci_hi);
+    j.IntField("censored", b.censored);
+    j.NumberField("rt_mean_censored_at_stop", b.mean_censored_at_stop);
   });
 }
 

@@ -39,15 +39,19 @@ void RtProfile(std::string* out, const StudyResult& r) {
           Num(r.mean_residence_time, "%.1f").c_str(), r.stats.time_scale);
   int w = 10;  // the label column fits the longest label
   for (const RtBin& b : r.rt_profile) w = std::max(w, static_cast<int>(b.label.size()));
-  Appendf(out, "  %-*s %-17s %8s %8s %8s %8s\n", w, "bin", "x range [m]", "tracers", "RT mean",
-          "RT min", "RT max");
+  Appendf(out, "  %-*s %-17s %8s %8s %15s %8s %8s %8s %9s\n", w, "bin", "x range [m]", "tracers", "RT mean",
+          "95% CI", "RT min", "RT max", "in@stop", "mean@stop");
   for (const RtBin& b : r.rt_profile) {
-    char range[64];
+    char range[64], ci[64];
     std::snprintf(range, sizeof range, "%.3f - %.3f", b.x0, b.x1);
-    Appendf(out, "  %-*s %-17s %8lld %8s %8s %8s\n", w, b.label.c_str(), range,
-            static_cast<long long>(b.count), Num(b.mean, "%.3f").c_str(),
-            Num(b.min, "%.3f").c_str(), Num(b.max, "%.3f").c_str());
+    std::snprintf(ci, sizeof ci, "%s - %s", Num(b.ci_lo, "%.3f").c_str(), Num(b.ci_hi, "%.3f").c_str());
+    Appendf(out, "  %-*s %-17s %8lld %8s %15s %8s %8s %8lld %9s\n", w, b.label.c_str(), range,
+            static_cast<long long>(b.count), Num(b.mean, "%.3f").c_str(), ci, Num(b.min, "%.3f").c_str(),
+            Num(b.max, "%.3f").c_str(), static_cast<long long>(b.censored),
+            Num(b.mean_censored_at_stop, "%.3f").c_str());
   }
+  Appendf(out, "  (95%% CI: bootstrap of the bin mean; in@stop: tracers still inside at the stop,\n"
+               "   mean@stop: the bin mean with those counted at the stop time, a lower bound)\n");
   if (r.rt_profile.empty()) Appendf(out, "  (no bins)\n");
   Appendf(out, "  tracers out: %lld of %lld", static_cast<long long>(r.tracers_out),
           static_cast<long long>(r.tracers_total));

@@ -444,6 +444,63 @@ TEST(RtProfileTest, CountsMeanMinMaxPerBin) {
   EXPECT_DOUBLE_EQ(bins[3].mean, 1.2);
 }
 
+// Tracers still inside at the stop are not dropped: each bin counts them, and
+// mean_censored_at_stop includes them at the stop time (here RT 2.0), a lower
+// bound of the bin's true mean.
+TEST(RtProfileTest, CensoredTracersAreCountedPerBinAndIncludedAtTheStop) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<TracerResidence> tracers = {
+      Tracer(1, 0.5, 0.9), Tracer(2, 0.2, 1.1), Tracer(3, 0.7, nan),  // bin 0: 2 left, 1 inside
+      Tracer(4, 1.5, nan), Tracer(5, 1.6, nan),                       // bin 1: none left
+      Tracer(6, 2.5, 1.0),                                            // bin 2: none censored
+  };
+  const std::vector<RtBin> bins = RtProfile(tracers, {0.0, 1.0, 2.0, 3.0}, {}, 2.0);
+  ASSERT_EQ(bins.size(), 3u);
+  EXPECT_EQ(bins[0].count, 2);
+  EXPECT_EQ(bins[0].censored, 1);
+  EXPECT_NEAR(bins[0].mean, 1.0, 1e-12);
+  EXPECT_NEAR(bins[0].mean_censored_at_stop, (0.9 + 1.1 + 2.0) / 3.0, 1e-12);
+  EXPECT_EQ(bins[1].count, 0);
+  EXPECT_EQ(bins[1].censored, 2);
+  EXPECT_TRUE(std::isnan(bins[1].mean));
+  EXPECT_NEAR(bins[1].mean_censored_at_stop, 2.0, 1e-12);
+  EXPECT_EQ(bins[2].censored, 0);
+  EXPECT_DOUBLE_EQ(bins[2].mean_censored_at_stop, bins[2].mean);
+  // Without a stop time the bound is unknown where tracers are censored.
+  EXPECT_TRUE(std::isnan(RtProfile(tracers, {0.0, 1.0, 2.0, 3.0}, {})[0].mean_censored_at_stop));
+}
+
+// The bootstrap interval of a bin's mean: for n values with sample standard
+// deviation s it is close to mean +- 1.96 s / sqrt(n) (normal approximation),
+// it brackets the mean, it is the same on every call (fixed seed), and it is
+// NaN below two tracers.
+TEST(RtProfileTest, BootstrapIntervalMatchesTheNormalApproximation) {
+  std::vector<TracerResidence> tracers;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> rt(1.0, 0.1);
+  double sum = 0.0, sum2 = 0.0;
+  const int n = 200;
+  for (int k = 0; k < n; ++k) {
+    const double v = rt(rng);
+    sum += v;
+    sum2 += v * v;
+    tracers.push_back(Tracer(k, 0.5, v));
+  }
+  tracers.push_back(Tracer(n, 1.5, 1.2));  // alone in bin 1
+  const std::vector<RtBin> bins = RtProfile(tracers, {0.0, 1.0, 2.0}, {});
+  const double mean = sum / n, sd = std::sqrt((sum2 - n * mean * mean) / (n - 1));
+  const double half = 1.96 * sd / std::sqrt(double(n));  // 0.0139
+  EXPECT_LT(bins[0].ci_lo, bins[0].mean);
+  EXPECT_GT(bins[0].ci_hi, bins[0].mean);
+  EXPECT_NEAR(bins[0].ci_lo, mean - half, 0.15 * half);
+  EXPECT_NEAR(bins[0].ci_hi, mean + half, 0.15 * half);
+  const std::vector<RtBin> again = RtProfile(tracers, {0.0, 1.0, 2.0}, {});
+  EXPECT_EQ(again[0].ci_lo, bins[0].ci_lo);
+  EXPECT_EQ(again[0].ci_hi, bins[0].ci_hi);
+  EXPECT_TRUE(std::isnan(bins[1].ci_lo));
+  EXPECT_TRUE(std::isnan(bins[1].ci_hi));
+}
+
 TEST(RtProfileTest, DefaultLabelsAndNoBins) {
   const std::vector<RtBin> bins = RtProfile({Tracer(1, 0.5, 1.0)}, {0.0, 1.0, 2.0}, {});
   ASSERT_EQ(bins.size(), 2u);

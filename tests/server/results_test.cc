@@ -61,7 +61,7 @@ StudyResult MakeResult() {
     t.rt = i == 4 ? kNaN : t.time / 1300.0;
     r.tracers.push_back(t);
   }
-  r.rt_profile.push_back({"No.1", 0.0, 0.5, 3, 0.97, 0.92, 1.01});
+  r.rt_profile.push_back({"No.1", 0.0, 0.5, 3, 0.97, 0.92, 1.01, 0.93, 1.00, 1, 1.2});
   r.rt_profile.push_back({"No.2 \"wall\"", 0.5, 1.0, 1, 1.08, 1.08, 1.08});
 
   FieldGrid& g = r.field;
@@ -290,6 +290,9 @@ TEST_F(ResultsTest, WritesH5mdLayoutWithUnitsAndNoTempFile) {
             (std::vector<std::string>{"No.1", "No.2 \"wall\""}));
   EXPECT_EQ(Int64s(f, "/observables/rt_profile/count"), (std::vector<int64_t>{3, 1}));
   EXPECT_EQ(Doubles(f, "/observables/rt_profile/min"), (std::vector<double>{0.92, 1.08}));
+  EXPECT_EQ(Int64s(f, "/observables/rt_profile/censored"), (std::vector<int64_t>{1, 0}));
+  EXPECT_EQ(Doubles(f, "/observables/rt_profile/ci95_low")[0], 0.93);
+  EXPECT_EQ(Doubles(f, "/observables/rt_profile/mean_censored_at_stop")[0], 1.2);
 
   // Fields [nz][nx] = [2][3] with cell-centre coordinates.
   EXPECT_EQ(Dims(f, "/fields/vz"), (std::vector<hsize_t>{2, 3}));
@@ -462,7 +465,8 @@ TEST_F(ResultsTest, SummaryJsonHasKeysNumbersAndUnits) {
         "\"vz_m_per_s\": -0.00065", "\"name\": \"MFRC\"", "\"voidage\": 0.594",
         "\"relative_error\": -0.0139", "\"label\": \"No.2 \\\"wall\\\"\"", "\"rt_min\": 0.92",
         "\"residence_time_s\": null", "\"measured_m3_per_s\": 7.1e-05", "\"nx\": 3",
-        "\"baffle_speed_m_per_s\": 6e-04"}) {
+        "\"baffle_speed_m_per_s\": 6e-04", "\"censored\": 1", "\"rt_ci95_low\": 0.93",
+        "\"rt_mean_censored_at_stop\": 1.2"}) {
     EXPECT_NE(js.find(key), std::string::npos) << "missing " << key << " in\n" << js;
   }
   // Balanced brackets (a cheap well-formedness check; strings hold none here
@@ -485,6 +489,8 @@ TEST(ResultsTableTest, StatesKAndUsesTheDocumentedScales) {
   EXPECT_NE(t.find("-6.50"), std::string::npos) << t;  // MFRC vz in 1e-4 m/s
   EXPECT_NE(t.find("59.4"), std::string::npos) << t;   // voidage in %
   EXPECT_NE(t.find("-1.4%"), std::string::npos) << t;  // flux error in %
+  EXPECT_NE(t.find("0.930 - 1.000"), std::string::npos) << t;  // RT bin 95 % interval
+  EXPECT_NE(t.find("in@stop"), std::string::npos) << t;        // censored tracers per bin
   EXPECT_NE(t.find("0.000 - 0.500"), std::string::npos) << t;
   EXPECT_NE(t.find("tracers out: 4 of 5"), std::string::npos) << t;
   EXPECT_NE(t.find("particles 4, steps 12345"), std::string::npos) << t;

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -93,9 +94,15 @@ class AreaAccumulator {
 };
 
 // RT profile: bins by initial x, statistics of RT = t / mean t over tracers
-// that left. REQUIRES: edges sorted, labels empty or edges.size() - 1 long.
-std::vector<RtBin> RtProfile(const std::vector<TracerResidence>& tracers,
-                             const std::vector<double>& edges, const std::vector<std::string>& labels);
+// that left, a 95 % bootstrap interval of each bin's mean (2,000 resamples
+// of the bin's tracers, percentile interval, fixed seed: deterministic; the
+// normalising mean held fixed), and the tracers that did not leave (time
+// NaN): counted per bin, and included at `stop_rt` (the stop time / mean t)
+// in mean_censored_at_stop. REQUIRES: edges sorted, labels empty or
+// edges.size() - 1 long.
+std::vector<RtBin> RtProfile(const std::vector<TracerResidence>& tracers, const std::vector<double>& edges,
+                             const std::vector<std::string>& labels,
+                             double stop_rt = std::numeric_limits<double>::quiet_NaN());
 
 // Counts solid volume crossing horizontal planes (downward positive).
 class FluxCounter {

@@ -150,8 +150,15 @@ struct TracerResidence {
 struct RtBin {
   std::string label;
   double x0 = 0, x1 = 0;
-  int64_t count = 0;
-  double mean = 0, min = 0, max = 0;  // RT statistics of the tracers starting in the bin
+  int64_t count = 0;                  // tracers of the bin that left
+  double mean = 0, min = 0, max = 0;  // RT statistics of the tracers starting in the bin that left
+  // 95 % bootstrap interval of `mean` (NaN below 2 tracers).
+  double ci_lo = 0, ci_hi = 0;
+  // Tracers of the bin still inside at the stop, and the bin's mean RT with
+  // each of them counted at the stop time: a lower bound of the true mean
+  // (equal to `mean` when none is censored; NaN if the stop time is unknown).
+  int64_t censored = 0;
+  double mean_censored_at_stop = 0;
 };
 
 // Coarse-grained fields on a regular x-z grid, averaged over depth and over
