@@ -37,11 +37,14 @@ std::string FormatResultsTable(const JobResults& r) {
   out += Title("Residence time: mean " + FormatFixed(r.mean_residence_time(), 1) + " s physical, " +
                std::to_string(r.tracers_out()) + "/" + std::to_string(r.tracers_total()) +
                " tracers out; RT = t / mean");
-  TextTable rt({"bin", "x0 [m]", "x1 [m]", "tracers", "mean RT", "min RT", "max RT"});
+  TextTable rt({"bin", "x0 [m]", "x1 [m]", "tracers", "mean RT", "95% CI", "min RT", "max RT", "in at stop",
+               "mean with them"});
   for (int i = 0; i < r.rt_profile_size(); ++i) {
     const auto& b = r.rt_profile(i);
     rt.AddRow({BinLabel(b, i), FormatFixed(b.x0(), 3), FormatFixed(b.x1(), 3), std::to_string(b.count()),
-               FormatFixed(b.mean(), 3), FormatFixed(b.min(), 3), FormatFixed(b.max(), 3)});
+               FormatFixed(b.mean(), 3), FormatFixed(b.ci95_low(), 3) + " - " + FormatFixed(b.ci95_high(), 3),
+               FormatFixed(b.min(), 3), FormatFixed(b.max(), 3), std::to_string(b.censored()),
+               FormatFixed(b.mean_censored_at_stop(), 3)});
   }
   out += rt.empty() ? "(no RT profile)\n" : rt.Render();
   out += '\n';
@@ -120,6 +123,10 @@ std::string FormatResultsCsv(const JobResults& r) {
     row("rt_profile", item, "mean_rt", num(b.mean()), "");
     row("rt_profile", item, "min_rt", num(b.min()), "");
     row("rt_profile", item, "max_rt", num(b.max()), "");
+    row("rt_profile", item, "mean_rt_ci95_low", num(b.ci95_low()), "");
+    row("rt_profile", item, "mean_rt_ci95_high", num(b.ci95_high()), "");
+    row("rt_profile", item, "censored", integer(b.censored()), "");
+    row("rt_profile", item, "mean_rt_censored_at_stop", num(b.mean_censored_at_stop()), "");
   }
   for (const auto& g : r.regions()) {
     row("region", g.name(), "vx", num(g.vx()), "m/s");

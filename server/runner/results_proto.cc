@@ -64,6 +64,10 @@ v1::JobResults ResultsToProto(const StudyResult& r, const std::string& job_id,
     pb->set_mean(b.mean);
     pb->set_min(b.min);
     pb->set_max(b.max);
+    pb->set_ci95_low(b.ci_lo);
+    pb->set_ci95_high(b.ci_hi);
+    pb->set_censored(b.censored);
+    pb->set_mean_censored_at_stop(b.mean_censored_at_stop);
   }
   for (const TracerResidence& t : r.tracers) {
     v1::TracerResidence* pt = out.add_tracers();
