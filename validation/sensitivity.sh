@@ -19,6 +19,7 @@ variants=(
   'stick-s3   numerics.seed="3"'
   'lit-s1     numerics.rollingModel="ROLLING_MODEL_CONSTANT_TORQUE_LITERAL"'
   'cdt-s1     numerics.rollingModel="ROLLING_MODEL_CDT"'
+  'cdt-s2     numerics.rollingModel="ROLLING_MODEL_CDT" numerics.seed="2"'
   'epsd-s1    numerics.rollingModel="ROLLING_MODEL_EPSD"'
   'none-s1    numerics.rollingModel="ROLLING_MODEL_NONE"'
   'dt01-s1    numerics.dtFraction=0.1'

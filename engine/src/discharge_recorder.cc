@@ -154,8 +154,11 @@ void DischargeRecorder::Summarise(StudyResult* out) const {
         {layer_.ids[k], layer_.x0[k], s_.exit_time[k], s_.exit_time[k] / out->mean_residence_time});
   }
   const bool bins_given = c.rt_bin_edges.size() >= 2;
+  // Tracers still inside are counted per bin and, in mean_censored_at_stop,
+  // at the stop time (a lower bound of their RT).
   out->rt_profile = RtProfile(out->tracers, bins_given ? c.rt_bin_edges : AutomaticBins(c),
-                              bins_given ? c.rt_bin_labels : std::vector<std::string>{});
+                              bins_given ? c.rt_bin_labels : std::vector<std::string>{},
+                              s_.physical / out->mean_residence_time);
   out->field = field_.Finish(c.slow_cell_threshold);
   out->regions = regions_.Velocities();
   out->voidages = voids_.Voidages();

@@ -240,6 +240,32 @@ TEST_F(StudyPhasesTest, EveryParticleInTheBandIsATracer) {
   EXPECT_GT(inside.size(), 0u);
 }
 
+// A run stopped while tracers are still inside (at 300 s physical, about the
+// plug-flow time of the band) does not drop them: the bins count them, and
+// each bin's mean with them counted at the stop time is the weighted mean of
+// the tracers that left and the stop RT, a lower bound above the plain mean.
+TEST_F(StudyPhasesTest, TracersInsideAtTheStopAreCountedPerBin) {
+  StudyConfig c = TinyExchanger();
+  c.max_physical_time = 300.0;
+  const Result<StudyResult> r = RunStudy(c, {}, nullptr);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_GT(r->tracers_out, 0);
+  ASSERT_LT(r->tracers_out, r->tracers_total) << "the stop should catch some tracers inside";
+  const double stop_rt = r->stats.discharge_physical_time / r->mean_residence_time;
+  int64_t censored = 0, checked = 0;
+  for (const RtBin& b : r->rt_profile) {
+    censored += b.censored;
+    if (b.censored == 0 || b.count == 0) continue;
+    ++checked;
+    EXPECT_NEAR(b.mean_censored_at_stop, (b.mean * b.count + stop_rt * b.censored) / (b.count + b.censored),
+                1e-12)
+        << b.label;
+    EXPECT_GE(b.mean_censored_at_stop, b.mean) << b.label;
+  }
+  EXPECT_EQ(censored, r->tracers_total - r->tracers_out);
+  EXPECT_GT(checked, 0) << "no bin with tracers both out and in";
+}
+
 TEST_F(StudyPhasesTest, EveryTracerLeavesWithAFinitePositiveTime) {
   const StudyResult& r = R();
   EXPECT_EQ(r.tracers_out, r.tracers_total);
