@@ -76,6 +76,8 @@ def main():
         qs = [load(d) for d in dirs.split(",")]
         mean, sd = {}, {}
         for k in qs[0]:
+            if k.startswith("mass balance") or k.startswith("wall time"):
+                continue  # a range, and the machine's load: no mean
             vals = [first(q[k]) for q in qs if first(q[k]) is not None]
             if vals and all(isinstance(v, (int, float)) for v in vals):
                 mean[k] = statistics.fmean(vals)
