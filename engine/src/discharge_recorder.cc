@@ -58,7 +58,8 @@ DischargeRecorder::DischargeRecorder(const StudyConfig& c, TracerLayer layer, co
       field_(MakeField(c)),
       regions_(c.regions, c.depth),
       voids_(c.voidage_areas, c.depth),
-      flux_(FluxPlanes(c)) {
+      flux_(FluxPlanes(c)),
+      window_(FluxPlanes(c)) {
   field_.set_threads(threads);
   regions_.set_threads(threads);
   voids_.set_threads(threads);
@@ -83,6 +84,9 @@ void DischargeRecorder::RecordPattern(const ParticleStore& p, const std::vector<
     snap.ids.push_back(id);
     snap.positions.push_back(p.x[index_of[id]]);
   }
+  const int64_t n = static_cast<int64_t>(p.size());
+  snap.bed_positions.reserve(n);
+  for (int64_t id = 0; id < n; ++id) snap.bed_positions.push_back(p.x[index_of[id]]);
   s_.patterns.push_back(std::move(snap));
 }
 
@@ -110,6 +114,7 @@ void DischargeRecorder::Observe(ParticleStore& p, const std::vector<int32_t>& in
     flux_.Crossings(s_.z_prev, z_now_, volume_);
     s_.flux_time += (t - s_.t_prev) * K;
   }
+  window_.Crossings(s_.z_prev, z_now_, volume_);
   s_.z_prev.swap(z_now_);
   s_.t_prev = t;
   while (s_.next_pattern < pattern_times_.size() && physical >= pattern_times_[s_.next_pattern]) {
@@ -122,15 +127,25 @@ void DischargeRecorder::Observe(ParticleStore& p, const std::vector<int32_t>& in
       tr.physical_time.push_back(physical);
       tr.positions.push_back(p.x[index_of[tr.id]]);
     }
+    const Rect layer{0.0, c_.width, baffle_z + 2.0 * d_, baffle_z + 6.0 * d_};
+    double v = 0.0;
+    for (int64_t i = 0; i < n; ++i) v += SphereRectVolume(p.x[i], p.radius[i], layer);
+    const double phi_layer = v / (c_.width * 4.0 * d_ * c_.depth);
     if (averaging) {
       field_.Sample(p, 1.0 / K);
       regions_.Sample(p, 1.0 / K);
       voids_.Sample(p, 1.0 / K);
-      const Rect layer{0.0, c_.width, baffle_z + 2.0 * d_, baffle_z + 6.0 * d_};
-      double v = 0.0;
-      for (int64_t i = 0; i < n; ++i) v += SphereRectVolume(p.x[i], p.radius[i], layer);
-      s_.baffle_layer.push_back(v / (c_.width * 4.0 * d_ * c_.depth));
+      s_.baffle_layer.push_back(phi_layer);
     }
+    const double window_physical = (t - s_.t_window) * K;
+    if (window_physical > 0) {
+      FluxSeries& fs = s_.flux_series;
+      fs.time.push_back(physical);
+      for (double vol : window_.volume()) fs.measured.push_back(vol / window_physical);
+      fs.expected.push_back(c_.baffle_speed * c_.width * c_.depth * phi_layer);
+    }
+    window_.Reset();
+    s_.t_window = t;
   }
 }
 
@@ -174,6 +189,7 @@ void DischargeRecorder::Summarise(StudyResult* out) const {
     fc.relative_error = expected > 0 ? fc.measured / expected - 1.0 : 0.0;
     out->flux.push_back(fc);
   }
+  out->flux_series = s_.flux_series;
   out->patterns = s_.patterns;
   out->trajectories = s_.trajectories;
 }
@@ -184,6 +200,7 @@ DischargeRecorder::State DischargeRecorder::state() const {
   s.regions = regions_.sums();
   s.voidages = voids_.sums();
   s.flux_volume = flux_.volume();
+  s.window_volume = window_.volume();
   return s;
 }
 
@@ -192,6 +209,7 @@ void DischargeRecorder::set_state(State s) {
   regions_.set_sums(std::move(s.regions));
   voids_.set_sums(std::move(s.voidages));
   flux_.set_volume(std::move(s.flux_volume));
+  window_.set_volume(std::move(s.window_volume));
   s_ = std::move(s);
 }
 

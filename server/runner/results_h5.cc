@@ -1,7 +1,9 @@
 #include "results_h5.h"
 
 #include <algorithm>
+#include <cstddef>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <utility>
 #include <memory>
@@ -62,6 +64,15 @@ Status CheckShapes(const StudyResult& r) {
         ", radius " + std::to_string(f.radius.size()) + ", tags " +
         std::to_string(f.tags.size()) + ") (engine bug: report it)");
   }
+  const FluxSeries& fs = r.flux_series;
+  if (fs.measured.size() != fs.time.size() * r.flux.size() ||
+      fs.expected.size() != fs.time.size()) {
+    return Status::InvalidArgument(
+        "flux series has " + std::to_string(fs.time.size()) + " windows, " +
+        std::to_string(fs.measured.size()) + " measured values for " +
+        std::to_string(r.flux.size()) + " planes and " + std::to_string(fs.expected.size()) +
+        " expected values (engine bug: report it)");
+  }
   for (const Trajectory& t : r.trajectories) {
     if (t.physical_time.size() != t.positions.size()) {
       return Status::InvalidArgument("trajectory of tracer " + std::to_string(t.id) + " has " +
@@ -117,6 +128,65 @@ void WriteTracers(H5Writer& w, const StudyResult& r, const StudyConfig& c) {
   w.Doubles(g + "/position/value", {frames.frames(), frames.ids.size(), 3},
             frames.positions.data(), kMetre);
   w.Attr(g + "/position/value", "missing", "NaN where the tracer had left the exchanger");
+}
+
+// Every particle at the snapshot times, for the flow-pattern figure (bulk
+// and tracers together); ids are 0..n-1 in the engine's id order.
+void WriteBed(H5Writer& w, const StudyResult& r, const StudyConfig& c) {
+  const std::string g = "/particles/bed";
+  w.Group(g);
+  w.Attr(g, "time_scale", r.stats.time_scale);
+  WriteBox(w, g, c);
+  size_t n = 0;
+  for (const PatternSnapshot& s : r.patterns) n = std::max(n, s.bed_positions.size());
+  std::vector<int64_t> ids(n), steps(r.patterns.size());
+  std::vector<double> times, positions(r.patterns.size() * n * 3,
+                                       std::numeric_limits<double>::quiet_NaN());
+  for (size_t i = 0; i < n; ++i) ids[i] = static_cast<int64_t>(i);
+  for (size_t f = 0; f < r.patterns.size(); ++f) {
+    steps[f] = static_cast<int64_t>(f);
+    times.push_back(r.patterns[f].physical_time);
+    const std::vector<double> flat = Flatten(r.patterns[f].bed_positions);
+    std::copy(flat.begin(), flat.end(), positions.begin() + static_cast<std::ptrdiff_t>(f * n * 3));
+  }
+  w.Int64s(g + "/id", ids, kOne);
+  w.Int64s(g + "/position/step", steps, kOne);
+  w.Doubles(g + "/position/time", times, kSecond);
+  w.Doubles(g + "/position/value", {r.patterns.size(), n, 3}, positions.data(), kMetre);
+}
+
+// Named areas as one list of rectangles, each pointing at its name.
+void WriteAreas(H5Writer& w, const std::string& g, const std::vector<NamedArea>& areas) {
+  std::vector<std::string> names;
+  std::vector<int64_t> owner;
+  std::vector<double> rects;
+  for (size_t a = 0; a < areas.size(); ++a) {
+    names.push_back(areas[a].name);
+    for (const Rect& rc : areas[a].rects) {
+      owner.push_back(static_cast<int64_t>(a));
+      rects.insert(rects.end(), {rc.x0, rc.x1, rc.z0, rc.z1});
+    }
+  }
+  w.Strings(g + "/name", names, kText);
+  w.Int64s(g + "/owner", owner, kOne);
+  w.Doubles(g + "/rects", {owner.size(), 4}, rects.data(), kMetre);
+}
+
+// What a figure needs to draw the exchanger to scale and outline the areas.
+void WriteGeometry(H5Writer& w, const StudyConfig& c) {
+  const std::string g = "/geometry";
+  w.Group(g);
+  w.Attr(g, "width", c.width);
+  w.Attr(g, "height", c.height);
+  w.Attr(g, "depth", c.depth);
+  w.Attr(g, "baffle_z0", c.baffle_z0);
+  w.Attr(g, "slow_cell_threshold", c.slow_cell_threshold);
+  w.Attr(g, "units", "width, height, depth, baffle_z0 m; slow_cell_threshold dimensionless");
+  w.Doubles(g + "/tubes/x", Column(c.tubes, &TubeSpec::x), kMetre);
+  w.Doubles(g + "/tubes/z", Column(c.tubes, &TubeSpec::z), kMetre);
+  w.Doubles(g + "/tubes/radius", Column(c.tubes, &TubeSpec::radius), kMetre);
+  WriteAreas(w, g + "/regions", c.regions);
+  WriteAreas(w, g + "/voidage_areas", c.voidage_areas);
 }
 
 void WriteFinal(H5Writer& w, const StudyResult& r, const StudyConfig& c) {
@@ -225,6 +295,11 @@ void WriteTables(H5Writer& w, const StudyResult& r) {
   w.Doubles("/mass_balance/measured", Column(r.flux, &FluxCheck::measured), "m^3/s");
   w.Doubles("/mass_balance/expected", Column(r.flux, &FluxCheck::expected), "m^3/s");
   w.Doubles("/mass_balance/relative_error", Column(r.flux, &FluxCheck::relative_error), kOne);
+  const FluxSeries& fs = r.flux_series;
+  w.Doubles("/mass_balance/series/time", fs.time, kSecond);
+  w.Doubles("/mass_balance/series/measured", {fs.time.size(), r.flux.size()}, fs.measured.data(),
+            "m^3/s");
+  w.Doubles("/mass_balance/series/expected", fs.expected, "m^3/s");
 }
 
 void WriteRun(H5Writer& w, const StudyResult& r, const StudyConfig& c) {
@@ -272,12 +347,14 @@ Status WriteResultsH5(const StudyResult& r, const StudyConfig& c, const std::str
     WriteRoot(w, r, case_json, case_hash);
     WriteH5md(w, r);
     WriteTracers(w, r, c);
+    WriteBed(w, r, c);
     WriteFinal(w, r, c);
     WriteObservables(w, r);
     WriteFields(w, r);
     WriteTrajectories(w, r);
     WriteTables(w, r);
     WriteRun(w, r, c);
+    WriteGeometry(w, c);
     written = w.Close();
   }
   if (!written.ok()) {

@@ -13,6 +13,9 @@
 //                           that had left is NaN (see tracer_frames.h)
 //   /particles/tracers/id   [tracer]
 //   /particles/tracers/box, /particles/final/box   H5MD box (dimension, boundary, edges)
+//   /particles/bed/position/{step,time,value}, /particles/bed/id
+//                           every particle at the same snapshot times,
+//                           value [frame][particle][3] (since version 2)
 //   /particles/final/{position,velocity,radius,id,tags}   state at the end
 //   /observables/residence/{id,x0,time,rt}         per tracer
 //   /observables/rt_profile/{label,x0,x1,count,mean,min,max,ci95_low,ci95_high,
@@ -23,6 +26,13 @@
 //   /regions/{name,vx,vz,area,solid_fraction}      parallel 1-D datasets
 //   /voidage/{name,voidage,std_error,samples}
 //   /mass_balance/{z,measured,expected,relative_error}
+//   /mass_balance/series/{time,measured,expected}  the flux in every sample
+//                           window, measured [window][plane] (since version 2)
+//   /geometry               attrs width, height, depth, baffle_z0,
+//                           slow_cell_threshold; tubes/{x,z,radius};
+//                           regions/ and voidage_areas/ as {name} plus
+//                           {rects [rect][4] = x0 x1 z0 z1, owner [rect] =
+//                           index into name} (since version 2)
 //   /run                    attrs: run statistics and key configuration
 // Times are physical (simulated x K) and velocities physical (simulated / K);
 // the groups holding them carry the attribute time_scale = K.
@@ -35,7 +45,9 @@
 
 namespace hxdem::server {
 
-inline constexpr int kResultsFormatVersion = 1;
+// 2: adds /particles/bed, /mass_balance/series and /geometry; nothing of
+// version 1 changed, so a version-1 reader reads a version-2 file.
+inline constexpr int kResultsFormatVersion = 2;
 
 // Writes the result file to `path` atomically: the data go to
 // TempPathFor(path), which is closed, fsynced and renamed to `path`. On error

@@ -338,6 +338,44 @@ TEST_F(StudyPhasesTest, MassBalanceThroughEveryPlane) {
   EXPECT_LT(hi / lo, 1.15) << "planes disagree";
 }
 
+// The flux over time: one value per sample window and plane. Its median over
+// the windows must agree with the baffle flux of the same windows within the
+// 25 % of MassBalanceThroughEveryPlane (a missing K or a window length off by
+// a factor would be far outside).
+TEST_F(StudyPhasesTest, FluxSeriesPerSampleWindow) {
+  const StudyResult& r = R();
+  const FluxSeries& fs = r.flux_series;
+  ASSERT_GE(fs.time.size(), 10u);
+  ASSERT_EQ(fs.measured.size(), fs.time.size() * r.flux.size());
+  ASSERT_EQ(fs.expected.size(), fs.time.size());
+  for (size_t w = 1; w < fs.time.size(); ++w) EXPECT_GT(fs.time[w], fs.time[w - 1]);
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  // The middle half of the discharge: the bed is above every plane.
+  const size_t w0 = fs.time.size() / 4, w1 = 3 * fs.time.size() / 4;
+  const double expected = median(std::vector<double>(fs.expected.begin() + w0, fs.expected.begin() + w1));
+  EXPECT_GT(expected, 0.0);
+  for (size_t k = 0; k < r.flux.size(); ++k) {
+    std::vector<double> plane;
+    for (size_t w = w0; w < w1; ++w) plane.push_back(fs.measured[w * r.flux.size() + k]);
+    EXPECT_NEAR(median(plane) / expected, 1.0, 0.25) << "plane z = " << r.flux[k].z << " m";
+  }
+}
+
+// Every particle is in each snapshot, and the tracers sit where the tracer
+// list says they are.
+TEST_F(StudyPhasesTest, PatternsHoldTheWholeBed) {
+  const StudyResult& r = R();
+  for (const PatternSnapshot& s : r.patterns) {
+    ASSERT_EQ(s.bed_positions.size(), static_cast<size_t>(r.stats.particles));
+    for (size_t k = 0; k < s.ids.size(); ++k) {
+      EXPECT_EQ(s.bed_positions[static_cast<size_t>(s.ids[k])], s.positions[k]) << "tracer " << s.ids[k];
+    }
+  }
+}
+
 TEST_F(StudyPhasesTest, RtProfileCountsEveryTracerThatLeft) {
   const StudyResult& r = R();
   // Automatic bins: floor(0.6 m / 2 d) = 7 across the width.

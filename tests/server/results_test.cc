@@ -336,6 +336,55 @@ herr_t CheckUnit(hid_t obj, const char* name, const H5O_info_t* info, void* miss
   return 0;
 }
 
+// Version 2: every particle at the snapshot times, the flux in each sample
+// window and the geometry (tubes, regions, voidage areas) for the figures.
+TEST_F(ResultsTest, WritesBedSnapshotsFluxSeriesAndGeometry) {
+  StudyResult r = MakeResult();
+  for (size_t f = 0; f < r.patterns.size(); ++f) {
+    for (int i = 0; i < 4; ++i) r.patterns[f].bed_positions.emplace_back(0.1 * i, 0.02, 0.5 - 0.1 * f);
+  }
+  r.flux_series.time = {10.0, 20.0, 30.0};
+  r.flux_series.measured = {7.0e-5, 7.1e-5, 7.2e-5};
+  r.flux_series.expected = {7.2e-5, 7.2e-5, 7.3e-5};
+  StudyConfig c = MakeConfig();
+  c.tubes = {{0.3, 0.135, 0.06}, {0.7, 0.405, 0.06}};
+  c.regions = {{"BL", {{0.0, 0.08, 0.0, 0.81}, {0.92, 1.0, 0.0, 0.81}}}, {"MFRC", {{0.4, 0.6, 0.0, 0.81}}}};
+  c.voidage_areas = {{"major_flow", {{0.1, 0.2, 0.3, 0.4}}}};
+  const std::string h5 = Path("results.h5");
+  const Status s = WriteResultsH5(r, c, "{}", "h", h5);
+  ASSERT_TRUE(s.ok()) << s.message();
+  const hid_t f = H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  EXPECT_EQ(Dims(f, "/particles/bed/position/value"), (std::vector<hsize_t>{2, 4, 3}));
+  EXPECT_DOUBLE_EQ(Doubles(f, "/particles/bed/position/value")[(1 * 4 + 3) * 3 + 2], 0.4);
+  EXPECT_EQ(Int64s(f, "/particles/bed/id"), (std::vector<int64_t>{0, 1, 2, 3}));
+  EXPECT_EQ(Doubles(f, "/particles/bed/position/time"), (std::vector<double>{0.0, 100.0}));
+  EXPECT_EQ(Dims(f, "/mass_balance/series/measured"), (std::vector<hsize_t>{3, 1}));
+  EXPECT_EQ(Doubles(f, "/mass_balance/series/expected"), (std::vector<double>{7.2e-5, 7.2e-5, 7.3e-5}));
+  EXPECT_EQ(Doubles(f, "/geometry/tubes/x"), (std::vector<double>{0.3, 0.7}));
+  EXPECT_EQ(Doubles(f, "/geometry/tubes/radius"), (std::vector<double>{0.06, 0.06}));
+  EXPECT_DOUBLE_EQ(DoubleAttr(f, "/geometry", "width"), 1.0);
+  EXPECT_EQ(Strings(f, "/geometry/regions/name"), (std::vector<std::string>{"BL", "MFRC"}));
+  EXPECT_EQ(Int64s(f, "/geometry/regions/owner"), (std::vector<int64_t>{0, 0, 1}));
+  EXPECT_EQ(Dims(f, "/geometry/regions/rects"), (std::vector<hsize_t>{3, 4}));
+  EXPECT_DOUBLE_EQ(Doubles(f, "/geometry/regions/rects")[1 * 4 + 0], 0.92);
+  EXPECT_EQ(Strings(f, "/geometry/voidage_areas/name"), (std::vector<std::string>{"major_flow"}));
+  EXPECT_EQ(DoubleAttr(f, "/", "format_version"), 2.0);
+  H5Fclose(f);
+}
+
+TEST_F(ResultsTest, FluxSeriesOfTheWrongShapeIsRejected) {
+  StudyResult r = MakeResult();
+  r.flux_series.time = {10.0, 20.0};
+  r.flux_series.measured = {7.0e-5};
+  r.flux_series.expected = {7.2e-5, 7.2e-5};
+  const std::string h5 = Path("bad.h5");
+  const Status s = WriteResultsH5(r, MakeConfig(), "{}", "h", h5);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("flux series has 2 windows, 1 measured"), std::string::npos) << s.message();
+  EXPECT_FALSE(fs::exists(h5));
+}
+
 TEST_F(ResultsTest, EveryDatasetHasAUnitAttribute) {
   const std::string h5 = Path("results.h5");
   ASSERT_TRUE(WriteResultsH5(MakeResult(), MakeConfig(), "{}", "h", h5).ok());

@@ -117,6 +117,7 @@ class FluxCounter {
   const std::vector<double>& volume() const { return volume_; }
   // REQUIRES: one volume per plane (a checkpoint restores volume()).
   void set_volume(std::vector<double> v) { volume_ = std::move(v); }
+  void Reset() { volume_.assign(z_.size(), 0.0); }  // zero the counts, keep the planes
 
  private:
   std::vector<double> z_;

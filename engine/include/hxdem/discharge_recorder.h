@@ -2,7 +2,8 @@
 // moves, in one place. It owns the tracers' exit times, the solids flux
 // through the planes, the time-averaged fields and areas, the tracer-layer
 // snapshots and the tracked trajectories, and turns them into the result
-// tables at the end (Summarise).
+// tables at the end (Summarise). Snapshots hold every particle (bulk and
+// tracers); the flux is also kept per sample window over the whole discharge.
 //
 // Its whole state is plain data (State: vectors and numbers, no pointers),
 // read with state() and put back with set_state(), so that a checkpoint can
@@ -43,6 +44,9 @@ class DischargeRecorder {
     FieldAccumulator::Sums field;
     AreaAccumulator::Sums regions, voidages;
     std::vector<double> flux_volume;  // per plane [m^3]
+    FluxSeries flux_series;           // the flux in every sample window so far
+    double t_window = 0.0;            // simulated time the current window began [s]
+    std::vector<double> window_volume;  // per plane, crossed in the current window [m^3]
   };
 
   // `p` is the settled bed with `index_of[id]` its index; `layer` the tracers.
@@ -91,6 +95,7 @@ class DischargeRecorder {
   FieldAccumulator field_;
   AreaAccumulator regions_, voids_;
   FluxCounter flux_;
+  FluxCounter window_;  // crossings since the last sample, for the flux over time
   State s_;  // field, regions, voidages and flux_volume live in the accumulators
 };
 

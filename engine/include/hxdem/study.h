@@ -195,8 +195,18 @@ struct FluxCheck {
 
 struct PatternSnapshot {
   double physical_time = 0;
-  std::vector<int64_t> ids;
-  std::vector<Vec3> positions;
+  std::vector<int64_t> ids;         // the tracers
+  std::vector<Vec3> positions;      // of the tracers, parallel to ids
+  std::vector<Vec3> bed_positions;  // every particle (bulk and tracers), indexed by id
+};
+
+// The mass balance over time: the solids flux through each plane in every
+// sample window of the discharge (sample_interval_physical), beside the baffle
+// flux of the same window. FluxCheck is its average over the steady part.
+struct FluxSeries {
+  std::vector<double> time;      // end of each window, physical [s]
+  std::vector<double> measured;  // [windows][planes] row-major, physical [m^3/s]
+  std::vector<double> expected;  // baffle flux in each window, physical [m^3/s]
 };
 
 struct Trajectory {
@@ -239,6 +249,7 @@ struct StudyResult {
   std::vector<RegionVelocity> regions;
   std::vector<VoidageResult> voidages;
   std::vector<FluxCheck> flux;
+  FluxSeries flux_series;
   std::vector<PatternSnapshot> patterns;
   std::vector<Trajectory> trajectories;
   FinalParticles final_state;
