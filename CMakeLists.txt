@@ -35,7 +35,9 @@ find_package(OpenMP REQUIRED)
 find_package(Threads REQUIRED)
 
 # Dependencies point inward: engine <- server (and local runner); proto <- server, client.
-foreach(dir common engine proto server client bench fuzz)
+# python/ (the Python package and its generated stubs) comes before client/,
+# which runs it for `hxdem report`.
+foreach(dir common engine proto python server client bench fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

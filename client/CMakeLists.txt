@@ -28,11 +28,17 @@ if(TARGET hxdem_proto AND TARGET hxdem_case)
     command_results.cc
     command_fetch.cc
     command_validate.cc
+    command_report.cc
     run.cc
   )
   target_include_directories(hxdem_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(hxdem_cli PUBLIC hxdem_cli_core hxdem_proto hxdem_case)
   target_compile_options(hxdem_cli PRIVATE ${HXDEM_WARNINGS})
+  # `hxdem report` runs the Python package of this source tree (python/) with
+  # the stubs of this build tree, through the interpreter found at configure
+  # time; HXDEM_PYTHONPATH / HXDEM_PYTHON override both at run time.
+  set_source_files_properties(command_report.cc PROPERTIES COMPILE_DEFINITIONS
+    "HXDEM_PYTHON_DEFAULT=\"${HXDEM_PYTHON}\";HXDEM_PYTHON_SOURCE_DIR=\"${HXDEM_PYTHON_SOURCE_DIR}\";HXDEM_PYTHON_BUILD_DIR=\"${HXDEM_PYTHON_BUILD_DIR}\"")
 
   add_executable(hxdem main.cc)
   target_link_libraries(hxdem PRIVATE hxdem_cli)

@@ -18,6 +18,7 @@ struct CommandSpec {
   std::string_view name;
   std::vector<OptionSpec> options;
   std::vector<std::string_view> positionals;  // names, for messages
+  bool variadic = false;  // the last positional may be repeated
 };
 
 const std::vector<CommandSpec>& Commands() {
@@ -36,6 +37,8 @@ const std::vector<CommandSpec>& Commands() {
       {"validate", {}, {"CASE.json"}},
       {"delete", {}, {"JOB_ID"}},
       {"info", {}, {}},
+      {"report", {{"out", true}}, {"JOB_ID|DIR"}},
+      {"compare", {{"out", true}}, {"JOB_ID|DIR", "JOB_ID|DIR"}, true},
   };
   return kCommands;
 }
@@ -199,7 +202,7 @@ std::optional<CliError> Positionals(const RawArgs& raw) {
     return CliError::Usage("`hxdem " + std::string(c.name) + "` needs " +
                            std::string(c.positionals[raw.positionals.size()]) + "; " + HelpHint(&c));
   }
-  if (raw.positionals.size() > c.positionals.size()) {
+  if (raw.positionals.size() > c.positionals.size() && !c.variadic) {
     return CliError::Usage("unexpected argument '" + raw.positionals[c.positionals.size()] + "' for `hxdem " +
                            std::string(c.name) + "`; " + HelpHint(&c));
   }
@@ -282,6 +285,14 @@ std::variant<CommandArgs, CliError> Interpret(const RawArgs& raw) {
       return CliError::Usage("`hxdem fetch` needs --out FILE.h5 (where to write the artifact)");
     }
     return f;
+  }
+  if (name == "report" || name == "compare") {
+    const std::string out = Value(raw, "out").value_or("");
+    if (out.empty()) {
+      return CliError::Usage("`hxdem " + std::string(name) + "` needs --out DIR (where to write the report)");
+    }
+    if (name == "report") return ReportArgs{first, out};
+    return CompareArgs{raw.positionals, out};
   }
   return ValidateArgs{first};  // the only command left
 }

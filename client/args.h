@@ -80,8 +80,21 @@ struct ValidateArgs {
   std::string case_path;
 };
 
+// A result to report on: a local results.h5 or hxdem-run output directory
+// (when the path exists), else a job id on the server.
+struct ReportArgs {
+  std::string source;
+  std::string out_dir;
+};
+
+struct CompareArgs {
+  std::vector<std::string> sources;  // two or more, each as in ReportArgs
+  std::string out_dir;
+};
+
 using CommandArgs = std::variant<HelpArgs, SubmitArgs, ListArgs, StatusArgs, WatchArgs, CancelArgs,
-                                 ResultsArgs, FetchArgs, ValidateArgs, DeleteArgs, InfoArgs>;
+                                 ResultsArgs, FetchArgs, ValidateArgs, DeleteArgs, InfoArgs, ReportArgs,
+                                 CompareArgs>;
 
 struct CommandLine {
   std::string server;  // HOST:PORT, resolved: --server, then HXDEM_SERVER, then the default

@@ -38,6 +38,12 @@ CommandStatus RunResults(const ResultsArgs& args, Session& session, const Io& io
 CommandStatus RunFetch(const FetchArgs& args, Session& session, const Io& io);
 // Offline: the same checks the server makes, with the default limits.
 CommandStatus RunValidate(const ValidateArgs& args, const Io& io);
+// The report (figures + HTML) of a local result or a job, made by the Python
+// package python/hxdem; a job's HDF5 file is fetched into the output directory
+// first. `session` is used only for job ids.
+CommandStatus RunReport(const ReportArgs& args, Session& session, const Io& io);
+// One report comparing several results: RT profiles overlaid, summaries side by side.
+CommandStatus RunCompare(const CompareArgs& args, Session& session, const Io& io);
 
 // Shared by submit --watch and watch.
 CommandStatus WatchUntilDone(const std::string& job_id, Session& session, const Io& io);

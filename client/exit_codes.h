@@ -14,6 +14,7 @@ enum class ExitCode : int {
   kUnreachable = 5,   // no server answered at the address
   kNotFound = 6,      // unknown job id (or artifact)
   kServerError = 7,   // any other error reported by the server or the transport
+  kReportFailed = 8,  // report/compare: python3 or its packages missing, or the report script failed
 };
 
 inline int ToInt(ExitCode c) { return static_cast<int>(c); }

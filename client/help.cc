@@ -18,6 +18,8 @@ commands:
   validate CASE.json  check a case file offline, with the server's rules
   delete ID           remove a finished job and its result files
   info                the server's limits, disk use and job counts
+  report ID|DIR --out D     figures (PNG, SVG) and an HTML page of one result
+  compare ID|DIR... --out D one page comparing results: RT profiles, summaries
   help [COMMAND]      this text, or a command's
 
 global options:
@@ -36,6 +38,7 @@ exit codes:
   5  server unreachable
   6  not found (unknown job id)
   7  other server error
+  8  report failed (python3 or its packages missing, or the results unreadable)
 )";
 
 constexpr char kSubmit[] = R"(usage: hxdem submit CASE.json [--label k=v]... [--priority N] [--request-id ID] [--watch]
@@ -119,6 +122,33 @@ The server's version, who you are to it, its disk use and free space, job
 counts per state, limits and retention.
 )";
 
+constexpr char kReport[] = R"(usage: hxdem report JOB_ID|DIR --out OUT
+
+Writes OUT/report.html and every figure as PNG and SVG: flow pattern, RT
+profile with confidence intervals, flow regions and slow zones, velocity
+field, horizontal velocity, trajectories, voidage map and bars, mass balance,
+and a summary table (the paper's numbers beside ours for the paper case).
+
+  JOB_ID   a SUCCEEDED job on the server: its HDF5 file is fetched to
+           OUT/results.h5 (checksum verified) first
+  DIR      an `hxdem-run --out DIR` directory, or a results.h5 file
+
+Needs python3 with numpy, h5py and matplotlib (Debian: python3-numpy
+python3-h5py python3-matplotlib; scripts/setup.sh installs them). The Python
+package is found in $HXDEM_PYTHONPATH, else the source and build trees this
+hxdem was built from; the interpreter is $HXDEM_PYTHON, else python3.
+Exit 8 when python3 or a package is missing or the report fails.
+)";
+
+constexpr char kCompare[] = R"(usage: hxdem compare JOB_ID|DIR JOB_ID|DIR... --out OUT
+
+One page comparing two or more results (each a job id or a local result, as
+for `hxdem report`; jobs are fetched to OUT/<job id>.h5): the RT profiles
+overlaid, each curve named by the case parameters in which it differs from
+the others, and the summary tables side by side with the difference from the
+first result. Same requirements and exit codes as `hxdem report`.
+)";
+
 constexpr char kHelp[] = R"(usage: hxdem help [COMMAND]
 )";
 
@@ -135,6 +165,8 @@ std::string HelpText(const std::string& topic) {
   if (topic == "validate") return kValidate;
   if (topic == "delete") return kDelete;
   if (topic == "info") return kInfo;
+  if (topic == "report") return kReport;
+  if (topic == "compare") return kCompare;
   if (topic == "help") return kHelp;
   return kOverview;
 }

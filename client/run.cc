@@ -73,6 +73,8 @@ int RunCli(const std::vector<std::string>& args, const ClientEnv& env, std::ostr
         if constexpr (std::is_same_v<T, InfoArgs>) return RunInfo(a, session, io);
         if constexpr (std::is_same_v<T, ResultsArgs>) return RunResults(a, session, io);
         if constexpr (std::is_same_v<T, FetchArgs>) return RunFetch(a, session, io);
+        if constexpr (std::is_same_v<T, ReportArgs>) return RunReport(a, session, io);
+        if constexpr (std::is_same_v<T, CompareArgs>) return RunCompare(a, session, io);
         return std::nullopt;  // help and validate were handled above
       },
       cl.args);

@@ -1,5 +1,5 @@
 include(GoogleTest)
-foreach(dir engine case server client)
+foreach(dir engine case server client python)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

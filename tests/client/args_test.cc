@@ -117,6 +117,18 @@ TEST(ArgsTest, FetchNeedsOut) {
   EXPECT_NE(ParseError({"fetch", "j"}).find("--out"), std::string::npos);
 }
 
+TEST(ArgsTest, ReportAndCompare) {
+  const auto r = std::get<ReportArgs>(ParseOk({"report", "out/quick", "--out", "rep"}).args);
+  EXPECT_EQ(r.source, "out/quick");
+  EXPECT_EQ(r.out_dir, "rep");
+  const auto c = std::get<CompareArgs>(ParseOk({"compare", "j-1", "j-2", "dir3", "--out=cmp"}).args);
+  EXPECT_EQ(c.sources, (std::vector<std::string>{"j-1", "j-2", "dir3"}));
+  EXPECT_EQ(c.out_dir, "cmp");
+  EXPECT_NE(ParseError({"report", "j-1"}).find("--out DIR"), std::string::npos);
+  EXPECT_NE(ParseError({"report", "a", "b", "--out", "o"}).find("unexpected argument 'b'"), std::string::npos);
+  EXPECT_NE(ParseError({"compare", "j-1", "--out", "o"}).find("needs JOB_ID|DIR"), std::string::npos);
+}
+
 TEST(ArgsTest, JobIdCommands) {
   EXPECT_EQ(std::get<StatusArgs>(ParseOk({"status", "j-1"}).args).job_id, "j-1");
   EXPECT_EQ(std::get<WatchArgs>(ParseOk({"watch", "j-2"}).args).job_id, "j-2");

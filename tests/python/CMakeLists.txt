@@ -1,0 +1,28 @@
+# The Python package (python/hxdem) under pytest, run by ctest so that the
+# README's test command runs it. PYTHONPATH joins the package (source tree),
+# its generated stubs (build tree) and these tests' helpers.
+if(NOT HXDEM_PYTHON)
+  message(STATUS "python3 not found: the Python tests are not run")
+  return()
+endif()
+
+set(hxdem_pytest ${HXDEM_PYTHON} -m pytest -q -p no:cacheprovider)
+set(hxdem_pyenv
+  "PYTHONPATH=${HXDEM_PYTHON_SOURCE_DIR}:${HXDEM_PYTHON_BUILD_DIR}:${CMAKE_CURRENT_SOURCE_DIR}"
+  "MPLBACKEND=Agg"
+  "HXDEM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+
+# Loading and figure data on synthetic results (seconds).
+add_test(NAME python_results_test
+         COMMAND ${hxdem_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/test_results.py
+                 ${CMAKE_CURRENT_SOURCE_DIR}/test_figures.py)
+set_tests_properties(python_results_test PROPERTIES ENVIRONMENT "${hxdem_pyenv}" TIMEOUT 300)
+
+# `hxdem report` on a finished quick job (cases/quick.json through hxdem-run,
+# about 30 s on 2 cores), and the page in headless Chromium where installed.
+if(TARGET hxdem AND TARGET hxdem-run)
+  add_test(NAME python_report_e2e_test COMMAND ${hxdem_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/test_report_e2e.py)
+  set_tests_properties(python_report_e2e_test PROPERTIES
+    ENVIRONMENT "${hxdem_pyenv};HXDEM_CLI=$<TARGET_FILE:hxdem>;HXDEM_RUN=$<TARGET_FILE:hxdem-run>"
+    TIMEOUT 900 RUN_SERIAL TRUE)
+endif()

@@ -1,0 +1,156 @@
+"""The report's figure data on a synthetic result with a known answer: RT 1 in
+every bin but one, a uniform velocity field. Checked on the data functions
+and on what the draw functions handed to matplotlib (the artists), not on
+pixels."""
+import math
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+from matplotlib.quiver import Quiver  # noqa: E402
+
+import hxdem  # noqa: E402
+import synthetic  # noqa: E402
+from hxdem import figures, report  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def r(tmp_path_factory):
+    return hxdem.load(synthetic.write(str(tmp_path_factory.mktemp("syn") / "results.h5")))
+
+
+def test_rt_profile_bins_equal_the_input(r):
+    d = figures.rt_profile_data(r)
+    np.testing.assert_array_equal(d["bin_mean"], synthetic.expected_bin_means())
+    np.testing.assert_array_equal(d["bin_x0"], synthetic.EDGES[:-1])
+    # Every tracer of a bin has the same RT: the confidence interval has zero width.
+    np.testing.assert_allclose(d["ci_low"], synthetic.expected_bin_means(), atol=1e-12)
+    np.testing.assert_allclose(d["ci_high"], synthetic.expected_bin_means(), atol=1e-12)
+    assert sorted(d["censored_x0"]) == [0.45, 0.55]
+    assert d["rt"].size == 5 * synthetic.PER_BIN
+    slow = (d["x0"] >= synthetic.EDGES[synthetic.SLOW_BIN]) & (d["x0"] < synthetic.EDGES[synthetic.SLOW_BIN + 1])
+    assert np.all(d["rt"][slow] == synthetic.SLOW_RT) and np.all(d["rt"][~slow] == 1.0)
+
+
+def test_rt_profile_plots_those_numbers(r):
+    d = figures.rt_profile_data(r)
+    fig = figures.draw_rt_profile(d)
+    ax = fig.axes[0]
+    tracers = [l for l in ax.lines if l.get_label() == "tracer"][0]
+    np.testing.assert_array_equal(tracers.get_ydata(), d["rt"])
+    censored = [l for l in ax.lines if l.get_label().startswith("did not leave")][0]
+    np.testing.assert_array_equal(censored.get_xdata(), d["censored_x0"])
+    bins = [c for c in ax.collections if isinstance(c, LineCollection) and c.get_label() == "bin mean"][0]
+    heights = [seg[0][1] for seg in bins.get_segments()]
+    np.testing.assert_array_equal(heights, synthetic.expected_bin_means())
+    plt.close(fig)
+
+
+def test_confidence_interval_is_student_t():
+    # n = 4, values 1, 2, 3, 4: mean 2.5, s = 1.291, t(0.975, 3) = 3.182.
+    assert figures.t975(3) == 3.182
+    assert abs(figures.t975(1000) - 1.9623) < 1e-3
+    assert math.isnan(figures.t975(0))
+
+
+def test_uniform_velocity_field_gives_equal_arrows(r):
+    d = figures.velocity_data(r)
+    u, w = synthetic.VX / 1e-4, synthetic.VZ / 1e-4
+    np.testing.assert_allclose(d["arrow_u"], u)
+    np.testing.assert_allclose(d["arrow_w"], w)
+    np.testing.assert_allclose(d["speed"], math.hypot(u, w))
+    assert d["scale_arrow"] == 5.0  # 1, 2 or 5 x 10^k nearest the 75th percentile speed (6.0)
+    fig = figures.draw_velocity(d)
+    q = [c for c in fig.axes[0].collections if isinstance(c, Quiver)][0]
+    np.testing.assert_allclose(q.U, u)
+    np.testing.assert_allclose(q.V, w)
+    assert q.N == synthetic.NX * synthetic.NZ
+    plt.close(fig)
+
+
+def test_vx_map_is_the_input_field(r):
+    d = figures.vx_data(r)
+    np.testing.assert_allclose(d["vx"], synthetic.VX / 1e-4)
+    np.testing.assert_allclose(d["x_edges"], np.arange(synthetic.NX + 1) * synthetic.DX)
+
+
+def test_flow_pattern_separates_tracers_and_bulk(r):
+    d = figures.flow_pattern_data(r)
+    assert [f["time"] for f in d["frames"]] == [0.0, 400.0, 800.0]
+    n = 5 * synthetic.PER_BIN + 2
+    assert [len(f["tracer_xz"]) for f in d["frames"]] == [n, n, n - 2]  # two had left
+    assert all(len(f["bulk_xz"]) == 20 for f in d["frames"])
+    np.testing.assert_allclose(d["frames"][1]["tracer_xz"][:, 1], 0.48)
+
+
+def test_regions_voidage_and_mass_balance_data(r):
+    reg = figures.regions_data(r)
+    assert reg["slow"].sum() == 1 and reg["slow"][4, 5] == 1
+    v = figures.voidage_data(r)
+    np.testing.assert_array_equal(v["voidage"], [0.7, 0.42])
+    np.testing.assert_array_equal(v["std_error"], [0.02, 0.005])
+    assert v["paper"] is None  # not the paper case
+    mb = figures.mass_balance_data(r)
+    assert mb["series"]["measured"].shape == (3, 2)
+    assert mb["exponent"] == -6
+    t = figures.trajectories_data(r)
+    np.testing.assert_array_equal(t["paths"][0]["z"], [0.79, 0.7, 0.6])
+
+
+def test_summary_table_has_run_and_physics_rows(r):
+    rows = {row["quantity"]: row for row in report.summary_rows(r)}
+    assert rows["time-scale factor K"]["value"] == synthetic.K
+    assert rows["particles"]["value"] == 5 * synthetic.PER_BIN + 2 + 20
+    assert rows["case hash"]["text"] == "0123abcd"
+    assert rows["engine version"]["text"] == "hxdem-engine test"
+    assert rows["MFRL: downward speed -v_z"]["value"] == pytest.approx(6.5)
+    assert rows["RT, largest bin mean (No. 4)"]["value"] == synthetic.SLOW_RT
+    assert rows["voidage, below lower tubes"]["value"] == pytest.approx(70.0)
+    assert all(row["paper"] is None for row in rows.values())
+
+
+def test_paper_case_shows_the_papers_numbers(tmp_path):
+    r = hxdem.load(synthetic.write(str(tmp_path / "p.h5"), name="paper"))
+    rows = {row["quantity"]: row for row in report.summary_rows(r)}
+    assert rows["MFRL: downward speed -v_z"]["paper"] == pytest.approx(6.3)
+    assert rows["voidage, below lower tubes"]["paper"] == pytest.approx(59.4)
+    assert rows["RT, largest bin mean (No. 4)"]["paper"] == 1.11
+    assert figures.voidage_data(r)["paper"] == [0.594, 0.436]
+
+
+def test_report_writes_every_figure_and_the_page_references_each(r, tmp_path):
+    out = report.make_report(r, str(tmp_path / "rep"))
+    html = open(out["html"], encoding="utf-8").read()
+    assert [f["name"] for f in out["figures"]] == figures.figure_names()
+    for name in figures.figure_names():
+        for ext in ("png", "svg"):
+            path = tmp_path / "rep" / f"{name}.{ext}"
+            assert path.stat().st_size > 1000, path
+            assert f"href='{name}.{ext}'" in html
+        assert f"alt='{name}'" in html
+    assert "0123abcd" in html and "data-images" in html
+
+
+def test_command_line_errors_are_clear(tmp_path, capsys):
+    assert report.main([str(tmp_path / "nothing.h5"), "--out", str(tmp_path / "o")]) == 2
+    assert "no such file" in capsys.readouterr().err
+    assert not os.path.exists(tmp_path / "o")
+
+
+def test_mass_balance_running_mean_keeps_a_constant_series(tmp_path):
+    import h5py
+    path = synthetic.write(str(tmp_path / "c.h5"))
+    with h5py.File(path, "a") as f:
+        for p in ("time", "measured", "expected"):
+            del f[f"/mass_balance/series/{p}"]
+        f["/mass_balance/series/time"] = np.arange(1.0, 201.0)
+        f["/mass_balance/series/measured"] = np.full((200, 2), 3.0e-5)
+        f["/mass_balance/series/expected"] = np.full(200, 3.0e-5)
+    mb = figures.mass_balance_data(hxdem.load(path))
+    assert mb["series"]["span"] == 5
+    np.testing.assert_allclose(mb["series"]["smoothed"], 3.0e-5)
