@@ -26,3 +26,10 @@ if(TARGET hxdem AND TARGET hxdem-run)
     ENVIRONMENT "${hxdem_pyenv};HXDEM_CLI=$<TARGET_FILE:hxdem>;HXDEM_RUN=$<TARGET_FILE:hxdem-run>"
     TIMEOUT 900 RUN_SERIAL TRUE)
 endif()
+
+# hxdem.Client against a real hxdemd on a loopback port (tiny case, seconds).
+if(TARGET hxdemd AND TARGET hxdem_python_stubs)
+  add_test(NAME python_client_test COMMAND ${hxdem_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/test_client.py)
+  set_tests_properties(python_client_test PROPERTIES
+    ENVIRONMENT "${hxdem_pyenv};HXDEMD=$<TARGET_FILE:hxdemd>" TIMEOUT 600)
+endif()

@@ -1,0 +1,150 @@
+"""hxdem.Client against a real hxdemd on a loopback port (port 0: the server
+picks one and prints it). A tiny case (0.3 m slab, one tube, K = 2000, as in
+tests/client/client_e2e_test.cc) runs in seconds."""
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import hxdem
+
+HXDEMD = os.environ.get("HXDEMD")
+SOURCE = os.environ.get("HXDEM_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+
+pytestmark = pytest.mark.skipif(not HXDEMD, reason="HXDEMD names the built hxdemd (ctest sets it)")
+
+
+def tiny_case(slow=False):
+    return {"name": "tiny-slow" if slow else "tiny", "particles": {"diameter": 0.04},
+            "exchanger": {"width": 0.3, "height": 0.2, "depth": 0.1, "periodicDepth": True, "fillHeight": 0.45},
+            "tubes": [{"x": 0.15, "z": 0.1, "diameter": 0.06}], "timeScale": 1 if slow else 2000,
+            "numerics": {"threads": 1}, "settle": {"maxTime": 5}, "stop": {"maxPhysicalTime": 2000}}
+
+
+class Daemon:
+    def __init__(self, data_dir, extra=()):
+        self.proc = subprocess.Popen([HXDEMD, "--listen", "127.0.0.1:0", "--data-dir", str(data_dir), "--workers",
+                                      "1", "--threads", "1", *extra], stdout=subprocess.PIPE,
+                                     stderr=subprocess.PIPE, text=True)
+        deadline = time.time() + 30
+        line = ""
+        while time.time() < deadline:
+            line = self.proc.stdout.readline()
+            m = re.search(r"listening on ([0-9.]+):([0-9]+)", line)
+            if m:
+                self.address = f"{m.group(1)}:{m.group(2)}"
+                return
+            if self.proc.poll() is not None:
+                break
+        self.stop()
+        raise RuntimeError(f"hxdemd did not start: {line} {self.proc.stderr.read()}")
+
+    def stop(self):
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                self.proc.wait(15)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    d = Daemon(tmp_path_factory.mktemp("hxdemd") / "data")
+    yield d.address
+    d.stop()
+
+
+@pytest.fixture(scope="module")
+def finished(server):
+    c = hxdem.Client(server)
+    job = c.submit(tiny_case(), labels={"suite": "python"})
+    events = list(c.watch(job.id))
+    return c, job, events
+
+
+def test_submit_watch_results_fetch(finished, tmp_path):
+    c, job, events = finished
+    assert job.id.startswith("j-")
+    from hxdem.v1 import service_pb2
+    assert isinstance(events[0], service_pb2.Job)
+    assert isinstance(events[-1], service_pb2.Job) and events[-1].state == service_pb2.JOB_STATE_SUCCEEDED
+    progress = [e for e in events if isinstance(e, service_pb2.Progress)]
+    assert progress and all(0.0 <= p.fraction <= 1.0 for p in progress)
+    res = c.results(job.id)
+    assert res.stats.time_scale == 2000 and res.tracers_out > 0 and len(res.rt_profile) > 0
+    path = c.fetch(job.id, str(tmp_path / "tiny.h5"))
+    assert not os.path.exists(path + ".part")
+    r = hxdem.load(path)
+    assert r.case_hash == job.case_hash
+    assert r.mean_residence_time == pytest.approx(res.mean_residence_time, rel=1e-12)
+    np.testing.assert_allclose(r.regions.vz, [g.vz for g in res.regions], rtol=1e-12)
+    assert c.wait(job.id).state == service_pb2.JOB_STATE_SUCCEEDED
+
+
+def test_list_get_and_labels(finished):
+    c, job, _ = finished
+    ids = [j.id for j in c.list(labels={"suite": "python"})]
+    assert ids == [job.id]
+    assert list(c.list(labels={"suite": "nobody"})) == []
+    assert c.get(job.id).case.name == "tiny"
+
+
+def test_errors_carry_the_status_and_the_servers_message(server, tmp_path):
+    import grpc
+    c = hxdem.Client(server)
+    bad = tiny_case()
+    bad["exchanger"]["width"] = -1
+    with pytest.raises(hxdem.ClientError) as e:
+        c.submit(bad)
+    assert e.value.code == grpc.StatusCode.INVALID_ARGUMENT and "exchanger.width" in e.value.details
+    with pytest.raises(hxdem.ClientError) as e:
+        c.get("j-0000000000000000")
+    assert e.value.code == grpc.StatusCode.NOT_FOUND
+    with pytest.raises(ValueError, match="not a valid case"):
+        c.submit({"exchanger": {"widht": 1}})
+    with pytest.raises(hxdem.ClientError) as e:
+        hxdem.Client("127.0.0.1:1", timeout=2).get("j-0000000000000000")
+    assert e.value.code == grpc.StatusCode.UNAVAILABLE
+
+
+def test_cancel_a_running_job(server):
+    from hxdem.v1 import service_pb2
+    c = hxdem.Client(server)
+    job = c.submit(tiny_case(slow=True))
+    c.cancel(job.id)
+    assert c.wait(job.id).state == service_pb2.JOB_STATE_CANCELLED
+
+
+def test_a_token_is_sent_as_bearer(tmp_path):
+    import grpc
+    data = tmp_path / "data"
+    add = subprocess.run([HXDEMD, "token", "add", "alice", "--data-dir", str(data)], capture_output=True,
+                         text=True, timeout=30)
+    assert add.returncode == 0, add.stderr
+    token = add.stdout.strip().split()[-1]
+    d = Daemon(data)
+    try:
+        with pytest.raises(hxdem.ClientError) as e:
+            list(hxdem.Client(d.address).list())
+        assert e.value.code == grpc.StatusCode.UNAUTHENTICATED
+        assert list(hxdem.Client(d.address, token=token).list()) == []
+    finally:
+        d.stop()
+
+
+def test_the_example_reproduces_the_rt_figure(finished, tmp_path):
+    c, job, _ = finished
+    path = c.fetch(job.id, str(tmp_path / "tiny.h5"))
+    example = os.path.join(SOURCE, "python", "examples", "rt_profile.py")
+    assert sum(1 for line in open(example) if line.strip() and not line.lstrip().startswith("#")) <= 20
+    png = str(tmp_path / "rt.png")
+    p = subprocess.run([sys.executable, example, path, png], capture_output=True, text=True, timeout=120,
+                       env=dict(os.environ, MPLBACKEND="Agg"))
+    assert p.returncode == 0, p.stderr
+    assert os.path.getsize(png) > 5000
