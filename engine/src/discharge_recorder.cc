@@ -86,7 +86,11 @@ void DischargeRecorder::RecordPattern(const ParticleStore& p, const std::vector<
   }
   const int64_t n = static_cast<int64_t>(p.size());
   snap.bed_positions.reserve(n);
-  for (int64_t id = 0; id < n; ++id) snap.bed_positions.push_back(p.x[index_of[id]]);
+  snap.bed_velocities.reserve(n);
+  for (int64_t id = 0; id < n; ++id) {
+    snap.bed_positions.push_back(p.x[index_of[id]]);
+    snap.bed_velocities.push_back(p.v[index_of[id]] / k_);
+  }
   s_.patterns.push_back(std::move(snap));
 }
 

@@ -100,6 +100,7 @@ class Snapshots:
     time: Array         # physical [s]
     id: Array
     position: Array     # [m]
+    velocity: Optional[Array] = None  # [frame][particle][xyz], physical [m/s] (the bed, format 2)
 
 
 @dataclass
@@ -222,8 +223,10 @@ class _Reader:
         return Table({n: self.array(f"{group}/{n}") for n in names})
 
     def snapshots(self, group) -> Snapshots:
+        v = f"{group}/velocity/value"
         return Snapshots(time=self.array(f"{group}/position/time"), id=self.array(f"{group}/id"),
-                         position=self.array(f"{group}/position/value"))
+                         position=self.array(f"{group}/position/value"),
+                         velocity=self.array(v) if self.has(v) else None)
 
     def results(self) -> Results:
         f = self.f

@@ -28,7 +28,7 @@ Result<JobOutputs> WriteJobOutputs(StudyResult result, const StudyConfig& config
 
   Status s = WriteResultsH5(result, config, case_json, case_hash, out.h5_path);
   if (!s.ok()) return s;
-  s = WriteXdmf(result, kResultsH5Name, out.xmf_path);
+  s = WriteXdmf(result, config, kResultsH5Name, out.xmf_path);
   if (!s.ok()) return s;
   out.summary_json = ResultsSummaryJson(result, config, case_hash);
   s = WriteFileAtomically(out.summary_json_path, out.summary_json);

@@ -130,8 +130,9 @@ void WriteTracers(H5Writer& w, const StudyResult& r, const StudyConfig& c) {
   w.Attr(g + "/position/value", "missing", "NaN where the tracer had left the exchanger");
 }
 
-// Every particle at the snapshot times, for the flow-pattern figure (bulk
-// and tracers together); ids are 0..n-1 in the engine's id order.
+// Every particle at the snapshot times, for the flow-pattern figure and
+// ParaView (bulk and tracers together; ids are 0..n-1 in the engine's id
+// order), with a tracer flag per particle.
 void WriteBed(H5Writer& w, const StudyResult& r, const StudyConfig& c) {
   const std::string g = "/particles/bed";
   w.Group(g);
@@ -139,20 +140,37 @@ void WriteBed(H5Writer& w, const StudyResult& r, const StudyConfig& c) {
   WriteBox(w, g, c);
   size_t n = 0;
   for (const PatternSnapshot& s : r.patterns) n = std::max(n, s.bed_positions.size());
-  std::vector<int64_t> ids(n), steps(r.patterns.size());
-  std::vector<double> times, positions(r.patterns.size() * n * 3,
-                                       std::numeric_limits<double>::quiet_NaN());
+  const size_t frames = r.patterns.size();
+  std::vector<int64_t> ids(n), steps(frames);
+  std::vector<int32_t> tracer(n, 0);
+  std::vector<double> times;
+  std::vector<double> positions(frames * n * 3, std::numeric_limits<double>::quiet_NaN());
+  std::vector<double> velocities(frames * n * 3, std::numeric_limits<double>::quiet_NaN());
   for (size_t i = 0; i < n; ++i) ids[i] = static_cast<int64_t>(i);
-  for (size_t f = 0; f < r.patterns.size(); ++f) {
+  for (size_t f = 0; f < frames; ++f) {
+    const PatternSnapshot& s = r.patterns[f];
     steps[f] = static_cast<int64_t>(f);
-    times.push_back(r.patterns[f].physical_time);
-    const std::vector<double> flat = Flatten(r.patterns[f].bed_positions);
-    std::copy(flat.begin(), flat.end(), positions.begin() + static_cast<std::ptrdiff_t>(f * n * 3));
+    times.push_back(s.physical_time);
+    for (int64_t id : s.ids) {
+      if (id >= 0 && static_cast<size_t>(id) < n) tracer[static_cast<size_t>(id)] = 1;
+    }
+    const auto at = static_cast<std::ptrdiff_t>(f * n * 3);
+    const std::vector<double> x = Flatten(s.bed_positions), v = Flatten(s.bed_velocities);
+    std::copy(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(std::min(x.size(), n * 3)),
+              positions.begin() + at);
+    std::copy(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(std::min(v.size(), n * 3)),
+              velocities.begin() + at);
   }
   w.Int64s(g + "/id", ids, kOne);
-  w.Int64s(g + "/position/step", steps, kOne);
-  w.Doubles(g + "/position/time", times, kSecond);
-  w.Doubles(g + "/position/value", {r.patterns.size(), n, 3}, positions.data(), kMetre);
+  w.Int32s(g + "/tracer", {n}, tracer.data(), kOne);
+  w.Attr(g + "/tracer", "meaning", "1 for a particle of the tracer layer, else 0");
+  for (const char* part : {"position", "velocity"}) {
+    const std::string q = g + "/" + part;
+    w.Int64s(q + "/step", steps, kOne);
+    w.Doubles(q + "/time", times, kSecond);
+    w.Doubles(q + "/value", {frames, n, 3}, (part[0] == 'p' ? positions : velocities).data(),
+              part[0] == 'p' ? kMetre : kSpeed);
+  }
 }
 
 // Named areas as one list of rectangles, each pointing at its name.

@@ -13,9 +13,10 @@
 //                           that had left is NaN (see tracer_frames.h)
 //   /particles/tracers/id   [tracer]
 //   /particles/tracers/box, /particles/final/box   H5MD box (dimension, boundary, edges)
-//   /particles/bed/position/{step,time,value}, /particles/bed/id
-//                           every particle at the same snapshot times,
-//                           value [frame][particle][3] (since version 2)
+//   /particles/bed/{position,velocity}/{step,time,value}, /particles/bed/id,
+//                           /particles/bed/tracer (1 for tracers): every
+//                           particle at the same snapshot times, value
+//                           [frame][particle][3] (since version 2)
 //   /particles/final/{position,velocity,radius,id,tags}   state at the end
 //   /observables/residence/{id,x0,time,rt}         per tracer
 //   /observables/rt_profile/{label,x0,x1,count,mean,min,max,ci95_low,ci95_high,

@@ -370,6 +370,7 @@ TEST_F(StudyPhasesTest, PatternsHoldTheWholeBed) {
   const StudyResult& r = R();
   for (const PatternSnapshot& s : r.patterns) {
     ASSERT_EQ(s.bed_positions.size(), static_cast<size_t>(r.stats.particles));
+    ASSERT_EQ(s.bed_velocities.size(), static_cast<size_t>(r.stats.particles));
     for (size_t k = 0; k < s.ids.size(); ++k) {
       EXPECT_EQ(s.bed_positions[static_cast<size_t>(s.ids[k])], s.positions[k]) << "tracer " << s.ids[k];
     }

@@ -111,3 +111,28 @@ def test_the_page_renders_in_headless_chromium_with_every_image(report_dir, tmp_
     keep = os.environ.get("HXDEM_SCREENSHOT_OUT")
     if keep:
         shutil.copy(shot, keep)
+
+
+@pytest.mark.skipif(shutil.which("pvpython") is None, reason="ParaView is not installed (Debian: paraview)")
+def test_paraview_opens_every_snapshot_with_its_arrays(quick):
+    # ParaView's default reader for .xmf (Xdmf3ReaderS), through python/examples/paraview_open.py.
+    script = os.path.join(SOURCE, "python", "examples", "paraview_open.py")
+    p = subprocess.run(["pvpython", script, os.path.join(quick, "results.xmf")], capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr[-3000:]
+    lines = [json.loads(line) for line in p.stdout.splitlines() if line.startswith("{")]
+    assert lines[0]["reader"].startswith("Xdmf3Reader")
+    r = hxdem.load(quick)
+    n = r.run["particles"]
+    steps = [x for x in lines[1:] if x["block"] == 0]
+    np.testing.assert_allclose([x["time"] for x in steps], r.bed.time, rtol=1e-12)
+    for f, x in enumerate(steps):
+        assert x["points"] == n and x["cells"] == n
+        assert x["arrays"] == {"id": 1, "tracer": 1, "radius": 1, "velocity": 3}
+        assert x["tracers"] == r.tracers_total
+        np.testing.assert_allclose(x["first_point"], r.bed.position[f][0], rtol=1e-12)
+        np.testing.assert_allclose(x["first_values"]["velocity"], r.bed.velocity[f][0], rtol=1e-12)
+    exchanger = [x for x in lines[1:] if x["block"] == 1]
+    assert len(exchanger) == len(steps)
+    assert all(x["cells"] == 24 * len(r.geometry.tubes) + 2 for x in exchanger)
+

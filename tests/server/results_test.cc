@@ -341,7 +341,11 @@ herr_t CheckUnit(hid_t obj, const char* name, const H5O_info_t* info, void* miss
 TEST_F(ResultsTest, WritesBedSnapshotsFluxSeriesAndGeometry) {
   StudyResult r = MakeResult();
   for (size_t f = 0; f < r.patterns.size(); ++f) {
-    for (int i = 0; i < 4; ++i) r.patterns[f].bed_positions.emplace_back(0.1 * i, 0.02, 0.5 - 0.1 * f);
+    for (int i = 0; i < 4; ++i) {
+      r.patterns[f].bed_positions.emplace_back(0.1 * i, 0.02, 0.5 - 0.1 * f);
+      r.patterns[f].bed_velocities.emplace_back(0.0, 0.0, -6e-4 * (i + 1));
+    }
+    r.patterns[f].ids = {1, 3};
   }
   r.flux_series.time = {10.0, 20.0, 30.0};
   r.flux_series.measured = {7.0e-5, 7.1e-5, 7.2e-5};
@@ -358,6 +362,9 @@ TEST_F(ResultsTest, WritesBedSnapshotsFluxSeriesAndGeometry) {
   EXPECT_EQ(Dims(f, "/particles/bed/position/value"), (std::vector<hsize_t>{2, 4, 3}));
   EXPECT_DOUBLE_EQ(Doubles(f, "/particles/bed/position/value")[(1 * 4 + 3) * 3 + 2], 0.4);
   EXPECT_EQ(Int64s(f, "/particles/bed/id"), (std::vector<int64_t>{0, 1, 2, 3}));
+  EXPECT_EQ(Read<int32_t>(f, "/particles/bed/tracer", H5T_NATIVE_INT32), (std::vector<int32_t>{0, 1, 0, 1}));
+  EXPECT_DOUBLE_EQ(Doubles(f, "/particles/bed/velocity/value")[(1 * 4 + 2) * 3 + 2], -1.8e-3);
+  EXPECT_EQ(StringAttr(f, "/particles/bed/velocity/value", "unit"), "m/s");
   EXPECT_EQ(Doubles(f, "/particles/bed/position/time"), (std::vector<double>{0.0, 100.0}));
   EXPECT_EQ(Dims(f, "/mass_balance/series/measured"), (std::vector<hsize_t>{3, 1}));
   EXPECT_EQ(Doubles(f, "/mass_balance/series/expected"), (std::vector<double>{7.2e-5, 7.2e-5, 7.3e-5}));
@@ -445,41 +452,71 @@ TEST_F(ResultsTest, RewritingReplacesTheFileAtomically) {
 
 // --- XDMF --------------------------------------------------------------------
 
+StudyResult WithBed(StudyResult r) {
+  for (size_t f = 0; f < r.patterns.size(); ++f) {
+    for (int i = 0; i < 4; ++i) {
+      r.patterns[f].bed_positions.emplace_back(0.1 * i, 0.02, 0.5);
+      r.patterns[f].bed_velocities.emplace_back(0.0, 0.0, -6e-4);
+    }
+  }
+  return r;
+}
+
+StudyConfig WithTubes() {
+  StudyConfig c = MakeConfig();
+  c.tubes = {{0.3, 0.135, 0.06}, {0.7, 0.405, 0.06}};
+  return c;
+}
+
+size_t Count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t p = 0; (p = text.find(what, p)) != std::string::npos; ++p) ++n;
+  return n;
+}
+
 TEST_F(ResultsTest, XdmfReferencesTheH5DatasetsByRelativeName) {
   const std::string xmf = Path("results.xmf");
-  const Status s = WriteXdmf(MakeResult(), "results.h5", xmf);
+  const Status s = WriteXdmf(WithBed(MakeResult()), WithTubes(), "results.h5", xmf);
   ASSERT_TRUE(s.ok()) << s.message();
   EXPECT_FALSE(fs::exists(xmf + ".tmp"));
   const std::string x = ReadText(xmf);
   EXPECT_EQ(x.rfind("<?xml", 0), 0u);
   EXPECT_NE(x.find("<Xdmf Version=\"3.0\""), std::string::npos);
-  EXPECT_NE(x.find("CollectionType=\"Temporal\""), std::string::npos);
-  EXPECT_NE(x.find("TopologyType=\"Polyvertex\" NumberOfElements=\"5\""), std::string::npos);
-  EXPECT_NE(x.find("results.h5:/particles/tracers/position/value"), std::string::npos);
-  EXPECT_NE(x.find("results.h5:/particles/final/radius"), std::string::npos);
-  EXPECT_NE(x.find("results.h5:/particles/final/position"), std::string::npos);
+  EXPECT_EQ(Count(x, "CollectionType=\"Temporal\""), 1u);
+  EXPECT_EQ(Count(x, "CollectionType=\"Spatial\""), 2u);  // one per snapshot
+  EXPECT_EQ(Count(x, "TopologyType=\"Polyvertex\" NumberOfElements=\"4\""), 2u);
   EXPECT_NE(x.find("<Time Value=\"100\"/>"), std::string::npos);
-  // The second frame's hyperslab starts at frame 1.
-  EXPECT_NE(x.find(">1 0 0  1 1 1  1 5 3<"), std::string::npos);
-  // XML-ish: one Grid per frame plus the collection and the final grid, all closed.
-  size_t open = 0, close = 0;
-  for (size_t p = 0; (p = x.find("<Grid ", p)) != std::string::npos; ++p) ++open;
-  for (size_t p = 0; (p = x.find("</Grid>", p)) != std::string::npos; ++p) ++close;
-  EXPECT_EQ(open, 4u);
-  EXPECT_EQ(close, 4u);
+  // The second frame in the XDMF 3 hyperslab form: start 1 0 0, count 1 4 3 of 2 x 4 x 3.
+  EXPECT_NE(x.find("results.h5:/particles/bed/position/value|1 0 0:1 1 1:1 4 3:2 4 3<"), std::string::npos);
+  EXPECT_NE(x.find("results.h5:/particles/bed/velocity/value|1 0 0:1 1 1:1 4 3:2 4 3<"), std::string::npos);
+  EXPECT_EQ(x.find("ItemType=\"HyperSlab\""), std::string::npos);
+  for (const char* name : {"\"id\"", "\"tracer\"", "\"radius\"", "\"velocity\" AttributeType=\"Vector\""}) {
+    EXPECT_EQ(Count(x, std::string("Attribute Name=") + name), 2u) << name;
+  }
+  // The exchanger: 2 tubes x 24 facets + 2 side walls, in every frame.
+  EXPECT_EQ(Count(x, "TopologyType=\"Quadrilateral\" NumberOfElements=\"50\""), 2u);
+  EXPECT_EQ(Count(x, "<Grid "), Count(x, "</Grid>"));
+  EXPECT_EQ(Count(x, "<Grid "), 1u + 2u * 3u);
   EXPECT_NE(x.rfind("</Xdmf>"), std::string::npos);
 }
 
+TEST_F(ResultsTest, XdmfOfAResultWithoutSnapshotsHasTheExchangerAlone) {
+  const std::string x = XdmfDocument(StudyResult{}, WithTubes(), "results.h5");
+  EXPECT_EQ(x.find("particles"), std::string::npos);
+  EXPECT_EQ(Count(x, "TopologyType=\"Quadrilateral\""), 1u);
+  EXPECT_EQ(Count(x, "<Grid "), Count(x, "</Grid>"));
+}
+
 TEST_F(ResultsTest, XdmfRejectsAbsoluteH5Name) {
-  const Status s = WriteXdmf(MakeResult(), "/tmp/results.h5", Path("r.xmf"));
+  const Status s = WriteXdmf(MakeResult(), MakeConfig(), "/tmp/results.h5", Path("r.xmf"));
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.message().find("relative"), std::string::npos);
   EXPECT_FALSE(fs::exists(Path("r.xmf")));
 }
 
 TEST_F(ResultsTest, XdmfEscapesTheFileName) {
-  const std::string x = XdmfDocument(MakeResult(), "a&b.h5");
-  EXPECT_NE(x.find("a&amp;b.h5:/particles/final/id"), std::string::npos);
+  const std::string x = XdmfDocument(WithBed(MakeResult()), MakeConfig(), "a&b.h5");
+  EXPECT_NE(x.find("a&amp;b.h5:/particles/bed/id"), std::string::npos);
   EXPECT_EQ(x.find("a&b.h5"), std::string::npos);
 }
 

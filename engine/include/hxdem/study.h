@@ -198,6 +198,7 @@ struct PatternSnapshot {
   std::vector<int64_t> ids;         // the tracers
   std::vector<Vec3> positions;      // of the tracers, parallel to ids
   std::vector<Vec3> bed_positions;  // every particle (bulk and tracers), indexed by id
+  std::vector<Vec3> bed_velocities; // every particle, indexed by id, physical [m/s]
 };
 
 // The mass balance over time: the solids flux through each plane in every
