@@ -199,16 +199,24 @@ def rt_profile_data(r) -> Dict:
             "ci_low": np.array(ci_lo), "ci_high": np.array(ci_hi), "mean_time": r.mean_residence_time}
 
 
-def draw_rt_profile(data):
+def rt_axes(geo, height=4.2):
+    """A figure for RT against x: tube columns as grey bands, walls as thick lines, RT = 1 dashed."""
     import matplotlib.pyplot as plt
 
-    geo = data["geometry"]
-    fig, ax = plt.subplots(figsize=(max(6.5, min(11.0, 3.5 * geo["width"])), 4.2))
+    fig, ax = plt.subplots(figsize=(max(6.5, min(11.0, 3.5 * geo["width"])), height))
     for x, _, rad in geo["tubes"]:
         ax.axvspan(x - rad, x + rad, color="0.88", zorder=0)
     ax.axvline(0.0, color="k", lw=2)
     ax.axvline(geo["width"], color="k", lw=2)
     ax.axhline(1.0, color="0.4", lw=0.8, ls="--", zorder=1)
+    ax.set_xlim(-0.02 * geo["width"], 1.02 * geo["width"])
+    ax.set_ylabel("RT = t / t_mean [-]")
+    return fig, ax
+
+
+def draw_rt_profile(data):
+    geo = data["geometry"]
+    fig, ax = rt_axes(geo)
     ax.plot(data["x0"], data["rt"], "o", ms=3, color="#5b7fa3", alpha=0.6, label="tracer", zorder=2)
     centres = 0.5 * (data["bin_x0"] + data["bin_x1"])
     ax.hlines(data["bin_mean"], data["bin_x0"], data["bin_x1"], colors="#c0392b", lw=2.2,
@@ -224,9 +232,7 @@ def draw_rt_profile(data):
                 color="k", clip_on=False, zorder=5, label=f"did not leave ({data['censored_x0'].size})")
         top *= 1.03
     ax.set_ylim(bottom, top)
-    ax.set_xlim(-0.02 * geo["width"], 1.02 * geo["width"])
     ax.set_xlabel("initial x of the tracer [m]   (grey bands: tube columns; thick lines: walls)")
-    ax.set_ylabel("RT = t / t_mean [-]")
     ax.set_title(f"Residence time across the width (t_mean = {data['mean_time']:.0f} s physical)", fontsize=11)
     ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=4, frameon=False)
     fig.tight_layout()

@@ -68,9 +68,10 @@ def summary_rows(r: Results) -> List[Dict]:
     on_paper = r.is_paper_case
     rows: List[Dict] = []
 
-    def add(group, quantity, unit, ours, paper_value=None, text=None, error=None):
+    def add(group, quantity, unit, ours, paper_value=None, text=None, error=None, key=None):
+        # `key` identifies the row across results (compare); the quantity may name a bin.
         rows.append({"group": group, "quantity": quantity, "unit": unit, "value": ours, "error": error,
-                     "text": text, "paper": paper_value if on_paper else None})
+                     "text": text, "paper": paper_value if on_paper else None, "key": key or quantity})
 
     run = r.run
     add("run", "case", "", None, text=r.name or "(unnamed)")
@@ -97,8 +98,10 @@ def summary_rows(r: Results) -> List[Dict]:
     if np.isfinite(means).any():
         labels = list(r.rt_profile.label)
         i_lo, i_hi = int(np.nanargmin(means)), int(np.nanargmax(means))
-        add("residence", f"RT, smallest bin mean ({labels[i_lo]})", "-", float(means[i_lo]), paper.RT_MIN)
-        add("residence", f"RT, largest bin mean ({labels[i_hi]})", "-", float(means[i_hi]), paper.RT_MAX)
+        add("residence", f"RT, smallest bin mean ({labels[i_lo]})", "-", float(means[i_lo]), paper.RT_MIN,
+            key="RT, smallest bin mean")
+        add("residence", f"RT, largest bin mean ({labels[i_hi]})", "-", float(means[i_hi]), paper.RT_MAX,
+            key="RT, largest bin mean")
 
     for name, vx, vz in zip(r.regions.name, r.regions.vx, r.regions.vz):
         add("regions", f"{name}: downward speed -v_z", "1e-4 m/s", -float(vz) / 1e-4,

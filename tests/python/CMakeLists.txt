@@ -12,11 +12,15 @@ set(hxdem_pyenv
   "MPLBACKEND=Agg"
   "HXDEM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 
-# Loading and figure data on synthetic results (seconds).
+# Loading, figure data and comparisons on synthetic results (seconds).
 add_test(NAME python_results_test
          COMMAND ${hxdem_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/test_results.py
-                 ${CMAKE_CURRENT_SOURCE_DIR}/test_figures.py)
-set_tests_properties(python_results_test PROPERTIES ENVIRONMENT "${hxdem_pyenv}" TIMEOUT 300)
+                 ${CMAKE_CURRENT_SOURCE_DIR}/test_figures.py ${CMAKE_CURRENT_SOURCE_DIR}/test_compare.py)
+set(hxdem_results_env "${hxdem_pyenv}")
+if(TARGET hxdem)
+  list(APPEND hxdem_results_env "HXDEM_CLI=$<TARGET_FILE:hxdem>")
+endif()
+set_tests_properties(python_results_test PROPERTIES ENVIRONMENT "${hxdem_results_env}" TIMEOUT 300)
 
 # `hxdem report` on a finished quick job (cases/quick.json through hxdem-run,
 # about 30 s on 2 cores), and the page in headless Chromium where installed.

@@ -32,26 +32,27 @@ def _strings(f, path, items):
     d.attrs["unit"] = "n/a"
 
 
-def expected_bin_means():
-    return [SLOW_RT if b == SLOW_BIN else 1.0 for b in range(len(EDGES) - 1)]
+def expected_bin_means(slow_rt=SLOW_RT):
+    return [slow_rt if b == SLOW_BIN else 1.0 for b in range(len(EDGES) - 1)]
 
 
-def write(path, name="synthetic", format_version=2):
+def write(path, name="synthetic", format_version=2, time_scale=K, slow_rt=SLOW_RT):
+    """`time_scale` goes into the case (timeScale) and the attributes, `slow_rt` is the RT of bin SLOW_BIN."""
     with h5py.File(path, "w") as f:
         f.attrs["format"] = "hxdem-results"
         f.attrs["format_version"] = np.int64(format_version)
         f.attrs["engine_version"] = "hxdem-engine test"
         f.attrs["case_hash"] = "0123abcd"
-        f.attrs["case_json"] = json.dumps({"name": name, "timeScale": K,
+        f.attrs["case_json"] = json.dumps({"name": name, "timeScale": time_scale,
                                            "tubes": [{"x": TUBE[0], "z": TUBE[1], "diameter": 2 * TUBE[2]}]})
-        f.attrs["time_scale"] = K
+        f.attrs["time_scale"] = time_scale
 
         # Tracers: PER_BIN per bin at evenly spaced x, plus two censored.
         x0, rt = [], []
         for b in range(len(EDGES) - 1):
             for k in range(PER_BIN):
                 x0.append(EDGES[b] + (k + 0.5) * (EDGES[b + 1] - EDGES[b]) / PER_BIN)
-                rt.append(SLOW_RT if b == SLOW_BIN else 1.0)
+                rt.append(slow_rt if b == SLOW_BIN else 1.0)
         x0 += [0.45, 0.55]
         rt += [np.nan, np.nan]
         n = len(x0)
@@ -67,7 +68,7 @@ def write(path, name="synthetic", format_version=2):
         _ds(f, "/observables/residence/time", np.array(rt) * mean_t, "s")
         _ds(f, "/observables/residence/rt", np.array(rt), "1")
         nb = len(EDGES) - 1
-        means = np.array(expected_bin_means())
+        means = np.array(expected_bin_means(slow_rt))
         _strings(f, "/observables/rt_profile/label", [f"No. {b + 1}" for b in range(nb)])
         _ds(f, "/observables/rt_profile/x0", np.array(EDGES[:-1]), "m")
         _ds(f, "/observables/rt_profile/x1", np.array(EDGES[1:]), "m")
@@ -162,7 +163,7 @@ def write(path, name="synthetic", format_version=2):
         for k, v in {"particles": nbed, "steps": 12345, "settle_steps": 2345, "discharge_steps": 10000,
                      "threads": 1, "tubes": 1, "seed": 1}.items():
             run.attrs[k] = np.int64(v)
-        for k, v in {"dt": 2.5e-5, "rayleigh_time": 1.25e-4, "time_scale": K, "settle_time": 0.8,
+        for k, v in {"dt": 2.5e-5, "rayleigh_time": 1.25e-4, "time_scale": time_scale, "settle_time": 0.8,
                      "discharge_physical_time": 1500.0, "wall_seconds": 12.5, "particle_steps_per_second": 1e6,
                      "baffle_speed": 6e-4, "width": WIDTH, "height": HEIGHT, "depth": DEPTH}.items():
             run.attrs[k] = v
