@@ -35,5 +35,5 @@ endif()
 if(TARGET hxdemd AND TARGET hxdem_python_stubs)
   add_test(NAME python_client_test COMMAND ${hxdem_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/test_client.py)
   set_tests_properties(python_client_test PROPERTIES
-    ENVIRONMENT "${hxdem_pyenv};HXDEMD=$<TARGET_FILE:hxdemd>" TIMEOUT 600)
+    ENVIRONMENT "${hxdem_results_env};HXDEMD=$<TARGET_FILE:hxdemd>" TIMEOUT 600)
 endif()

@@ -148,3 +148,24 @@ def test_the_example_reproduces_the_rt_figure(finished, tmp_path):
                        env=dict(os.environ, MPLBACKEND="Agg"))
     assert p.returncode == 0, p.stderr
     assert os.path.getsize(png) > 5000
+
+
+@pytest.mark.skipif(not os.environ.get("HXDEM_CLI"), reason="HXDEM_CLI names the built hxdem (ctest)")
+def test_hxdem_report_and_compare_of_server_jobs(finished, server, tmp_path):
+    # The C++ CLI fetches the jobs' files (checksum verified) into the output directory first.
+    c, job, _ = finished
+    cli = os.environ["HXDEM_CLI"]
+    out = tmp_path / "report"
+    p = subprocess.run([cli, "--server", server, "report", job.id, "--out", str(out)], capture_output=True,
+                       text=True, timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "sha256" in p.stdout and (out / "report.html").stat().st_size > 10000
+    assert hxdem.load(str(out / "results.h5")).case_hash == job.case_hash
+    cmp = tmp_path / "cmp"
+    p = subprocess.run([cli, "--server", server, "compare", job.id, str(out / "results.h5"), "--out", str(cmp)],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert (cmp / f"{job.id}.h5").exists() and (cmp / "compare.html").exists()
+    p = subprocess.run([cli, "--server", server, "report", "j-0000000000000000", "--out", str(tmp_path / "x")],
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 6, p.stderr  # unknown job
