@@ -204,6 +204,7 @@ int Run(const hxdem::server::DaemonFlags& flags, const sigset_t& stop_signals) {
   options.retain_days = flags.retain_days;
   options.limits.max_particles = flags.max_particles;
   options.limits.max_steps = flags.max_steps;
+  options.limits.max_job_memory = flags.max_job_memory_mib << 20;
   hxdem::server::RunJobOptions run_options;
   run_options.threads = flags.threads;
   run_options.max_particles = flags.max_particles;

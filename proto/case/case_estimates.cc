@@ -4,6 +4,8 @@
 // engine's own (hxdem/common/bed_formulas.h): the particle estimate is the
 // count the engine's fill makes.
 #include <algorithm>
+#include <cmath>
+#include <utility>
 
 #include "case_estimates_internal.h"
 #include "hxdem/common/bed_formulas.h"
@@ -32,6 +34,41 @@ double ExpectedDischargeTime(const hxdem::v1::Case& c) {
   const double top = d.tracer().band_case() == hxdem::v1::Tracer::kZBand ? d.tracer().z_band().z1()
                                                                           : d.exchanger().height();
   return bed::DischargeTimeEstimate(top, d.baffle().speed(), d.time_scale(), d.stop().max_physical_time());
+}
+
+MemoryEstimate EstimatePeakMemory(const hxdem::v1::Case& c) {
+  const hxdem::v1::Case d = WithDefaults(c);
+  // [bytes] per particle: state, contact history and a neighbour list of
+  // some 40 entries, rounded up.
+  constexpr double kPerParticle = 2048;
+  const double particles = static_cast<double>(std::max<int64_t>(EstimateParticleCount(d), 0));
+  const auto& a = d.analysis();
+  const double z1 = a.field_z1() > 0 ? a.field_z1() : d.exchanger().height();
+  const double nx = a.field_dx() > 0 ? std::ceil(d.exchanger().width() / a.field_dx()) : 0;
+  const double nz = a.field_dz() > 0 ? std::ceil(std::max(z1 - a.field_z0(), 0.0) / a.field_dz()) : 0;
+  const double field = nx * nz * 4 * 8;  // four double accumulators per cell
+  const double discharge_physical = ExpectedDischargeTime(d) * d.time_scale();
+  const double samples =
+      d.output().sample_interval() > 0 ? std::ceil(discharge_physical / d.output().sample_interval()) + 1 : 1;
+  const double trajectories = std::max(0, a.tracked_trajectories()) * samples * 4 * 8;
+  const double snapshots = d.output().pattern_times_size() * particles * 4 * 8;
+  const std::pair<double, const char*> parts[] = {
+      {particles * kPerParticle, "exchanger"},
+      {field, "analysis.fieldDx"},
+      {trajectories, "analysis.trackedTrajectories"},
+      {snapshots, "output.patternTimes"},
+  };
+  double total = 0;
+  const char* driver = parts[0].second;
+  double largest = -1;
+  for (const auto& [bytes, name] : parts) {
+    total += bytes;
+    if (bytes > largest) largest = bytes, driver = name;
+  }
+  MemoryEstimate m;
+  m.bytes = std::isfinite(total) ? static_cast<int64_t>(std::min(total, 9.0e18)) : int64_t{9'000'000'000'000'000'000};
+  m.driver = driver;
+  return m;
 }
 
 int64_t EstimateParticleCount(const hxdem::v1::Case& c) {

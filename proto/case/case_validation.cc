@@ -3,6 +3,8 @@
 // All checks run on the case with defaults applied, and none stops early, so
 // one call lists every problem. Comparisons are written so that NaN fails
 // none of them; CheckFinite reports non-finite numbers once.
+#include <unistd.h>
+
 #include <cmath>
 #include <algorithm>
 #include <cstdio>
@@ -329,7 +331,20 @@ void CheckAnalysis(const Case& d, ViolationList* out) {
   }
 }
 
+int64_t HalfThePhysicalMemory() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || page <= 0) return int64_t{8} << 30;  // unknown: 8 GiB
+  return static_cast<int64_t>(pages) * page / 2;
+}
+
 void CheckLimits(const Case& d, const Limits& limits, ViolationList* out) {
+  const int64_t memory_limit = limits.max_job_memory > 0 ? limits.max_job_memory : HalfThePhysicalMemory();
+  const MemoryEstimate memory = EstimatePeakMemory(d);
+  if (memory.bytes > memory_limit) {
+    out->Add(memory.driver, "the run would need about " + Count(memory.bytes >> 20) + " MiB at its peak, most of it for " +
+                                memory.driver + "; the limit is " + Count(memory_limit >> 20) +
+                                " MiB: coarsen or shorten what drives it, or raise hxdemd --max-job-memory");
+  }
   const int64_t particles = EstimateParticleCount(d);
   if (particles > limits.max_particles) {
     out->Add("exchanger", "would make about " + Count(particles) + " particles; the limit is " +

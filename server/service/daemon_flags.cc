@@ -36,6 +36,8 @@ Usage: hxdemd [flags]
   --store-sync full|normal  full (default): fsync every job-store commit, so an accepted
                        job survives a power cut; normal: faster submits, survives any
                        crash of hxdemd but may lose the last commits on a power cut
+  --max-job-memory MIB  refuse cases whose estimated peak memory is above MIB MiB
+                       (default: half of this machine's memory)
   --max-interruptions N  a job the server died under N times is FAILED instead of run
                        again (default 3; 0: no cap)
   --retain-days N      delete finished jobs (record and files) N days after they end
@@ -137,6 +139,8 @@ Result<DaemonFlags> ParseDaemonFlags(const std::vector<std::string>& args,
       if ((s = integer(1, kInt64Max, &n)).ok()) flags.max_particles = n;
     } else if (name == "--max-steps") {
       if ((s = integer(1, kInt64Max, &n)).ok()) flags.max_steps = n;
+    } else if (name == "--max-job-memory") {
+      if ((s = integer(1, int64_t{1} << 40, &n)).ok()) flags.max_job_memory_mib = n;
     } else if (name == "--max-interruptions") {
       if ((s = integer(0, 1000, &n)).ok()) flags.max_interruptions = static_cast<int>(n);
     } else if (name == "--retain-days") {

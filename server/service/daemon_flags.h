@@ -21,6 +21,7 @@ struct DaemonFlags {
   int64_t max_queued = 1000;               // QUEUED jobs accepted at most
   int64_t max_particles = 200000;          // largest estimated particle count of a case
   int64_t max_steps = 50'000'000;          // largest estimated step count of a case
+  int64_t max_job_memory_mib = 0;          // largest estimated peak memory [MiB]; 0: half the machine's
   // true: every commit is fsynced (SQLite synchronous=FULL; survives power
   // loss); false (--store-sync normal): WAL synchronous=NORMAL, which survives
   // any process crash but may lose the last commits on power loss.

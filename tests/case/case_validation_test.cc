@@ -341,5 +341,30 @@ TEST(ValidateCase, ListsAndTrackedTrajectoriesAreBounded) {
   EXPECT_VIOLATION(Validate(t), "analysis.trackedTrajectories", "2,000,000,000 recorded paths; at most 1,000");
 }
 
+// Issue 9: fieldDx = fieldDz = 2e-5 m on cases/quick.json passed validation
+// and then took 24 GB before the OOM killer ended it. The peak-memory
+// estimate refuses it, naming the field that drives it.
+TEST(ValidateCase, APeakMemoryAboveTheLimitIsRefusedNamingItsDriver) {
+  hxdem::v1::Case quick;
+  std::vector<Violation> errors;
+  ASSERT_TRUE(LoadCaseFile(std::string(HXDEM_SOURCE_DIR) + "/cases/quick.json", &quick, &errors))
+      << FormatViolations(errors);
+  Limits limits;
+  limits.max_job_memory = int64_t{8} << 30;  // 8 GiB, whatever this machine has
+  EXPECT_TRUE(ValidateCase(quick, limits).empty()) << FormatViolations(ValidateCase(quick, limits));
+  EXPECT_LT(EstimatePeakMemory(quick).bytes, int64_t{100} << 20);
+
+  quick.mutable_analysis()->set_field_dx(2e-5);
+  quick.mutable_analysis()->set_field_dz(2e-5);
+  const MemoryEstimate m = EstimatePeakMemory(quick);
+  EXPECT_EQ(m.driver, "analysis.fieldDx");
+  EXPECT_GT(m.bytes, int64_t{16} << 30);  // ~1e9 cells x 4 x 8 B
+  const auto vs = ValidateCase(quick, limits);
+  EXPECT_VIOLATION(vs, "analysis.fieldDx", "MiB at its peak, most of it for analysis.fieldDx; the limit is 8,192 MiB");
+
+  limits.max_job_memory = 1 << 20;  // 1 MiB: even the particles are too many
+  EXPECT_VIOLATION(ValidateCase(SmallCase(), limits), "exchanger", "the limit is 1 MiB");
+}
+
 }  // namespace
 }  // namespace hxdem::casefile

@@ -30,7 +30,20 @@ struct Violation {
 struct Limits {
   int64_t max_particles = bed::kDefaultMaxParticles;
   int64_t max_steps = 50'000'000;
+  // Largest estimated peak memory of a run [bytes] (EstimatePeakMemory);
+  // 0: half of this machine's physical memory.
+  int64_t max_job_memory = 0;
 };
+
+// A case's estimated peak memory [bytes] and the case field that drives it:
+// particles with their neighbour lists, the field grid (four accumulators
+// per cell), tracked trajectories and tracer-layer snapshots over the
+// expected discharge. An estimate for refusing absurd cases, not a budget.
+struct MemoryEstimate {
+  int64_t bytes = 0;
+  std::string driver;  // e.g. "analysis.fieldDx/fieldDz"
+};
+MemoryEstimate EstimatePeakMemory(const hxdem::v1::Case& c);
 
 // Parses a case from JSON. Unknown fields are errors (a misspelt field must
 // not silently take its default). On failure returns false and appends to
