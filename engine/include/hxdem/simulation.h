@@ -4,17 +4,22 @@
 // One step, in named stages (see Simulation::Step):
 //   1. IntegrateFirstHalf   v += a dt/2, w += alpha dt/2, x += v dt; walls move
 //   2. UpdateNeighbours     rebuild the Verlet list if any particle moved more
-//                           than skin/2 since the last build (history carried over)
-//   3. PairForces           Hertz-Mindlin (+ rolling) per listed pair, into a
-//                           per-pair buffer (each pair written by one thread)
-//   4. GatherAndWallForces  per particle: sum its pair buffers in list order,
+//                           than skin/2 since the last build (history carried
+//                           over): RebuildDue, Rebuild
+//   3. PairForces           Hertz-Mindlin (+ rolling) per listed pair (the
+//                           touching ones 8 or 4 at a time where the CPU has
+//                           AVX-512 or AVX2); the owner's side summed per
+//                           particle, the partner's side into its slot
+//   4. GatherAndWallForces  per particle: its sums and slots in list order,
 //                           then its particle-wall contacts. Fixed order, no
 //                           atomics: results are bitwise identical for any
-//                           thread count
+//                           thread count (and either kernel)
 //   5. second half kick     v += a dt/2, w += alpha dt/2, fused into stage 4's
 //                           loop (it needs only the particle's own force), as
-//                           the displacement check of stage 2 is fused into 1:
-//                           fewer passes over memory and fewer barriers
+//                           is the next step's stage 1 for the same particle
+// Two synchronisation points a step (after 4+1, after 3), one parallel region
+// a Step() call; threads take blocks of particles and sleep when they wait
+// (engine/src/work_team.h), so a core taken by another program costs little.
 //
 // Thread safety: a Simulation is used by one thread at a time; it uses OpenMP
 // internally.
