@@ -25,13 +25,11 @@ if(HXDEM_NATIVE)
   # scalar path must round alike (src/pair_kernel.h).
   target_compile_options(hxdem_engine PRIVATE -march=native -ffp-contract=off)
 endif()
-# The vectorised pair kernel (src/pair_kernel.h): one file per instruction set,
-# chosen at run time, so a generic build still uses AVX-512 or AVX2 where the
-# CPU has it. GCC's vector extensions; other compilers use the scalar path.
+# The vectorised pair kernel (src/pair_kernel.h): its own file built for AVX2,
+# chosen at run time, so a generic build still uses AVX2 where the CPU has it. GCC's vector extensions; other compilers use the scalar path.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  target_sources(hxdem_engine PRIVATE src/pair_kernel_avx2.cc src/pair_kernel_avx512.cc)
+  target_sources(hxdem_engine PRIVATE src/pair_kernel_avx2.cc)
   set_source_files_properties(src/pair_kernel_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
-  set_source_files_properties(src/pair_kernel_avx512.cc PROPERTIES COMPILE_OPTIONS "-mavx512f;-ffp-contract=off")
   target_compile_definitions(hxdem_engine PRIVATE HXDEM_PAIR_KERNEL_X86)
 endif()
 set_target_properties(hxdem_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)

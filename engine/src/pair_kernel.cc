@@ -5,7 +5,7 @@
 namespace hxdem::internal {
 
 namespace {
-constexpr int64_t kMaxWidth = 8;  // padding: a whole vector beyond the last pair
+constexpr int64_t kMaxWidth = 4;  // padding: a whole vector beyond the last pair
 }  // namespace
 
 void PairBatch::Reserve(int64_t n) {
@@ -45,10 +45,6 @@ void PairKernel(PairBatch& batch, bool clipped, double dt, int width) {
   PairBatchView view = batch.View();
   view.size = static_cast<long>(padded);
 #if defined(HXDEM_PAIR_KERNEL_X86)
-  if (width == 8) {
-    PairKernelAvx512(view, clipped, dt);
-    return;
-  }
   if (width == 4) {
     PairKernelAvx2(view, clipped, dt);
     return;
@@ -60,7 +56,6 @@ void PairKernel(PairBatch& batch, bool clipped, double dt, int width) {
 
 int PairKernelWidth() {
 #if defined(HXDEM_PAIR_KERNEL_X86)
-  if (__builtin_cpu_supports("avx512f")) return 8;
   if (__builtin_cpu_supports("avx2")) return 4;
 #endif
   return 0;

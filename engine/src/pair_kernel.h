@@ -2,7 +2,7 @@
 //
 // The pair loop (simulation.cc, PairForces) collects a block's touching pairs
 // into a structure-of-arrays batch (PairBatch), this kernel computes their
-// forces W pairs at a time (AVX-512: 8, AVX2: 4 lanes; chosen at run time),
+// forces 4 pairs at a time (AVX2, where the CPU has it; chosen at run time),
 // and the loop writes the results back. It computes exactly what the scalar
 // path (contact_hertz_mindlin.h, HertzMindlin, and the pair loop around it)
 // computes: the same IEEE operations in the same order on each lane, no fused
@@ -15,10 +15,16 @@
 // none. EPSD (per-pair history) and cdt (a per-pair torque) run on the scalar
 // path.
 //
-// The vector code lives in its own translation units (pair_kernel_avx2.cc,
-// pair_kernel_avx512.cc), compiled with those instruction sets only, and
-// uses no inline functions shared with the rest of the engine, so no
-// AVX code can leak into code that runs on a CPU without it.
+// The vector code lives in its own translation unit (pair_kernel_avx2.cc),
+// compiled with that instruction set only, and uses no inline functions
+// shared with the rest of the engine, so no AVX code can leak into code that
+// runs on a CPU without it. The body (pair_kernel_body.h) is written for any
+// lane count; an 8-lane AVX-512 build of it was measured slower than this one
+// and than the scalar path on the benchmark bed (Xeon, Sapphire Rapids class,
+// 1,000 steps of the 12,000-sphere bed, CPU time: 3.4-3.6 s against 2.7-3.3 s
+// for AVX2 and 2.9-3.4 s scalar, interleaved): the pair loop is bound by
+// memory, not arithmetic, and short 512-bit bursts between scalar code cost
+// more than they save.
 #pragma once
 
 #include <cstdint>
@@ -56,11 +62,11 @@ struct PairBatch {
 
 // Computes pairs [0, batch.size) of the batch; the padding lanes beyond it
 // are computed from copies of pair 0 and ignored. `clipped`: F_n >= 0
-// (RestitutionMode::kClipped). `width` is 8 or 4 (PairKernelWidth()).
+// (RestitutionMode::kClipped). `width` is PairKernelWidth() (4).
 void PairKernel(PairBatch& batch, bool clipped, double dt, int width);
 
-// The widest kernel this CPU runs: 8 (AVX-512F), 4 (AVX2), or 0 (none: use
-// the scalar path).
+// The lanes of the kernel this CPU runs: 4 (AVX2), or 0 (none: use the
+// scalar path).
 int PairKernelWidth();
 
 }  // namespace hxdem::internal

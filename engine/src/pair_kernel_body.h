@@ -1,6 +1,5 @@
 // The vector kernel's body (see pair_kernel.h). Included by
-// pair_kernel_avx2.cc and pair_kernel_avx512.cc inside an anonymous
-// namespace, after they define the lane count kW, the vector types V
+// pair_kernel_avx2.cc inside an anonymous namespace, after they define the lane count kW, the vector types V
 // (kW doubles) and VL (kW int64) and V Sqrt(V) (IEEE square root).
 //
 // Each line mirrors the scalar code it replaces (the pair loop in

@@ -1,6 +1,6 @@
-// The pair batch as plain pointers, for the vector translation units
-// (pair_kernel_avx2.cc, pair_kernel_avx512.cc), which include nothing but
-// this and the intrinsics: see pair_kernel.h.
+// The pair batch as plain pointers, for the vector translation unit
+// (pair_kernel_avx2.cc), which includes nothing but this and the
+// intrinsics: see pair_kernel.h.
 #pragma once
 
 namespace hxdem::internal {
@@ -16,8 +16,7 @@ struct PairBatchView {
   long size;  // pairs, padded to a multiple of the vector width
 };
 
-// The vector kernels, one per instruction set. REQUIRES: the CPU supports it.
-void PairKernelAvx512(const PairBatchView& b, bool clipped, double dt);
+// The vector kernel. REQUIRES: the CPU has AVX2.
 void PairKernelAvx2(const PairBatchView& b, bool clipped, double dt);
 
 }  // namespace hxdem::internal

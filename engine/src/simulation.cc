@@ -456,10 +456,30 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
   ParticleStore& p = particles_;
   const bool ctorque = SphereSpinTorque(options_.contact.rolling_model);
   internal::PairBatch& b = m.per_thread[thread].batch;
-  b.Reserve(m.pairs.start[end] - m.pairs.start[begin]);
+  // Batches of kPairBatch pairs: the batch's ~37 arrays then stay in the L1
+  // cache (37 x 8 B x 64 = 19 KB) between gathering, computing and scattering.
+  constexpr int64_t kPairBatch = 64;
+  b.Reserve(kPairBatch);
+  int64_t c = 0;
+  const bool clipped = options_.contact.restitution_mode == RestitutionMode::kClipped;
+  auto flush = [&] {
+    b.size = c;
+    internal::PairKernel(b, clipped, dt_, m.kernel_width);
+    for (int64_t q = 0; q < c; ++q) {
+      const int32_t k = b.pair[q];
+      m.pair_xi[k] = Vec3(b.xix[q], b.xiy[q], b.xiz[q]);
+      const Vec3 f(b.fx[q], b.fy[q], b.fz[q]);
+      internal::PairSide& o = m.owner_sum[b.owner[q]];  // in pair order within each owner
+      o.force += f;
+      o.torque += Vec3(b.tix[q], b.tiy[q], b.tiz[q]);
+      if (ctorque) o.roll += b.roll_i[q];
+      m.pair_partner[m.pairs.rev_pos[k]] = {f, Vec3(b.tjx[q], b.tjy[q], b.tjz[q]),
+                                            ctorque ? b.roll_j[q] : 0.0};
+    }
+    c = 0;
+  };
   // Gather: the touching pairs' inputs, structure of arrays; the others get
   // zero results and history, as on the scalar path.
-  int64_t c = 0;
   for (int64_t i = begin; i < end; ++i) {
     const Vec3 xi = p.x[i];
     const double ri = p.radius[i];
@@ -493,22 +513,10 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
       b.xix[c] = m.pair_xi[k][0], b.xiy[c] = m.pair_xi[k][1], b.xiz[c] = m.pair_xi[k][2];
       b.pair[c] = k;
       b.owner[c] = static_cast<int32_t>(i);
-      ++c;
+      if (++c == kPairBatch) flush();
     }
   }
-  b.size = c;
-  internal::PairKernel(b, options_.contact.restitution_mode == RestitutionMode::kClipped, dt_, m.kernel_width);
-  // Scatter the results.
-  for (int64_t q = 0; q < c; ++q) {
-    const int32_t k = b.pair[q];
-    m.pair_xi[k] = Vec3(b.xix[q], b.xiy[q], b.xiz[q]);
-    const Vec3 f(b.fx[q], b.fy[q], b.fz[q]);
-    internal::PairSide& o = m.owner_sum[b.owner[q]];  // in pair order within each owner
-    o.force += f;
-    o.torque += Vec3(b.tix[q], b.tiy[q], b.tiz[q]);
-    if (ctorque) o.roll += b.roll_i[q];
-    m.pair_partner[m.pairs.rev_pos[k]] = {f, Vec3(b.tjx[q], b.tjy[q], b.tjz[q]), ctorque ? b.roll_j[q] : 0.0};
-  }
+  flush();
 }
 
 void Simulation::PairForces(int64_t begin, int64_t end, int thread) {

@@ -7,8 +7,8 @@
 //                           than skin/2 since the last build (history carried
 //                           over): RebuildDue, Rebuild
 //   3. PairForces           Hertz-Mindlin (+ rolling) per listed pair (the
-//                           touching ones 8 or 4 at a time where the CPU has
-//                           AVX-512 or AVX2); the owner's side summed per
+//                           touching ones 4 at a time where the CPU has
+//                           AVX2); the owner's side summed per
 //                           particle, the partner's side into its slot
 //   4. GatherAndWallForces  per particle: its sums and slots in list order,
 //                           then its particle-wall contacts. Fixed order, no
@@ -52,7 +52,7 @@ struct SimulationOptions {
   // and barriers cost more than they save on small systems, and far more
   // when the machine is oversubscribed. Results do not depend on it.
   int min_particles_per_thread = 1000;
-  // Use the scalar pair kernel even where the vectorised one (AVX-512/AVX2,
+  // Use the scalar pair kernel even where the vectorised one (AVX2,
   // engine/src/pair_kernel.h) would run. Results are bitwise the same either
   // way; this exists to check that (determinism_test).
   bool scalar_pair_kernel = false;
