@@ -36,7 +36,7 @@ Status ParseSizes(std::string_view text, std::vector<int64_t>* out) {
   while (!text.empty()) {
     const size_t comma = text.find(',');
     int64_t n = 0;
-    if (Status s = ParseInt("--sizes", text.substr(0, comma), 100, &n); !s.ok()) return s;
+    if (Status s = ParseInt("--sizes", text.substr(0, comma), 1, &n); !s.ok()) return s;
     out->push_back(n);
     if (comma == std::string_view::npos) break;
     text.remove_prefix(comma + 1);
@@ -66,6 +66,9 @@ std::string BenchUsage() {
          "  --bed FILE        time the bed in FILE instead (lines 'id x y z radius', SI; the\n"
          "                    12,000-sphere slab of bench/vs_liggghts.sh): --steps steps on\n"
          "                    exactly --threads threads, --repeats times from the bed as read\n"
+         "  --bed-copies list with --bed: also time beds of that many copies of it side by side\n"
+         "                    along the periodic depth (e.g. 1,2,8,26), on --threads threads,\n"
+         "                    with each one's cost per particle-step relative to one copy\n"
          "  --scalar-kernel   use the scalar pair kernel (the vectorised one gives bitwise the\n"
          "                    same results; this measures what it gains)\n"
          "  --quick           smoke run: 3000 particles, tile 1500, sizes 1500,6000, 200 steps,\n"
@@ -124,6 +127,11 @@ Result<BenchFlags> ParseBenchFlags(int argc, const char* const* argv) {
       s = ParsePositive(a, v, "an energy in J", &f.rest_ke);
     } else if (a == "--dt") {
       s = ParsePositive(a, v, "a time step in seconds", &f.dt);
+    } else if (a == "--bed-copies") {
+      s = ParseSizes(v, &f.bed_copies);
+      for (int64_t c : f.bed_copies) {
+        if (c < 1 || c > 1000) s = Status::InvalidArgument("--bed-copies: each count must lie in [1, 1000]");
+      }
     } else if (a == "--bed") {
       f.bed = std::string(v);
       if (f.bed.empty()) s = Status::InvalidArgument("--bed: expected a file name");

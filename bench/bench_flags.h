@@ -23,13 +23,14 @@ struct BenchFlags {
   double dt = 2e-5;                // timing time step [s]
   std::string bed;                 // --bed: time this bed file instead
   bool scalar_kernel = false;      // SimulationOptions::scalar_pair_kernel
+  std::vector<int64_t> bed_copies; // --bed-copies: scaling with copies of the --bed bed
   bool quick = false;
   bool help = false;
 };
 
 // Parses --steps N, --sizes a,b,c, --tile N, --threads N, --repeats N,
 // --base N, --settle-max S, --rest-speed V, --rest-ke J, --dt S, --bed FILE,
-// --scalar-kernel, --quick, --help. --quick replaces the defaults by a small smoke run (under
+// --scalar-kernel, --bed-copies a,b,c, --quick, --help. --quick replaces the defaults by a small smoke run (under
 // a minute); explicit flags still apply after it.
 Result<BenchFlags> ParseBenchFlags(int argc, const char* const* argv);
 

@@ -144,12 +144,44 @@ int RunBed(const BenchFlags& flags) {
   const double ps = static_cast<double>(spec.particles) * static_cast<double>(flags.steps);
   const double median = Median(runs);
   const SimulationStats st = sim.stats();
+  const double base_ns = 1e9 * median / ps;
   std::printf("bed: file=%s particles=%lld threads=%d steps=%lld dt=%.3g repeats=%d seconds=%.4f "
               "particle_steps_per_s=%.6g builds=%lld contacts_per_particle=%.3f max_speed=%.3g\n",
               flags.bed.c_str(), static_cast<long long>(spec.particles), sim.threads(),
               static_cast<long long>(flags.steps), sim.dt(), flags.repeats, median, ps / median,
               static_cast<long long>(builds),
               2.0 * static_cast<double>(st.active_contacts) / static_cast<double>(spec.particles), sim.MaxSpeed());
+  std::fflush(stdout);
+  // Scaling: copies of the bed along the periodic depth (same contacts per
+  // sphere), each timed like the bed.
+  for (int64_t copies : flags.bed_copies) {
+    SlabSpec tiled;
+    Result<SimulationState> big = TileAlongDepth(spec, state.value(), static_cast<int>(copies), &tiled);
+    if (!big.ok()) {
+      std::fprintf(stderr, "hxdem-bench: tiling: %s\n", big.status().message().c_str());
+      return 1;
+    }
+    Result<std::unique_ptr<Simulation>> tsim = RestoredSlab(tiled, big.value(), flags.dt, threads);
+    if (!tsim.ok()) {
+      std::fprintf(stderr, "hxdem-bench: %s\n", tsim.status().message().c_str());
+      return 1;
+    }
+    std::vector<double> truns;
+    for (int r = 0; r < flags.repeats; ++r) {
+      if (Status s = tsim.value()->RestoreState(big.value()); !s.ok()) return 1;
+      const auto t0 = std::chrono::steady_clock::now();
+      tsim.value()->Step(flags.steps);
+      truns.push_back(Seconds(t0));
+    }
+    const double tps = static_cast<double>(tiled.particles) * static_cast<double>(flags.steps);
+    const double ns = 1e9 * Median(truns) / tps;
+    std::printf("bed-scaling: copies=%lld particles=%lld threads=%d ns_per_particle_step=%.2f ratio=%.3f "
+                "bytes_per_particle=%.0f\n",
+                static_cast<long long>(copies), static_cast<long long>(tiled.particles), tsim.value()->threads(),
+                ns, ns / base_ns,
+                static_cast<double>(tsim.value()->stats().bytes) / static_cast<double>(tiled.particles));
+    std::fflush(stdout);
+  }
   return 0;
 }
 
