@@ -60,13 +60,6 @@ class Reporter {
   double steps_left_ = -1.0;
 };
 
-Status Join(const std::vector<std::string>& errors) {
-  std::ostringstream o;
-  o << "invalid study configuration:";
-  for (const std::string& e : errors) o << "\n  " << e;
-  return Status::InvalidArgument(o.str());
-}
-
 void AddWalls(const StudyConfig& c, double wall_top, Simulation& sim) {
   const double inf = std::numeric_limits<double>::infinity();
   const double bottom = c.outlet_extension > 0 ? -c.outlet_extension : -inf;
@@ -378,7 +371,7 @@ StudyResult StudyRun::Summarise() {
 
 Result<StudyResult> RunStudy(const StudyConfig& c, const ProgressObserver& observer,
                              const std::atomic<bool>* stop) {
-  if (std::vector<std::string> errors = CheckStudyConfig(c); !errors.empty()) return Join(errors);
+  if (Status s = CheckStudyConfig(c); !s.ok()) return s;
   StudyRun run(c, observer, stop);
   if (Status s = run.Fill(); !s.ok()) return s;
   if (Status s = run.Settle(); !s.ok()) return s;

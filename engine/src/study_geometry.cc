@@ -1,5 +1,6 @@
-// Geometry of the heat-exchanger study: the checks on a StudyConfig and the
-// default flow regions and voidage areas of REPRODUCTION.md.
+// Geometry of the heat-exchanger study: the precondition guard on a
+// StudyConfig and the default flow regions and voidage areas of
+// REPRODUCTION.md.
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -59,7 +60,7 @@ int64_t FillCount(const StudyConfig& c) {
                         bed::TubeAreaBelow(c.tubes, c.fill_height), mean.value());
 }
 
-std::vector<std::string> CheckStudyConfig(const StudyConfig& c) {
+Status CheckStudyConfig(const StudyConfig& c) {
   std::vector<std::string> e;
   auto fmt = [](double v) {
     std::ostringstream o;
@@ -67,54 +68,36 @@ std::vector<std::string> CheckStudyConfig(const StudyConfig& c) {
     return o.str();
   };
   if (Status s = c.materials.Validate(); !s.ok()) e.push_back(s.message());
-  if (c.sizes.empty()) e.push_back("sizes: no particle size given; set a diameter");
+  for (int m : {c.particle_material, c.wall_material}) {
+    if (m < 0 || m >= c.materials.size()) {
+      e.push_back("material index " + std::to_string(m) + " is out of range");
+    }
+  }
   double frac = 0.0;
   for (size_t i = 0; i < c.sizes.size(); ++i) {
-    if (!(c.sizes[i].diameter > 0)) e.push_back("sizes[" + std::to_string(i) + "].diameter must be > 0 m");
-    if (!(c.sizes[i].number_fraction >= 0)) {
-      e.push_back("sizes[" + std::to_string(i) + "].number_fraction must be >= 0");
-    }
+    const std::string size = "sizes[" + std::to_string(i) + "]";
+    if (!(c.sizes[i].diameter > 0)) e.push_back(size + ".diameter must be > 0");
+    if (!(c.sizes[i].number_fraction >= 0)) e.push_back(size + ".number_fraction must be >= 0");
     frac += c.sizes[i].number_fraction;
   }
-  if (!c.sizes.empty() && std::abs(frac - 1.0) > 1e-6) {
-    e.push_back("sizes: number fractions sum to " + fmt(frac) + "; make them sum to 1");
-  }
+  if (!(frac > 0)) e.push_back("sizes: no size class with a positive number fraction");
   const double d = internal::MaxDiameter(c);
-  if (!(c.width > d)) e.push_back("width " + fmt(c.width) + " m must exceed the largest diameter " + fmt(d) + " m");
-  if (!(c.depth > d)) e.push_back("depth " + fmt(c.depth) + " m must exceed the largest diameter " + fmt(d) + " m");
-  if (!(c.height > 0)) e.push_back("height must be > 0 m");
-  if (!(c.fill_height > c.baffle_z0 + d)) {
-    e.push_back("fill_height " + fmt(c.fill_height) + " m leaves no room for one particle above the baffle at z = " +
-                fmt(c.baffle_z0) + " m");
-  }
-  if (!(c.time_scale >= 1.0)) e.push_back("time_scale K = " + fmt(c.time_scale) + " must be >= 1");
-  if (!(c.baffle_speed > 0)) e.push_back("baffle_speed must be > 0 m/s");
-  if (!(c.tracer_z1 > c.tracer_z0)) e.push_back("tracer band: tracer_z1 must exceed tracer_z0");
+  if (!(c.width > d)) e.push_back("width " + fmt(c.width) + " must exceed the largest diameter " + fmt(d));
+  if (!(c.depth > d)) e.push_back("depth " + fmt(c.depth) + " must exceed the largest diameter " + fmt(d));
+  if (!(c.height > 0)) e.push_back("height must be > 0");
+  if (!(c.fill_height > c.baffle_z0 + d)) e.push_back("fill_height must exceed baffle_z0 + one diameter");
+  if (!(c.time_scale > 0)) e.push_back("time_scale must be > 0");
+  if (!(c.baffle_speed > 0)) e.push_back("baffle_speed must be > 0");
+  if (!(c.field_dx > 0 && c.field_dz > 0)) e.push_back("field_dx and field_dz must be > 0");
   for (size_t i = 0; i < c.tubes.size(); ++i) {
-    const TubeSpec& t = c.tubes[i];
-    const std::string w = "tubes[" + std::to_string(i) + "]";
-    if (!(t.radius > 0)) e.push_back(w + ": radius must be > 0 m");
-    if (t.x - t.radius < 0) {
-      e.push_back(w + ": centre x=" + fmt(t.x) + " m with radius " + fmt(t.radius) +
-                  " m crosses the left wall at x=0");
-    }
-    if (t.x + t.radius > c.width) {
-      e.push_back(w + ": centre x=" + fmt(t.x) + " m with radius " + fmt(t.radius) +
-                  " m crosses the right wall at x=" + fmt(c.width) + " m");
-    }
-    if (t.z - t.radius < c.baffle_z0) e.push_back(w + ": reaches below the baffle; move it up");
-    for (size_t j = 0; j < i; ++j) {
-      const TubeSpec& u = c.tubes[j];
-      if (std::hypot(t.x - u.x, t.z - u.z) < t.radius + u.radius) {
-        e.push_back(w + ": overlaps tubes[" + std::to_string(j) + "]; move them apart");
-      }
-    }
+    if (!(c.tubes[i].radius > 0)) e.push_back("tubes[" + std::to_string(i) + "].radius must be > 0");
   }
-  if (c.periodic_depth && !(c.depth >= 2.0 * 1.1 * d)) {
-    e.push_back("depth " + fmt(c.depth) + " m is periodic and must be at least 2.2 x the largest diameter (" +
-                fmt(2.2 * d) + " m)");
-  }
-  return e;
+  if (e.empty()) return Status::Ok();
+  std::ostringstream o;
+  o << "StudyConfig breaks a precondition of RunStudy (a bug in its caller: the case library's "
+       "ValidateCase refuses such cases with field paths and fixes):";
+  for (const std::string& line : e) o << "\n  " << line;
+  return Status::InvalidArgument(o.str());
 }
 
 std::vector<NamedArea> DefaultRegions(const StudyConfig& c, double bl, double far) {

@@ -8,16 +8,6 @@
 #include "study_from_case.h"
 
 namespace hxdem::server {
-namespace {
-
-std::string Join(const std::vector<std::string>& lines) {
-  std::string out;
-  for (const std::string& l : lines) out += "\n  " + l;
-  return out;
-}
-
-}  // namespace
-
 Result<JobOutputs> RunJob(const hxdem::v1::Case& c, const std::string& out_dir,
                           const ProgressObserver& observer, const std::atomic<bool>* stop) {
   return RunJob(c, out_dir, RunJobOptions{}, observer, stop);
@@ -29,15 +19,6 @@ Result<JobOutputs> RunJob(const hxdem::v1::Case& c, const std::string& out_dir,
   StudyConfig config = StudyConfigFromCase(c);
   if (options.threads >= 0) config.threads = options.threads;
   if (options.max_particles > 0) config.max_particles = options.max_particles;
-  // The case validator and the engine check different things; a case that
-  // passes one and fails the other is a bug somewhere, but the user still
-  // deserves the engine's reasons rather than a failed run later.
-  const std::vector<std::string> problems = CheckStudyConfig(config);
-  if (!problems.empty()) {
-    return Status::InvalidArgument("the case gives an invalid study configuration:" +
-                                   Join(problems));
-  }
-
   // Remembers the last progress so the writing phase can repeat its counts.
   Progress last;
   const ProgressObserver relay = [&](const Progress& p) {

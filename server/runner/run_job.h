@@ -27,8 +27,9 @@ struct RunJobOptions {
 // DIR/summary.json, creating DIR if needed. Progress phase kWriting is
 // reported while writing and kDone once the files are in place.
 // REQUIRES: `c` passed casefile::ValidateCase.
-// Errors: kInvalidArgument if the converted configuration fails
-// CheckStudyConfig (every problem listed), kCancelled when `stop` became true
+// Errors: kInvalidArgument if the converted configuration breaks a
+// precondition of the engine (CheckStudyConfig; a bug, as the case passed
+// ValidateCase), kCancelled when `stop` became true
 // during the study, the engine's status if the study failed, kInternal if a
 // file cannot be written (message names the path).
 // Thread safety: may run on several threads at once for different out_dirs

@@ -13,7 +13,7 @@ namespace hxdem::server {
 //
 // REQUIRES: hxdem::casefile::ValidateCase(c, limits) returned no violation.
 // An invalid case gives an unspecified (but memory-safe) config; the engine's
-// CheckStudyConfig is the second line of defence.
+// precondition guard (CheckStudyConfig, in RunStudy) refuses what it cannot run.
 //
 // Defaults are those of hxdem::casefile::WithDefaults (documented in
 // proto/hxdem/v1/case.proto). The tube grid, staggered rows included, becomes

@@ -23,12 +23,6 @@ hxdem::v1::Case Load(const std::string& name) {
   return c;
 }
 
-std::string Lines(const std::vector<std::string>& lines) {
-  std::string text;
-  for (const auto& l : lines) text += l + "\n";
-  return text;
-}
-
 const NamedArea* Find(const std::vector<NamedArea>& areas, const std::string& name) {
   auto it = std::find_if(areas.begin(), areas.end(), [&](const NamedArea& a) { return a.name == name; });
   return it == areas.end() ? nullptr : &*it;
@@ -77,8 +71,8 @@ TEST(StudyConfigFromCase, PaperCase) {
   EXPECT_NEAR(mfrc->rects[0].x1, 1.895, 1e-9);
   EXPECT_FALSE(s.voidage_areas.empty());
 
-  const auto problems = CheckStudyConfig(s);
-  EXPECT_TRUE(problems.empty()) << Lines(problems);
+  const Status guard = CheckStudyConfig(s);
+  EXPECT_TRUE(guard.ok()) << guard.message();
 }
 
 TEST(StudyConfigFromCase, QuickCaseIsAcceptedByTheEngine) {
@@ -88,8 +82,8 @@ TEST(StudyConfigFromCase, QuickCaseIsAcceptedByTheEngine) {
   // K as the case file states it (cases/quick.json is tuned by hand).
   EXPECT_GT(quick.time_scale(), 1.0);
   EXPECT_DOUBLE_EQ(s.time_scale, quick.time_scale());
-  const auto problems = CheckStudyConfig(s);
-  EXPECT_TRUE(problems.empty()) << Lines(problems);
+  const Status guard = CheckStudyConfig(s);
+  EXPECT_TRUE(guard.ok()) << guard.message();
 }
 
 TEST(StudyConfigFromCase, StaggeredGridShiftsOddRows) {

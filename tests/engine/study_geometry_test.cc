@@ -1,6 +1,6 @@
 // The study's geometry helpers (study_geometry.cc): the default flow regions
 // and voidage areas of REPRODUCTION.md on the paper's reference geometry, and
-// CheckStudyConfig's report of bad configurations.
+// CheckStudyConfig, the engine's precondition guard.
 //
 // Paper geometry (REPRODUCTION.md, SI units): width 3.0 m, height 0.81 m,
 // tube columns at x = 1.005 and 1.995 m, rows at z = 0.135, 0.405, 0.675 m,
@@ -203,86 +203,46 @@ TEST(DefaultVoidageAreasTest, NoTubesGivesOnlyTheMajorFlowArea) {
 // ---------------------------------------------------------------------------
 // CheckStudyConfig
 
-// True if some message contains every one of `parts`.
-bool Reports(const std::vector<std::string>& errors, const std::vector<std::string>& parts) {
-  for (const std::string& e : errors) {
-    bool all = true;
-    for (const std::string& p : parts) all &= e.find(p) != std::string::npos;
-    if (all) return true;
-  }
-  return false;
+// CheckStudyConfig is RunStudy's precondition guard, not a validator: the
+// user's rules (K >= 1, fractions summing to 1, tubes inside the walls, the
+// periodic depth) are the case library's (tests/case/case_validation_test.cc).
+
+TEST(CheckStudyConfigTest, PaperGeometryMeetsThePreconditions) {
+  const Status s = CheckStudyConfig(PaperGeometry());
+  EXPECT_TRUE(s.ok()) << s.message();
 }
 
-std::string Joined(const std::vector<std::string>& errors) {
-  std::string s;
-  for (const std::string& e : errors) s += "\n  " + e;
-  return s;
-}
-
-TEST(CheckStudyConfigTest, PaperGeometryIsValid) {
-  EXPECT_TRUE(CheckStudyConfig(PaperGeometry()).empty()) << Joined(CheckStudyConfig(PaperGeometry()));
-}
-
-TEST(CheckStudyConfigTest, OverlappingTubesAreReported) {
+TEST(CheckStudyConfigTest, UserRulesAreLeftToTheCaseLibrary) {
   StudyConfig c = PaperGeometry();
-  c.tubes.push_back({1.05, 0.135, 0.06});  // 45 mm from tubes[0], radii sum 120 mm
-  const std::vector<std::string> e = CheckStudyConfig(c);
-  ASSERT_EQ(e.size(), 1u) << Joined(e);
-  EXPECT_TRUE(Reports(e, {"tubes[6]", "overlaps tubes[0]", "move"})) << Joined(e);
+  c.time_scale = 0.5;                                        // K < 1
+  c.sizes = {SizeClass{0.04, 0.5}, SizeClass{0.03, 0.3}};  // fractions sum to 0.8
+  c.tubes.push_back({0.03, 0.5, 0.06});                      // crosses the left wall
+  const Status s = CheckStudyConfig(c);
+  EXPECT_TRUE(s.ok()) << s.message();
 }
 
-TEST(CheckStudyConfigTest, TubeCrossingAWallIsReported) {
-  StudyConfig c = PaperGeometry();
-  c.tubes.push_back({0.03, 0.5, 0.06});
-  c.tubes.push_back({2.98, 0.5, 0.06});
-  const std::vector<std::string> e = CheckStudyConfig(c);
-  EXPECT_EQ(e.size(), 2u) << Joined(e);
-  EXPECT_TRUE(Reports(e, {"tubes[6]", "left wall"})) << Joined(e);
-  EXPECT_TRUE(Reports(e, {"tubes[7]", "right wall", "x=3"})) << Joined(e);
-}
-
-TEST(CheckStudyConfigTest, TimeScaleBelowOneIsReported) {
-  StudyConfig c = PaperGeometry();
-  c.time_scale = 0.5;
-  const std::vector<std::string> e = CheckStudyConfig(c);
-  ASSERT_EQ(e.size(), 1u) << Joined(e);
-  EXPECT_TRUE(Reports(e, {"time_scale", "0.5", ">= 1"})) << Joined(e);
-  c.time_scale = 1.0;
-  EXPECT_TRUE(CheckStudyConfig(c).empty()) << "K = 1 is the unscaled run";
-}
-
-TEST(CheckStudyConfigTest, SizeFractionsNotSummingToOneAreReported) {
-  StudyConfig c = PaperGeometry();
-  c.sizes = {SizeClass{0.04, 0.5}, SizeClass{0.03, 0.3}};
-  const std::vector<std::string> e = CheckStudyConfig(c);
-  ASSERT_EQ(e.size(), 1u) << Joined(e);
-  EXPECT_TRUE(Reports(e, {"number fractions", "0.8", "sum to 1"})) << Joined(e);
-}
-
-TEST(CheckStudyConfigTest, EveryProblemIsReportedAtOnce) {
-  StudyConfig c = PaperGeometry();
-  c.time_scale = 0.0;
-  c.sizes = {SizeClass{0.04, 0.7}};
-  c.tubes.push_back({1.005, 0.2, 0.06});  // 65 mm above tubes[0]: overlaps it only
-  c.tubes.push_back({-0.01, 0.5, 0.06});
-  c.tracer_z1 = c.tracer_z0;
-  c.depth = 0.05;  // periodic: must be >= 2.2 d = 0.088 m
-  const std::vector<std::string> e = CheckStudyConfig(c);
-  EXPECT_TRUE(Reports(e, {"time_scale"})) << Joined(e);
-  EXPECT_TRUE(Reports(e, {"sum to"})) << Joined(e);
-  EXPECT_TRUE(Reports(e, {"tubes[6]", "overlaps tubes[0]"})) << Joined(e);
-  EXPECT_TRUE(Reports(e, {"tubes[7]", "left wall"})) << Joined(e);
-  EXPECT_TRUE(Reports(e, {"tracer_z1"})) << Joined(e);
-  EXPECT_TRUE(Reports(e, {"depth", "periodic", "2.2"})) << Joined(e);
-  EXPECT_EQ(e.size(), 6u) << Joined(e);
-}
-
-TEST(CheckStudyConfigTest, BedNarrowerThanAParticleIsReported) {
+TEST(CheckStudyConfigTest, BrokenPreconditionsAreListedAtOnce) {
   StudyConfig c = PaperGeometry();
   c.tubes.clear();
-  c.width = 0.03;
-  const std::vector<std::string> e = CheckStudyConfig(c);
-  EXPECT_TRUE(Reports(e, {"width", "0.03", "largest diameter"})) << Joined(e);
+  c.width = 0.03;        // narrower than a particle
+  c.time_scale = 0.0;    // divides
+  c.field_dx = 0.0;      // divides
+  c.wall_material = 5;   // out of range
+  const Status s = CheckStudyConfig(c);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.code(), Status::Code::kInvalidArgument);
+  for (const char* part : {"precondition", "width 0.03", "largest diameter", "time_scale", "field_dx",
+                           "material index 5"}) {
+    EXPECT_NE(s.message().find(part), std::string::npos) << part << " in: " << s.message();
+  }
+}
+
+TEST(CheckStudyConfigTest, RunStudyRefusesABrokenConfigBeforeAnyWork) {
+  StudyConfig c = PaperGeometry();
+  c.sizes.clear();
+  Result<StudyResult> r = RunStudy(c, nullptr, nullptr);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("no size class"), std::string::npos) << r.status().message();
 }
 
 // ---------------------------------------------------------------------------

@@ -575,15 +575,18 @@ TEST(StudyErrorsTest, BedTooSmallForOneParticleIsInvalidArgument) {
   EXPECT_NE(r.status().message().find("width"), std::string::npos) << r.status().message();
 }
 
-TEST(StudyErrorsTest, InvalidConfigurationListsEveryProblem) {
+// RunStudy's guard (CheckStudyConfig) refuses what it cannot run, listing
+// every broken precondition, before any work; the user's rules (K >= 1,
+// tubes apart) are the case library's.
+TEST(StudyErrorsTest, BrokenPreconditionsAreListedBeforeAnyWork) {
   StudyConfig c = TinyExchanger();
-  c.time_scale = 0.5;
-  c.tubes.push_back({0.31, 0.12, 0.03});  // overlaps tubes[0]
+  c.time_scale = 0.0;
+  c.tubes.push_back({0.31, 0.12, 0.0});  // no radius
   const Result<StudyResult> r = RunStudy(c, {}, nullptr);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), Status::Code::kInvalidArgument);
   EXPECT_NE(r.status().message().find("time_scale"), std::string::npos) << r.status().message();
-  EXPECT_NE(r.status().message().find("overlaps tubes[0]"), std::string::npos) << r.status().message();
+  EXPECT_NE(r.status().message().find(".radius must be > 0"), std::string::npos) << r.status().message();
 }
 
 // ---------------------------------------------------------------------------

@@ -67,7 +67,7 @@ struct StudyConfig {
   double depth = 0.20;
   bool periodic_depth = true;  // if false, flat walls at y = 0 and y = depth
   double fill_height = 1.81;   // bed filled up to this z (storage above the inlet)
-  double wall_top = 0.0;       // side walls reach this z; 0: 1.1 x fill_height
+  double wall_top = 0.0;       // side walls reach at least this z, and 2 d above the fill lattice
   double outlet_extension = 0.0;  // side walls continue this far below z = 0; 0: without end
   std::vector<TubeSpec> tubes;
 
@@ -256,9 +256,15 @@ struct StudyResult {
   FinalParticles final_state;
 };
 
-// Checks the configuration (geometry, materials, numerics) and returns every
-// problem found, each naming the field and a fix. Empty: valid.
-std::vector<std::string> CheckStudyConfig(const StudyConfig& c);
+// The REQUIRES guard of RunStudy (which calls it, once): the preconditions
+// the engine relies on (materials and their indices, positive sizes, a bed
+// wider and deeper than a particle, positive height, speed, K and grid
+// steps, tubes with a radius). Not a validator: whether a case makes sense
+// (K >= 1, fractions summing to 1, tubes inside the walls, the periodic
+// depth, dt against the Rayleigh time, limits) is the case library's to tell
+// the user, with field paths (casefile::ValidateCase). A failure here is a
+// caller's bug; kInvalidArgument lists every broken precondition.
+Status CheckStudyConfig(const StudyConfig& c);
 
 // Particles the fill makes (exactly: the fill places this many):
 // bed::FillCount of the bed from the baffle to fill_height, less the tubes
