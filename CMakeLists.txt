@@ -34,14 +34,18 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)
 find_package(Threads REQUIRED)
 
-# Dependencies point inward: engine <- server (and local runner); proto <- server, client.
+# Dependencies point inward: common <- engine <- runner <- server and tools;
+# common <- proto (+ case library) <- runner, server, client.
 # python/ (the Python package and its generated stubs) comes before client/,
 # which runs it for `hxdem report`.
-foreach(dir common engine proto python server client bench fuzz)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+add_subdirectory(common)
+add_subdirectory(engine)
+add_subdirectory(proto)
+add_subdirectory(python)
+add_subdirectory(server)
+add_subdirectory(client)
+add_subdirectory(bench)
+add_subdirectory(fuzz)
 
 if(HXDEM_BUILD_TESTS)
   enable_testing()

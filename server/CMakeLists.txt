@@ -1,12 +1,7 @@
 # server/: the job store, the runner (shared with hxdem-run), the gRPC service
-# library and the hxdemd daemon. Each part is added only when its
-# dependencies are part of this build, so the tree configures while
-# components are unfinished.
-foreach(sub store runner)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
-    add_subdirectory(${sub})
-  endif()
-endforeach()
+# library and the hxdemd daemon.
+add_subdirectory(store)
+add_subdirectory(runner)
 
 # Imported targets are directory-scoped: find them again here.
 find_package(Protobuf REQUIRED)

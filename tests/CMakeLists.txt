@@ -1,9 +1,9 @@
 include(GoogleTest)
-foreach(dir engine case server client python)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+add_subdirectory(engine)
+add_subdirectory(case)
+add_subdirectory(server)
+add_subdirectory(client)
+add_subdirectory(python)
 
 # The committed fuzz corpus (seeds and every crash found), replayed through
 # each fuzz target with the normal compiler (fuzz/CMakeLists.txt).

@@ -45,8 +45,7 @@ std::vector<double> AutomaticBins(const StudyConfig& c) {
 }  // namespace
 
 DischargeRecorder::DischargeRecorder(const StudyConfig& c, TracerLayer layer, const ParticleStore& p,
-                                     const std::vector<int32_t>& index_of, double t_ref_physical,
-                                     int threads)
+                                     const std::vector<int32_t>& index_of, double t_ref_physical, int threads)
     : c_(c),
       layer_(std::move(layer)),
       k_(c.time_scale),

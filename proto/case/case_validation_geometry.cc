@@ -67,7 +67,7 @@ void CheckExchanger(const Case& d, ViolationList* out) {
                  "fillHeight >= height (the reference case uses height + 1.0 m)");
   }
   if (ex.wall_top() < 0) {
-    out->Add("exchanger.wallTop", "the wall top must be >= 0 m (0: 1.1 x fillHeight), got " +
+    out->Add("exchanger.wallTop", "the wall top must be >= 0 m (0: automatic, 2 diameters above the fill), got " +
                                       Num(ex.wall_top()) + " m");
   } else if (ex.wall_top() > 0 && ex.wall_top() < ex.fill_height()) {
     out->Add("exchanger.wallTop", "the side walls end at z=" + Num(ex.wall_top()) +

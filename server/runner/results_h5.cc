@@ -127,7 +127,10 @@ void WriteTracers(H5Writer& w, const StudyResult& r, const StudyConfig& c) {
   w.Doubles(g + "/position/time", frames.times, kSecond);
   w.Doubles(g + "/position/value", {frames.frames(), frames.ids.size(), 3},
             frames.positions.data(), kMetre);
-  w.Attr(g + "/position/value", "missing", "NaN where the tracer had left the exchanger");
+  // The engine records every tracer in every snapshot, including those that
+  // have left (then z < 0; /particles/final tags them), so NaN marks only a
+  // tracer absent from a snapshot.
+  w.Attr(g + "/position/value", "missing", "NaN where a tracer is absent from a snapshot; tracers that have left are kept, at z < 0");
 }
 
 // Every particle at the snapshot times, for the flow-pattern figure and

@@ -31,8 +31,7 @@ v1::Progress ProgressToProto(const Progress& p) {
   return out;
 }
 
-v1::JobResults ResultsToProto(const StudyResult& r, const std::string& job_id,
-                              const std::string& case_hash) {
+v1::JobResults ResultsToProto(const StudyResult& r, const std::string& job_id, const std::string& case_hash) {
   v1::JobResults out;
   out.set_job_id(job_id);
 

@@ -44,7 +44,9 @@ constexpr double kR = 0.02;           // [m]
 // a cut sphere and the exact volume for a sphere fully inside. The first
 // version (plain 8-point Gauss-Legendre over the whole range) missed both:
 // 2.8e-8 inside, 5.4e-5 for a cut normal to x, from the (t* - t)^{3/2}
-// behaviour where a slice circle touches an edge. Regression tests below.
+// behaviour where a slice circle touches an edge. The engine now splits the
+// integral there and meets the contract; each check runs at the contract's
+// tolerance and, as a coarser regression guard, at the first version's.
 constexpr double kContractInsideRel = 1e-9;
 constexpr double kContractCutRel = 1e-6;
 constexpr double kCurrentInsideRel = 1e-7;
@@ -85,16 +87,16 @@ void ExpectCaps(double rel) {
 }
 
 TEST(SphereRectVolumeTest, SphereFullyInsideIsWholeSphere) { ExpectWholeSphere(kCurrentInsideRel); }
-// Engine bug (analysis.cc SphereRectVolume): 2.8e-8 low, not exact. Enable once fixed.
+// The contract: exact to rounding (the first version was 2.8e-8 low).
 TEST(SphereRectVolumeTest, SphereFullyInsideIsExactToRounding) { ExpectWholeSphere(kContractInsideRel); }
 
 TEST(SphereRectVolumeTest, CutThroughCentreIsHalf) { ExpectHalves(kCurrentInsideRel); }
-// Engine bug: the x-halves are 2.8e-8 low, as the whole sphere.
+// The contract (the first version's x-halves were 2.8e-8 low).
 TEST(SphereRectVolumeTest, CutThroughCentreIsHalfToRounding) { ExpectHalves(kContractInsideRel); }
 
 TEST(SphereRectVolumeTest, CutAtDistanceHIsSphericalCap) { ExpectCaps(kCurrentCutRel); }
-// Engine bug: cuts normal to x are up to 5.4e-5 off (h = 0.0199 m: 5.4e-5;
-// h = 0.01 m: 1.8e-5), above the promised 1e-6.
+// The contract, 1e-6 (the first version's cuts normal to x were up to 5.4e-5
+// off: h = 0.0199 m: 5.4e-5; h = 0.01 m: 1.8e-5).
 TEST(SphereRectVolumeTest, CutAtDistanceHIsSphericalCapWithin1e6) { ExpectCaps(kContractCutRel); }
 
 TEST(SphereRectVolumeTest, TwoCutsThroughCentreIsQuarter) {
@@ -135,7 +137,7 @@ void ExpectTilingSums(double rel) {
 }
 
 TEST(SphereRectVolumeTest, TilingSumsToWholeSphere) { ExpectTilingSums(kCurrentInsideRel); }
-// Engine bug: the tiles' cut errors do not cancel; the sum is 1e-8 low.
+// The contract (the first version's tile errors did not cancel: 1e-8 low).
 TEST(SphereRectVolumeTest, TilingSumsToWholeSphereToRounding) { ExpectTilingSums(kContractInsideRel); }
 
 TEST(SphereRectVolumeTest, RandomBoxesMatchMonteCarlo) {

@@ -32,12 +32,12 @@ class DischargeRecorder {
   struct State {
     std::vector<double> exit_time;  // per tracer, physical [s]; NaN until it leaves
     int64_t tracers_out = 0;
-    std::vector<double> z_prev;     // per particle, z at the previous observation [m]
-    double t_prev = 0.0;            // simulated time since discharge began, previous observation [s]
-    double physical = 0.0;          // physical time of the last observation [s]
-    double next_sample = 0.0;       // simulated time of the next field / trajectory sample [s]
-    double flux_time = 0.0;         // physical time the flux was counted over [s]
-    size_t next_pattern = 0;        // index into the pattern times
+    std::vector<double> z_prev;        // per particle, z at the previous observation [m]
+    double t_prev = 0.0;               // simulated time since discharge began, previous observation [s]
+    double physical = 0.0;             // physical time of the last observation [s]
+    double next_sample = 0.0;          // simulated time of the next field / trajectory sample [s]
+    double flux_time = 0.0;            // physical time the flux was counted over [s]
+    size_t next_pattern = 0;           // index into the pattern times
     std::vector<double> baffle_layer;  // solid fraction just above the baffle, per sample
     std::vector<PatternSnapshot> patterns;
     std::vector<Trajectory> trajectories;
@@ -85,10 +85,10 @@ class DischargeRecorder {
 
   const StudyConfig& c_;
   const TracerLayer layer_;
-  const double k_;               // time scale K
-  const double d_;               // largest diameter [m]
-  const double sample_dt_;       // simulated [s]
-  const double avg_t0_, avg_t1_;  // averaging window, physical [s]
+  const double k_;                     // time scale K
+  const double d_;                     // largest diameter [m]
+  const double sample_dt_;             // simulated [s]
+  const double avg_t0_, avg_t1_;       // averaging window, physical [s]
   std::vector<double> pattern_times_;  // physical [s], sorted
   std::vector<double> volume_;         // per particle (by id) [m^3]
   std::vector<double> z_now_;          // scratch, by id

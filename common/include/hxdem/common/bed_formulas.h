@@ -69,8 +69,8 @@ double TubeAreaBelow(const Tubes& tubes, double fill_height) {
 // `fill_height` over the width and depth, less the tubes (tube_area, from
 // TubeAreaBelow), at kFillPacking, divided by the mean sphere volume;
 // truncated. 0 when the mean volume is not positive.
-inline int64_t FillCount(double width, double depth, double bed_bottom, double fill_height,
-                         double tube_area, double mean_sphere_volume) {
+inline int64_t FillCount(double width, double depth, double bed_bottom, double fill_height, double tube_area,
+                         double mean_sphere_volume) {
   if (!(mean_sphere_volume > 0)) return 0;
   const double volume = (width * (fill_height - bed_bottom) - tube_area) * depth;
   const double count = kFillPacking * volume / mean_sphere_volume;
