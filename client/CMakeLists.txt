@@ -17,10 +17,19 @@ target_compile_options(hxdem_cli_core PRIVATE ${HXDEM_WARNINGS})
 if(TARGET hxdem_proto AND TARGET hxdem_case)
   # Everything that speaks the protocol; `main.cc` alone stays out so the
   # formatters can be unit-tested.
-  add_library(hxdem_cli STATIC
-    grpc_session.cc
+  # The presentation of the protocol's messages (jobs, progress, results):
+  # protos only, no gRPC. hxdem-run links it too, so a local run prints the
+  # same results table and progress line as `hxdem results` / `hxdem watch`.
+  add_library(hxdem_cli_format STATIC
     job_format.cc
     results_format.cc
+  )
+  target_include_directories(hxdem_cli_format PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(hxdem_cli_format PUBLIC hxdem_cli_core hxdem_proto hxdem_case)
+  target_compile_options(hxdem_cli_format PRIVATE ${HXDEM_WARNINGS})
+
+  add_library(hxdem_cli STATIC
+    grpc_session.cc
     help.cc
     command_submit.cc
     command_jobs.cc
@@ -32,7 +41,7 @@ if(TARGET hxdem_proto AND TARGET hxdem_case)
     run.cc
   )
   target_include_directories(hxdem_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(hxdem_cli PUBLIC hxdem_cli_core hxdem_proto hxdem_case)
+  target_link_libraries(hxdem_cli PUBLIC hxdem_cli_format)
   target_compile_options(hxdem_cli PRIVATE ${HXDEM_WARNINGS})
   # `hxdem report` runs the Python package of this source tree (python/) with
   # the stubs of this build tree, through the interpreter found at configure

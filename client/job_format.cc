@@ -170,6 +170,8 @@ ProgressSnapshot ToSnapshot(const hxdem::v1::Progress& p) {
   s.eta_seconds = p.eta();
   s.tracers_out = p.tracers_out();
   s.tracers_total = p.tracers_total();
+  s.physical_time = p.physical_time();
+  s.time_scale = p.time_scale();
   return s;
 }
 

@@ -43,6 +43,11 @@ std::string FormatProgressLine(const ProgressSnapshot& p, int bar_width) {
   std::snprintf(pct, sizeof pct, "%5.1f%%", 100.0 * f);
   line += pct;
   line += "  ETA " + FormatDuration(p.eta_seconds);
+  if (p.time_scale > 0 && p.physical_time > 0) {
+    char phys[64];
+    std::snprintf(phys, sizeof phys, "  phys %.0f s (K=%g)", p.physical_time, p.time_scale);
+    line += phys;
+  }
   if (p.tracers_total > 0) {
     // The discharge ends when the last tracer is out: how many are still in
     // says more than how many have left.

@@ -23,6 +23,8 @@ struct ProgressSnapshot {
   double eta_seconds = -1;   // wall time left; < 0 unknown
   int64_t tracers_out = 0;   // tracer particles that have left the outlet
   int64_t tracers_total = 0; // 0: not known yet (before discharge)
+  double physical_time = 0;  // discharge time so far, simulated x K [s]
+  double time_scale = 0;     // K; 0: not known (then no physical time is shown)
 };
 
 // "42s", "3m07s", "2h05m"; "--" for unknown (< 0 or not finite).

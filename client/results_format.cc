@@ -4,8 +4,7 @@
 #include <cstdio>
 #include <vector>
 
-#include <google/protobuf/util/json_util.h>
-
+#include "hxdem/case/results_json.h"
 #include "text_table.h"
 
 namespace hxdem::cli {
@@ -30,13 +29,13 @@ std::string RelativePercent(double fraction) {
 
 std::string FormatResultsTable(const JobResults& r) {
   std::string out;
-  out += "Results of job " + r.job_id();
+  out += r.job_id().empty() ? std::string("Results") : "Results of job " + r.job_id();
   if (!r.stats().case_hash().empty()) out += " (case " + r.stats().case_hash() + ")";
   out += "\n\n";
 
-  out += Title("Residence time: mean " + FormatFixed(r.mean_residence_time(), 1) + " s physical, " +
-               std::to_string(r.tracers_out()) + "/" + std::to_string(r.tracers_total()) +
-               " tracers out; RT = t / mean");
+  out += Title("Residence time: mean " + FormatFixed(r.mean_residence_time(), 1) + " s physical (K = " +
+               FormatSignificant(r.stats().time_scale(), 6) + "), " + std::to_string(r.tracers_out()) + "/" +
+               std::to_string(r.tracers_total()) + " tracers out; RT = t / mean");
   TextTable rt({"bin", "x0 [m]", "x1 [m]", "tracers", "mean RT", "95% CI", "min RT", "max RT", "in at stop",
                "mean with them"});
   for (int i = 0; i < r.rt_profile_size(); ++i) {
@@ -47,6 +46,9 @@ std::string FormatResultsTable(const JobResults& r) {
                FormatFixed(b.mean_censored_at_stop(), 3)});
   }
   out += rt.empty() ? "(no RT profile)\n" : rt.Render();
+  if (r.tracers_out() < r.tracers_total()) {
+    out += std::to_string(r.tracers_total() - r.tracers_out()) + " tracers did not leave before the time limit\n";
+  }
   out += '\n';
 
   out += Title("Region velocities (physical, 1e-4 m/s; vz < 0 is downward)");
@@ -163,15 +165,6 @@ std::string FormatResultsCsv(const JobResults& r) {
   return out;
 }
 
-std::string FormatResultsJson(const JobResults& r) {
-  google::protobuf::util::JsonPrintOptions options;
-  options.add_whitespace = true;
-  // Zeros are results too (e.g. vx = 0): print them rather than omit them.
-  options.always_print_primitive_fields = true;
-  std::string json;
-  if (!google::protobuf::util::MessageToJsonString(r, &json, options).ok()) return "";
-  if (json.empty() || json.back() != '\n') json += '\n';
-  return json;
-}
+std::string FormatResultsJson(const JobResults& r) { return casefile::JobResultsToJson(r); }
 
 }  // namespace hxdem::cli

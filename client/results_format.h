@@ -18,8 +18,7 @@ std::string FormatResultsTable(const hxdem::v1::JobResults& r);
 
 std::string FormatResultsCsv(const hxdem::v1::JobResults& r);
 
-// Multi-line JSON ending with '\n'. Returns "" only if serialization fails
-// (it cannot for a well-formed message).
+// casefile::JobResultsToJson: the same document as a run's summary.json.
 std::string FormatResultsJson(const hxdem::v1::JobResults& r);
 
 }  // namespace hxdem::cli

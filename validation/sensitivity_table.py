@@ -3,43 +3,51 @@
 
     sensitivity_table.py RUN_DIR... [--mean NAME=DIR,DIR,...]
 
-Each RUN_DIR holds hxdem-run's summary.json; the column is named after the
-folder. --mean adds a column with the mean of the named runs and, below each
-mean, the sample standard deviation across them (e.g. seeds). Only the
-standard library: runs anywhere hxdem-run's files are.
+Each RUN_DIR holds hxdem-run's summary.json (the JobResults JSON) and the
+case.json it ran (validation/sensitivity.sh writes both); the column is named
+after the folder. The solid fraction above the baffle needs the run's
+geometry, which hxdem-run --resolved-config gives from that case.json ("—"
+without one). --mean adds a column with the mean of the named runs and,
+below each mean, the sample standard deviation across them (e.g. seeds).
+Only the standard library and hxdem-run.
 """
 import argparse
-import json
 import math
 import os
 import statistics
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import hxdem_summary  # noqa: E402
 
 
-def load(d):
-    s = json.load(open(os.path.join(d, "summary.json")))
+def load(d, hxdem_run):
+    s = hxdem_summary.load(d)
+    cfg = hxdem_summary.run_config(d, hxdem_run)
+    st = s["stats"]
     q = {}
-    cfg = s["config"]
-    q["particles"] = s["run"]["particles"]
-    q["settle steps"] = s["run"]["settle_steps"]
-    q["dt [s]"] = s["run"]["dt_s"]
-    mb = s["mass_balance"]
-    q["solid fraction above the baffle"] = mb[0]["expected_m3_per_s"] / (
-        cfg["baffle_speed_m_per_s"] * cfg["width_m"] * cfg["depth_m"])
+    q["particles"] = st["particles"]
+    q["settle steps"] = st["settleSteps"]
+    q["dt [s]"] = st["dt"]
+    mb = s["massBalance"]
+    # The solid fraction needs the run's geometry: its case.json, resolved by hxdem-run.
+    q["solid fraction above the baffle"] = (hxdem_summary.baffle_solid_fraction(s, cfg["geometry"])
+                                            if cfg else None)
     for v in s["voidages"]:
-        q[f"voidage {v['name']} [%]"] = (100 * v["voidage"], 100 * v["voidage_std_error"])
+        q[f"voidage {v['name']} [%]"] = (100 * v["voidage"], 100 * v["stdError"])
     for r in s["regions"]:
-        q[f"v_z {r['name']} [1e-4 m/s]"] = 1e4 * r["vz_m_per_s"]
-    for b in s["rt_profile"]:
-        q[f"RT {b['label']}"] = (b["rt_mean"], b["count"])
-    rts = [r["rt"] for r in s["residence"] if r["rt"] is not None]
-    q["mean residence time [s]"] = s["tracers"]["mean_residence_time_s"]
+        q[f"v_z {r['name']} [1e-4 m/s]"] = 1e4 * r["vz"]
+    for b in s["rtProfile"]:
+        q[f"RT {b['label']}"] = (b["mean"] if math.isfinite(b["mean"]) else None, b["count"])
+    rts = [t["rt"] for t in s["tracers"] if math.isfinite(t["rt"])]
+    q["mean residence time [s]"] = s["meanResidenceTime"]
     q["RT max"] = max(rts) if rts else float("nan")
     q["tracers with RT > 1.5"] = sum(1 for r in rts if r > 1.5)
-    q["tracers left at the stop"] = s["tracers"]["not_out"]
-    q["discharge end [s physical]"] = s["run"]["discharge_time_physical_s"]
-    q["mass balance range [%]"] = (100 * min(m["relative_error"] for m in mb),
-                                   100 * max(m["relative_error"] for m in mb))
-    q["wall time [s]"] = s["run"]["wall_time_s"]
+    q["tracers left at the stop"] = s["tracersTotal"] - s["tracersOut"]
+    q["discharge end [s physical]"] = st["dischargePhysicalTime"]
+    q["mass balance range [%]"] = (100 * min(m["relativeError"] for m in mb),
+                                   100 * max(m["relativeError"] for m in mb))
+    q["wall time [s]"] = st["wallTime"]
     return q
 
 
@@ -69,11 +77,13 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("runs", nargs="+")
     ap.add_argument("--mean", action="append", default=[], help="NAME=DIR,DIR,... mean and std across runs")
+    ap.add_argument("--hxdem-run", default=hxdem_summary.DEFAULT_HXDEM_RUN,
+                    help="hxdem-run that resolves each RUN_DIR/case.json (default: build/server/runner/hxdem-run)")
     args = ap.parse_args()
-    cols = [(os.path.basename(os.path.normpath(d)), load(d)) for d in args.runs]
+    cols = [(os.path.basename(os.path.normpath(d)), load(d, args.hxdem_run)) for d in args.runs]
     for spec in args.mean:
         name, dirs = spec.split("=", 1)
-        qs = [load(d) for d in dirs.split(",")]
+        qs = [load(d, args.hxdem_run) for d in dirs.split(",")]
         mean, sd = {}, {}
         for k in qs[0]:
             if k.startswith("mass balance") or k.startswith("wall time"):

@@ -11,19 +11,6 @@
 
 namespace hxdem {
 
-const char* PhaseName(Phase p) {
-  switch (p) {
-    case Phase::kQueued: return "queued";
-    case Phase::kFilling: return "filling";
-    case Phase::kSettling: return "settling";
-    case Phase::kDischarging: return "discharging";
-    case Phase::kAnalysing: return "analysing";
-    case Phase::kWriting: return "writing";
-    case Phase::kDone: return "done";
-  }
-  return "unknown";
-}
-
 const char* EngineVersion() {
 #ifdef HXDEM_VERSION
   return "hxdem-engine " HXDEM_VERSION;

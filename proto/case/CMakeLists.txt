@@ -9,6 +9,7 @@ add_library(hxdem_case STATIC
   case_unknown_fields.cc
   case_validation.cc
   case_validation_geometry.cc
+  results_json.cc
   tube_layout.cc
 )
 target_include_directories(hxdem_case PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

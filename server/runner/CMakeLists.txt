@@ -1,11 +1,12 @@
 # The local runner and the result files, shared by hxdem-run and the server.
 #
-#   hxdem_results  result files (HDF5 + XDMF + JSON summary), the text table
-#                  and the terminal progress line. Needs only the engine's
-#                  headers (plain data types) and HDF5, so it builds and is
-#                  tested without running a simulation.
-#   hxdem_runner   RunJob: case -> StudyConfig -> RunStudy -> files.
-#   hxdem-run      the command-line runner.
+#   hxdem_results  result files (HDF5 + XDMF, and summary.json as given).
+#                  Needs only the engine's headers (plain data types) and
+#                  HDF5, so it builds and is tested without a simulation.
+#   hxdem_runner   RunJob: case -> StudyConfig -> RunStudy -> files; the one
+#                  translation layer between the engine and the protos
+#                  (study_from_case.h in, results_proto.h out).
+#   hxdem-run      the command-line runner (prints with client/'s formatters).
 
 # FindHDF5 probes with a C compiler; the project itself is C++ only.
 enable_language(C)
@@ -17,9 +18,6 @@ add_library(hxdem_results
   job_outputs.cc
   json_writer.cc
   results_h5.cc
-  results_json.cc
-  results_table.cc
-  terminal_progress.cc
   tracer_frames.cc
   xdmf.cc
 )
@@ -38,5 +36,7 @@ target_link_libraries(hxdem_runner PUBLIC hxdem_results hxdem_engine hxdem_case 
 target_compile_options(hxdem_runner PRIVATE ${HXDEM_WARNINGS})
 
 add_executable(hxdem-run hxdem_run_main.cc)
-target_link_libraries(hxdem-run PRIVATE hxdem_runner)
+# The client's presentation library: hxdem-run prints the results table and
+# progress line of `hxdem results` / `hxdem watch` (one format for both).
+target_link_libraries(hxdem-run PRIVATE hxdem_runner hxdem_cli_format)
 target_compile_options(hxdem-run PRIVATE ${HXDEM_WARNINGS})

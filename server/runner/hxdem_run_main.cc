@@ -1,5 +1,7 @@
 // hxdem-run: runs one case file locally, with the same code path as the
-// server (RunJob), and prints the results table.
+// server (RunJob), and prints the results table. The table and the progress
+// line are the client's (`hxdem results`, `hxdem watch`): hxdem-run converts
+// through the runner's protos (results_proto.h) and prints with them.
 //
 //   hxdem-run CASE.json --out DIR [--threads N] [--max-particles N] [--quiet]
 //   hxdem-run CASE.json --resolved-config
@@ -12,6 +14,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <iostream>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -19,10 +22,12 @@
 
 #include "hxdem/case/case_file.h"
 #include "resolved_config.h"
-#include "results_table.h"
+#include "job_format.h"  // client/: hxdem_cli_format
+#include "progress_bar.h"
+#include "results_format.h"
+#include "results_proto.h"
 #include "run_job.h"
 #include "study_from_case.h"
-#include "terminal_progress.h"
 
 namespace {
 
@@ -30,6 +35,10 @@ constexpr int kExitOk = 0;
 constexpr int kExitUsage = 2;
 constexpr int kExitFailed = 3;
 constexpr int kExitCancelled = 130;  // 128 + SIGINT, as shells report it
+
+// Off a terminal (a log file, CI): one progress line every 5 s and at every
+// phase change.
+constexpr double kPlainProgressInterval = 5.0;
 
 constexpr const char* kUsage =
     "usage: hxdem-run CASE.json --out DIR [--threads N] [--max-particles N] [--quiet]\n"
@@ -159,10 +168,13 @@ int Run(const Args& args) {
   sa.sa_flags = SA_RESETHAND;  // the second Ctrl-C gets the default: terminate
   sigaction(SIGINT, &sa, nullptr);
 
-  hxdem::server::TerminalProgress display(stderr, isatty(STDERR_FILENO) == 1);
+  // The progress line of `hxdem watch`, from the same proto: one format.
+  hxdem::cli::ProgressBar display(std::cerr, isatty(STDERR_FILENO) == 1, kPlainProgressInterval);
   hxdem::ProgressObserver observer;
   if (!args.quiet) {
-    observer = [&display](const hxdem::Progress& p) { display.Update(p, NowSeconds()); };
+    observer = [&display](const hxdem::Progress& p) {
+      display.Update(hxdem::cli::ToSnapshot(hxdem::server::ProgressToProto(p)), NowSeconds());
+    };
   }
   hxdem::server::RunJobOptions options;
   options.threads = args.threads;
@@ -170,7 +182,7 @@ int Run(const Args& args) {
 
   hxdem::Result<hxdem::server::JobOutputs> out =
       hxdem::server::RunJob(c, args.out_dir, options, observer, &g_stop);
-  display.Finish();
+  display.Finish("");
   if (!out.ok()) {
     const hxdem::Status& s = out.status();
     if (s.code() == hxdem::Status::Code::kCancelled) {
@@ -182,7 +194,10 @@ int Run(const Args& args) {
                  s.message().c_str());
     return s.code() == hxdem::Status::Code::kInvalidArgument ? kExitUsage : kExitFailed;
   }
-  std::printf("\n%s\n", hxdem::server::FormatResultsTable(out->result).c_str());
+  // The table of `hxdem results`, from the same proto: one format.
+  const hxdem::v1::JobResults results =
+      hxdem::server::ResultsToProto(out->result, /*job_id=*/"", hxdem::casefile::CaseHash(c));
+  std::printf("\n%s\n", hxdem::cli::FormatResultsTable(results).c_str());
   std::printf("Files:\n  %s\n  %s  (open in ParaView)\n  %s\n", out->h5_path.c_str(),
               out->xmf_path.c_str(), out->summary_json_path.c_str());
   return kExitOk;

@@ -6,14 +6,13 @@
 
 #include "atomic_file.h"
 #include "results_h5.h"
-#include "results_json.h"
 #include "xdmf.h"
 
 namespace hxdem::server {
 
 Result<JobOutputs> WriteJobOutputs(StudyResult result, const StudyConfig& config,
                                    const std::string& case_json, const std::string& case_hash,
-                                   const std::string& out_dir) {
+                                   const std::string& summary_json, const std::string& out_dir) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) {
@@ -30,7 +29,7 @@ Result<JobOutputs> WriteJobOutputs(StudyResult result, const StudyConfig& config
   if (!s.ok()) return s;
   s = WriteXdmf(result, config, kResultsH5Name, out.xmf_path);
   if (!s.ok()) return s;
-  out.summary_json = ResultsSummaryJson(result, config, case_hash);
+  out.summary_json = summary_json;
   s = WriteFileAtomically(out.summary_json_path, out.summary_json);
   if (!s.ok()) return s;
   out.result = std::move(result);

@@ -1,8 +1,9 @@
 // The file set of a finished job, written into one output directory:
 //   results.h5    the HDF5 result file (layout in results_h5.h)
 //   results.xmf   XDMF sidecar for ParaView (xdmf.h)
-//   summary.json  the JSON summary (results_json.h), written last: its
-//                 presence means the other two are complete
+//   summary.json  the results as protobuf JSON of hxdem.v1.JobResults (the
+//                 same document as `hxdem results --json`), written last:
+//                 its presence means the other two are complete
 // Each file is written atomically (temp file, fsync, rename).
 #pragma once
 
@@ -26,8 +27,10 @@ struct JobOutputs {
 // Writes the three output files of a finished study into `out_dir`
 // (created if needed). The second half of RunJob (run_job.h), apart so that
 // the file set can be tested and regenerated without the engine.
+// `summary_json` is the text of summary.json (casefile::JobResultsToJson of
+// the result, made by RunJob: this library knows no protos).
 Result<JobOutputs> WriteJobOutputs(StudyResult result, const StudyConfig& config,
                                    const std::string& case_json, const std::string& case_hash,
-                                   const std::string& out_dir);
+                                   const std::string& summary_json, const std::string& out_dir);
 
 }  // namespace hxdem::server

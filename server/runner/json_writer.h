@@ -1,6 +1,7 @@
 // A small streaming JSON writer (RFC 8259) with indentation, used for the
-// results summary. The project has no JSON library outside protobuf, and the
-// summary is plain nested data, so a writer is all that is needed.
+// resolved configuration (resolved_config.h; the results are protobuf JSON).
+// The project has no JSON library outside protobuf, and the configuration is
+// plain nested data, so a writer is all that is needed.
 //
 // Non-finite numbers are written as null: JSON has no NaN or Infinity, and a
 // reader must see "not available" rather than fail to parse.

@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "hxdem/case/case_file.h"
+#include "hxdem/case/results_json.h"
+#include "results_proto.h"
 #include "study_from_case.h"
 
 namespace hxdem::server {
@@ -37,9 +39,11 @@ Result<JobOutputs> RunJob(const hxdem::v1::Case& c, const std::string& out_dir,
     observer(p);
   };
   report(Phase::kWriting, 0.99);
-  Result<JobOutputs> written = WriteJobOutputs(std::move(study).value(), config,
-                                               casefile::CaseToJson(c), casefile::CaseHash(c),
-                                               out_dir);
+  const std::string case_hash = casefile::CaseHash(c);
+  const std::string summary_json =
+      casefile::JobResultsToJson(ResultsToProto(study.value(), /*job_id=*/"", case_hash));
+  Result<JobOutputs> written = WriteJobOutputs(std::move(study).value(), config, casefile::CaseToJson(c),
+                                               case_hash, summary_json, out_dir);
   if (written.ok()) report(Phase::kDone, 1.0);
   return written;
 }

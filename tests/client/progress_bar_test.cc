@@ -27,6 +27,15 @@ TEST(FormatDurationTest, Ranges) {
   EXPECT_EQ(FormatDuration(1.0 / 0.0), "--");
 }
 
+TEST(FormatProgressLineTest, DischargeShowsPhysicalTimeAndK) {
+  ProgressSnapshot p = Snap("discharging", 0.42, 187, 120, 480);
+  p.physical_time = 450.4;
+  p.time_scale = 300;
+  EXPECT_EQ(FormatProgressLine(p, 0), "discharging  42.0%  ETA 3m07s  phys 450 s (K=300)  tracers in 360 of 480");
+  p.physical_time = 0;  // before the discharge: no physical time yet
+  EXPECT_EQ(FormatProgressLine(p, 0).find("phys"), std::string::npos);
+}
+
 TEST(FormatProgressLineTest, PlainAndBar) {
   EXPECT_EQ(FormatProgressLine(Snap("discharging", 0.42, 187, 120, 480), 0),
             "discharging  42.0%  ETA 3m07s  tracers in 360 of 480");

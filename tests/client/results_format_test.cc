@@ -51,7 +51,9 @@ hxdem::v1::JobResults Sample() {
 
 TEST(ResultsFormatTest, TableShowsPaperUnits) {
   const std::string t = FormatResultsTable(Sample());
-  EXPECT_NE(t.find("mean 1234.5 s physical, 10/10 tracers out"), std::string::npos) << t;
+  EXPECT_NE(t.find("Results of job j-1"), std::string::npos) << t;
+  EXPECT_NE(t.find("mean 1234.5 s physical (K = 300), 10/10 tracers out"), std::string::npos) << t;
+  EXPECT_EQ(t.find("did not leave"), std::string::npos) << t;
   EXPECT_NE(t.find("No. 1, wall"), std::string::npos) << t;
   EXPECT_NE(t.find("1.110"), std::string::npos) << t;
   // -6.5e-4 m/s is shown as -6.50 in units of 1e-4 m/s.
@@ -60,6 +62,18 @@ TEST(ResultsFormatTest, TableShowsPaperUnits) {
   EXPECT_NE(t.find("1.00%"), std::string::npos) << t;  // mass-balance error
   EXPECT_NE(t.find("time scale K [-]"), std::string::npos) << t;
   EXPECT_NE(t.find("1000 (400 + 600)"), std::string::npos) << t;
+}
+
+// hxdem-run prints the same table for a local run: no job id, and tracers
+// that stayed in the bed past the time limit are counted.
+TEST(ResultsFormatTest, LocalRunWithTracersLeftBehind) {
+  hxdem::v1::JobResults r = Sample();
+  r.clear_job_id();
+  r.set_tracers_out(7);
+  const std::string t = FormatResultsTable(r);
+  EXPECT_EQ(t.rfind("Results\n", 0), 0u) << t;
+  EXPECT_NE(t.find("7/10 tracers out"), std::string::npos) << t;
+  EXPECT_NE(t.find("3 tracers did not leave before the time limit"), std::string::npos) << t;
 }
 
 TEST(ResultsFormatTest, EmptySectionsSaySo) {

@@ -248,14 +248,7 @@ TEST(CheckStudyConfigTest, RunStudyRefusesABrokenConfigBeforeAnyWork) {
 // ---------------------------------------------------------------------------
 // Names
 
-TEST(PhaseNameTest, EveryPhaseHasItsName) {
-  EXPECT_STREQ(PhaseName(Phase::kQueued), "queued");
-  EXPECT_STREQ(PhaseName(Phase::kFilling), "filling");
-  EXPECT_STREQ(PhaseName(Phase::kSettling), "settling");
-  EXPECT_STREQ(PhaseName(Phase::kDischarging), "discharging");
-  EXPECT_STREQ(PhaseName(Phase::kAnalysing), "analysing");
-  EXPECT_STREQ(PhaseName(Phase::kWriting), "writing");
-  EXPECT_STREQ(PhaseName(Phase::kDone), "done");
+TEST(EngineVersionTest, NamesTheEngine) {
   EXPECT_EQ(std::string(EngineVersion()).rfind("hxdem-engine", 0), 0u) << EngineVersion();
 }
 

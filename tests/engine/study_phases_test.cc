@@ -473,12 +473,12 @@ TEST_F(StudyPhasesTest, ProgressPhasesInOrderAndFractionNonDecreasing) {
     const Progress& a = p[k - 1].progress;
     const Progress& b = p[k].progress;
     EXPECT_GE(PhaseOrder(b.phase), PhaseOrder(a.phase)) << "report " << k;
-    EXPECT_GE(b.fraction, a.fraction) << "report " << k << " (" << PhaseName(b.phase) << ")";
+    EXPECT_GE(b.fraction, a.fraction) << "report " << k << " (" << "phase " << static_cast<int>(b.phase) << ")";
     EXPECT_GE(b.step, a.step);
     EXPECT_GE(b.tracers_out, a.tracers_out);
   }
   for (Phase ph : {Phase::kFilling, Phase::kSettling, Phase::kDischarging, Phase::kAnalysing}) {
-    EXPECT_EQ(seen.count(ph), 1u) << PhaseName(ph);
+    EXPECT_EQ(seen.count(ph), 1u) << "phase " << static_cast<int>(ph);
   }
   for (const Stamped& s : p) {
     if (s.progress.phase == Phase::kDischarging) {
@@ -502,7 +502,7 @@ TEST_F(StudyPhasesTest, ObserverCalledAtMostFiveTimesPerSecond) {
       continue;
     }
     const double gap = std::chrono::duration<double>(p[k].at - p[k - 1].at).count();
-    EXPECT_GE(gap, 0.19) << "reports " << k - 1 << " and " << k << " (" << PhaseName(p[k].progress.phase) << ")";
+    EXPECT_GE(gap, 0.19) << "reports " << k - 1 << " and " << k << " (" << "phase " << static_cast<int>(p[k].progress.phase) << ")";
   }
   EXPECT_LE(static_cast<double>(p.size()), 5.0 * run_->wall_seconds + forced + 2);
 }

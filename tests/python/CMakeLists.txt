@@ -31,6 +31,14 @@ if(TARGET hxdem AND TARGET hxdem-run)
     TIMEOUT 900 RUN_SERIAL TRUE)
 endif()
 
+# The validation scripts (validation/sensitivity_table.py, liggghts/compare.py)
+# on the summary.json of a tiny hxdem-run case (seconds): the seam between
+# the results JSON and its readers.
+add_test(NAME python_validation_scripts_test
+         COMMAND ${hxdem_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/test_validation_scripts.py)
+set_tests_properties(python_validation_scripts_test PROPERTIES
+  ENVIRONMENT "${hxdem_pyenv};HXDEM_RUN=$<TARGET_FILE:hxdem-run>" TIMEOUT 300)
+
 # hxdem.Client against a real hxdemd on a loopback port (tiny case, seconds).
 if(TARGET hxdemd AND TARGET hxdem_python_stubs)
   add_test(NAME python_client_test COMMAND ${hxdem_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/test_client.py)

@@ -56,15 +56,16 @@ def test_every_figure_is_written_and_referenced(report_dir):
 
 
 def test_loaded_numbers_agree_with_the_runners_summary(quick):
-    # summary.json is written by the C++ runner from the same result.
+    # summary.json is written by the C++ runner from the same result: the protobuf JSON of
+    # hxdem.v1.JobResults (int64 fields as strings, NaN as "NaN").
     r = hxdem.load(quick)
     s = json.load(open(os.path.join(quick, "summary.json")))
-    assert r.format_version == 2 and r.case_hash == s["case_hash"]
-    assert r.mean_residence_time == pytest.approx(s["tracers"]["mean_residence_time_s"], rel=1e-12)
-    assert r.tracers_out == s["tracers"]["out"] and r.time_scale == s["time_scale_K"]
-    assert list(r.residence.id) == [t["id"] for t in s["residence"]]
-    np.testing.assert_allclose(r.residence.rt, [t["rt"] for t in s["residence"]], rtol=1e-12)
-    assert r.run["particles"] == s["run"]["particles"] and r.run["steps"] == s["run"]["steps"]
+    assert r.format_version == 2 and r.case_hash == s["stats"]["caseHash"]
+    assert r.mean_residence_time == pytest.approx(s["meanResidenceTime"], rel=1e-12)
+    assert r.tracers_out == int(s["tracersOut"]) and r.time_scale == s["stats"]["timeScale"]
+    assert list(r.residence.id) == [int(t["id"]) for t in s["tracers"]]
+    np.testing.assert_allclose(r.residence.rt, [float(t["rt"]) for t in s["tracers"]], rtol=1e-12)
+    assert r.run["particles"] == int(s["stats"]["particles"]) and r.run["steps"] == int(s["stats"]["steps"])
     assert r.run["particles"] == len(r.final.id) and r.bed.position.shape[1] == r.run["particles"]
     assert r.fields.vz.shape == (len(r.fields.z), len(r.fields.x))
     # The flux series averages to about the steady mass balance.

@@ -1,7 +1,7 @@
 // Result files: the HDF5 layout read back through the C API, the atomic
-// write, the XDMF sidecar, the JSON summary and the text table (the terminal
-// progress line is tested in terminal_progress_test.cc). The study
-// result is built by hand, so no simulation runs.
+// write, the XDMF sidecar and summary.json (written as given; its text, the
+// JobResults JSON, and the results table are the client's and tested in
+// tests/client/). The study result is built by hand, so no simulation runs.
 #include <hdf5.h>
 #include <unistd.h>
 
@@ -22,8 +22,6 @@
 #include "job_outputs.h"
 #include "json_writer.h"
 #include "results_h5.h"
-#include "results_json.h"
-#include "results_table.h"
 #include "xdmf.h"
 
 namespace hxdem::server {
@@ -542,58 +540,18 @@ TEST(JsonWriterTest, EscapesAndNestsAndWritesNullForNaN) {
             "{\"s\":\"a\\\"b\\\\c\\n\\u0001\",\"nan\":null,\"x\":0.1,\"i\":-7,\"a\":[1,{},[]]}");
 }
 
-TEST_F(ResultsTest, SummaryJsonHasKeysNumbersAndUnits) {
-  const std::string js = ResultsSummaryJson(MakeResult(), MakeConfig(), "abc123");
-  for (const char* key :
-       {"\"case_hash\": \"abc123\"", "\"engine_version\": \"0.1.0-test\"", "\"time_scale_K\": 300",
-        "\"particles\": 4", "\"steps\": 12345", "\"wall_time_s\": 42.5", "\"dt_s\": 2.5e-05",
-        "\"total\": 5", "\"out\": 4", "\"mean_residence_time_s\": 1300",
-        "\"vz_m_per_s\": -0.00065", "\"name\": \"MFRC\"", "\"voidage\": 0.594",
-        "\"relative_error\": -0.0139", "\"label\": \"No.2 \\\"wall\\\"\"", "\"rt_min\": 0.92",
-        "\"residence_time_s\": null", "\"measured_m3_per_s\": 7.1e-05", "\"nx\": 3",
-        "\"baffle_speed_m_per_s\": 6e-04", "\"censored\": 1", "\"rt_ci95_low\": 0.93",
-        "\"rt_mean_censored_at_stop\": 1.2"}) {
-    EXPECT_NE(js.find(key), std::string::npos) << "missing " << key << " in\n" << js;
-  }
-  // Balanced brackets (a cheap well-formedness check; strings hold none here
-  // except the escaped quotes).
-  int depth = 0;
-  for (char c : js) {
-    if (c == '{' || c == '[') ++depth;
-    if (c == '}' || c == ']') --depth;
-    ASSERT_GE(depth, 0);
-  }
-  EXPECT_EQ(depth, 0);
-}
-
-// --- Text table --------------------------------------------------------------
-
-TEST(ResultsTableTest, StatesKAndUsesTheDocumentedScales) {
-  const std::string t = FormatResultsTable(MakeResult());
-  EXPECT_NE(t.find("K = 300"), std::string::npos) << t;
-  EXPECT_NE(t.find("1e-4 m/s"), std::string::npos) << t;
-  EXPECT_NE(t.find("-6.50"), std::string::npos) << t;  // MFRC vz in 1e-4 m/s
-  EXPECT_NE(t.find("59.4"), std::string::npos) << t;   // voidage in %
-  EXPECT_NE(t.find("-1.4%"), std::string::npos) << t;  // flux error in %
-  EXPECT_NE(t.find("0.930 - 1.000"), std::string::npos) << t;  // RT bin 95 % interval
-  EXPECT_NE(t.find("in@stop"), std::string::npos) << t;        // censored tracers per bin
-  EXPECT_NE(t.find("0.000 - 0.500"), std::string::npos) << t;
-  EXPECT_NE(t.find("tracers out: 4 of 5"), std::string::npos) << t;
-  EXPECT_NE(t.find("particles 4, steps 12345"), std::string::npos) << t;
-}
-
 // --- The job's file set ------------------------------------------------------
 
 TEST_F(ResultsTest, WriteJobOutputsLeavesExactlyTheThreeFiles) {
   const std::string out_dir = Path("job/7");  // created on the way
   Result<JobOutputs> out =
-      WriteJobOutputs(MakeResult(), MakeConfig(), "{}", "cafe", out_dir);
+      WriteJobOutputs(MakeResult(), MakeConfig(), "{}", "cafe", "{\"tracersTotal\": \"5\"}\n", out_dir);
   ASSERT_TRUE(out.ok()) << out.status().message();
   EXPECT_EQ(out->h5_path, out_dir + "/results.h5");
   EXPECT_EQ(out->xmf_path, out_dir + "/results.xmf");
   EXPECT_EQ(out->summary_json_path, out_dir + "/summary.json");
   EXPECT_EQ(ReadText(out->summary_json_path), out->summary_json);
-  EXPECT_NE(out->summary_json.find("\"case_hash\": \"cafe\""), std::string::npos);
+  EXPECT_EQ(out->summary_json, "{\"tracersTotal\": \"5\"}\n");  // written as given
   EXPECT_EQ(out->result.tracers_total, 5);
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(out_dir)) names.push_back(e.path().filename());

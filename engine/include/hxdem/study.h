@@ -120,8 +120,9 @@ struct StudyConfig {
   int64_t max_particles = bed::kDefaultMaxParticles;  // refuse fills above this
 };
 
+// The names users read are the client's (hxdem::cli::PhaseName of the proto
+// phase, server/runner/results_proto.h translates).
 enum class Phase { kQueued, kFilling, kSettling, kDischarging, kAnalysing, kWriting, kDone };
-const char* PhaseName(Phase p);
 
 struct Progress {
   Phase phase = Phase::kQueued;

@@ -1,0 +1,168 @@
+"""The validation scripts read what hxdem-run writes: validation/sensitivity_table.py
+and validation/liggghts/compare.py on the summary.json (JobResults JSON) of a
+tiny case run here, so a change of the results layout cannot silently break
+them. compare.py's LIGGGHTS side is a synthetic analysis (the JSON analyse.py
+writes), its deck's study.json the one make_deck.py makes from the same case.
+The tiny case (0.3 m slab, one tube, K = 2000) runs in a few seconds."""
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+RUN = os.environ.get("HXDEM_RUN")
+SOURCE = os.environ.get("HXDEM_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+TABLE = os.path.join(SOURCE, "validation", "sensitivity_table.py")
+COMPARE = os.path.join(SOURCE, "validation", "liggghts", "compare.py")
+MAKE_DECK = os.path.join(SOURCE, "validation", "liggghts", "make_deck.py")
+
+pytestmark = pytest.mark.skipif(not RUN, reason="HXDEM_RUN names the built hxdem-run (ctest sets it)")
+
+TINY = {"name": "tiny", "particles": {"diameter": 0.04},
+        "exchanger": {"width": 0.3, "height": 0.2, "depth": 0.1, "periodicDepth": True, "fillHeight": 0.45},
+        "tubes": [{"x": 0.15, "z": 0.1, "diameter": 0.06}], "timeScale": 2000,
+        "numerics": {"threads": 1}, "settle": {"maxTime": 5}, "stop": {"maxPhysicalTime": 2000}}
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    # The layout validation/sensitivity.sh makes: DIR/case.json, then hxdem-run --out DIR.
+    d = tmp_path_factory.mktemp("sens") / "tiny-s1"
+    d.mkdir()
+    (d / "case.json").write_text(json.dumps(TINY))
+    p = subprocess.run([RUN, str(d / "case.json"), "--out", str(d), "--quiet"], capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr
+    return d
+
+
+@pytest.fixture(scope="module")
+def summary(run_dir):
+    return json.loads((run_dir / "summary.json").read_text())
+
+
+def script(*args, check=True):
+    p = subprocess.run([sys.executable, *map(str, args)], capture_output=True, text=True, timeout=120,
+                       env=dict(os.environ, HXDEM_RUN=RUN))
+    if check:
+        assert p.returncode == 0, p.stdout + p.stderr
+    return p
+
+
+def table_rows(text):
+    """A markdown table -> {first cell: [other cells]} (the header and rule lines skipped)."""
+    rows = {}
+    lines = [l for l in text.splitlines() if l.startswith("|")]
+    for line in lines[2:]:
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        rows[cells[0]] = cells[1:]
+    return rows
+
+
+def test_sensitivity_table_reads_the_results_json(run_dir, summary):
+    out = script(TABLE, run_dir, run_dir, "--mean", f"two={run_dir},{run_dir}").stdout
+    rows = table_rows(out)
+    st = summary["stats"]
+    assert rows["particles"][:3] == [st["particles"]] * 3  # int64: a JSON string
+    assert rows["settle steps"][0] == st["settleSteps"]
+    assert rows["mean residence time [s]"][0] == f"{summary['meanResidenceTime']:.0f}"
+    left = int(summary["tracersTotal"]) - int(summary["tracersOut"])
+    assert rows["tracers left at the stop"][0] == str(left)
+    for b in summary["rtProfile"]:
+        assert rows[f"RT {b['label']}"][0] == f"{b['mean']:.3f} ({b['count']})"
+    for v in summary["voidages"]:
+        assert rows[f"voidage {v['name']} [%]"][0] == f"{100 * v['voidage']:.1f} ± {100 * v['stdError']:.1f}"
+    for r in summary["regions"]:
+        assert rows[f"v_z {r['name']} [1e-4 m/s]"][0] == f"{1e4 * r['vz']:.2f}"
+    rts = [float(t["rt"]) for t in summary["tracers"] if math.isfinite(float(t["rt"]))]
+    assert rows["RT max"][0] == f"{max(rts):.3f}"
+    # The solid fraction above the baffle: expected flux / (v_b W D), with the geometry of
+    # the case.json beside summary.json (width 0.3 m, depth 0.1 m, the default baffle speed).
+    resolved = json.loads(subprocess.run([RUN, str(run_dir / "case.json"), "--resolved-config"],
+                                         capture_output=True, text=True, check=True).stdout)["geometry"]
+    assert (resolved["width"], resolved["depth"]) == (0.3, 0.1)
+    phi = summary["massBalance"][0]["expected"] / (resolved["baffle_speed"] * 0.3 * 0.1)
+    assert 0.3 < phi < 0.7  # a settled random bed
+    assert rows["solid fraction above the baffle"][0] == f"{phi:.3f}"
+    # Two identical runs: the mean is the run's value, the standard deviation zero.
+    assert rows["particles"][2] == st["particles"] and float(rows["particles"][3]) == 0.0
+
+
+def test_sensitivity_table_without_the_case_shows_no_solid_fraction(run_dir, summary, tmp_path):
+    bare = tmp_path / "bare"
+    bare.mkdir()
+    shutil.copy(run_dir / "summary.json", bare / "summary.json")
+    rows = table_rows(script(TABLE, bare).stdout)
+    assert rows["solid fraction above the baffle"] == ["—"]
+    assert rows["particles"] == [summary["stats"]["particles"]]
+
+
+def test_the_old_summary_layout_is_a_clear_error(tmp_path):
+    (tmp_path / "summary.json").write_text(json.dumps({"format": "hxdem-summary", "config": {}, "run": {}}))
+    p = script(TABLE, tmp_path, check=False)
+    assert p.returncode != 0
+    assert "not the JobResults JSON" in p.stderr and "rerun the case" in p.stderr
+
+
+@pytest.fixture(scope="module")
+def deck(run_dir, tmp_path_factory):
+    pytest.importorskip("numpy", reason="compare.py and make_deck.py need numpy (Debian: python3-numpy)")
+    d = tmp_path_factory.mktemp("deck") / "liggghts"
+    script(MAKE_DECK, run_dir / "case.json", d, "--hxdem-run", RUN)
+    return d
+
+
+def synthetic_analysis(study):
+    """What analyse.py writes, with made-up LIGGGHTS numbers (NaN as null, as analyse.to_json)."""
+    an = study["analysis"]
+    return {"code": "LIGGGHTS 3.8.0", "window": [100.0, 900.0], "samples": 41, "particles": 240,
+            "tracers": {"total": 21, "out": 20, "not_out": 1, "mean_residence_time": 512.5},
+            "rt_profile": [{"label": f"bin {k + 1}", "count": 7, "censored": k % 2, "mean": 1.0 + 0.1 * k,
+                            "ci_lo": None if k == 0 else 0.9, "ci_hi": None if k == 0 else 1.3}
+                           for k in range(3)],
+            "regions": [{"name": r["name"], "vz": -3.0e-4, "vz_err": 1.0e-5} for r in an["regions"]],
+            "voidages": [{"name": v["name"], "voidage": 0.5, "err": 0.01} for v in an["voidage_areas"]],
+            "mass_balance": [{"z": z, "relative_error": 0.02} for z in an["flux_planes_z"]],
+            "baffle_layer_solid_fraction": 0.55}
+
+
+def test_compare_puts_the_results_json_beside_liggghts(run_dir, summary, deck, tmp_path):
+    study = json.loads((deck / "study.json").read_text())
+    analysis = tmp_path / "analysis.json"
+    analysis.write_text(json.dumps(synthetic_analysis(study)))
+    out = script(COMPARE, run_dir, deck, "--analysis", analysis).stdout
+    assert out.startswith("K = 2000; LIGGGHTS window 100-900 s physical, 41 samples")
+    rows = table_rows(out)
+    assert rows["particles"] == [summary["stats"]["particles"], "240"]
+    assert rows["tracers out / total"] == [f"{summary['tracersOut']} / {summary['tracersTotal']}", "20 / 21"]
+    # compare.py recomputes hxdem's mean from the tracers' times: every tracer left, so it is the run's mean.
+    assert int(summary["tracersOut"]) == int(summary["tracersTotal"])
+    assert rows["mean residence time [s]"] == [f"{summary['meanResidenceTime']:.1f}", "512.5"]
+    assert rows["RT bin 1 (n, left at stop)"][1] == "1.000 (7, 0)"  # no interval: null in the JSON
+    assert rows["RT bin 2 (n, left at stop)"][1] == "1.100 [0.900, 1.300] (7, 1)"
+    for r in summary["regions"]:
+        assert rows[f"v_z {r['name']} [1e-4 m/s]"] == [f"{1e4 * r['vz']:.2f}", "-3.00 ± 0.10"]
+    for v in summary["voidages"]:
+        assert rows[f"voidage {v['name']} [%]"] == [f"{100 * v['voidage']:.1f} ± {100 * v['stdError']:.1f}",
+                                                    "50.0 ± 1.0"]
+    for m in summary["massBalance"]:
+        assert rows[f"mass balance z = {m['z']:.3g} m"] == [f"{m['relativeError'] * 100:+.1f} %", "+2.0 %"]
+    g = study["geometry"]
+    phi = summary["massBalance"][0]["expected"] / (g["baffle_speed"] * g["width"] * g["depth"])
+    assert rows["solid fraction above the baffle"] == [f"{phi:.3f}", "0.550"]
+
+
+def test_compare_refuses_a_deck_of_another_time_scale(run_dir, deck, tmp_path):
+    other = tmp_path / "other"
+    shutil.copytree(deck, other)
+    study = json.loads((other / "study.json").read_text())
+    study["geometry"]["time_scale"] = 100
+    (other / "study.json").write_text(json.dumps(study))
+    analysis = tmp_path / "analysis.json"
+    analysis.write_text(json.dumps(synthetic_analysis(study)))
+    p = script(COMPARE, run_dir, other, "--analysis", analysis, check=False)
+    assert p.returncode != 0
+    assert "hxdem ran at K = 2000 but the deck's case at K = 100" in p.stderr
