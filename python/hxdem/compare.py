@@ -76,7 +76,7 @@ def draw_rt_overlay(data):
         ax.errorbar(x, c["bin_mean"], yerr=np.vstack([c["bin_mean"] - c["ci_low"], c["ci_high"] - c["bin_mean"]]),
                     fmt="none", ecolor=colour, capsize=3, lw=1)
     ax.set_xlabel("initial x of the tracer [m]   (grey bands: tube columns of the first result)")
-    ax.set_title("RT profiles (bin means, 95 % confidence intervals)", fontsize=10)
+    ax.set_title("RT profiles (bin means, 95 % bootstrap confidence intervals)", fontsize=10)
     ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.17), ncol=min(n, 3), frameon=False)
     fig.tight_layout()
     return fig

@@ -22,23 +22,6 @@ VELOCITY_LABEL = "1e-4 m/s"
 TUBE_COLOUR = "0.55"
 NO_MATERIAL = 0.05  # cells with a lower solid fraction hold no bed (inside tubes, above the bed)
 
-# Two-sided 95 % Student t quantiles t(0.975, dof) for dof = 1..30 (standard
-# tables, e.g. NIST/SEMATECH e-Handbook 1.3.6.7.2); beyond 30 the
-# Cornish-Fisher expansion about the normal quantile is within 1e-4.
-_T975 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145,
-         2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048,
-         2.045, 2.042]
-
-
-def t975(dof: int) -> float:
-    if dof < 1:
-        return math.nan
-    if dof <= len(_T975):
-        return _T975[dof - 1]
-    z = 1.959964
-    return z + (z ** 3 + z) / (4 * dof) + (5 * z ** 5 + 16 * z ** 3 + 3 * z) / (96 * dof ** 2)
-
-
 def ten_power(values, default=0) -> int:
     """The exponent that brings the largest magnitude into [1, 1000)."""
     v = np.asarray(values, dtype=float)
@@ -175,28 +158,35 @@ def draw_flow_pattern(data):
 
 def rt_profile_data(r) -> Dict:
     """Each tracer's RT at its initial x, the censored ones, and the binned
-    profile with 95 % confidence intervals of each bin's mean (Student t over
-    the tracers of the bin that left)."""
+    profile as the results store it: each bin's mean with the engine's 95 %
+    bootstrap interval of that mean, its censored tracers (still inside at the
+    stop) and the mean with those counted at the stop time (a lower bound).
+
+    Nothing is re-estimated here. A file written before the engine stored the
+    interval has none (NaN, `ci_stored` False); its censored counts per bin
+    are then counted from the tracers that did not leave."""
     res = r.residence
     x0 = np.asarray(res.x0, dtype=float)
     rt = np.asarray(res.rt, dtype=float)
     left = np.isfinite(rt)
     prof = r.rt_profile
     bx0, bx1 = np.asarray(prof.x0, dtype=float), np.asarray(prof.x1, dtype=float)
-    ci_lo, ci_hi = [], []
-    for a, b in zip(bx0, bx1):
-        last = b == bx1.max()
-        inside = left & (x0 >= a) & ((x0 <= b) if last else (x0 < b))
-        v = rt[inside]
-        if v.size >= 2:
-            half = t975(v.size - 1) * v.std(ddof=1) / math.sqrt(v.size)
-            ci_lo.append(v.mean() - half), ci_hi.append(v.mean() + half)
-        else:
-            ci_lo.append(math.nan), ci_hi.append(math.nan)
+    nan = np.full(bx0.size, math.nan)
+    stored = "ci95_low" in prof and "ci95_high" in prof
+    if "censored" in prof:
+        censored = np.asarray(prof["censored"], dtype=np.int64)
+    else:
+        out = x0[~left]
+        censored = np.array([int(np.count_nonzero((out >= a) & ((out <= b) if b == bx1.max() else (out < b))))
+                             for a, b in zip(bx0, bx1)], dtype=np.int64)
     return {"geometry": geometry_data(r), "x0": x0[left], "rt": rt[left], "censored_x0": x0[~left],
             "bin_x0": bx0, "bin_x1": bx1, "bin_mean": np.asarray(prof.mean, dtype=float),
-            "bin_count": np.asarray(prof["count"]), "bin_label": list(prof.label),
-            "ci_low": np.array(ci_lo), "ci_high": np.array(ci_hi), "mean_time": r.mean_residence_time}
+            "bin_count": np.asarray(prof["count"]), "bin_label": list(prof.label), "bin_censored": censored,
+            "ci_low": np.asarray(prof["ci95_low"], dtype=float) if stored else nan,
+            "ci_high": np.asarray(prof["ci95_high"], dtype=float) if stored else nan, "ci_stored": stored,
+            "mean_censored_at_stop": np.asarray(prof["mean_censored_at_stop"], dtype=float)
+            if "mean_censored_at_stop" in prof else nan,
+            "mean_time": r.mean_residence_time}
 
 
 def rt_axes(geo, height=4.2):
@@ -221,19 +211,35 @@ def draw_rt_profile(data):
     centres = 0.5 * (data["bin_x0"] + data["bin_x1"])
     ax.hlines(data["bin_mean"], data["bin_x0"], data["bin_x1"], colors="#c0392b", lw=2.2,
               label="bin mean", zorder=4)
-    lo, hi = data["bin_mean"] - data["ci_low"], data["ci_high"] - data["bin_mean"]
-    ax.errorbar(centres, data["bin_mean"], yerr=np.vstack([lo, hi]), fmt="none", ecolor="#c0392b", capsize=4,
-                lw=1.2, zorder=4, label="95 % CI of the mean")
-    finite = np.concatenate([data["rt"], data["ci_high"][np.isfinite(data["ci_high"])]])
-    top = float(np.nanmax(finite)) * 1.06 if finite.size else 1.5
+    if data["ci_stored"]:
+        lo, hi = data["bin_mean"] - data["ci_low"], data["ci_high"] - data["bin_mean"]
+        ax.errorbar(centres, data["bin_mean"], yerr=np.vstack([lo, hi]), fmt="none", ecolor="#c0392b",
+                    capsize=4, lw=1.2, zorder=4, label="95 % bootstrap CI of the mean")
+    has_censored = (data["bin_censored"] > 0) & np.isfinite(data["mean_censored_at_stop"])
+    if has_censored.any():
+        ax.hlines(data["mean_censored_at_stop"][has_censored], data["bin_x0"][has_censored],
+                  data["bin_x1"][has_censored], colors="#c0392b", lw=1.2, linestyles=":", zorder=4,
+                  label="mean with censored at the stop time (lower bound)")
+    finite = np.concatenate([data["rt"], data["ci_high"][np.isfinite(data["ci_high"])],
+                             data["mean_censored_at_stop"][has_censored]])
+    finite = finite[np.isfinite(finite)]
+    top = float(np.max(finite)) * 1.06 if finite.size else 1.5
     bottom = float(np.nanmin(np.concatenate([data["rt"], [1.0]]))) * 0.94 if data["rt"].size else 0.5
     if data["censored_x0"].size:
         ax.plot(data["censored_x0"], np.full(data["censored_x0"].size, top), "^", ms=6, mfc="none",
                 color="k", clip_on=False, zorder=5, label=f"did not leave ({data['censored_x0'].size})")
         top *= 1.03
+    # Each bin's tracer count, and its censored tracers, under the top edge.
+    for a, b, n, c in zip(data["bin_x0"], data["bin_x1"], data["bin_count"], data["bin_censored"]):
+        ax.text(0.5 * (a + b), top, f"n={int(n)}" + (f"\n{int(c)} censored" if c else ""), ha="center",
+                va="top", fontsize=7, color="0.25", zorder=6)
+    top *= 1.07
     ax.set_ylim(bottom, top)
     ax.set_xlabel("initial x of the tracer [m]   (grey bands: tube columns; thick lines: walls)")
-    ax.set_title(f"Residence time across the width (t_mean = {data['mean_time']:.0f} s physical)", fontsize=11)
+    title = f"Residence time across the width (t_mean = {data['mean_time']:.0f} s physical)"
+    if not data["ci_stored"]:
+        title += "; no stored CI in this file"
+    ax.set_title(title, fontsize=11)
     ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=4, frameon=False)
     fig.tight_layout()
     return fig
@@ -504,8 +510,9 @@ FIGURES = [
     ("flow_pattern", "Flow pattern (paper Fig. 3): the tracer layer and the bulk at the pattern times, "
      "cross-section to scale (walls, tubes), captioned in physical time.", flow_pattern_data, draw_flow_pattern),
     ("rt_profile", "Residence time profile (paper Fig. 4): every tracer's RT against its initial x, the binned "
-     "mean with its 95 % confidence interval, tube columns (grey) and walls; tracers that did not leave are "
-     "marked at the top.", rt_profile_data, draw_rt_profile),
+     "mean with the engine's 95 % bootstrap confidence interval, each bin's tracer count and censored tracers, "
+     "tube columns (grey) and walls; tracers that did not leave are marked at the top, and where a bin has any, "
+     "its mean with them counted at the stop time (a lower bound) is dotted.", rt_profile_data, draw_rt_profile),
     ("regions", "Flow regions (paper Fig. 5): BL, FAR and the major flow regions over the geometry, beside the "
      "data-driven slow-zone map.", regions_data, draw_regions),
     ("velocity", "Velocity field (paper Fig. 6): arrows of the mean velocity over |v|, tubes in grey, with a "

@@ -136,7 +136,11 @@ class Results:
     tracers_total: int
     tracers_out: int
     residence: Table                # id, x0 [m], time [s], rt [1] per tracer
-    rt_profile: Table               # label, x0, x1 [m], count, mean, min, max
+    # label, x0, x1 [m], count, mean, min, max; and, in files from engines that
+    # store them, ci95_low / ci95_high (the engine's 95 % bootstrap interval of
+    # the mean), censored (tracers of the bin still inside at the stop, not in
+    # count or mean) and mean_censored_at_stop (a lower bound of the true mean).
+    rt_profile: Table
     fields: Fields
     regions: Table                  # name, vx, vz [m/s], area [m^2], solid_fraction
     voidage: Table                  # name, voidage, std_error, samples
@@ -201,6 +205,10 @@ def load(path: str) -> Results:
         return _Reader(f, path, version).results()
 
 
+# RT-bin columns a file may lack (written by engines before they were stored).
+RT_BIN_STORED = ("ci95_low", "ci95_high", "censored", "mean_censored_at_stop")
+
+
 class _Reader:
     def __init__(self, f, path, version):
         self.f, self.path, self.version = f, path, version
@@ -259,7 +267,8 @@ class _Reader:
             mean_residence_time=float(_attr(obs, "mean_residence_time", math.nan)),
             tracers_total=int(_attr(obs, "tracers_total", 0)), tracers_out=int(_attr(obs, "tracers_out", 0)),
             residence=self.table("/observables/residence", ["id", "x0", "time", "rt"]),
-            rt_profile=self.table("/observables/rt_profile", ["label", "x0", "x1", "count", "mean", "min", "max"]),
+            rt_profile=self.table("/observables/rt_profile", ["label", "x0", "x1", "count", "mean", "min", "max"]
+                                  + [c for c in RT_BIN_STORED if self.has(f"/observables/rt_profile/{c}")]),
             fields=fields,
             regions=self.table("/regions", ["name", "vx", "vz", "area", "solid_fraction"]),
             voidage=self.table("/voidage", ["name", "voidage", "std_error", "samples"]),

@@ -36,8 +36,24 @@ def expected_bin_means(slow_rt=SLOW_RT):
     return [slow_rt if b == SLOW_BIN else 1.0 for b in range(len(EDGES) - 1)]
 
 
-def write(path, name="synthetic", format_version=2, time_scale=K, slow_rt=SLOW_RT):
-    """`time_scale` goes into the case (timeScale) and the attributes, `slow_rt` is the RT of bin SLOW_BIN."""
+# The stored 95 % bootstrap interval of each bin's mean: deliberately not what
+# the tracers would give (they all share one RT per bin, a zero-width
+# interval), so a report that re-estimated it would be caught.
+def stored_ci(slow_rt=SLOW_RT):
+    means = np.array(expected_bin_means(slow_rt))
+    return means - 0.05 * (1 + np.arange(means.size)), means + 0.1 * (1 + np.arange(means.size))
+
+
+# Tracers still inside at the stop per bin (the two censored ones start at
+# x = 0.45 and 0.55, both in bin [0.4, 0.6)), and the bin means with them
+# counted at the stop time.
+CENSORED = [0, 0, 2, 0, 0]
+MEAN_CENSORED_AT_STOP = [1.0, 1.0, 1.3, 1.5, 1.0]
+
+
+def write(path, name="synthetic", format_version=2, time_scale=K, slow_rt=SLOW_RT, stored_intervals=True):
+    """`time_scale` goes into the case (timeScale) and the attributes, `slow_rt` is the RT of bin SLOW_BIN;
+    `stored_intervals` False writes a file as engines did before they stored CIs and censored counts."""
     with h5py.File(path, "w") as f:
         f.attrs["format"] = "hxdem-results"
         f.attrs["format_version"] = np.int64(format_version)
@@ -76,6 +92,12 @@ def write(path, name="synthetic", format_version=2, time_scale=K, slow_rt=SLOW_R
         _ds(f, "/observables/rt_profile/mean", means, "1")
         _ds(f, "/observables/rt_profile/min", means, "1")
         _ds(f, "/observables/rt_profile/max", means, "1")
+        if stored_intervals:
+            lo, hi = stored_ci(slow_rt)
+            _ds(f, "/observables/rt_profile/ci95_low", lo, "1")
+            _ds(f, "/observables/rt_profile/ci95_high", hi, "1")
+            _ds(f, "/observables/rt_profile/censored", np.array(CENSORED, dtype=np.int64), "1")
+            _ds(f, "/observables/rt_profile/mean_censored_at_stop", np.array(MEAN_CENSORED_AT_STOP), "1")
 
         g = f.create_group("fields")
         for k, v in {"nx": NX, "nz": NZ}.items():

@@ -28,13 +28,25 @@ def test_rt_profile_bins_equal_the_input(r):
     d = figures.rt_profile_data(r)
     np.testing.assert_array_equal(d["bin_mean"], synthetic.expected_bin_means())
     np.testing.assert_array_equal(d["bin_x0"], synthetic.EDGES[:-1])
-    # Every tracer of a bin has the same RT: the confidence interval has zero width.
-    np.testing.assert_allclose(d["ci_low"], synthetic.expected_bin_means(), atol=1e-12)
-    np.testing.assert_allclose(d["ci_high"], synthetic.expected_bin_means(), atol=1e-12)
+    # The interval is the stored one, not re-estimated from the tracers (which
+    # all share one RT per bin and would give a zero-width interval).
+    lo, hi = synthetic.stored_ci()
+    assert d["ci_stored"]
+    np.testing.assert_array_equal(d["ci_low"], lo)
+    np.testing.assert_array_equal(d["ci_high"], hi)
+    np.testing.assert_array_equal(d["bin_censored"], synthetic.CENSORED)
+    np.testing.assert_array_equal(d["mean_censored_at_stop"], synthetic.MEAN_CENSORED_AT_STOP)
     assert sorted(d["censored_x0"]) == [0.45, 0.55]
     assert d["rt"].size == 5 * synthetic.PER_BIN
     slow = (d["x0"] >= synthetic.EDGES[synthetic.SLOW_BIN]) & (d["x0"] < synthetic.EDGES[synthetic.SLOW_BIN + 1])
     assert np.all(d["rt"][slow] == synthetic.SLOW_RT) and np.all(d["rt"][~slow] == 1.0)
+
+
+def _error_bar_ends(ax, label):
+    """The (low, high) ends of each error bar of the container labelled `label`."""
+    bars = [c for c in ax.containers if c.get_label() == label][0]
+    segments = bars.lines[2][0].get_segments()
+    return np.array([s[0][1] for s in segments]), np.array([s[1][1] for s in segments])
 
 
 def test_rt_profile_plots_those_numbers(r):
@@ -48,14 +60,31 @@ def test_rt_profile_plots_those_numbers(r):
     bins = [c for c in ax.collections if isinstance(c, LineCollection) and c.get_label() == "bin mean"][0]
     heights = [seg[0][1] for seg in bins.get_segments()]
     np.testing.assert_array_equal(heights, synthetic.expected_bin_means())
+    # The plotted interval is the stored bootstrap interval, to rounding.
+    low, high = _error_bar_ends(ax, "95 % bootstrap CI of the mean")
+    lo, hi = synthetic.stored_ci()
+    np.testing.assert_allclose(low, lo, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(high, hi, rtol=0, atol=1e-12)
+    # The censored bin's lower-bound mean is drawn over that bin only, and its
+    # count is written on it.
+    bound = [c for c in ax.collections if isinstance(c, LineCollection) and c.get_label().startswith("mean with")]
+    (seg,) = bound[0].get_segments()
+    assert (seg[0][0], seg[1][0]) == (0.4, 0.6) and seg[0][1] == 1.3
+    texts = [t.get_text() for t in ax.texts]
+    assert texts.count("n=6") == 4 and "n=6\n2 censored" in texts
     plt.close(fig)
 
 
-def test_confidence_interval_is_student_t():
-    # n = 4, values 1, 2, 3, 4: mean 2.5, s = 1.291, t(0.975, 3) = 3.182.
-    assert figures.t975(3) == 3.182
-    assert abs(figures.t975(1000) - 1.9623) < 1e-3
-    assert math.isnan(figures.t975(0))
+def test_a_file_without_stored_intervals_draws_none(tmp_path):
+    old = hxdem.load(synthetic.write(str(tmp_path / "old.h5"), stored_intervals=False))
+    d = figures.rt_profile_data(old)
+    assert not d["ci_stored"] and np.all(np.isnan(d["ci_low"]))
+    # Censored tracers are then counted from the tracers that did not leave.
+    np.testing.assert_array_equal(d["bin_censored"], synthetic.CENSORED)
+    fig = figures.draw_rt_profile(d)
+    assert not [c for c in fig.axes[0].containers if "CI" in str(c.get_label())]
+    assert "no stored CI" in fig.axes[0].get_title()
+    plt.close(fig)
 
 
 def test_uniform_velocity_field_gives_equal_arrows(r):
