@@ -5,6 +5,7 @@ add_library(hxdem_case STATIC
   case_defaults.cc
   case_estimates.cc
   case_hash.cc
+  case_sweep.cc
   case_json.cc
   case_unknown_fields.cc
   case_validation.cc

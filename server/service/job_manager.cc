@@ -95,6 +95,38 @@ Result<JobRecord> JobManager::Submit(const v1::Case& c,
   return stored;
 }
 
+Result<GroupRecord> JobManager::SubmitGroup(GroupRecord group, const std::vector<v1::Case>& cases,
+                                            const std::vector<std::string>& member_values_json,
+                                            const std::map<std::string, std::string>& labels,
+                                            int32_t priority, bool* created) {
+  std::vector<JobRecord> jobs;
+  jobs.reserve(cases.size());
+  for (const v1::Case& c : cases) {
+    JobRecord record;
+    record.case_json = casefile::CaseToJson(c);
+    record.case_hash = casefile::CaseHash(c);
+    record.labels = labels;
+    record.priority = priority;
+    record.owner = group.owner;
+    jobs.push_back(std::move(record));
+  }
+  Result<GroupRecord> stored = store_->CreateGroup(std::move(group), jobs, member_values_json, created);
+  if (stored.ok()) {
+    std::lock_guard<std::mutex> lock(mu_);
+    ++wake_seq_;
+    wake_cv_.notify_all();
+  }
+  return stored;
+}
+
+Result<GroupRecord> JobManager::GetGroup(const std::string& id) { return store_->GetGroup(id); }
+
+Result<std::optional<GroupRecord>> JobManager::FindGroupByRequestId(const std::string& request_id) {
+  return store_->FindGroupByRequestId(request_id);
+}
+
+Result<GroupPage> JobManager::ListGroups(const GroupListFilter& filter) { return store_->ListGroups(filter); }
+
 Result<int64_t> JobManager::CountQueued() { return store_->CountQueued(); }
 
 Result<std::optional<JobRecord>> JobManager::FindByRequestId(const std::string& request_id) {

@@ -117,6 +117,18 @@ class JobManager {
   Result<JobRecord> Submit(const v1::Case& c, const std::map<std::string, std::string>& labels,
                            int32_t priority, const std::string& request_id,
                            const std::string& owner, bool* created);
+  // Queues one job per case of `cases` as the members of `group` (request_id,
+  // owner, spec_json and spec_hash read from it; member i gets
+  // member_values_json[i]) in one store transaction, and wakes the workers.
+  // REQUIRES: every case passed casefile::ValidateCase. Idempotent per
+  // non-empty request_id (JobStore::CreateGroup).
+  Result<GroupRecord> SubmitGroup(GroupRecord group, const std::vector<v1::Case>& cases,
+                                  const std::vector<std::string>& member_values_json,
+                                  const std::map<std::string, std::string>& labels, int32_t priority,
+                                  bool* created);
+  Result<GroupRecord> GetGroup(const std::string& id);
+  Result<std::optional<GroupRecord>> FindGroupByRequestId(const std::string& request_id);
+  Result<GroupPage> ListGroups(const GroupListFilter& filter);
   Result<int64_t> CountQueued();
   // See JobStore::FindByRequestId.
   Result<std::optional<JobRecord>> FindByRequestId(const std::string& request_id);

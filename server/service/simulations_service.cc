@@ -2,6 +2,11 @@
 
 #include <utility>
 
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+
+#include "hxdem/case/case_sweep.h"
+#include "hxdem/common/sha256.h"
 #include "server/service/download_reactor.h"
 #include "server/service/grpc_status.h"
 #include "server/service/job_proto.h"
@@ -19,6 +24,33 @@ grpc::ServerUnaryReactor* Reply(grpc::CallbackServerContext* context, const grpc
 grpc::Status MissingJobId(const char* method) {
   return {grpc::StatusCode::INVALID_ARGUMENT,
           std::string(method) + " needs job_id: pass the id SubmitJob returned (\"j-...\")"};
+}
+
+// The limits on a submission's labels (SubmitJob, SubmitSweep).
+void AddLabelViolations(const google::protobuf::Map<std::string, std::string>& labels,
+                        std::vector<casefile::Violation>* violations) {
+  constexpr int kMaxLabels = 64;
+  constexpr size_t kMaxLabelKey = 128, kMaxLabelValue = 1024;
+  if (labels.size() > kMaxLabels) {
+    violations->push_back({"labels", std::to_string(labels.size()) + " labels; at most " +
+                                         std::to_string(kMaxLabels) + " are accepted"});
+  }
+  for (const auto& [key, value] : labels) {
+    if (key.size() > kMaxLabelKey || value.size() > kMaxLabelValue) {
+      violations->push_back({"labels", "a label key is at most " + std::to_string(kMaxLabelKey) +
+                                           " bytes and a value at most " + std::to_string(kMaxLabelValue) +
+                                           "; shorten label \"" + key.substr(0, 32) + "\""});
+    }
+    if (key.empty()) {
+      violations->push_back({"labels", "a label has an empty key (value \"" + value +
+                                           "\"): give every label a non-empty key"});
+    }
+  }
+}
+
+grpc::Status MissingGroupId(const char* method) {
+  return {grpc::StatusCode::INVALID_ARGUMENT,
+          std::string(method) + " needs group_id: pass the id SubmitSweep returned (\"g-...\")"};
 }
 
 }  // namespace
@@ -47,23 +79,7 @@ grpc::Status SimulationsService::DoSubmitJob(const Caller& caller,
     violations.insert(violations.begin(),
                       {"case", "no case given: set SubmitJobRequest.case to the study to run"});
   }
-  constexpr int kMaxLabels = 64;
-  constexpr size_t kMaxLabelKey = 128, kMaxLabelValue = 1024;
-  if (request.labels_size() > kMaxLabels) {
-    violations.push_back({"labels", std::to_string(request.labels_size()) + " labels; at most " +
-                                        std::to_string(kMaxLabels) + " are accepted"});
-  }
-  for (const auto& [key, value] : request.labels()) {
-    if (key.size() > kMaxLabelKey || value.size() > kMaxLabelValue) {
-      violations.push_back({"labels", "a label key is at most " + std::to_string(kMaxLabelKey) +
-                                          " bytes and a value at most " + std::to_string(kMaxLabelValue) +
-                                          "; shorten label \"" + key.substr(0, 32) + "\""});
-    }
-    if (key.empty()) {
-      violations.push_back({"labels", "a label has an empty key (value \"" + value +
-                                          "\"): give every label a non-empty key"});
-    }
-  }
+  AddLabelViolations(request.labels(), &violations);
   if (!violations.empty()) return InvalidCaseStatus(violations);
 
   // The queue limit applies to requests that would add a job. A retry of an
@@ -292,6 +308,189 @@ grpc::Status SimulationsService::DoGetServerInfo(const Caller& caller, v1::Serve
   response->set_caller(caller.name);
   response->set_caller_is_admin(caller.admin);
   return grpc::Status::OK;
+}
+
+// ---------------------------------------------------------------- groups
+
+Result<GroupRecord> SimulationsService::VisibleGroup(const Caller& caller, const std::string& id) {
+  Result<GroupRecord> record = manager_->GetGroup(id);
+  if (record.ok() && !caller.admin && record->owner != caller.name) return GroupNotFound(id);
+  return record;
+}
+
+grpc::Status SimulationsService::GroupToProto(const GroupRecord& record, v1::JobGroup* out) {
+  // spec_json holds the axes, labels, priority and base case hash (see DoSubmitSweep).
+  if (!MessageFromStoreJson(record.spec_json, out)) {
+    return ToGrpcStatus(Status::Internal("the stored sweep of group " + record.id + " cannot be read"));
+  }
+  out->set_id(record.id);
+  out->set_request_id(record.request_id);
+  out->set_owner(record.owner);
+  out->set_created_unix_ms(record.created_ms);
+  out->clear_members();
+  for (const GroupMemberRecord& m : record.members) {
+    v1::GroupMember* member = out->add_members();
+    if (!MessageFromStoreJson(m.values_json, member)) {
+      return ToGrpcStatus(Status::Internal("the stored values of group " + record.id + "'s job " + m.job_id +
+                                           " cannot be read"));
+    }
+    member->set_job_id(m.job_id);
+    Result<v1::Job> job = manager_->GetJob(m.job_id, /*with_case=*/false);
+    if (job.ok()) {
+      *member->mutable_job() = std::move(job.value());
+    } else if (job.status().code() != Status::Code::kNotFound) {  // NotFound: deleted since
+      return ToGrpcStatus(job.status());
+    }
+  }
+  return grpc::Status::OK;
+}
+
+grpc::ServerUnaryReactor* SimulationsService::SubmitSweep(grpc::CallbackServerContext* context,
+                                                          const v1::SubmitSweepRequest* request,
+                                                          v1::JobGroup* response) {
+  Caller caller;
+  grpc::Status who = auth_->Identify(*context, &caller);
+  return Reply(context, who.ok() ? DoSubmitSweep(caller, *request, response) : who);
+}
+
+grpc::Status SimulationsService::DoSubmitSweep(const Caller& caller, const v1::SubmitSweepRequest& request,
+                                               v1::JobGroup* response) {
+  if (manager_->shutting_down()) return ShuttingDownStatus("submit the sweep again after the restart");
+  std::vector<casefile::SweepAxis> axes;
+  for (const v1::SweepAxis& a : request.axes()) {
+    axes.push_back({a.field(), std::vector<std::string>(a.values().begin(), a.values().end())});
+  }
+  std::vector<casefile::SweepVariant> variants;
+  std::vector<casefile::Violation> violations;
+  if (!request.has_case_()) {
+    violations.push_back({"case", "no case given: set SubmitSweepRequest.case to the base case of the sweep"});
+  } else {
+    // Every variant through the checks and limits of a single submission.
+    violations = casefile::ValidateSweep(request.case_(), axes, manager_->options().limits, &variants);
+  }
+  AddLabelViolations(request.labels(), &violations);
+  if (!violations.empty()) return InvalidCaseStatus(violations);
+
+  // What makes two submissions "the same sweep": everything but the request id.
+  v1::SubmitSweepRequest identity = request;
+  identity.clear_request_id();
+  std::string bytes;
+  {
+    google::protobuf::io::StringOutputStream stream(&bytes);
+    google::protobuf::io::CodedOutputStream coded(&stream);
+    coded.SetSerializationDeterministic(true);
+    identity.SerializeToCodedStream(&coded);
+  }
+
+  Result<std::optional<GroupRecord>> existing = manager_->FindGroupByRequestId(request.request_id());
+  if (!existing.ok()) return ToGrpcStatus(existing.status());
+  auto others = [&](const GroupRecord& g) { return !caller.admin && g.owner != caller.name; };
+  const grpc::Status taken(grpc::StatusCode::ALREADY_EXISTS,
+                           "request_id \"" + request.request_id() +
+                               "\" is already in use for a sweep on this server; use a new request_id");
+  if (existing->has_value() && others(**existing)) return taken;
+  if (!existing->has_value()) {
+    Result<int64_t> queued = manager_->CountQueued();
+    if (!queued.ok()) return ToGrpcStatus(queued.status());
+    const int64_t limit = manager_->options().max_queued;
+    if (queued.value() + static_cast<int64_t>(variants.size()) > limit) {
+      return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+              "the sweep would queue " + std::to_string(variants.size()) + " jobs; " +
+                  std::to_string(queued.value()) + " are queued and this server accepts at most " +
+                  std::to_string(limit) +
+                  " (hxdemd --max-queued): wait for some to finish, sweep fewer values, or raise the limit"};
+    }
+  }
+
+  v1::JobGroup spec;  // what GroupToProto reads back: axes, labels, priority, base hash
+  *spec.mutable_axes() = request.axes();
+  *spec.mutable_labels() = request.labels();
+  spec.set_priority(request.priority());
+  spec.set_case_hash(casefile::CaseHash(request.case_()));
+  GroupRecord group;
+  group.request_id = request.request_id();
+  group.owner = caller.name;
+  group.spec_json = MessageToStoreJson(spec);
+  group.spec_hash = common::Sha256Hex(bytes);
+  std::vector<v1::Case> cases;
+  std::vector<std::string> values_json;
+  for (const casefile::SweepVariant& v : variants) {
+    cases.push_back(v.c);
+    v1::GroupMember member;
+    for (size_t i = 0; i < axes.size(); ++i) {
+      v1::SweepValue* value = member.add_values();
+      value->set_field(axes[i].field);
+      value->set_value(v.values[i]);
+    }
+    values_json.push_back(MessageToStoreJson(member));
+  }
+  const std::map<std::string, std::string> labels(request.labels().begin(), request.labels().end());
+  bool created = false;
+  Result<GroupRecord> record =
+      manager_->SubmitGroup(std::move(group), cases, values_json, labels, request.priority(), &created);
+  if (!record.ok()) return ToGrpcStatus(record.status());
+  if (others(record.value())) return taken;  // lost a race for the request_id
+  return GroupToProto(record.value(), response);
+}
+
+grpc::ServerUnaryReactor* SimulationsService::GetGroup(grpc::CallbackServerContext* context,
+                                                       const v1::GetGroupRequest* request,
+                                                       v1::JobGroup* response) {
+  Caller caller;
+  grpc::Status who = auth_->Identify(*context, &caller);
+  return Reply(context, who.ok() ? DoGetGroup(caller, *request, response) : who);
+}
+
+grpc::Status SimulationsService::DoGetGroup(const Caller& caller, const v1::GetGroupRequest& request,
+                                            v1::JobGroup* response) {
+  if (request.group_id().empty()) return MissingGroupId("GetGroup");
+  Result<GroupRecord> record = VisibleGroup(caller, request.group_id());
+  if (!record.ok()) return ToGrpcStatus(record.status());
+  return GroupToProto(record.value(), response);
+}
+
+grpc::ServerUnaryReactor* SimulationsService::ListGroups(grpc::CallbackServerContext* context,
+                                                         const v1::ListGroupsRequest* request,
+                                                         v1::ListGroupsResponse* response) {
+  Caller caller;
+  grpc::Status who = auth_->Identify(*context, &caller);
+  return Reply(context, who.ok() ? DoListGroups(caller, *request, response) : who);
+}
+
+grpc::Status SimulationsService::DoListGroups(const Caller& caller, const v1::ListGroupsRequest& request,
+                                              v1::ListGroupsResponse* response) {
+  GroupListFilter filter;
+  if (!caller.admin) filter.owner = caller.name;
+  filter.page_size = request.page_size();
+  filter.page_token = request.page_token();
+  Result<GroupPage> page = manager_->ListGroups(filter);
+  if (!page.ok()) return ToGrpcStatus(page.status());
+  for (const GroupRecord& g : page->groups) {
+    grpc::Status s = GroupToProto(g, response->add_groups());
+    if (!s.ok()) return s;
+  }
+  response->set_next_page_token(page->next_page_token);
+  return grpc::Status::OK;
+}
+
+grpc::ServerUnaryReactor* SimulationsService::CancelGroup(grpc::CallbackServerContext* context,
+                                                          const v1::CancelGroupRequest* request,
+                                                          v1::JobGroup* response) {
+  Caller caller;
+  grpc::Status who = auth_->Identify(*context, &caller);
+  return Reply(context, who.ok() ? DoCancelGroup(caller, *request, response) : who);
+}
+
+grpc::Status SimulationsService::DoCancelGroup(const Caller& caller, const v1::CancelGroupRequest& request,
+                                               v1::JobGroup* response) {
+  if (request.group_id().empty()) return MissingGroupId("CancelGroup");
+  Result<GroupRecord> record = VisibleGroup(caller, request.group_id());
+  if (!record.ok()) return ToGrpcStatus(record.status());
+  for (const GroupMemberRecord& m : record->members) {
+    Result<v1::Job> job = manager_->Cancel(m.job_id);  // a finished job comes back unchanged
+    if (!job.ok() && job.status().code() != Status::Code::kNotFound) return ToGrpcStatus(job.status());
+  }
+  return GroupToProto(record.value(), response);
 }
 
 }  // namespace hxdem::server

@@ -44,6 +44,17 @@ class SimulationsService final : public v1::Simulations::CallbackService {
   grpc::ServerUnaryReactor* GetServerInfo(grpc::CallbackServerContext* context,
                                           const v1::GetServerInfoRequest* request,
                                           v1::ServerInfo* response) override;
+  grpc::ServerUnaryReactor* SubmitSweep(grpc::CallbackServerContext* context,
+                                        const v1::SubmitSweepRequest* request,
+                                        v1::JobGroup* response) override;
+  grpc::ServerUnaryReactor* GetGroup(grpc::CallbackServerContext* context,
+                                     const v1::GetGroupRequest* request, v1::JobGroup* response) override;
+  grpc::ServerUnaryReactor* ListGroups(grpc::CallbackServerContext* context,
+                                       const v1::ListGroupsRequest* request,
+                                       v1::ListGroupsResponse* response) override;
+  grpc::ServerUnaryReactor* CancelGroup(grpc::CallbackServerContext* context,
+                                        const v1::CancelGroupRequest* request,
+                                        v1::JobGroup* response) override;
 
  private:
   // The body of each unary method: fills the response or returns the error.
@@ -59,6 +70,17 @@ class SimulationsService final : public v1::Simulations::CallbackService {
   grpc::Status DoDeleteJob(const Caller& caller, const v1::DeleteJobRequest& request,
                            v1::DeleteJobResponse* response);
   grpc::Status DoGetServerInfo(const Caller& caller, v1::ServerInfo* response);
+  grpc::Status DoSubmitSweep(const Caller& caller, const v1::SubmitSweepRequest& request,
+                             v1::JobGroup* response);
+  grpc::Status DoGetGroup(const Caller& caller, const v1::GetGroupRequest& request, v1::JobGroup* response);
+  grpc::Status DoListGroups(const Caller& caller, const v1::ListGroupsRequest& request,
+                            v1::ListGroupsResponse* response);
+  grpc::Status DoCancelGroup(const Caller& caller, const v1::CancelGroupRequest& request,
+                             v1::JobGroup* response);
+  // The record of group `id` if `caller` may see it; kNotFound otherwise.
+  Result<GroupRecord> VisibleGroup(const Caller& caller, const std::string& id);
+  // The JobGroup message of a stored group, with every member job as it is now.
+  grpc::Status GroupToProto(const GroupRecord& record, v1::JobGroup* out);
   // The record of job `id` if `caller` may see it; kNotFound otherwise.
   Result<JobRecord> VisibleJob(const Caller& caller, const std::string& id);
   // The record of a SUCCEEDED job, or FAILED_PRECONDITION naming its state

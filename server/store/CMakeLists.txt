@@ -3,6 +3,7 @@
 find_package(SQLite3 REQUIRED)
 
 add_library(hxdem_store STATIC
+  job_groups.cc
   job_rows.cc
   job_store.cc
   page_token.cc

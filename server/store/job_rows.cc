@@ -1,5 +1,10 @@
 #include "server/store/job_rows.h"
 
+#include <sys/random.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
 #include <utility>
 
 #include "server/store/sqlite_db.h"
@@ -93,6 +98,69 @@ Status AppendEvent(SqliteDb* db, const std::string& id, int64_t time_ms, std::op
   }
   stmt->Bind(4, JobStateName(to)).Bind(5, note);
   return stmt->Run();
+}
+
+std::string NewRandomId(char kind) {
+  uint64_t bits = 0;
+  if (getrandom(&bits, sizeof(bits), 0) != static_cast<ssize_t>(sizeof(bits))) {
+    // getrandom cannot fail on Linux >= 3.17 once the pool is seeded; this
+    // fallback only keeps ids distinct, and the UNIQUE constraint catches the rest.
+    static uint64_t counter = 0;
+    bits = static_cast<uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count()) ^
+           (static_cast<uint64_t>(getpid()) << 48) ^ (++counter * 0x9e3779b97f4a7c15ULL);
+  }
+  char id[19];
+  std::snprintf(id, sizeof(id), "%c-%016llx", kind, static_cast<unsigned long long>(bits));
+  return id;
+}
+
+Status ValidateNewJob(const JobRecord& job) {
+  if (job.case_json.empty()) {
+    return Status::InvalidArgument("job case_json is empty; pass the case definition as JSON");
+  }
+  for (const auto& [key, value] : job.labels) {
+    if (key.empty()) {
+      return Status::InvalidArgument("job label with value \"" + value +
+                                     "\" has an empty key; give every label a non-empty key");
+    }
+  }
+  return Status::Ok();
+}
+
+Result<std::string> InsertQueuedJob(SqliteDb* db, const JobRecord& job, int64_t now_ms) {
+  Result<Statement> insert = db->Prepare(
+      "INSERT INTO jobs (id, state, case_json, case_hash, priority, request_id, created_ms, updated_ms, owner) "
+      "VALUES (?, 'QUEUED', ?, ?, ?, ?, ?, ?, ?)");
+  if (!insert.ok()) return insert.status();
+  std::string id;
+  for (int attempt = 0;; ++attempt) {
+    id = NewRandomId('j');
+    insert->Reset();
+    insert->Bind(1, id).Bind(2, job.case_json).Bind(3, job.case_hash).Bind(4, int64_t{job.priority});
+    if (job.request_id.empty()) {
+      insert->BindNull(5);
+    } else {
+      insert->Bind(5, job.request_id);
+    }
+    insert->Bind(6, now_ms).Bind(7, now_ms).Bind(8, job.owner);
+    Status s = insert->Run();
+    if (s.ok()) break;
+    // Only an id collision is worth another try; the failed statement alone was
+    // rolled back, the transaction is still open.
+    if (!db->last_error_is_unique_violation() || attempt + 1 == kIdAttempts) return s;
+  }
+
+  Result<Statement> label = db->Prepare("INSERT INTO job_labels (job_id, key, value) VALUES (?, ?, ?)");
+  if (!label.ok()) return label.status();
+  for (const auto& [key, value] : job.labels) {
+    label->Reset();
+    label->Bind(1, id).Bind(2, key).Bind(3, value);
+    Status s = label->Run();
+    if (!s.ok()) return s;
+  }
+  Status s = AppendEvent(db, id, now_ms, std::nullopt, JobState::kQueued, "created");
+  if (!s.ok()) return s;
+  return id;
 }
 
 Status JobNotFound(const std::string& id) {

@@ -39,6 +39,24 @@ Result<std::optional<StoredJob>> FindJob(SqliteDb* db, const std::string& id);
 // Like FindJob, but a missing job is kNotFound with a message naming `id`.
 Result<StoredJob> FindJobOrNotFound(SqliteDb* db, const std::string& id);
 
+// Tries InsertQueuedJob / CreateGroup make at a fresh random id: a 64-bit
+// collision twice in a row means a broken RNG.
+inline constexpr int kIdAttempts = 4;
+
+// `kind` + "-" + 16 hex digits from the kernel's RNG ('j' jobs, 'g' groups).
+// Deliberately no seeded PRNG held in memory: a process that fork()s would
+// hand both children the same sequence.
+std::string NewRandomId(char kind);
+
+// What Create refuses before touching the database: an empty case, a label
+// with an empty key.
+Status ValidateNewJob(const JobRecord& job);
+
+// Inserts `job` as QUEUED (case_json, case_hash, labels, priority, request_id
+// and owner are read) with its labels and its creation event; its new id.
+// REQUIRES: the caller's write transaction; ValidateNewJob passed.
+Result<std::string> InsertQueuedJob(SqliteDb* db, const JobRecord& job, int64_t now_ms);
+
 // Appends one row to the job's audit trail. `from` is nullopt for creation.
 Status AppendEvent(SqliteDb* db, const std::string& id, int64_t time_ms, std::optional<JobState> from,
                    JobState to, const std::string& note);

@@ -1,11 +1,7 @@
 #include "server/store/job_store.h"
 
-#include <sys/random.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <utility>
 
 #include "server/store/job_rows.h"
@@ -15,24 +11,6 @@
 
 namespace hxdem::server {
 namespace {
-
-constexpr int kIdAttempts = 4;  // a 64-bit collision twice in a row means a broken RNG
-
-// "j-" + 16 hex digits from the kernel's RNG. Deliberately no seeded PRNG held in
-// memory: a process that fork()s would hand both children the same sequence.
-std::string NewJobId() {
-  uint64_t bits = 0;
-  if (getrandom(&bits, sizeof(bits), 0) != static_cast<ssize_t>(sizeof(bits))) {
-    // getrandom cannot fail on Linux >= 3.17 once the pool is seeded; this
-    // fallback only keeps ids distinct, and the UNIQUE constraint catches the rest.
-    static uint64_t counter = 0;
-    bits = static_cast<uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count()) ^
-           (static_cast<uint64_t>(getpid()) << 48) ^ (++counter * 0x9e3779b97f4a7c15ULL);
-  }
-  char id[19];
-  std::snprintf(id, sizeof(id), "j-%016llx", static_cast<unsigned long long>(bits));
-  return id;
-}
 
 // Whether `stored` (an existing job with the same request_id) holds the same
 // case as `job`: by hash when both carry one, else by the JSON text.
@@ -51,19 +29,6 @@ Result<std::optional<StoredJob>> FindJobByRequestId(SqliteDb* db, const std::str
   if (!row.ok()) return row.status();
   if (!row.value()) return std::optional<StoredJob>();
   return FindJob(db, find->ColumnText(0));
-}
-
-Status ValidateNewJob(const JobRecord& job) {
-  if (job.case_json.empty()) {
-    return Status::InvalidArgument("job case_json is empty; pass the case definition as JSON");
-  }
-  for (const auto& [key, value] : job.labels) {
-    if (key.empty()) {
-      return Status::InvalidArgument("job label with value \"" + value +
-                                     "\" has an empty key; give every label a non-empty key");
-    }
-  }
-  return Status::Ok();
 }
 
 // Updates `id` in one statement guarded by `state_condition`; when no row
@@ -191,42 +156,11 @@ Result<JobRecord> JobStore::Create(JobRecord job, bool* created) {
     }
   }
 
-  const int64_t now = Now();
-  Result<Statement> insert = db->Prepare(
-      "INSERT INTO jobs (id, state, case_json, case_hash, priority, request_id, created_ms, updated_ms, owner) "
-      "VALUES (?, 'QUEUED', ?, ?, ?, ?, ?, ?, ?)");
-  if (!insert.ok()) return insert.status();
-  std::string id;
-  for (int attempt = 0;; ++attempt) {
-    id = NewJobId();
-    insert->Reset();
-    insert->Bind(1, id).Bind(2, job.case_json).Bind(3, job.case_hash).Bind(4, int64_t{job.priority});
-    if (job.request_id.empty()) {
-      insert->BindNull(5);
-    } else {
-      insert->Bind(5, job.request_id);
-    }
-    insert->Bind(6, now).Bind(7, now).Bind(8, job.owner);
-    Status s = insert->Run();
-    if (s.ok()) break;
-    // Only an id collision is worth another try; the failed statement alone was
-    // rolled back, the transaction is still open.
-    if (!db->last_error_is_unique_violation() || attempt + 1 == kIdAttempts) return s;
-  }
-
-  Result<Statement> label = db->Prepare("INSERT INTO job_labels (job_id, key, value) VALUES (?, ?, ?)");
-  if (!label.ok()) return label.status();
-  for (const auto& [key, value] : job.labels) {
-    label->Reset();
-    label->Bind(1, id).Bind(2, key).Bind(3, value);
-    Status s = label->Run();
-    if (!s.ok()) return s;
-  }
-  Status s = AppendEvent(db, id, now, std::nullopt, JobState::kQueued, "created");
-  if (!s.ok()) return s;
-  Result<StoredJob> stored = FindJobOrNotFound(db, id);
+  Result<std::string> id = InsertQueuedJob(db, job, Now());
+  if (!id.ok()) return id.status();
+  Result<StoredJob> stored = FindJobOrNotFound(db, id.value());
   if (!stored.ok()) return stored.status();
-  s = txn->Commit();
+  Status s = txn->Commit();
   if (!s.ok()) return s;
   if (created != nullptr) *created = true;
   return std::move(stored->job);

@@ -101,6 +101,13 @@ uint64_t FilterFingerprint(const ListFilter& filter) {
   return h.hash();
 }
 
+uint64_t FilterFingerprint(const GroupListFilter& filter) {
+  Fnv1a h;
+  h.Add("groups");  // a job listing's token is no group listing's
+  h.Add(filter.owner ? "owner:" + *filter.owner : "*");
+  return h.hash();
+}
+
 std::string EncodePageToken(const PageCursor& cursor, uint64_t filter_fingerprint) {
   char fingerprint[17];
   auto res = std::to_chars(fingerprint, fingerprint + sizeof(fingerprint), filter_fingerprint, 16);

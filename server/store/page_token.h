@@ -24,6 +24,8 @@ struct PageCursor {
 // Identifies the set a ListFilter selects (state and labels; not the page size,
 // which a client may change between pages).
 uint64_t FilterFingerprint(const ListFilter& filter);
+// The same for JobStore::ListGroups (the owner), never equal to a job filter's.
+uint64_t FilterFingerprint(const GroupListFilter& filter);
 
 std::string EncodePageToken(const PageCursor& cursor, uint64_t filter_fingerprint);
 

@@ -93,6 +93,32 @@ const std::vector<Migration>& Migrations() {
            // Retention looks finished jobs up by age.
            "CREATE INDEX jobs_by_finish ON jobs (finished_ms) WHERE finished_ms > 0",
        }},
+      {"v5: job groups (sweeps)",
+       {
+           // A group's request_id is its own namespace (NULL: none given).
+           R"sql(CREATE TABLE job_groups (
+                   seq        INTEGER PRIMARY KEY,
+                   id         TEXT    NOT NULL UNIQUE,
+                   request_id TEXT,
+                   owner      TEXT    NOT NULL DEFAULT '',
+                   spec_json  TEXT    NOT NULL,
+                   spec_hash  TEXT    NOT NULL DEFAULT '',
+                   created_ms INTEGER NOT NULL
+                 ))sql",
+           "CREATE UNIQUE INDEX job_groups_by_request_id ON job_groups (request_id) WHERE request_id IS NOT NULL",
+           "CREATE INDEX job_groups_newest_first ON job_groups (created_ms DESC, seq DESC)",
+           // job_id has no foreign key: a member whose job was deleted
+           // (DeleteJob, retention) keeps its row, so the group still lists
+           // the variant and its values.
+           R"sql(CREATE TABLE job_group_members (
+                   group_id    TEXT    NOT NULL REFERENCES job_groups (id) ON DELETE CASCADE,
+                   position    INTEGER NOT NULL,
+                   job_id      TEXT    NOT NULL,
+                   values_json TEXT    NOT NULL DEFAULT '',
+                   PRIMARY KEY (group_id, position)
+                 ) WITHOUT ROWID)sql",
+           "CREATE INDEX job_group_members_by_job ON job_group_members (job_id)",
+       }},
   };
   return kMigrations;
 }

@@ -5,6 +5,7 @@ get_filename_component(HXDEM_REPO_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUT
 add_executable(case_library_test
   case_file_test.cc
   case_validation_test.cc
+  case_sweep_test.cc
   reference_cases_test.cc
 )
 target_link_libraries(case_library_test PRIVATE hxdem_case GTest::gtest_main)

@@ -8,6 +8,7 @@ if(TARGET hxdem_store)
     store_schema_test.cc
     store_list_test.cc
     store_concurrency_test.cc
+    store_group_test.cc
   )
   target_link_libraries(store_test PRIVATE hxdem_store GTest::gtest_main)
   target_compile_options(store_test PRIVATE ${HXDEM_WARNINGS})
@@ -33,6 +34,7 @@ if(TARGET hxdem_service)
     service_fault_test.cc
     service_test.cc
     service_stream_test.cc
+    service_group_test.cc
     daemon_flags_test.cc
     file_digest_test.cc
     grpc_status_test.cc

@@ -310,5 +310,51 @@ TEST_F(AuthServiceTest, ReplacedTokensTakeEffectAtOnce) {
   EXPECT_EQ(ListAs("bob", &list).error_code(), grpc::StatusCode::UNAUTHENTICATED);
 }
 
+TEST_F(AuthServiceTest, AnotherUsersGroupIsNotFoundAndUntouchable) {
+  fake_.hold_at_gate = true;  // keep the members unfinished
+  v1::SubmitSweepRequest sweep;
+  *sweep.mutable_case_() = TinyCase();
+  v1::SweepAxis* axis = sweep.add_axes();
+  axis->set_field("timeScale");
+  axis->add_values("2000");
+  axis->add_values("1000");
+  sweep.set_request_id("alice-sweep");
+  v1::JobGroup group;
+  ASSERT_TRUE(stub_->SubmitSweep(As("alice").get(), sweep, &group).ok());
+  EXPECT_EQ(group.owner(), "alice");
+
+  v1::GetGroupRequest get;
+  get.set_group_id(group.id());
+  v1::JobGroup seen;
+  const grpc::Status theirs = stub_->GetGroup(As("bob").get(), get, &seen);
+  EXPECT_EQ(theirs.error_code(), grpc::StatusCode::NOT_FOUND);
+  get.set_group_id("g-0000000000000000");
+  const grpc::Status missing = stub_->GetGroup(As("bob").get(), get, &seen);
+  EXPECT_EQ(missing.error_code(), grpc::StatusCode::NOT_FOUND);
+  // The same answer as for a missing group, apart from the id it names.
+  std::string theirs_text = theirs.error_message();
+  theirs_text.replace(theirs_text.find(group.id()), group.id().size(), "g-0000000000000000");
+  EXPECT_EQ(theirs_text, missing.error_message());
+
+  v1::CancelGroupRequest cancel;
+  cancel.set_group_id(group.id());
+  EXPECT_EQ(stub_->CancelGroup(As("bob").get(), cancel, &seen).error_code(), grpc::StatusCode::NOT_FOUND);
+  v1::Job job;
+  ASSERT_TRUE(GetAs("alice", group.members(1).job_id(), &job).ok());
+  EXPECT_EQ(job.state(), v1::JOB_STATE_QUEUED);  // Bob's cancel touched nothing
+  // Bob's retry with Alice's request id neither returns nor reveals her group.
+  EXPECT_EQ(stub_->SubmitSweep(As("bob").get(), sweep, &seen).error_code(), grpc::StatusCode::ALREADY_EXISTS);
+
+  v1::ListGroupsResponse list;
+  ASSERT_TRUE(stub_->ListGroups(As("bob").get(), v1::ListGroupsRequest(), &list).ok());
+  EXPECT_EQ(list.groups_size(), 0);
+  ASSERT_TRUE(stub_->ListGroups(As("alice").get(), v1::ListGroupsRequest(), &list).ok());
+  EXPECT_EQ(list.groups_size(), 1);
+  get.set_group_id(group.id());
+  EXPECT_TRUE(stub_->GetGroup(As("ops").get(), get, &seen).ok());  // an admin sees every group
+  EXPECT_TRUE(stub_->CancelGroup(As("alice").get(), cancel, &seen).ok());
+  fake_.OpenGate();
+}
+
 }  // namespace
 }  // namespace hxdem::server::service_test

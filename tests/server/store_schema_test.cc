@@ -97,6 +97,12 @@ TEST_F(JobStoreSchemaTest, MigratesV1DatabaseAndKeepsItsJobs) {
   store = OpenStore();
   ASSERT_NE(store, nullptr);
   EXPECT_TRUE(store->Get("j-00000000000000a1").ok());
+  // The tables v5 added take groups.
+  GroupRecord group;
+  group.spec_json = "{}";
+  Result<GroupRecord> g = store->CreateGroup(group, {NewJob("{\"v\":3}")}, {"{}"}, nullptr);
+  ASSERT_OK(g);
+  EXPECT_EQ(store->GetGroup(g->id).value().members.size(), 1u);
 }
 
 TEST_F(JobStoreSchemaTest, RefusesDatabaseFromNewerServer) {
