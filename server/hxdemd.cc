@@ -208,6 +208,9 @@ int Run(const hxdem::server::DaemonFlags& flags, const sigset_t& stop_signals) {
   hxdem::server::RunJobOptions run_options;
   run_options.threads = flags.threads;
   run_options.max_particles = flags.max_particles;
+  run_options.checkpoint_minutes = flags.checkpoint_minutes;
+  run_options.checkpoint_every_steps = flags.test_checkpoint_steps;
+  run_options.hold_after_checkpoint = flags.test_hold_after_checkpoint;
   auto manager = JobManager::Start(std::move(store.value()),
                                    hxdem::server::EngineJobRunner(run_options), std::move(options));
   if (!manager.ok()) {

@@ -15,6 +15,7 @@
 #include "hxdem/discharge_recorder.h"
 #include "hxdem/progress_estimate.h"
 #include "hxdem/simulation.h"
+#include "hxdem/study_checkpoint.h"
 #include "study_internal.h"
 
 namespace hxdem {
@@ -159,10 +160,15 @@ SimulationOptions OptionsFor(const StudyConfig& c) {
 
 // One run of the study: the state the phases share. Each phase reports its
 // progress and returns a Status (kCancelled when the stop flag was raised).
+// Every loop over steps offers a checkpoint after each chunk of steps, once
+// the chunk's observations are done (MaybeCheckpoint); Resume puts a
+// checkpoint's state back and the phase it names carries on from there.
 class StudyRun {
  public:
-  StudyRun(const StudyConfig& c, const ProgressObserver& observer, const std::atomic<bool>* stop)
+  StudyRun(const StudyConfig& c, const ProgressObserver& observer, const std::atomic<bool>* stop,
+           const StudyCheckpointing& checkpoints)
       : c_(c),
+        cp_(checkpoints),
         report_(observer, stop),
         t_start_(Clock::now()),
         k_(c.time_scale),
@@ -176,6 +182,8 @@ class StudyRun {
 
   // The jittered lattice fill below fill_height, the walls, the neighbour grid.
   Status Fill();
+  // Instead of Fill: the state of checkpoint `s`; its phase is then resumed.
+  Status Resume(const StudyCheckpoint& s);
   // Steps with the baffle fixed until the bed is at rest (settle criterion).
   Status Settle();
   // Tags the tracer layer and picks the tracked trajectories; makes the recorder.
@@ -202,6 +210,8 @@ class StudyRun {
     fraction_ = std::max(fraction_, std::min(0.99, done / (settle_steps + discharge_steps)));
     return fraction_;
   }
+  // Hands a checkpoint of phase `phase` to cp_.save if cp_.due says so.
+  void MaybeCheckpoint(Phase phase);
   // index_of_[id]: the particle's index now (the simulation re-sorts them).
   void Reindex() {
     const ParticleStore& p = sim_.particles();
@@ -209,6 +219,7 @@ class StudyRun {
   }
 
   const StudyConfig& c_;
+  const StudyCheckpointing& cp_;
   Reporter report_;
   const Clock::time_point t_start_;
   const double k_;  // time scale K
@@ -222,6 +233,9 @@ class StudyRun {
   int64_t n_ = 0;
   double settle_t_ = 0.0;
   int64_t settle_steps_ = 0;
+  int64_t settle_interval_steps_ = 0;  // steps into the current settle check interval
+  double discharge_t0_ = -1.0;         // simulation time the discharge began; < 0: not yet
+  double wall_before_ = 0.0;           // wall seconds of earlier attempts (a resumed checkpoint)
   std::vector<int32_t> index_of_;
   std::optional<DischargeRecorder> recorder_;
 };
@@ -236,6 +250,72 @@ Status StudyRun::Fill() {
   if (Status s = sim_.Prepare(); !s.ok()) return s;
   n_ = static_cast<int64_t>(sim_.particles().size());
   prog_.particles = n_;
+  MaybeCheckpoint(Phase::kFilling);
+  return Status::Ok();
+}
+
+void StudyRun::MaybeCheckpoint(Phase phase) {
+  if (!cp_.due || !cp_.save || !cp_.due(sim_.step_count())) return;
+  StudyCheckpoint s;
+  s.phase = phase;
+  s.sim = sim_.SaveState(rng_.state);
+  s.walls = sim_.walls();
+  s.settle_time = settle_t_;
+  s.settle_steps = settle_steps_;
+  s.settle_interval_steps = settle_interval_steps_;
+  s.discharge_t0 = discharge_t0_;
+  if (recorder_) {
+    s.tracers = recorder_->layer();
+    s.recorder = recorder_->state();
+  }
+  s.fraction = fraction_;
+  s.end_samples = end_.samples();
+  s.wall_seconds = wall_before_ + report_.Elapsed();
+  cp_.save(s);
+}
+
+Status StudyRun::Resume(const StudyCheckpoint& s) {
+  if (s.phase != Phase::kFilling && s.phase != Phase::kSettling && s.phase != Phase::kDischarging) {
+    return Status::InvalidArgument(std::string("a checkpoint of phase ") + PhaseName(s.phase) +
+                                   " cannot be resumed (only filling, settling and discharging)");
+  }
+  if (s.phase == Phase::kDischarging && s.tracers.ids.empty()) {
+    return Status::InvalidArgument("a discharge checkpoint without its tracer layer cannot be resumed");
+  }
+  prog_.phase = s.phase;
+  report_.Maybe(prog_, true);
+  // The particles and walls of the checkpoint, prepared (time step, grid)
+  // as the fill prepared them; RestoreState then puts back the lists as
+  // they were at their last build, the histories, time and counters.
+  sim_.particles() = s.sim.particles;
+  sim_.walls() = s.walls;
+  if (Status st = sim_.Prepare(); !st.ok()) return st;
+  if (Status st = sim_.RestoreState(s.sim); !st.ok()) return st;
+  rng_.state = s.sim.rng_state;
+  n_ = static_cast<int64_t>(sim_.particles().size());
+  prog_.particles = n_;
+  settle_t_ = s.settle_time;
+  settle_steps_ = s.settle_steps;
+  settle_interval_steps_ = s.settle_interval_steps;
+  discharge_t0_ = s.discharge_t0;
+  fraction_ = s.fraction;
+  wall_before_ = s.wall_seconds;
+  index_of_.assign(n_, 0);
+  for (int64_t i = 0; i < n_; ++i) {
+    const int64_t id = sim_.particles().id[i];
+    if (id < 0 || id >= n_) return Status::InvalidArgument("the checkpoint's particle ids are not 0..n-1");
+    index_of_[id] = static_cast<int32_t>(i);
+  }
+  if (s.phase == Phase::kDischarging) {
+    prog_.tracers_total = static_cast<int64_t>(s.tracers.ids.size());
+    recorder_.emplace(c_, s.tracers, sim_.particles(), index_of_, t_ref_physical_, sim_.threads());
+    if (s.recorder.exit_time.size() != s.tracers.ids.size() ||
+        s.recorder.z_prev.size() != static_cast<size_t>(n_)) {
+      return Status::InvalidArgument("the checkpoint's discharge record does not fit its tracers and bed");
+    }
+    recorder_->set_state(s.recorder);
+    end_.Restore(s.end_samples, prog_.tracers_total);
+  }
   return Status::Ok();
 }
 
@@ -246,15 +326,21 @@ Status StudyRun::Settle() {
       std::max<int64_t>(1, static_cast<int64_t>(std::lround(c_.settle_check_interval / sim_.dt())));
   const double speed_limit = c_.settle_speed_fraction * c_.baffle_speed * k_;
   for (;;) {
-    for (int64_t k = 0; k < check_steps; k += kCheckEvery) {
-      sim_.Step(std::min<int64_t>(kCheckEvery, check_steps - k));
-      if (report_.Stopped()) return Status::Cancelled("cancelled while settling");
+    while (settle_interval_steps_ < check_steps) {
+      const int64_t chunk = std::min<int64_t>(kCheckEvery, check_steps - settle_interval_steps_);
+      sim_.Step(chunk);
+      settle_interval_steps_ += chunk;
       settle_t_ = sim_.time();
       prog_.sim_time = settle_t_;
       prog_.step = sim_.step_count();
       prog_.fraction = Fraction(0.0, false);
       report_.Maybe(prog_);
+      // The chunk is complete: a checkpoint (cp_.due may ask for one
+      // because the run is being stopped) holds a consistent state.
+      MaybeCheckpoint(Phase::kSettling);
+      if (report_.Stopped()) return Status::Cancelled("cancelled while settling");
     }
+    settle_interval_steps_ = 0;
     const double ke = sim_.KineticEnergy() / n_;
     const double vmax = sim_.MaxSpeed();
     if (ke < c_.settle_ke_per_particle && vmax < speed_limit) break;
@@ -312,11 +398,11 @@ Status StudyRun::Discharge() {
   prog_.phase = Phase::kDischarging;
   report_.Maybe(prog_, true);
   DischargeRecorder& rec = *recorder_;
-  const double t0 = sim_.time();
+  if (discharge_t0_ < 0) discharge_t0_ = sim_.time();  // else resumed
+  const double t0 = discharge_t0_;
   sim_.SetWallVelocity(kBaffle, Vec3(0, 0, -c_.baffle_speed * k_));
   while (rec.tracers_out() < rec.tracers_total() && rec.physical_time() < c_.max_physical_time) {
     sim_.Step(kCheckEvery);
-    if (report_.Stopped()) return Status::Cancelled("cancelled while discharging");
     Reindex();
     const double t = sim_.time() - t0;
     rec.Observe(sim_.particles(), index_of_, t, sim_.walls()[kBaffle].point[2]);
@@ -327,6 +413,8 @@ Status StudyRun::Discharge() {
     end_.Add(rec.physical_time(), rec.tracers_out(), rec.tracers_total());
     prog_.fraction = Fraction(rec.physical_time(), true);
     report_.Maybe(prog_);
+    MaybeCheckpoint(Phase::kDischarging);
+    if (report_.Stopped()) return Status::Cancelled("cancelled while discharging");
   }
   rec.Finish(sim_.particles(), index_of_);
   return Status::Ok();
@@ -357,7 +445,7 @@ StudyResult StudyRun::Summarise() {
   st.time_scale = k_;
   st.settle_time = settle_t_;
   st.discharge_physical_time = recorder_->physical_time();
-  st.wall_seconds = Seconds(t_start_, Clock::now());
+  st.wall_seconds = wall_before_ + Seconds(t_start_, Clock::now());
   st.particle_steps_per_second = st.wall_seconds > 0 ? double(st.steps) * n_ / st.wall_seconds : 0.0;
   st.threads = sim_.threads();
   st.engine_version = EngineVersion();
@@ -371,11 +459,20 @@ StudyResult StudyRun::Summarise() {
 
 Result<StudyResult> RunStudy(const StudyConfig& c, const ProgressObserver& observer,
                              const std::atomic<bool>* stop) {
+  return RunStudy(c, observer, stop, StudyCheckpointing{});
+}
+
+Result<StudyResult> RunStudy(const StudyConfig& c, const ProgressObserver& observer,
+                             const std::atomic<bool>* stop, const StudyCheckpointing& checkpoints) {
   if (Status s = CheckStudyConfig(c); !s.ok()) return s;
-  StudyRun run(c, observer, stop);
-  if (Status s = run.Fill(); !s.ok()) return s;
-  if (Status s = run.Settle(); !s.ok()) return s;
-  if (Status s = run.TagTracers(); !s.ok()) return s;
+  StudyRun run(c, observer, stop, checkpoints);
+  const StudyCheckpoint* resume = checkpoints.resume;
+  const Phase from = resume ? resume->phase : Phase::kQueued;
+  if (Status s = resume ? run.Resume(*resume) : run.Fill(); !s.ok()) return s;
+  if (from != Phase::kDischarging) {
+    if (Status s = run.Settle(); !s.ok()) return s;
+    if (Status s = run.TagTracers(); !s.ok()) return s;
+  }
   if (Status s = run.Discharge(); !s.ok()) return s;
   return run.Summarise();
 }

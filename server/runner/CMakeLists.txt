@@ -14,6 +14,7 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 
 add_library(hxdem_results
   atomic_file.cc
+  checkpoint_file.cc
   h5_writer.cc
   job_outputs.cc
   json_writer.cc

@@ -4,6 +4,7 @@
 // through the runner's protos (results_proto.h) and prints with them.
 //
 //   hxdem-run CASE.json --out DIR [--threads N] [--max-particles N] [--quiet]
+//             [--checkpoint-minutes M] [--resume]
 //   hxdem-run CASE.json --resolved-config
 //
 // Exit codes: 0 ok, 2 invalid case or usage, 3 run failed, 130 cancelled.
@@ -14,6 +15,8 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -42,6 +45,7 @@ constexpr double kPlainProgressInterval = 5.0;
 
 constexpr const char* kUsage =
     "usage: hxdem-run CASE.json --out DIR [--threads N] [--max-particles N] [--quiet]\n"
+    "                 [--checkpoint-minutes M] [--resume]\n"
     "       hxdem-run CASE.json --resolved-config\n"
     "\n"
     "Runs the heat-exchanger study of CASE.json (a hxdem.v1.Case in JSON; see\n"
@@ -52,6 +56,12 @@ constexpr const char* kUsage =
     "  --threads N          engine threads, N >= 0 (0: all cores); default: the case's\n"
     "  --max-particles N    refuse a fill above N particles (default 200000)\n"
     "  --quiet              no progress display, only the results\n"
+    "  --checkpoint-minutes M  write the run's whole state to DIR/checkpoint.hxck every\n"
+    "                       M minutes (decimals allowed) and when stopped by Ctrl-C;\n"
+    "                       removed when the run ends. Default: no checkpoints\n"
+    "  --resume             resume from DIR/checkpoint.hxck if it is there and intact\n"
+    "                       (same case and build); otherwise start from zero, saying why.\n"
+    "                       The results are bitwise those of an uninterrupted run\n"
     "  --resolved-config    print the configuration the case resolves to (defaults,\n"
     "                       tubes, regions, voidage areas, time step) as JSON and\n"
     "                       exit without running (used by validation/liggghts/)\n"
@@ -80,6 +90,9 @@ struct Args {
   bool quiet = false;
   bool help = false;
   bool resolved_config = false;
+  double checkpoint_minutes = 0;      // 0: no checkpoints
+  int64_t checkpoint_every_steps = 0;  // --checkpoint-every-steps (tests, not in --help)
+  bool resume = false;
 };
 
 template <typename T>
@@ -115,6 +128,22 @@ std::string ParseArgs(int argc, char** argv, Args* a) {
       const auto n = v ? ParseNumber<int>(*v) : std::nullopt;
       if (!n || *n < 0) return "--threads needs a whole number >= 0 (0: all cores)";
       a->threads = *n;
+    } else if (arg == "--resume") {
+      a->resume = true;
+    } else if (arg == "--checkpoint-minutes") {
+      const auto v = value();
+      const std::string text = v ? std::string(*v) : "";
+      char* end = nullptr;
+      const double m = std::strtod(text.c_str(), &end);
+      if (text.empty() || *end != '\0' || !(m > 0 && m <= 1e6)) {
+        return "--checkpoint-minutes needs a number of minutes > 0, e.g. 10 or 0.5";
+      }
+      a->checkpoint_minutes = m;
+    } else if (arg == "--checkpoint-every-steps") {
+      const auto v = value();
+      const auto n = v ? ParseNumber<int64_t>(*v) : std::nullopt;
+      if (!n || *n <= 0) return "--checkpoint-every-steps needs a whole number > 0";
+      a->checkpoint_every_steps = *n;
     } else if (arg == "--max-particles") {
       const auto v = value();
       const auto n = v ? ParseNumber<int64_t>(*v) : std::nullopt;
@@ -179,6 +208,16 @@ int Run(const Args& args) {
   hxdem::server::RunJobOptions options;
   options.threads = args.threads;
   options.max_particles = args.max_particles;
+  const std::string checkpoint = (std::filesystem::path(args.out_dir) / "checkpoint.hxck").string();
+  if (args.checkpoint_minutes > 0 || args.checkpoint_every_steps > 0) {
+    std::error_code ec;
+    std::filesystem::create_directories(args.out_dir, ec);
+    options.checkpoint_path = checkpoint;
+    options.checkpoint_minutes = args.checkpoint_minutes;
+    options.checkpoint_every_steps = args.checkpoint_every_steps;
+  }
+  if (args.resume) options.resume_from = checkpoint;
+  options.log = [](const std::string& m) { std::fprintf(stderr, "hxdem-run: %s\n", m.c_str()); };
 
   hxdem::Result<hxdem::server::JobOutputs> out =
       hxdem::server::RunJob(c, args.out_dir, options, observer, &g_stop);
@@ -187,6 +226,9 @@ int Run(const Args& args) {
     const hxdem::Status& s = out.status();
     if (s.code() == hxdem::Status::Code::kCancelled) {
       std::fprintf(stderr, "hxdem-run: cancelled: %s\n", s.message().c_str());
+      if (!options.checkpoint_path.empty() && std::filesystem::exists(checkpoint)) {
+        std::fprintf(stderr, "hxdem-run: the state is in %s; add --resume to carry on\n", checkpoint.c_str());
+      }
       return kExitCancelled;
     }
     std::fprintf(stderr, "hxdem-run: %s: %s\n",

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "hxdem/common/status.h"
@@ -20,6 +21,26 @@ namespace hxdem::server {
 struct RunJobOptions {
   int threads = -1;           // >= 0: engine threads (0: all cores) instead of the case's
   int64_t max_particles = 0;  // > 0: refuse fills above this instead of the case's limit
+
+  // Checkpoints (checkpoint_file.h). With a path, the study's whole state is
+  // written there atomically every checkpoint_minutes of wall time, every
+  // checkpoint_every_steps time steps (> 0; for tests), and once more when
+  // `stop` is raised (a shutdown keeps its work). The file is removed when
+  // the run ends any other way than stopped (finished or failed).
+  std::string checkpoint_path;
+  double checkpoint_minutes = 10.0;  // <= 0: not by wall time
+  int64_t checkpoint_every_steps = 0;
+  // Resume from this checkpoint file when it is there and intact (this
+  // case, this engine build, checksum); otherwise the run starts from zero
+  // and `log` says why.
+  std::string resume_from;
+  // Called after each checkpoint is on disk, with its path and size.
+  std::function<void(const std::string& path, int64_t bytes)> on_checkpoint;
+  std::function<void(const std::string& message)> log;  // operational messages; empty: none
+  // Tests only: after the first checkpoint of this phase ("filling",
+  // "settling", "discharging"), take no more and wait until `stop` (a test
+  // can then kill the process in that phase, a checkpoint on disk).
+  std::string hold_after_checkpoint;
 };
 
 // Converts the validated case (StudyConfigFromCase), runs hxdem::RunStudy

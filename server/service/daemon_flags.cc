@@ -1,6 +1,7 @@
 #include "server/service/daemon_flags.h"
 
 #include <charconv>
+#include <cstdlib>
 #include <limits>
 
 namespace hxdem::server {
@@ -42,6 +43,9 @@ Usage: hxdemd [flags]
                        again (default 3; 0: no cap)
   --retain-days N      delete finished jobs (record and files) N days after they end
                        (default 0: keep them; `hxdem delete JOB` removes one at once)
+  --checkpoint-minutes M  a running job writes its whole state to DIR/jobs/<id>/checkpoint.hxck
+                       every M minutes of wall time (default 10; decimals allowed; 0: never);
+                       a job interrupted by a crash or a restart resumes from it
   --tls-cert FILE      serve TLS with this PEM certificate (chain); needs --tls-key
   --tls-key FILE       the PEM private key of --tls-cert
   --tokens FILE        bearer tokens (default DIR/tokens); with at least one token every
@@ -57,7 +61,7 @@ Usage: hxdemd [flags]
 
 One hxdemd per data directory: a second one refuses to start (DIR/hxdemd.lock, flock).
 On start the server prints "hxdemd listening on HOST:PORT". SIGTERM or SIGINT stops it:
-running jobs are put back in the queue and run again (from the start) after a restart.
+running jobs write a checkpoint and are put back in the queue; they resume after a restart.
 SIGHUP re-reads the tokens file. On a loopback address with no tokens every caller may see
 every job (a one-user laptop); anything else needs TLS and tokens, or --insecure.
 Health checking (grpc.health.v1) is always on and needs no token.
@@ -145,6 +149,21 @@ Result<DaemonFlags> ParseDaemonFlags(const std::vector<std::string>& args,
       if ((s = integer(0, 1000, &n)).ok()) flags.max_interruptions = static_cast<int>(n);
     } else if (name == "--retain-days") {
       if ((s = integer(0, 36500, &n)).ok()) flags.retain_days = static_cast<int>(n);
+    } else if (name == "--checkpoint-minutes") {
+      char* end = nullptr;
+      const double m = take_value() ? std::strtod(value.c_str(), &end) : -1.0;
+      if (end == nullptr || end == value.c_str() || *end != '\0' || !(m >= 0 && m <= 1e6)) {
+        return Status::InvalidArgument("--checkpoint-minutes needs a number of minutes in [0, 1e6] "
+                                       "(e.g. 10 or 0.5; 0: no checkpoints), not '" + value + "'");
+      }
+      flags.checkpoint_minutes = m;
+    } else if (name == "--test-checkpoint-steps") {
+      if ((s = integer(0, kInt64Max, &n)).ok()) flags.test_checkpoint_steps = n;
+    } else if (name == "--test-hold-after-checkpoint") {
+      if (!take_value() || (value != "filling" && value != "settling" && value != "discharging")) {
+        return Status::InvalidArgument(name + " needs filling, settling or discharging");
+      }
+      flags.test_hold_after_checkpoint = value;
     } else {
       return Status::InvalidArgument("unknown flag " + args[i] + "; see hxdemd --help");
     }

@@ -28,6 +28,11 @@ struct DaemonFlags {
   bool fsync_every_commit = true;
   int max_interruptions = 3;  // a job the server died under this often is FAILED; 0: no cap
   int retain_days = 0;        // delete finished jobs older than this; 0: keep them
+  double checkpoint_minutes = 10.0;  // a running job's checkpoint every so many minutes; 0: none
+  // Tests only (not in --help): a checkpoint every N steps too, and a hold
+  // after the first checkpoint of a phase (RunJobOptions::hold_after_checkpoint).
+  int64_t test_checkpoint_steps = 0;
+  std::string test_hold_after_checkpoint;
   std::string tls_cert;     // PEM certificate chain; with tls_key: serve TLS
   std::string tls_key;      // PEM private key of tls_cert
   std::string tokens_file;  // bearer tokens; "" = <data_dir>/tokens

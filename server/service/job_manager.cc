@@ -388,7 +388,25 @@ void JobManager::RunClaimed(const JobRecord& record) {
 
   const std::shared_ptr<JobChannel> channel = ChannelFor(JobToProto(record, false));
   channel->PublishJob(JobToProto(record, false));
-  Log("job " + id + " started (attempt " + std::to_string(record.attempts) + ")");
+  Log("job " + id + " started (attempt " + std::to_string(record.attempts) +
+      (record.checkpoint_path.empty() ? ")" : ", from its checkpoint)"));
+
+  // The job's checkpoints: each new one is recorded in the store, which
+  // also stops counting the interruptions before it (the job made
+  // progress); the file goes when the job is finished.
+  std::string checkpoint_path = record.checkpoint_path;
+  JobCheckpoints checkpoints;
+  checkpoints.resume_from = record.checkpoint_path;
+  checkpoints.saved = [&](const std::string& path) {
+    checkpoint_path = path;
+    Status s = store_->SaveCheckpoint(id, path);
+    if (!s.ok()) Log("cannot record the checkpoint of job " + id + ": " + s.message());
+  };
+  checkpoints.log = [&](const std::string& message) { Log("job " + id + ": " + message); };
+  const auto remove_checkpoint = [&] {
+    std::error_code ec;
+    if (!checkpoint_path.empty()) std::filesystem::remove(checkpoint_path, ec);
+  };
 
   auto unregister = [&] {
     std::lock_guard<std::mutex> lock(mu_);
@@ -418,13 +436,15 @@ void JobManager::RunClaimed(const JobRecord& record) {
   // every job of the server down with it: turn it into this job's failure.
   Result<JobRunOutput> output = Status::Internal("the job runner returned nothing");
   try {
-    output = runner_(c, JobDir(options_.data_dir, id), observer, &running->stop);
+    output = runner_(c, JobDir(options_.data_dir, id), observer, &running->stop, checkpoints);
   } catch (const std::exception& e) {
     output = Status::Internal(std::string("internal error while running the job: ") + e.what());
   } catch (...) {
     output = Status::Internal("internal error while running the job (unknown exception)");
   }
   unregister();
+  // Stopped by the shutdown: the checkpoint stays for the restart.
+  if (!(running->stop && !running->cancelled && !output.ok())) remove_checkpoint();
 
   if (output.ok()) {
     v1::JobResults results = std::move(output->results);

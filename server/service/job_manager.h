@@ -11,10 +11,12 @@
 //
 // Shutdown (SIGTERM): running jobs are stopped through their stop flag and
 // put back to QUEUED, not cancelled or failed; the next start runs them again
-// from the beginning (the engine is deterministic, so the results are those
-// of an uninterrupted run). After a crash the same happens in Start(), via
-// JobStore::RecoverCrashed, which counts the interruption and fails a job
-// the server died under max_interruptions times.
+// from their last checkpoint, or from the beginning when they have none (the
+// engine is deterministic and a checkpoint holds the whole state, so the
+// results are those of an uninterrupted run). After a crash the same happens
+// in Start(), via JobStore::RecoverCrashed, which counts the interruption and
+// fails a job the server died under max_interruptions times since its last
+// checkpoint. A job's checkpoint file is removed once the job is finished.
 //
 // A failed write at the end of a job (disk full, I/O error) never leaves its
 // watchers hanging: the manager records FAILED with the reason instead, and
@@ -59,9 +61,18 @@ using ProgressCallback = std::function<void(const v1::Progress&)>;
 // the calling thread. Injected so tests can run the service without the
 // engine; the production runner is EngineJobRunner (engine_job_runner.h),
 // which translates the engine's types in the runner (results_proto.h).
+//
+// `checkpoints` names the job's last checkpoint (JobRecord::checkpoint_path;
+// "" when it has none), which the runner resumes from if it can, and is told
+// of each new one: the manager records it in the store (SaveCheckpoint).
+struct JobCheckpoints {
+  std::string resume_from;
+  std::function<void(const std::string& path)> saved;  // a checkpoint is on disk at `path`
+  std::function<void(const std::string& message)> log;  // the server log, prefixed with the job
+};
 using JobRunner = std::function<Result<JobRunOutput>(
     const v1::Case& c, const std::string& out_dir, const ProgressCallback& progress,
-    const std::atomic<bool>* stop)>;
+    const std::atomic<bool>* stop, const JobCheckpoints& checkpoints)>;
 
 struct JobManagerOptions {
   std::string data_dir = "var/hxdem";  // job outputs go to <data_dir>/jobs/<id>/

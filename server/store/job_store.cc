@@ -33,10 +33,11 @@ Result<std::optional<StoredJob>> FindJobByRequestId(SqliteDb* db, const std::str
 
 // Updates `id` in one statement guarded by `state_condition`; when no row
 // matched, explains why: the job does not exist, or it is in the wrong state.
+// `also`: more assignments for the same UPDATE ("" or "x = 0, ").
 Status UpdateRunningJob(SqliteDb* db, const std::string& id, const char* column, const std::string& value,
-                        int64_t now_ms, const char* what) {
+                        int64_t now_ms, const char* what, const char* also = "") {
   // Any write about a running job is a sign of life: it refreshes the heartbeat.
-  Result<Statement> stmt = db->Prepare(std::string("UPDATE jobs SET ") + column +
+  Result<Statement> stmt = db->Prepare(std::string("UPDATE jobs SET ") + also + column +
                                        " = ?, updated_ms = ?, heartbeat_ms = ? WHERE id = ? AND "
                                        "state = 'RUNNING'");
   if (!stmt.ok()) return stmt.status();
@@ -307,7 +308,11 @@ Status JobStore::Heartbeat(const std::string& id) {
 
 Status JobStore::SaveCheckpoint(const std::string& id, const std::string& path) {
   std::lock_guard<std::mutex> lock(mu_);
-  return UpdateRunningJob(db_.get(), id, "checkpoint_path", path, Now(), "checkpoint");
+  // A checkpoint is progress: the interruptions before it no longer count
+  // towards the cap (RecoverCrashed), so a long job that survives crashes
+  // by resuming is never failed for them.
+  return UpdateRunningJob(db_.get(), id, "checkpoint_path", path, Now(), "checkpoint",
+                          "interruptions = 0, ");
 }
 
 Status JobStore::Finish(const std::string& id, JobState terminal, const std::string& error,

@@ -81,7 +81,8 @@ struct JobRecord {
   std::string owner;
   // RUNNING: the last sign of life (claim or progress) [unix ms]; kept after.
   int64_t heartbeat_ms = 0;
-  // Claims that ended with the server dying rather than a clean shutdown.
+  // Claims that ended with the server dying rather than a clean shutdown,
+  // since the job's last checkpoint (SaveCheckpoint resets it).
   int32_t interruptions = 0;
   std::string last_interruption;  // what the last of them was, in words
 };
@@ -212,7 +213,10 @@ class JobStore {
   // Replaces the job's progress snapshot. REQUIRES: the job is RUNNING
   // (else kFailedPrecondition: the snapshot of a finished job is final).
   Status SaveProgress(const std::string& id, const std::string& progress_json);
-  // Records the latest checkpoint file. REQUIRES: the job is RUNNING.
+  // Records the latest checkpoint file, and resets the job's interruption
+  // count: only interruptions since its last checkpoint count towards the
+  // cap of RecoverCrashed (a job that made progress is not a poison job).
+  // REQUIRES: the job is RUNNING.
   Status SaveCheckpoint(const std::string& id, const std::string& path);
 
   // Moves a RUNNING job to `terminal` (SUCCEEDED, FAILED or CANCELLED; a QUEUED job

@@ -35,7 +35,8 @@ target_compile_definitions(engine_purity_test PRIVATE HXDEM_SOURCE_DIR="${HXDEM_
 # The study: its analyses and geometry (analysis.cc, study_geometry.cc)
 # against hand-built configurations with known answers (milliseconds each),
 # and its phases end to end (study.cc).
-foreach(name analysis_test discharge_recorder_test study_geometry_test study_phases_test)
+foreach(name analysis_test discharge_recorder_test study_geometry_test study_phases_test
+             study_checkpoint_test)
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE hxdem_engine GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${HXDEM_WARNINGS})
@@ -54,4 +55,10 @@ gtest_discover_tests(study_phases_test TEST_FILTER "-StudyPhasesTest.*" DISCOVER
                      PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" LABELS engine)
 add_test(NAME StudyPhasesTest.SharedRun COMMAND study_phases_test --gtest_filter=StudyPhasesTest.*)
 set_tests_properties(StudyPhasesTest.SharedRun PROPERTIES
+                     ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" LABELS engine TIMEOUT 300)
+
+# Checkpointed studies: one reference run with checkpoints (about 2 s) shared
+# by the suite, so the suite is one ctest test (as StudyPhasesTest).
+add_test(NAME StudyCheckpointTest.SharedRun COMMAND study_checkpoint_test)
+set_tests_properties(StudyCheckpointTest.SharedRun PROPERTIES
                      ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" LABELS engine TIMEOUT 300)

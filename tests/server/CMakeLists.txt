@@ -16,9 +16,9 @@ if(TARGET hxdem_store)
 endif()
 
 # Result files (server/runner/): built from hand-made StudyResults, no
-# simulation. Needs the engine only to link StudyConfig's defaults.
+# simulation; and checkpoint files, from a second of a small study.
 if(TARGET hxdem_results AND TARGET hxdem_engine)
-  add_executable(results_test results_test.cc)
+  add_executable(results_test results_test.cc checkpoint_file_test.cc)
   target_link_libraries(results_test PRIVATE hxdem_results hxdem_engine GTest::gtest_main)
   target_compile_options(results_test PRIVATE ${HXDEM_WARNINGS})
   gtest_discover_tests(results_test)

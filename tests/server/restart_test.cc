@@ -133,6 +133,105 @@ TEST_F(RestartTest, KilledJobRerunsAfterRestartAndMatchesAnUninterruptedRun) {
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
 }
 
+// The results with the wall-clock figures and the job's own id and file
+// cleared, serialised: equal bytes are bitwise equal results (NaN too).
+std::string ComparableResults(v1::JobResults r) {
+  r.clear_job_id();
+  r.clear_artifact();
+  r.mutable_stats()->clear_wall_time();
+  r.mutable_stats()->clear_particle_steps_per_second();
+  return r.SerializeAsString();
+}
+
+std::string ReadText(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// Waits until `path` holds `text` (the daemon's stderr log).
+bool WaitForLog(const std::filesystem::path& path, const std::string& text, std::chrono::seconds timeout) {
+  const auto until = Clock::now() + timeout;
+  while (Clock::now() < until) {
+    if (ReadText(path).find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(20ms);
+  }
+  return false;
+}
+
+// kill -9 in each phase with a checkpoint of that phase on disk (the test
+// flags make the job write one every 500 steps and hold after the first of
+// the phase, so the kill lands there); the restarted server resumes from it
+// and the results are bitwise those of an uninterrupted run. A truncated
+// checkpoint is detected and the job runs from zero, with the reason logged.
+TEST_F(RestartTest, KilledInEachPhaseResumesFromItsCheckpointBitwise) {
+  struct Scenario {
+    std::string phase;
+    bool truncate;
+  };
+  const std::vector<Scenario> scenarios = {
+      {"filling", false}, {"settling", false}, {"discharging", false}, {"settling", true}};
+  std::vector<std::string> resumed_results;
+  for (size_t k = 0; k < scenarios.size(); ++k) {
+    const Scenario& sc = scenarios[k];
+    SCOPED_TRACE("killed while " + sc.phase + (sc.truncate ? ", checkpoint truncated" : ""));
+    const std::filesystem::path dir = dir_ / ("scenario" + std::to_string(k));
+    std::filesystem::create_directories(dir);
+    std::string error, id;
+    {
+      Daemon first;
+      ASSERT_TRUE(first.Start(dir.string(), &error,
+                              {"--test-checkpoint-steps", "500", "--test-hold-after-checkpoint", sc.phase},
+                              (dir / "first.err").string()))
+          << error;
+      id = Submit(first.Connect().get(), case_, "");
+      ASSERT_TRUE(WaitForLog(dir / "first.err", "holding after the checkpoint of phase " + sc.phase, 120s))
+          << ReadText(dir / "first.err");
+      const int status = first.Stop(SIGKILL, 10s);
+      ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+    }
+    const std::filesystem::path checkpoint = dir / "jobs" / id / "checkpoint.hxck";
+    ASSERT_TRUE(std::filesystem::exists(checkpoint));
+    if (sc.truncate) std::filesystem::resize_file(checkpoint, std::filesystem::file_size(checkpoint) / 2);
+
+    Daemon second;
+    ASSERT_TRUE(second.Start(dir.string(), &error, {}, (dir / "second.err").string())) << error;
+    auto stub = second.Connect();
+    v1::Job job;
+    ASSERT_TRUE(WaitForJob(stub.get(), id, IsFinished, 120s, &job));
+    ASSERT_EQ(job.state(), v1::JOB_STATE_SUCCEEDED) << job.error();
+    EXPECT_EQ(job.attempts(), 2);
+    const std::string log = ReadText(dir / "second.err");
+    std::printf("--- restarted server's log, killed while %s%s:\n%s", sc.phase.c_str(),
+                sc.truncate ? " (checkpoint truncated)" : "", log.c_str());
+    if (sc.truncate) {
+      EXPECT_NE(log.find("checkpoint unusable, starting from zero: " + checkpoint.string() +
+                         ": the checkpoint is truncated"),
+                std::string::npos)
+          << log;
+    } else {
+      EXPECT_NE(log.find("resuming from checkpoint " + checkpoint.string() + " (" + sc.phase), std::string::npos)
+          << log;
+      // The checkpoint was progress: this interruption is the only one counted.
+      EXPECT_EQ(job.interruptions(), 1);
+    }
+    EXPECT_FALSE(std::filesystem::exists(checkpoint)) << "a finished job keeps no checkpoint";
+    resumed_results.push_back(ComparableResults(Results(stub.get(), id)));
+    if (k + 1 < scenarios.size()) continue;
+
+    // The same case, never interrupted, on the last server.
+    const std::string fresh_id = Submit(stub.get(), case_, "uninterrupted");
+    v1::Job fresh;
+    ASSERT_TRUE(WaitForJob(stub.get(), fresh_id, IsFinished, 120s, &fresh));
+    ASSERT_EQ(fresh.state(), v1::JOB_STATE_SUCCEEDED) << fresh.error();
+    const v1::JobResults reference = Results(stub.get(), fresh_id);
+    ASSERT_GT(reference.tracers_out(), 0);
+    for (size_t j = 0; j < resumed_results.size(); ++j) {
+      EXPECT_EQ(resumed_results[j], ComparableResults(reference))
+          << "scenario " << j << " (" << scenarios[j].phase << ") differs from the uninterrupted run";
+    }
+  }
+}
+
 TEST_F(RestartTest, SigtermRequeuesTheRunningJobAndExitsZero) {
   std::string error;
   Daemon daemon;

@@ -51,7 +51,7 @@ class FakeRunner {
 
   JobRunner AsRunner() {
     return [this](const v1::Case&, const std::string& out_dir, const ProgressCallback& observer,
-                  const std::atomic<bool>* stop) { return Run(out_dir, observer, stop); };
+                  const std::atomic<bool>* stop, const JobCheckpoints&) { return Run(out_dir, observer, stop); };
   }
   void OpenGate() {
     std::lock_guard<std::mutex> lock(mu_);

@@ -344,7 +344,7 @@ TEST_F(ServiceTest, ShutdownPutsTheRunningJobBackInTheQueue) {
 
 TEST_F(ServiceFixture, FailedRunIsFailedWithTheEngineMessage) {
   StartServer([](const v1::Case&, const std::string&, const ProgressCallback&,
-                 const std::atomic<bool>*) -> Result<JobRunOutput> {
+                 const std::atomic<bool>*, const JobCheckpoints&) -> Result<JobRunOutput> {
     return Status::FailedPrecondition("the bed did not settle within settle.maxTime = 10 s");
   });
   v1::Job job;

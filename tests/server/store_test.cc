@@ -305,6 +305,36 @@ TEST_F(JobStoreTest, RecoverCrashedCountsInterruptionsAndFailsAJobAtTheCap) {
   }
 }
 
+// A job that writes a checkpoint in every attempt makes progress each time:
+// the interruptions before a checkpoint do not count, so however often the
+// server dies under it, it is never failed as a poison job.
+TEST_F(JobStoreTest, InterruptionsBeforeACheckpointDoNotCountTowardsTheCap) {
+  std::unique_ptr<JobStore> store = OpenStore();
+  JobRecord job = MustCreate(store.get(), NewJob("{\"long\":1}"));
+  for (int attempt = 1; attempt <= 5; ++attempt) {
+    ASSERT_TRUE(store->ClaimNext()->has_value()) << "attempt " << attempt;
+    if (attempt == 1) {
+      store.reset();  // dies before its first checkpoint: counted
+      store = OpenStore();
+      ASSERT_OK(store->RecoverCrashed(3));
+      EXPECT_EQ(store->Get(job.id)->interruptions, 1);
+      continue;
+    }
+    ASSERT_OK(store->SaveCheckpoint(job.id, "/data/jobs/x/checkpoint.hxck"));
+    EXPECT_EQ(store->Get(job.id)->interruptions, 0);
+    store.reset();
+    store = OpenStore();
+    Result<Recovery> recovered = store->RecoverCrashed(3);
+    ASSERT_OK(recovered);
+    EXPECT_EQ(recovered->requeued, std::vector<std::string>{job.id});
+    const JobRecord after = store->Get(job.id).value();
+    EXPECT_EQ(after.state, JobState::kQueued);
+    EXPECT_EQ(after.interruptions, 1);  // only the one since the checkpoint
+    EXPECT_EQ(after.checkpoint_path, "/data/jobs/x/checkpoint.hxck");
+  }
+  EXPECT_EQ(store->Get(job.id)->attempts, 5);
+}
+
 TEST_F(JobStoreTest, ACleanShutdownIsNotAnInterruption) {
   std::unique_ptr<JobStore> store = OpenStore();
   JobRecord job = MustCreate(store.get(), NewJob("{\"j\":1}"));

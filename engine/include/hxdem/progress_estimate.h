@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <deque>
 #include <utility>
+#include <vector>
 
 namespace hxdem {
 
@@ -32,6 +33,14 @@ class DischargeEnd {
 
   // Fraction of the discharge done, t / EndTime(), in [0, 1].
   double Fraction() const;
+
+  // The samples of the window, oldest first (for a checkpoint), and their
+  // restoration with the tracer count: the estimate then goes on as before.
+  std::vector<std::pair<double, int64_t>> samples() const { return {samples_.begin(), samples_.end()}; }
+  void Restore(const std::vector<std::pair<double, int64_t>>& samples, int64_t total) {
+    samples_.assign(samples.begin(), samples.end());
+    total_ = total;
+  }
 
  private:
   double max_t_;
