@@ -276,7 +276,7 @@ void StudyRun::MaybeCheckpoint(Phase phase) {
 
 Status StudyRun::Resume(const StudyCheckpoint& s) {
   if (s.phase != Phase::kFilling && s.phase != Phase::kSettling && s.phase != Phase::kDischarging) {
-    return Status::InvalidArgument(std::string("a checkpoint of phase ") + PhaseName(s.phase) +
+    return Status::InvalidArgument("a checkpoint of phase " + std::to_string(static_cast<int>(s.phase)) +
                                    " cannot be resumed (only filling, settling and discharging)");
   }
   if (s.phase == Phase::kDischarging && s.tracers.ids.empty()) {

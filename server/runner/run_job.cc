@@ -1,6 +1,7 @@
 #include "run_job.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <optional>
@@ -19,6 +20,15 @@
 namespace hxdem::server {
 namespace {
 
+// "settling" for Phase::kSettling: the wire enum's name (the one phase
+// naming), lower case, without its prefix.
+std::string PhaseWord(Phase p) {
+  std::string name = v1::Phase_Name(PhaseToProto(p));
+  if (name.rfind("PHASE_", 0) == 0) name = name.substr(6);
+  for (char& ch : name) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return name;
+}
+
 // The checkpoint options.resume_from names, if it is there and intact; the
 // reason it is not goes to the log.
 std::optional<StudyCheckpoint> LoadResume(const RunJobOptions& options, const std::string& case_hash,
@@ -32,7 +42,7 @@ std::optional<StudyCheckpoint> LoadResume(const RunJobOptions& options, const st
     return std::nullopt;
   }
   std::ostringstream o;
-  o << "resuming from checkpoint " << options.resume_from << " (" << PhaseName(loaded->phase) << ", step "
+  o << "resuming from checkpoint " << options.resume_from << " (" << PhaseWord(loaded->phase) << ", step "
     << loaded->sim.step << ")";
   log(o.str());
   return std::move(loaded).value();
@@ -90,9 +100,9 @@ Result<JobOutputs> RunJob(const hxdem::v1::Case& c, const std::string& out_dir,
         return;
       }
       if (options.on_checkpoint) options.on_checkpoint(options.checkpoint_path, bytes.value());
-      if (!options.hold_after_checkpoint.empty() && options.hold_after_checkpoint == PhaseName(s.phase)) {
+      if (!options.hold_after_checkpoint.empty() && options.hold_after_checkpoint == PhaseWord(s.phase)) {
         holding = true;
-        log(std::string("holding after the checkpoint of phase ") + PhaseName(s.phase) + " (test)");
+        log(std::string("holding after the checkpoint of phase ") + PhaseWord(s.phase) + " (test)");
         while (!(stop && stop->load())) std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
     };
