@@ -33,6 +33,7 @@ if(TARGET hxdem_proto AND TARGET hxdem_case)
     help.cc
     command_submit.cc
     command_jobs.cc
+    command_group.cc
     command_watch.cc
     command_results.cc
     command_fetch.cc

@@ -25,20 +25,22 @@ const std::vector<CommandSpec>& Commands() {
   static const std::vector<CommandSpec> kCommands = {
       {"help", {}, {}},
       {"submit",
-       {{"label", true}, {"priority", true}, {"request-id", true}, {"watch", false}},
+       {{"label", true}, {"priority", true}, {"request-id", true}, {"watch", false}, {"sweep", true}},
        {"CASE.json"}},
-      {"list", {{"state", true}, {"label", true}, {"page-size", true}, {"page-token", true}, {"all", false}},
+      {"list",
+       {{"state", true}, {"label", true}, {"page-size", true}, {"page-token", true}, {"all", false},
+        {"group", true}},
        {}},
       {"status", {}, {"JOB_ID"}},
-      {"watch", {}, {"JOB_ID"}},
-      {"cancel", {}, {"JOB_ID"}},
+      {"watch", {{"group", true}}, {"JOB_ID"}},
+      {"cancel", {{"group", true}}, {"JOB_ID"}},
       {"results", {{"format", true}}, {"JOB_ID"}},
       {"fetch", {{"out", true}}, {"JOB_ID"}},
       {"validate", {}, {"CASE.json"}},
       {"delete", {}, {"JOB_ID"}},
       {"info", {}, {}},
       {"report", {{"out", true}}, {"JOB_ID|DIR"}},
-      {"compare", {{"out", true}}, {"JOB_ID|DIR", "JOB_ID|DIR"}, true},
+      {"compare", {{"out", true}, {"group", true}}, {"JOB_ID|DIR", "JOB_ID|DIR"}, true},
   };
   return kCommands;
 }
@@ -159,11 +161,11 @@ std::optional<std::string> Value(const RawArgs& raw, const std::string& name) {
   return it->second;
 }
 
-// Every option except --label may be given once: a second --priority is more
-// likely a mistake than an intended override.
+// Every option except --label and --sweep may be given once: a second
+// --priority is more likely a mistake than an intended override.
 std::optional<CliError> CheckNoRepeats(const RawArgs& raw) {
   for (const std::string& name : raw.option_order) {
-    if (name != "label" && raw.options.count(name) > 1) {
+    if (name != "label" && name != "sweep" && raw.options.count(name) > 1) {
       return CliError::Usage("option --" + name + " given more than once; give it once");
     }
   }
@@ -209,8 +211,34 @@ std::optional<CliError> Positionals(const RawArgs& raw) {
   return std::nullopt;
 }
 
+// `hxdem watch|cancel|compare --group G` takes no JOB_ID: the group stands
+// for them. Returns the group ("" without --group), or the error.
+std::variant<std::string, CliError> GroupOption(const RawArgs& raw) {
+  const std::optional<std::string> group = Value(raw, "group");
+  if (!group) return std::string();
+  const std::string name(raw.command->name);
+  if (group->empty()) return CliError::Usage("--group needs a group id (g-..., printed by `hxdem submit --sweep`)");
+  if (!raw.positionals.empty()) {
+    return CliError::Usage("`hxdem " + name + " --group " + *group + "` acts on the group's jobs; drop '" +
+                           raw.positionals[0] + "' or the --group");
+  }
+  return *group;
+}
+
 std::variant<CommandArgs, CliError> Interpret(const RawArgs& raw) {
   const std::string_view name = raw.command->name;
+  if (name == "watch" || name == "cancel" || name == "compare") {
+    if (auto e = CheckNoRepeats(raw)) return *e;
+    std::variant<std::string, CliError> group = GroupOption(raw);
+    if (auto* err = std::get_if<CliError>(&group)) return *err;
+    if (const std::string& g = std::get<std::string>(group); !g.empty()) {
+      if (name == "watch") return WatchArgs{"", g};
+      if (name == "cancel") return CancelArgs{"", g};
+      const std::string out = Value(raw, "out").value_or("");
+      if (out.empty()) return CliError::Usage("`hxdem compare` needs --out DIR (where to write the report)");
+      return CompareArgs{{}, out, g};
+    }
+  }
   if (name == "help") {
     if (raw.positionals.size() > 1) return CliError::Usage("`hxdem help` takes at most one command name");
     HelpArgs h;
@@ -241,6 +269,12 @@ std::variant<CommandArgs, CliError> Interpret(const RawArgs& raw) {
       return CliError::Usage("--request-id must not be empty; omit it to have one generated");
     }
     s.watch = Has(raw, "watch");
+    const auto sweeps = raw.options.equal_range("sweep");
+    for (auto it = sweeps.first; it != sweeps.second; ++it) {
+      SweepArg sweep;
+      if (std::string why = ParseSweep(it->second, &sweep); !why.empty()) return CliError::Usage(why);
+      s.sweeps.push_back(std::move(sweep));
+    }
     return s;
   }
   if (name == "list") {
@@ -255,11 +289,20 @@ std::variant<CommandArgs, CliError> Interpret(const RawArgs& raw) {
     if (l.all && Has(raw, "page-token")) {
       return CliError::Usage("--all and --page-token exclude each other: --all starts from the first page");
     }
+    l.group = Value(raw, "group").value_or("");
+    if (Has(raw, "group")) {
+      if (l.group.empty()) return CliError::Usage("--group needs a group id (g-...)");
+      for (const char* other : {"state", "label", "page-size", "page-token", "all"}) {
+        if (Has(raw, other)) {
+          return CliError::Usage("--group lists every job of the group; drop --" + std::string(other));
+        }
+      }
+    }
     return l;
   }
   if (name == "status") return StatusArgs{first};
-  if (name == "watch") return WatchArgs{first};
-  if (name == "cancel") return CancelArgs{first};
+  if (name == "watch") return WatchArgs{first, ""};
+  if (name == "cancel") return CancelArgs{first, ""};
   if (name == "delete") return DeleteArgs{first};
   if (name == "info") return InfoArgs{};
   if (name == "results") {
@@ -292,7 +335,7 @@ std::variant<CommandArgs, CliError> Interpret(const RawArgs& raw) {
       return CliError::Usage("`hxdem " + std::string(name) + "` needs --out DIR (where to write the report)");
     }
     if (name == "report") return ReportArgs{first, out};
-    return CompareArgs{raw.positionals, out};
+    return CompareArgs{raw.positionals, out, ""};
   }
   return ValidateArgs{first};  // the only command left
 }
@@ -303,6 +346,28 @@ std::optional<Label> ParseLabel(const std::string& text) {
   const size_t eq = text.find('=');
   if (eq == std::string::npos || eq == 0) return std::nullopt;
   return Label{text.substr(0, eq), text.substr(eq + 1)};
+}
+
+std::string ParseSweep(const std::string& text, SweepArg* out) {
+  const size_t eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    return "--sweep must be FIELD=V1,V2,... (e.g. --sweep timeScale=1000,300), got '" + text + "'";
+  }
+  out->field = text.substr(0, eq);
+  out->values.clear();
+  const std::string list = text.substr(eq + 1);
+  size_t start = 0;
+  for (;;) {
+    const size_t comma = list.find(',', start);
+    std::string value = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    if (value.empty()) {
+      return "--sweep " + out->field + " has an empty value in '" + list +
+             "'; give the values separated by single commas";
+    }
+    out->values.push_back(std::move(value));
+    if (comma == std::string::npos) return "";
+    start = comma + 1;
+  }
 }
 
 std::string CheckServerAddress(const std::string& address) {

@@ -30,12 +30,19 @@ struct HelpArgs {
   std::string topic;  // command to explain; empty: the overview
 };
 
+// One --sweep FIELD=V1,V2,...: a case field (dotted JSON names) and its values.
+struct SweepArg {
+  std::string field;
+  std::vector<std::string> values;  // as typed; the server parses them as the field's type
+};
+
 struct SubmitArgs {
   std::string case_path;
   std::vector<Label> labels;
   std::optional<int32_t> priority;
   std::string request_id;  // empty: the client generates one
   bool watch = false;
+  std::vector<SweepArg> sweeps;  // non-empty: submit the product as one group (SubmitSweep)
 };
 
 struct ListArgs {
@@ -44,18 +51,22 @@ struct ListArgs {
   int32_t page_size = 0;  // 0: the server's default
   std::string page_token;
   bool all = false;  // follow next_page_token to the end
+  std::string group;  // non-empty: the member jobs of this group (no other filter)
 };
 
 struct StatusArgs {
   std::string job_id;
 };
 
+// watch and cancel act on one job, or with --group on every job of a group.
 struct WatchArgs {
   std::string job_id;
+  std::string group;  // exactly one of job_id and group is set
 };
 
 struct CancelArgs {
   std::string job_id;
+  std::string group;  // exactly one of job_id and group is set
 };
 
 struct DeleteArgs {
@@ -88,8 +99,9 @@ struct ReportArgs {
 };
 
 struct CompareArgs {
-  std::vector<std::string> sources;  // two or more, each as in ReportArgs
+  std::vector<std::string> sources;  // two or more, each as in ReportArgs; or none with `group`
   std::string out_dir;
+  std::string group;  // non-empty: the group's SUCCEEDED jobs, named by their swept values
 };
 
 using CommandArgs = std::variant<HelpArgs, SubmitArgs, ListArgs, StatusArgs, WatchArgs, CancelArgs,
@@ -123,5 +135,9 @@ std::string CheckServerAddress(const std::string& address);
 
 // Parses "key=value" (key non-empty). Returns nullopt on a malformed label.
 std::optional<Label> ParseLabel(const std::string& text);
+
+// Parses "field=v1,v2,..." (field and every value non-empty). Returns an
+// error message naming the problem, or empty when `out` is filled in.
+std::string ParseSweep(const std::string& text, SweepArg* out);
 
 }  // namespace hxdem::cli

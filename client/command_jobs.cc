@@ -28,6 +28,7 @@ CommandStatus RunStatus(const StatusArgs& args, Session& session, const Io& io) 
 }
 
 CommandStatus RunList(const ListArgs& args, Session& session, const Io& io) {
+  if (!args.group.empty()) return RunListGroup(args.group, session, io);
   hxdem::v1::ListJobsRequest request;
   if (!args.state.empty()) {
     const std::optional<hxdem::v1::JobState> state = ParseJobState(args.state);
@@ -64,6 +65,7 @@ CommandStatus RunList(const ListArgs& args, Session& session, const Io& io) {
 }
 
 CommandStatus RunCancel(const CancelArgs& args, Session& session, const Io& io) {
+  if (!args.group.empty()) return RunCancelGroup(args.group, session, io);
   hxdem::v1::CancelJobRequest request;
   request.set_job_id(args.job_id);
   hxdem::v1::Job job;

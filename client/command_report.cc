@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "job_format.h"
 
 extern char** environ;
 
@@ -184,6 +185,40 @@ CommandStatus RunModule(const std::string& module, const std::vector<std::string
                   output.empty() ? module + " failed with exit status " + std::to_string(rc) : output};
 }
 
+// `hxdem compare --group G`: the group's SUCCEEDED jobs, each curve named
+// by the job's swept values; the others are left out with a note.
+CommandStatus CompareGroup(const CompareArgs& args, Session& session, const Io& io) {
+  hxdem::v1::JobGroup group;
+  const grpc::Status status = LookUpGroupForCli(session, args.group, &group);
+  if (!status.ok()) return session.ErrorFrom(status, RpcKind::kOther, "look up group " + args.group);
+  std::vector<std::string> module_args, left_out;
+  std::vector<std::string> labels;
+  for (const hxdem::v1::GroupMember& m : group.members()) {
+    if (!m.has_job() || m.job().state() != hxdem::v1::JOB_STATE_SUCCEEDED) {
+      left_out.push_back(m.job_id() + " (" + (m.has_job() ? JobStateName(m.job().state()) : "deleted") + ")");
+      continue;
+    }
+    std::string path;
+    const std::string fetched = (fs::path(args.out_dir) / (m.job_id() + ".h5")).string();
+    if (CommandStatus s = ResolveSource(m.job_id(), fetched, session, io, &path)) return s;
+    module_args.push_back(path);
+    labels.push_back(SweptValues(m));
+  }
+  std::string others;
+  for (const std::string& s : left_out) others += (others.empty() ? "" : ", ") + s;
+  if (module_args.size() < 2) {
+    return CliError{ExitCode::kServerError,
+                    "group " + group.id() + " has " + std::to_string(module_args.size()) +
+                        " SUCCEEDED jobs and compare needs two or more" +
+                        (others.empty() ? std::string() : " (not finished or not succeeded: " + others + ")") +
+                        "; wait with `hxdem watch --group " + group.id() + "`"};
+  }
+  if (!left_out.empty()) io.err << "hxdem: left out of the comparison: " << others << '\n';
+  for (const std::string& label : labels) module_args.insert(module_args.end(), {"--label", label});
+  module_args.insert(module_args.end(), {"--out", args.out_dir});
+  return RunModule("hxdem.compare", module_args, io);
+}
+
 }  // namespace
 
 CommandStatus RunReport(const ReportArgs& args, Session& session, const Io& io) {
@@ -196,6 +231,7 @@ CommandStatus RunReport(const ReportArgs& args, Session& session, const Io& io) 
 
 CommandStatus RunCompare(const CompareArgs& args, Session& session, const Io& io) {
   if (CommandStatus s = MakeOutDir(args.out_dir)) return s;
+  if (!args.group.empty()) return CompareGroup(args, session, io);
   std::vector<std::string> module_args;
   for (const std::string& source : args.sources) {
     std::string path;

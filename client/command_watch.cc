@@ -126,6 +126,7 @@ CommandStatus WatchUntilDone(const std::string& job_id, Session& session, const 
 }
 
 CommandStatus RunWatch(const WatchArgs& args, Session& session, const Io& io) {
+  if (!args.group.empty()) return WatchGroupUntilDone(args.group, session, io);
   return WatchUntilDone(args.job_id, session, io);
 }
 

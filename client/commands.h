@@ -48,6 +48,18 @@ CommandStatus RunCompare(const CompareArgs& args, Session& session, const Io& io
 // Shared by submit --watch and watch.
 CommandStatus WatchUntilDone(const std::string& job_id, Session& session, const Io& io);
 
+// The --group forms (command_group.cc). List: one row per member job with its
+// swept values. Watch: polls until every member has finished; ok when all
+// SUCCEEDED, else kJobFailed (any FAILED) or kJobCancelled. Cancel: every
+// unfinished member.
+CommandStatus RunListGroup(const std::string& group_id, Session& session, const Io& io);
+CommandStatus WatchGroupUntilDone(const std::string& group_id, Session& session, const Io& io);
+CommandStatus RunCancelGroup(const std::string& group_id, Session& session, const Io& io);
+// "timeScale=1000, tubeGrid.diameter=0.10": a member named by its swept values.
+std::string SweptValues(const hxdem::v1::GroupMember& m);
+// GetGroup as one unary call.
+grpc::Status LookUpGroupForCli(Session& session, const std::string& group_id, hxdem::v1::JobGroup* group);
+
 // Reads and parses a case file (no range checks): kUsage when the file cannot
 // be opened, kInvalidCase listing every parse problem.
 CommandStatus LoadCase(const std::string& path, hxdem::v1::Case* out);

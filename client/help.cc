@@ -8,18 +8,19 @@ constexpr char kOverview[] = R"(hxdem: submit and follow moving-bed heat-exchang
 usage: hxdem [--server HOST:PORT] [--token T] [--ca FILE] COMMAND [ARGS] [OPTIONS]
 
 commands:
-  submit CASE.json    queue a study (prints the job id); --watch to follow it
-  list                jobs, newest first, filtered by state and labels
+  submit CASE.json    queue a study (prints the job id); --watch to follow it;
+                      --sweep F=V1,V2 queues every combination as one group
+  list                jobs, newest first, filtered by state and labels; --group G
   status ID           one job: state, progress, times
-  watch ID            a live progress bar until the job ends
-  cancel ID           stop a queued or running job
+  watch ID|--group G  a live progress bar until the job ends (a line per job of a group)
+  cancel ID|--group G stop a queued or running job (every job of a group)
   results ID          residence times, region velocities, voidages, mass balance
   fetch ID --out F    download the job's HDF5 result file (checksum verified)
   validate CASE.json  check a case file offline, with the server's rules
   delete ID           remove a finished job and its result files
   info                the server's limits, disk use and job counts
   report ID|DIR --out D     figures (PNG, SVG) and an HTML page of one result
-  compare ID|DIR... --out D one page comparing results: RT profiles, summaries
+  compare ID|DIR...|--group G --out D  one page comparing results: RT profiles, summaries
   help [COMMAND]      this text, or a command's
 
 global options:
@@ -42,20 +43,33 @@ exit codes:
 )";
 
 constexpr char kSubmit[] = R"(usage: hxdem submit CASE.json [--label k=v]... [--priority N] [--request-id ID] [--watch]
+                          [--sweep FIELD=V1,V2,...]...
 
 Reads CASE.json (a hxdem.v1.Case in protobuf JSON; see proto/hxdem/v1/case.proto),
 sends it to the server, which validates it and queues a job, and prints the job id.
+
+With --sweep, the server queues one job per combination of the swept values
+(the Cartesian product, the last --sweep varying fastest) as one group, and
+this prints the group id (g-...). FIELD is a dotted path of the case file's
+JSON names: timeScale, tubeGrid.diameter, numerics.seed, tubes[1].x; each
+value is parsed as that field's type. Every variant is validated with the
+server's rules and limits before any is queued: one bad variant rejects the
+whole sweep, naming the variant and the problem (exit 2). At most 100 jobs.
+  e.g. hxdem submit cases/quick.json --sweep timeScale=1000,300 --sweep tubeGrid.diameter=0.10,0.12
 
   --label k=v       tag the job (repeatable); `hxdem list --label k=v` filters on it
   --priority N      higher runs first (default 0)
   --request-id ID   idempotency key; default: a fresh random one. Unreachable-server
                     errors are retried with the same id, so a retry never queues twice
   --watch           then follow the job like `hxdem watch` (exit 0, 3 or 4 as it ends)
+  --sweep F=V1,V2   sweep case field F over these values (repeatable: the product)
 )";
 
 constexpr char kList[] = R"(usage: hxdem list [--state S] [--label k=v]... [--page-size N] [--page-token T | --all]
+       hxdem list --group G
 
-Lists jobs, newest first.
+Lists jobs, newest first; with --group, every job of group G (a sweep) with
+its swept values, state and progress.
 
   --state S         only jobs in state S: queued, running, succeeded, failed, cancelled
   --label k=v       only jobs carrying this label (repeatable: all must match)
@@ -71,18 +85,26 @@ labels, case hash and times. Exit 0 whatever the job's state; 6 for an unknown i
 )";
 
 constexpr char kWatch[] = R"(usage: hxdem watch ID
+       hxdem watch --group G
 
 Follows the job until it ends: phase, percent done, ETA and tracers out/total.
 On a terminal the line is redrawn in place; otherwise (a pipe or a log) a plain
 line is printed at most every 2 s and at every phase change.
 Exit 0 when the job SUCCEEDED, 3 when it FAILED (the reason is printed), 4 when
 it was CANCELLED.
+
+With --group, one line per job of the group (its swept values, state and
+progress), redrawn on a terminal and printed on each change otherwise, until
+every job has ended. Exit 0 when all SUCCEEDED, 3 when any FAILED, else 4 when
+any was CANCELLED.
 )";
 
 constexpr char kCancel[] = R"(usage: hxdem cancel ID
+       hxdem cancel --group G
 
-Cancels the job: a queued job never starts; a running one stops within about a
-second. A finished job is left as it is.
+Cancels the job (with --group, every job of the group): a queued job never
+starts; a running one stops within about a second. A finished job is left as
+it is.
 )";
 
 constexpr char kResults[] = R"(usage: hxdem results ID [--format table|json|csv]
@@ -141,12 +163,16 @@ Exit 8 when python3 or a package is missing or the report fails.
 )";
 
 constexpr char kCompare[] = R"(usage: hxdem compare JOB_ID|DIR JOB_ID|DIR... --out OUT
+       hxdem compare --group G --out OUT
 
 One page comparing two or more results (each a job id or a local result, as
 for `hxdem report`; jobs are fetched to OUT/<job id>.h5): the RT profiles
 overlaid, each curve named by the case parameters in which it differs from
 the others, and the summary tables side by side with the difference from the
 first result. Same requirements and exit codes as `hxdem report`.
+
+With --group, the group's SUCCEEDED jobs (the others are named and left
+out), each curve named by its job's swept values, e.g. "timeScale=300".
 )";
 
 constexpr char kHelp[] = R"(usage: hxdem help [COMMAND]

@@ -19,7 +19,7 @@ import hashlib
 import json
 import os
 import uuid
-from typing import Dict, Iterator, Optional, Union
+from typing import Dict, Iterator, Optional, Sequence, Union
 
 try:
     import grpc
@@ -104,6 +104,27 @@ class Client:
         req = service_pb2.SubmitJobRequest(case=self.case_message(case), labels=labels or {}, priority=priority,
                                            request_id=request_id or uuid.uuid4().hex)
         return self._call("submit", self._stub.SubmitJob, req)
+
+    def submit_sweep(self, case, sweep: Dict[str, Sequence], labels: Optional[Dict[str, str]] = None,
+                     priority: int = 0, request_id: Optional[str] = None) -> "service_pb2.JobGroup":
+        """Queues one job per combination of the swept values as one group; returns it (group.id,
+        group.members[i].job_id and .values). `sweep` maps case fields (dotted JSON names, e.g.
+        "timeScale", "tubeGrid.diameter") to their values, in order: the last field varies fastest.
+        Values are sent as text (str(v)); the server parses them as the field's type."""
+        axes = [service_pb2.SweepAxis(field=field, values=[v if isinstance(v, str) else json.dumps(v)
+                                                           for v in values])
+                for field, values in sweep.items()]
+        req = service_pb2.SubmitSweepRequest(case=self.case_message(case), axes=axes, labels=labels or {},
+                                             priority=priority, request_id=request_id or uuid.uuid4().hex)
+        return self._call("submit sweep", self._stub.SubmitSweep, req)
+
+    def group(self, group_id: str) -> "service_pb2.JobGroup":
+        """The group with every member job as it is now."""
+        return self._call(f"group {group_id}", self._stub.GetGroup, service_pb2.GetGroupRequest(group_id=group_id))
+
+    def cancel_group(self, group_id: str) -> "service_pb2.JobGroup":
+        return self._call(f"cancel group {group_id}", self._stub.CancelGroup,
+                          service_pb2.CancelGroupRequest(group_id=group_id))
 
     def get(self, job_id: str) -> "service_pb2.Job":
         return self._call(f"job {job_id}", self._stub.GetJob, service_pb2.GetJobRequest(job_id=job_id))

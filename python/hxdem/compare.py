@@ -12,7 +12,7 @@ import json
 import math
 import os
 import sys
-from typing import Dict, List, Sequence
+from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
@@ -52,8 +52,9 @@ def curve_labels(results: Sequence[Results]) -> List[str]:
     return labels
 
 
-def rt_overlay_data(results: Sequence[Results]) -> Dict:
-    labels = curve_labels(results)
+def rt_overlay_data(results: Sequence[Results], labels: Optional[Sequence[str]] = None) -> Dict:
+    """`labels`: one name per result (e.g. a sweep's values); default: the differing parameters."""
+    labels = list(labels) if labels else curve_labels(results)
     curves = []
     for r, label in zip(results, labels):
         d = figures.rt_profile_data(r)
@@ -132,18 +133,22 @@ def comparison_html(results, labels, rows) -> str:
     return f"<ol>{runs}</ol><table>{head}{''.join(body)}</table>"
 
 
-def make_comparison(results: Sequence[Results], out_dir: str) -> Dict:
+def make_comparison(results: Sequence[Results], out_dir: str, labels: Optional[Sequence[str]] = None) -> Dict:
+    """`labels`: one curve name per result (`hxdem compare --group` passes each job's swept values);
+    default: the case parameters in which the results differ."""
     if len(results) < 2:
         raise ValueError("compare needs two or more results")
+    if labels and len(labels) != len(results):
+        raise ValueError(f"{len(labels)} labels for {len(results)} results; give one per result")
     _matplotlib()
     os.makedirs(out_dir, exist_ok=True)
-    data = rt_overlay_data(results)
+    data = rt_overlay_data(results, labels)
     info = save_figure(draw_rt_overlay(data), out_dir, "rt_profiles")
     diff = data["parameters"]
-    info.update(title="RT profiles", caption="RT profiles of every result overlaid; each curve is named by the "
-                "case parameters in which the results differ" + (f" ({', '.join(diff)})." if diff else
-                                                                 " (none: the cases are the same)."))
-    labels = curve_labels(results)
+    named_by = "its values of the swept parameters" if labels else "the case parameters in which the results differ"
+    info.update(title="RT profiles", caption="RT profiles of every result overlaid; each curve is named by "
+                + named_by + (f" ({', '.join(diff)})." if diff else " (none: the cases are the same)."))
+    labels = [c["label"] for c in data["curves"]]
     rows = comparison_rows(results)
     intro = ("<p class='note'>Differences are each result minus result #1, in the row's unit. Times physical, "
              "velocities in 1e-4 m/s (v_z &lt; 0 downward), voidages in % with standard errors.</p>")
@@ -159,6 +164,9 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="hxdem compare", description="Compare hxdem results on one page.")
     p.add_argument("results", nargs="+", help="results.h5 files or hxdem-run output directories (two or more)")
     p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--label", action="append", default=[],
+                   help="the name of a result's curve, once per result in their order (default: the case "
+                        "parameters in which they differ)")
     a = p.parse_args(argv)
     why = check_modules()
     if why:
@@ -172,7 +180,11 @@ def main(argv=None) -> int:
     except ResultsError as e:
         print(f"hxdem compare: {e}", file=sys.stderr)
         return 2
-    out = make_comparison(results, a.out)
+    if a.label and len(a.label) != len(results):
+        print(f"hxdem compare: {len(a.label)} --label for {len(results)} results; give one per result or none",
+              file=sys.stderr)
+        return 2
+    out = make_comparison(results, a.out, a.label or None)
     print(f"wrote {out['html']} comparing {len(results)} results ({', '.join(out['labels'])})")
     return 0
 

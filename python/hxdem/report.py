@@ -220,10 +220,30 @@ def make_report(r: Results, out_dir: str) -> Dict:
     return {"html": path, "figures": written, "data": data, "summary": rows}
 
 
+def markdown(r: Results, report: Dict, image_prefix: str) -> str:
+    """The report as a Markdown fragment for the docs: the summary table (with the paper's column for the
+    paper case) and a table of every figure, each image linked as IMAGE_PREFIX + its PNG file name."""
+    with_paper = r.is_paper_case
+    lines = [f"Result: {r.name or 'case'}, K = {r.time_scale:g}, {int(r.run.get('particles', 0)):,} particles, "
+             f"engine {r.engine_version}, case hash {r.case_hash}.", "",
+             "| quantity | unit | hxdem |" + (" paper |" if with_paper else ""),
+             "| --- | --- | ---: |" + (" ---: |" if with_paper else "")]
+    for row in report["summary"]:
+        cells = [row["quantity"], row["unit"] or "", _cell(row)] + ([_cell(row, "paper")] if with_paper else [])
+        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    lines += ["", "| figure | what it shows |", "| --- | --- |"]
+    for fig in report["figures"]:
+        title, _, rest = fig["caption"].partition(":")
+        lines.append(f"| ![{fig['name']}]({image_prefix}{fig['png']}) | **{title}.**{rest} |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="hxdem report", description="Figures and summary of one hxdem result.")
     p.add_argument("results", help="results.h5, or the directory hxdem-run wrote")
     p.add_argument("--out", required=True, help="output directory (created; files in it replaced)")
+    p.add_argument("--markdown", metavar="FILE", help="also write the summary and the figure table as Markdown")
+    p.add_argument("--image-prefix", default="", help="path put before each PNG name in --markdown's links")
     a = p.parse_args(argv)
     why = check_modules()
     if why:
@@ -239,6 +259,9 @@ def main(argv=None) -> int:
     except OSError as e:
         print(f"hxdem report: cannot write the report to {a.out}: {e} (choose a writable --out)", file=sys.stderr)
         return 2
+    if a.markdown:
+        with open(a.markdown, "w", encoding="utf-8") as fh:
+            fh.write(markdown(r, out, a.image_prefix))
     print(f"wrote {out['html']} and {len(out['figures'])} figures (PNG and SVG) in {a.out}")
     return 0
 

@@ -173,5 +173,38 @@ TEST(ArgsTest, ParseLabel) {
   EXPECT_FALSE(ParseLabel("=v").has_value());
 }
 
+TEST(ArgsTest, SweepsAreRepeatableFieldValueLists) {
+  const auto s = std::get<SubmitArgs>(
+      ParseOk({"submit", "c.json", "--sweep", "timeScale=1000,300,100", "--sweep=tubeGrid.diameter=0.10,0.12"}).args);
+  ASSERT_EQ(s.sweeps.size(), 2u);
+  EXPECT_EQ(s.sweeps[0].field, "timeScale");
+  EXPECT_EQ(s.sweeps[0].values, (std::vector<std::string>{"1000", "300", "100"}));
+  EXPECT_EQ(s.sweeps[1].field, "tubeGrid.diameter");
+  EXPECT_EQ(s.sweeps[1].values, (std::vector<std::string>{"0.10", "0.12"}));
+  EXPECT_NE(ParseError({"submit", "c.json", "--sweep", "timeScale"}).find("FIELD=V1,V2"), std::string::npos);
+  EXPECT_NE(ParseError({"submit", "c.json", "--sweep", "=1,2"}).find("FIELD=V1,V2"), std::string::npos);
+  EXPECT_NE(ParseError({"submit", "c.json", "--sweep", "timeScale=1,,2"}).find("empty value"), std::string::npos);
+  EXPECT_NE(ParseError({"submit", "c.json", "--sweep", "timeScale="}).find("empty value"), std::string::npos);
+}
+
+TEST(ArgsTest, GroupFormsOfListWatchCancelCompare) {
+  EXPECT_EQ(std::get<ListArgs>(ParseOk({"list", "--group", "g-1"}).args).group, "g-1");
+  const auto w = std::get<WatchArgs>(ParseOk({"watch", "--group", "g-1"}).args);
+  EXPECT_EQ(w.group, "g-1");
+  EXPECT_EQ(w.job_id, "");
+  EXPECT_EQ(std::get<WatchArgs>(ParseOk({"watch", "j-1"}).args).job_id, "j-1");
+  EXPECT_EQ(std::get<CancelArgs>(ParseOk({"cancel", "--group=g-2"}).args).group, "g-2");
+  const auto c = std::get<CompareArgs>(ParseOk({"compare", "--group", "g-3", "--out", "o"}).args);
+  EXPECT_EQ(c.group, "g-3");
+  EXPECT_TRUE(c.sources.empty());
+  EXPECT_EQ(c.out_dir, "o");
+  EXPECT_NE(ParseError({"watch", "j-1", "--group", "g-1"}).find("drop 'j-1' or the --group"), std::string::npos);
+  EXPECT_NE(ParseError({"compare", "--group", "g-1"}).find("needs --out"), std::string::npos);
+  EXPECT_NE(ParseError({"list", "--group", "g-1", "--state", "queued"}).find("drop --state"), std::string::npos);
+  EXPECT_NE(ParseError({"cancel", "--group", ""}).find("needs a group id"), std::string::npos);
+  EXPECT_NE(ParseError({"watch", "--group", "g-1", "--group", "g-2"}).find("more than once"), std::string::npos);
+  EXPECT_NE(ParseError({"watch"}).find("needs JOB_ID"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace hxdem::cli

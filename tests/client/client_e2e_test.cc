@@ -351,5 +351,64 @@ TEST_F(ClientE2eTest, WatchReconnectsAcrossAServerRestart) {
   EXPECT_NE(watched.err.find("CANCELLED"), std::string::npos) << watched.err;
 }
 
+
+int Occurrences(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+// A sweep as one submission: the product queued as a group, followed with one
+// line per job, listed with its values, compared with each curve named by
+// them; a bad variant rejects the whole sweep; a group is cancelled whole.
+TEST_F(ClientE2eTest, SweepSubmitWatchListCompare) {
+  StartDaemon();
+  const ProcessResult submit =
+      Hxdem({"submit", CasePath(false), "--sweep", "numerics.seed=1,2", "--watch"}, 2 * kRunTimeout);
+  ASSERT_EQ(submit.exit_code, 0) << submit.out << submit.err;
+  const std::string group = FirstLine(submit.out);
+  ASSERT_TRUE(std::regex_match(group, std::regex("g-[0-9a-f]{16}"))) << submit.out;
+  EXPECT_NE(submit.err.find("group " + group + " of 2 jobs"), std::string::npos) << submit.err;
+  // Not a terminal: a line per job and state change, ending SUCCEEDED.
+  EXPECT_NE(submit.out.find("numerics.seed=1  SUCCEEDED"), std::string::npos) << submit.out;
+  EXPECT_NE(submit.out.find("numerics.seed=2  SUCCEEDED"), std::string::npos) << submit.out;
+  EXPECT_NE(submit.err.find("every job SUCCEEDED"), std::string::npos) << submit.err;
+
+  const ProcessResult list = Hxdem({"list", "--group", group});
+  ASSERT_EQ(list.exit_code, 0) << list.err;
+  EXPECT_NE(list.out.find("numerics.seed"), std::string::npos) << list.out;  // a column per swept field
+  EXPECT_EQ(Occurrences(list.out, "\nj-"), 2) << list.out;  // a row per job
+  EXPECT_NE(list.err.find("2 jobs: 2 SUCCEEDED"), std::string::npos) << list.err;
+  EXPECT_EQ(Hxdem({"watch", "--group", group}).exit_code, 0);  // finished: at once
+
+  const fs::path out = scratch_.path() / "cmp";
+  const ProcessResult cmp = Hxdem({"compare", "--group", group, "--out", out.string()}, 300);
+  ASSERT_EQ(cmp.exit_code, 0) << cmp.out << cmp.err;
+  EXPECT_NE(cmp.out.find("comparing 2 results (numerics.seed=1, numerics.seed=2)"), std::string::npos) << cmp.out;
+  EXPECT_GT(fs::file_size(out / "compare.html"), 1000u);
+
+  // One invalid variant (K = 0.5): exit 2 naming it, and nothing queued.
+  const ProcessResult bad = Hxdem({"submit", CasePath(false), "--sweep", "timeScale=2000,0.5"});
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("variant 2 of 2 (timeScale=0.5)"), std::string::npos) << bad.err;
+  const ProcessResult typo = Hxdem({"submit", CasePath(false), "--sweep", "tubes[0].diamter=0.05"});
+  EXPECT_EQ(typo.exit_code, 2) << typo.err;
+  EXPECT_NE(typo.err.find("tubes[0] has no field 'diamter'"), std::string::npos) << typo.err;
+  const ProcessResult all = Hxdem({"list"});
+  EXPECT_EQ(Occurrences(all.out, "\nj-"), 2) << all.out;  // still the sweep's 2 jobs
+
+  // A sweep of slow jobs, cancelled as a group: its watcher ends with exit 4.
+  const ProcessResult slow = Hxdem({"submit", CasePath(true), "--sweep", "numerics.seed=1,2,3"});
+  ASSERT_EQ(slow.exit_code, 0) << slow.err;
+  const std::string slow_group = FirstLine(slow.out);
+  const ProcessResult cancel = Hxdem({"cancel", "--group", slow_group});
+  EXPECT_EQ(cancel.exit_code, 0) << cancel.err;
+  EXPECT_NE(cancel.out.find("cancel requested"), std::string::npos) << cancel.out;
+  const ProcessResult watched = Hxdem({"watch", "--group", slow_group}, 60);
+  EXPECT_EQ(watched.exit_code, 4) << watched.out << watched.err;
+  EXPECT_NE(watched.err.find("3 jobs: 3 CANCELLED"), std::string::npos) << watched.err;
+  EXPECT_EQ(Hxdem({"list", "--group", "g-0000000000000000"}).exit_code, 6);
+}
+
 }  // namespace
 }  // namespace hxdem::testing

@@ -121,6 +121,21 @@ def test_cancel_a_running_job(server):
     assert c.wait(job.id).state == service_pb2.JOB_STATE_CANCELLED
 
 
+def test_a_sweep_is_one_group_cancelled_as_one(server):
+    from hxdem.v1 import service_pb2
+    c = hxdem.Client(server)
+    group = c.submit_sweep(tiny_case(slow=True), {"numerics.seed": [1, 2], "tubes[0].diameter": [0.06, 0.05]})
+    assert group.id.startswith("g-") and len(group.members) == 4
+    assert [[(v.field, v.value) for v in m.values] for m in group.members][1] == \
+        [("numerics.seed", "1"), ("tubes[0].diameter", "0.05")]
+    assert c.get(group.members[3].job_id).case.tubes[0].diameter == 0.05
+    assert c.group(group.id).id == group.id
+    c.cancel_group(group.id)
+    assert all(c.wait(m.job_id).state == service_pb2.JOB_STATE_CANCELLED for m in group.members)
+    with pytest.raises(hxdem.ClientError, match="variant 2 of 2"):
+        c.submit_sweep(tiny_case(), {"timeScale": [2000, 0.5]})
+
+
 def test_a_token_is_sent_as_bearer(tmp_path):
     import grpc
     data = tmp_path / "data"

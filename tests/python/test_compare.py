@@ -65,3 +65,16 @@ def test_hxdem_compare_command(paths, tmp_path):
     assert p.returncode == 0, p.stdout + p.stderr
     assert "comparing 2 results (timeScale=1000.0, timeScale=300.0)" in p.stdout
     assert (out / "compare.html").stat().st_size > 10000
+
+
+def test_given_labels_name_the_curves(paths, tmp_path):
+    # hxdem compare --group passes each job's swept values as its curve's name.
+    rs = [hxdem.load(p) for p in paths]
+    out = compare.make_comparison(rs, str(tmp_path / "g"), ["timeScale=1000", "timeScale=300"])
+    assert out["labels"] == ["timeScale=1000", "timeScale=300"]
+    assert [c["label"] for c in out["data"]["curves"]] == ["timeScale=1000", "timeScale=300"]
+    assert "its values of the swept parameters" in out["figures"][0]["caption"]
+    with pytest.raises(ValueError, match="1 labels for 2 results"):
+        compare.make_comparison(rs, str(tmp_path / "bad"), ["only one"])
+    assert compare.main([*paths, "--out", str(tmp_path / "m"), "--label", "a"]) == 2
+    assert compare.main([*paths, "--out", str(tmp_path / "m"), "--label", "a", "--label", "b"]) == 0
