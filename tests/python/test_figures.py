@@ -183,3 +183,16 @@ def test_mass_balance_running_mean_keeps_a_constant_series(tmp_path):
     mb = figures.mass_balance_data(hxdem.load(path))
     assert mb["series"]["span"] == 5
     np.testing.assert_allclose(mb["series"]["smoothed"], 3.0e-5)
+
+
+def test_markdown_fragment_links_every_figure_and_the_summary(r, tmp_path):
+    # What scripts/report-figures.sh splices into docs/reproduction.md.
+    out = report.make_report(r, str(tmp_path / "rep"))
+    md = report.markdown(r, out, "figures/syn/")
+    for name, *_ in figures.FIGURES:
+        assert f"![{name}](figures/syn/{name}.png)" in md
+    assert "| quantity | unit | hxdem |" in md and "| paper |" not in md  # not the paper case
+    assert "| mean residence time, physical | s | 1000 |" in md
+    assert report.main([r.path, "--out", str(tmp_path / "cli"), "--markdown", str(tmp_path / "f.md"),
+                        "--image-prefix", "x/"]) == 0
+    assert "![rt_profile](x/rt_profile.png)" in open(tmp_path / "f.md", encoding="utf-8").read()
