@@ -233,8 +233,12 @@ def markdown(r: Results, report: Dict, image_prefix: str) -> str:
         lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     lines += ["", "| figure | what it shows |", "| --- | --- |"]
     for fig in report["figures"]:
-        title, _, rest = fig["caption"].partition(":")
-        lines.append(f"| ![{fig['name']}]({image_prefix}{fig['png']}) | **{title}.**{rest} |")
+        title, colon, rest = fig["caption"].partition(":")
+        rest = rest.strip()
+        if rest[1:2].isalpha():  # a word, not a symbol such as v_x
+            rest = rest[:1].upper() + rest[1:]
+        text = f"**{title.rstrip('.')}.**" + (f" {rest}" if colon and rest else "")
+        lines.append(f"| ![{fig['name']}]({image_prefix}{fig['png']}) | " + text.replace("|", "\\|") + " |")
     return "\n".join(lines) + "\n"
 
 
