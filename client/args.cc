@@ -87,7 +87,9 @@ std::string CommandList() {
   return s;
 }
 
-std::optional<CliError> SplitArgs(const std::vector<std::string>& args, RawArgs* raw) {
+CliResult<RawArgs> SplitArgs(const std::vector<std::string>& args) {
+  RawArgs split;
+  RawArgs* raw = &split;
   bool options_ended = false;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& tok = args[i];
@@ -149,7 +151,7 @@ std::optional<CliError> SplitArgs(const std::vector<std::string>& args, RawArgs*
       raw->option_order.push_back(name);
     }
   }
-  return std::nullopt;
+  return split;
 }
 
 bool Has(const RawArgs& raw, const std::string& name) { return raw.options.count(name) > 0; }
@@ -163,17 +165,16 @@ std::optional<std::string> Value(const RawArgs& raw, const std::string& name) {
 
 // Every option except --label and --sweep may be given once: a second
 // --priority is more likely a mistake than an intended override.
-std::optional<CliError> CheckNoRepeats(const RawArgs& raw) {
+CommandStatus CheckNoRepeats(const RawArgs& raw) {
   for (const std::string& name : raw.option_order) {
     if (name != "label" && name != "sweep" && raw.options.count(name) > 1) {
       return CliError::Usage("option --" + name + " given more than once; give it once");
     }
   }
-  return std::nullopt;
+  return {};
 }
 
-std::optional<CliError> ParseInt(const std::string& name, const std::string& text, int32_t lo, int32_t hi,
-                                 int32_t* out) {
+CliResult<int32_t> ParseInt(const std::string& name, const std::string& text, int32_t lo, int32_t hi) {
   int32_t v = 0;
   const char* end = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(text.data(), end, v);
@@ -181,24 +182,24 @@ std::optional<CliError> ParseInt(const std::string& name, const std::string& tex
     return CliError::Usage("--" + name + " must be an integer in [" + std::to_string(lo) + ", " +
                            std::to_string(hi) + "], got '" + text + "'");
   }
-  *out = v;
-  return std::nullopt;
+  return v;
 }
 
-std::optional<CliError> Labels(const RawArgs& raw, std::vector<Label>* out) {
+CliResult<std::vector<Label>> Labels(const RawArgs& raw) {
+  std::vector<Label> out;
   const auto range = raw.options.equal_range("label");
   for (auto it = range.first; it != range.second; ++it) {
     std::optional<Label> l = ParseLabel(it->second);
     if (!l) {
       return CliError::Usage("--label must be key=value with a non-empty key, got '" + it->second + "'");
     }
-    out->push_back(std::move(*l));
+    out.push_back(std::move(*l));
   }
-  return std::nullopt;
+  return out;
 }
 
 // Exactly the declared positionals, or a message naming what is missing/extra.
-std::optional<CliError> Positionals(const RawArgs& raw) {
+CommandStatus Positionals(const RawArgs& raw) {
   const CommandSpec& c = *raw.command;
   if (raw.positionals.size() < c.positionals.size()) {
     return CliError::Usage("`hxdem " + std::string(c.name) + "` needs " +
@@ -208,12 +209,12 @@ std::optional<CliError> Positionals(const RawArgs& raw) {
     return CliError::Usage("unexpected argument '" + raw.positionals[c.positionals.size()] + "' for `hxdem " +
                            std::string(c.name) + "`; " + HelpHint(&c));
   }
-  return std::nullopt;
+  return {};
 }
 
 // `hxdem watch|cancel|compare --group G` takes no JOB_ID: the group stands
 // for them. Returns the group ("" without --group), or the error.
-std::variant<std::string, CliError> GroupOption(const RawArgs& raw) {
+CliResult<std::string> GroupOption(const RawArgs& raw) {
   const std::optional<std::string> group = Value(raw, "group");
   if (!group) return std::string();
   const std::string name(raw.command->name);
@@ -225,13 +226,13 @@ std::variant<std::string, CliError> GroupOption(const RawArgs& raw) {
   return *group;
 }
 
-std::variant<CommandArgs, CliError> Interpret(const RawArgs& raw) {
+CliResult<CommandArgs> Interpret(const RawArgs& raw) {
   const std::string_view name = raw.command->name;
   if (name == "watch" || name == "cancel" || name == "compare") {
-    if (auto e = CheckNoRepeats(raw)) return *e;
-    std::variant<std::string, CliError> group = GroupOption(raw);
-    if (auto* err = std::get_if<CliError>(&group)) return *err;
-    if (const std::string& g = std::get<std::string>(group); !g.empty()) {
+    if (CommandStatus s = CheckNoRepeats(raw); !s.ok()) return s.error();
+    const CliResult<std::string> group = GroupOption(raw);
+    if (!group.ok()) return group.error();
+    if (const std::string& g = *group; !g.empty()) {
       if (name == "watch") return WatchArgs{"", g};
       if (name == "cancel") return CancelArgs{"", g};
       const std::string out = Value(raw, "out").value_or("");
@@ -251,18 +252,20 @@ std::variant<CommandArgs, CliError> Interpret(const RawArgs& raw) {
     }
     return h;
   }
-  if (auto e = Positionals(raw)) return *e;
-  if (auto e = CheckNoRepeats(raw)) return *e;
+  if (CommandStatus s = Positionals(raw); !s.ok()) return s.error();
+  if (CommandStatus s = CheckNoRepeats(raw); !s.ok()) return s.error();
   const std::string first = raw.positionals.empty() ? "" : raw.positionals[0];
   if (name == "submit") {
     SubmitArgs s;
     s.case_path = first;
-    if (auto e = Labels(raw, &s.labels)) return *e;
+    CliResult<std::vector<Label>> labels = Labels(raw);
+    if (!labels.ok()) return labels.error();
+    s.labels = std::move(labels).value();
     if (auto v = Value(raw, "priority")) {
-      int32_t p = 0;
-      if (auto e = ParseInt("priority", *v, std::numeric_limits<int32_t>::min(),
-                              std::numeric_limits<int32_t>::max(), &p)) return *e;
-      s.priority = p;
+      CliResult<int32_t> p =
+          ParseInt("priority", *v, std::numeric_limits<int32_t>::min(), std::numeric_limits<int32_t>::max());
+      if (!p.ok()) return p.error();
+      s.priority = *p;
     }
     s.request_id = Value(raw, "request-id").value_or("");
     if (Has(raw, "request-id") && s.request_id.empty()) {
@@ -271,18 +274,22 @@ std::variant<CommandArgs, CliError> Interpret(const RawArgs& raw) {
     s.watch = Has(raw, "watch");
     const auto sweeps = raw.options.equal_range("sweep");
     for (auto it = sweeps.first; it != sweeps.second; ++it) {
-      SweepArg sweep;
-      if (std::string why = ParseSweep(it->second, &sweep); !why.empty()) return CliError::Usage(why);
-      s.sweeps.push_back(std::move(sweep));
+      CliResult<SweepArg> sweep = ParseSweep(it->second);
+      if (!sweep.ok()) return sweep.error();
+      s.sweeps.push_back(std::move(sweep).value());
     }
     return s;
   }
   if (name == "list") {
     ListArgs l;
     l.state = Value(raw, "state").value_or("");
-    if (auto e = Labels(raw, &l.labels)) return *e;
+    CliResult<std::vector<Label>> labels = Labels(raw);
+    if (!labels.ok()) return labels.error();
+    l.labels = std::move(labels).value();
     if (auto v = Value(raw, "page-size")) {
-      if (auto e = ParseInt("page-size", *v, 1, 1000, &l.page_size)) return *e;
+      CliResult<int32_t> n = ParseInt("page-size", *v, 1, 1000);
+      if (!n.ok()) return n.error();
+      l.page_size = *n;
     }
     l.page_token = Value(raw, "page-token").value_or("");
     l.all = Has(raw, "all");
@@ -348,67 +355,70 @@ std::optional<Label> ParseLabel(const std::string& text) {
   return Label{text.substr(0, eq), text.substr(eq + 1)};
 }
 
-std::string ParseSweep(const std::string& text, SweepArg* out) {
+CliResult<SweepArg> ParseSweep(const std::string& text) {
   const size_t eq = text.find('=');
   if (eq == std::string::npos || eq == 0) {
-    return "--sweep must be FIELD=V1,V2,... (e.g. --sweep timeScale=1000,300), got '" + text + "'";
+    return CliError::Usage("--sweep must be FIELD=V1,V2,... (e.g. --sweep timeScale=1000,300), got '" + text +
+                           "'");
   }
-  out->field = text.substr(0, eq);
-  out->values.clear();
+  SweepArg sweep;
+  sweep.field = text.substr(0, eq);
   const std::string list = text.substr(eq + 1);
   size_t start = 0;
   for (;;) {
     const size_t comma = list.find(',', start);
     std::string value = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     if (value.empty()) {
-      return "--sweep " + out->field + " has an empty value in '" + list +
-             "'; give the values separated by single commas";
+      return CliError::Usage("--sweep " + sweep.field + " has an empty value in '" + list +
+                             "'; give the values separated by single commas");
     }
-    out->values.push_back(std::move(value));
-    if (comma == std::string::npos) return "";
+    sweep.values.push_back(std::move(value));
+    if (comma == std::string::npos) return sweep;
     start = comma + 1;
   }
 }
 
-std::string CheckServerAddress(const std::string& address) {
+CommandStatus CheckServerAddress(const std::string& address) {
   const size_t colon = address.rfind(':');
   if (address.empty() || colon == std::string::npos || colon == 0) {
-    return "server address '" + address + "' must be HOST:PORT, e.g. 127.0.0.1:50051";
+    return CliError::Usage("server address '" + address + "' must be HOST:PORT, e.g. 127.0.0.1:50051");
   }
   const std::string host = address.substr(0, colon);
   if (host.find(':') != std::string::npos && (host.front() != '[' || host.back() != ']')) {
-    return "server address '" + address + "': write an IPv6 host in brackets, e.g. [::1]:50051";
+    return CliError::Usage("server address '" + address +
+                           "': write an IPv6 host in brackets, e.g. [::1]:50051");
   }
   const std::string port = address.substr(colon + 1);
   int p = 0;
   const auto [ptr, ec] = std::from_chars(port.data(), port.data() + port.size(), p);
   if (port.empty() || ec != std::errc() || ptr != port.data() + port.size() || p < 1 || p > 65535) {
-    return "server address '" + address + "': port must be a number in 1..65535";
+    return CliError::Usage("server address '" + address + "': port must be a number in 1..65535");
   }
-  return "";
+  return {};
 }
 
-std::variant<CommandLine, CliError> ParseCommandLine(const std::vector<std::string>& args,
-                                                     const char* env_server) {
+CliResult<CommandLine> ParseCommandLine(const std::vector<std::string>& args, const char* env_server) {
   ClientEnv env;
   env.server = env_server;
   return ParseCommandLine(args, env);
 }
 
-std::variant<CommandLine, CliError> ParseCommandLine(const std::vector<std::string>& args,
-                                                     const ClientEnv& env) {
+CliResult<CommandLine> ParseCommandLine(const std::vector<std::string>& args, const ClientEnv& env) {
   const char* env_server = env.server;
-  RawArgs raw;
-  if (auto e = SplitArgs(args, &raw)) return *e;
+  CliResult<RawArgs> split = SplitArgs(args);
+  if (!split.ok()) return split.error();
+  const RawArgs& raw = *split;
 
   CommandLine cl;
   if (raw.server) {
     cl.server = *raw.server;
-    if (std::string why = CheckServerAddress(cl.server); !why.empty()) return CliError::Usage("--server: " + why);
+    if (CommandStatus s = CheckServerAddress(cl.server); !s.ok()) {
+      return CliError::Usage("--server: " + s.error().message);
+    }
   } else if (env_server != nullptr && *env_server != '\0') {
     cl.server = env_server;
-    if (std::string why = CheckServerAddress(cl.server); !why.empty()) {
-      return CliError::Usage("HXDEM_SERVER: " + why);
+    if (CommandStatus s = CheckServerAddress(cl.server); !s.ok()) {
+      return CliError::Usage("HXDEM_SERVER: " + s.error().message);
     }
   } else {
     cl.server = kDefaultServer;
@@ -431,9 +441,9 @@ std::variant<CommandLine, CliError> ParseCommandLine(const std::vector<std::stri
     cl.args = HelpArgs{raw.command->name == "help" ? "" : std::string(raw.command->name)};
     return cl;
   }
-  std::variant<CommandArgs, CliError> typed = Interpret(raw);
-  if (auto* e = std::get_if<CliError>(&typed)) return *e;
-  cl.args = std::get<CommandArgs>(std::move(typed));
+  CliResult<CommandArgs> typed = Interpret(raw);
+  if (!typed.ok()) return typed.error();
+  cl.args = std::move(typed).value();
   return cl;
 }
 

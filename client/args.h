@@ -123,21 +123,19 @@ struct ClientEnv {
 };
 
 // Parses argv[1..] (program name excluded).
-std::variant<CommandLine, CliError> ParseCommandLine(const std::vector<std::string>& args,
-                                                     const ClientEnv& env);
+CliResult<CommandLine> ParseCommandLine(const std::vector<std::string>& args, const ClientEnv& env);
 // The same with only HXDEM_SERVER (null when unset).
-std::variant<CommandLine, CliError> ParseCommandLine(const std::vector<std::string>& args,
-                                                     const char* env_server);
+CliResult<CommandLine> ParseCommandLine(const std::vector<std::string>& args, const char* env_server);
 
-// Checks HOST:PORT (port 1..65535; IPv6 hosts in brackets). Returns an error
-// message naming the problem, or empty when the address is acceptable.
-std::string CheckServerAddress(const std::string& address);
+// Checks HOST:PORT (port 1..65535; IPv6 hosts in brackets): ok, or a usage
+// error naming the problem.
+CommandStatus CheckServerAddress(const std::string& address);
 
 // Parses "key=value" (key non-empty). Returns nullopt on a malformed label.
 std::optional<Label> ParseLabel(const std::string& text);
 
-// Parses "field=v1,v2,..." (field and every value non-empty). Returns an
-// error message naming the problem, or empty when `out` is filled in.
-std::string ParseSweep(const std::string& text, SweepArg* out);
+// Parses "field=v1,v2,..." (field and every value non-empty), or a usage
+// error naming the problem.
+CliResult<SweepArg> ParseSweep(const std::string& text);
 
 }  // namespace hxdem::cli

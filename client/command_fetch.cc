@@ -127,7 +127,7 @@ CommandStatus RunFetch(const FetchArgs& args, Session& session, const Io& io) {
   }
   if (std::string why = part.CommitTo(args.out_path); !why.empty()) return CliError::Usage(why);
   io.out << "wrote " << args.out_path << " (" << written << " bytes, sha256 " << actual_sha << " verified)\n";
-  return std::nullopt;
+  return {};
 }
 
 }  // namespace hxdem::cli

@@ -93,7 +93,7 @@ CommandStatus GroupOutcome(const hxdem::v1::JobGroup& g) {
   const std::string head = "group " + g.id() + ": " + GroupCounts(g);
   if (n_failed > 0) return CliError{ExitCode::kJobFailed, head + " (first failure, " + failed + ")"};
   if (n_cancelled > 0) return CliError{ExitCode::kJobCancelled, head};
-  return std::nullopt;
+  return {};
 }
 
 constexpr std::chrono::milliseconds kPollInterval(1000);
@@ -117,7 +117,7 @@ CommandStatus RunListGroup(const std::string& group_id, Session& session, const 
   if (!status.ok()) return session.ErrorFrom(status, RpcKind::kOther, "look up group " + group_id);
   io.out << FormatGroupTable(group);
   io.err << "hxdem: group " << group.id() << ", " << GroupCounts(group) << '\n';
-  return std::nullopt;
+  return {};
 }
 
 CommandStatus WatchGroupUntilDone(const std::string& group_id, Session& session, const Io& io) {
@@ -170,7 +170,7 @@ CommandStatus WatchGroupUntilDone(const std::string& group_id, Session& session,
     io.out.flush();
     if (done) {
       CommandStatus outcome = GroupOutcome(group);
-      if (!outcome) {
+      if (outcome.ok()) {
         io.err << "hxdem: group " << group.id() << ": every job SUCCEEDED; compare them with `hxdem compare --group "
                << group.id() << " --out DIR`\n";
       }
@@ -192,7 +192,7 @@ CommandStatus RunCancelGroup(const std::string& group_id, Session& session, cons
                  ? ""
                  : "; running jobs stop within about a second")
          << '\n';
-  return std::nullopt;
+  return {};
 }
 
 }  // namespace hxdem::cli

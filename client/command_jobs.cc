@@ -24,7 +24,7 @@ CommandStatus RunStatus(const StatusArgs& args, Session& session, const Io& io) 
   const grpc::Status status = LookUpJob(session, args.job_id, &job);
   if (!status.ok()) return session.ErrorFrom(status, RpcKind::kOther, "look up job " + args.job_id);
   io.out << FormatJobDetail(job);
-  return std::nullopt;
+  return {};
 }
 
 CommandStatus RunList(const ListArgs& args, Session& session, const Io& io) {
@@ -55,13 +55,13 @@ CommandStatus RunList(const ListArgs& args, Session& session, const Io& io) {
   }
   if (jobs.empty()) {
     io.err << "hxdem: no jobs match\n";
-    return std::nullopt;
+    return {};
   }
   io.out << FormatJobTable(jobs);
   if (!next_token.empty()) {
     io.err << "hxdem: more jobs: `hxdem list --page-token " << next_token << "` (same filters), or --all\n";
   }
-  return std::nullopt;
+  return {};
 }
 
 CommandStatus RunCancel(const CancelArgs& args, Session& session, const Io& io) {
@@ -79,7 +79,7 @@ CommandStatus RunCancel(const CancelArgs& args, Session& session, const Io& io) 
     io.out << "job " << job.id() << " cancel requested; it is " << JobStateName(job.state())
            << " and stops within about a second\n";
   }
-  return std::nullopt;
+  return {};
 }
 
 CommandStatus RunDelete(const DeleteArgs& args, Session& session, const Io& io) {
@@ -93,7 +93,7 @@ CommandStatus RunDelete(const DeleteArgs& args, Session& session, const Io& io) 
   if (!status.ok()) return session.ErrorFrom(status, RpcKind::kOther, "delete job " + args.job_id);
   io.out << "job " << response.job_id() << " deleted (" << response.freed_bytes()
          << " bytes of result files freed)\n";
-  return std::nullopt;
+  return {};
 }
 
 CommandStatus RunInfo(const InfoArgs&, Session& session, const Io& io) {
@@ -126,7 +126,7 @@ CommandStatus RunInfo(const InfoArgs&, Session& session, const Io& io) {
          << (info.retain_days() > 0 ? "finished jobs deleted after " + std::to_string(info.retain_days()) + " days"
                                     : std::string("finished jobs kept"))
          << '\n';
-  return std::nullopt;
+  return {};
 }
 
 CliError NotReadyError(const std::string& job_id, const grpc::Status& refusal, Session& session) {

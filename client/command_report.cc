@@ -51,8 +51,8 @@ std::string Env(const char* name) {
 // else the source tree's python/ (the package) and the build tree's python/
 // (the generated gRPC stubs), as configured at build time; else an installed
 // share/hxdem/python beside the binary.
-std::vector<std::string> PackageDirs(std::string* error) {
-  if (const std::string env = Env("HXDEM_PYTHONPATH"); !env.empty()) return {env};
+CliResult<std::vector<std::string>> PackageDirs() {
+  if (const std::string env = Env("HXDEM_PYTHONPATH"); !env.empty()) return std::vector<std::string>{env};
   std::vector<std::string> dirs;
   std::error_code ec;
   const std::string src = HXDEM_PYTHON_SOURCE_DIR;
@@ -66,19 +66,25 @@ std::vector<std::string> PackageDirs(std::string* error) {
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
     const fs::path installed = self.parent_path().parent_path() / "share" / "hxdem" / "python";
-    if (fs::exists(installed / "hxdem" / "__init__.py", ec)) return {installed.string()};
+    if (fs::exists(installed / "hxdem" / "__init__.py", ec))
+      return std::vector<std::string>{installed.string()};
   }
-  *error = "cannot find the hxdem Python package (looked in '" + src +
-           "' and share/hxdem/python beside this binary); set HXDEM_PYTHONPATH to the python/ "
-           "directory of the hxdem source tree";
-  return {};
+  return CliError{ExitCode::kReportFailed,
+                  "cannot find the hxdem Python package (looked in '" + src +
+                      "' and share/hxdem/python beside this binary); set HXDEM_PYTHONPATH to the python/ "
+                      "directory of the hxdem source tree"};
 }
 
-// Runs `python -m module args...` with the package on PYTHONPATH. Its
-// stdout and stderr go to `*output`; returns the exit status, or -1 with
-// `*output` saying why it could not start.
-int RunPython(const std::string& module, const std::vector<std::string>& args,
-              const std::vector<std::string>& package_dirs, std::string* output) {
+// How a `python -m` run ended: its exit status and its stdout and stderr.
+struct PythonRun {
+  int exit_status = 0;
+  std::string output;
+};
+
+// Runs `python -m module args...` with the package on PYTHONPATH; a
+// kReportFailed error when python could not start or was killed.
+CliResult<PythonRun> RunPython(const std::string& module, const std::vector<std::string>& args,
+                               const std::vector<std::string>& package_dirs) {
   std::string python = Env("HXDEM_PYTHON");
   if (python.empty()) python = HXDEM_PYTHON_DEFAULT;
   std::string path;
@@ -105,8 +111,7 @@ int RunPython(const std::string& module, const std::vector<std::string>& args,
 
   int pipe_fds[2];
   if (pipe2(pipe_fds, O_CLOEXEC) != 0) {
-    *output = std::string("cannot create a pipe: ") + std::strerror(errno);
-    return -1;
+    return CliError{ExitCode::kReportFailed, std::string("cannot create a pipe: ") + std::strerror(errno)};
   }
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
@@ -118,62 +123,62 @@ int RunPython(const std::string& module, const std::vector<std::string>& args,
   close(pipe_fds[1]);
   if (rc != 0) {
     close(pipe_fds[0]);
-    *output = "cannot run '" + python + "': " + std::strerror(rc) + "; install " + kPackages +
-              " (scripts/setup.sh does) or point HXDEM_PYTHON at a python3";
-    return -1;
+    return CliError{ExitCode::kReportFailed,
+                    "cannot run '" + python + "': " + std::strerror(rc) + "; install " + kPackages +
+                        " (scripts/setup.sh does) or point HXDEM_PYTHON at a python3"};
   }
+  PythonRun run;
   char buf[4096];
   ssize_t n = 0;
   while ((n = read(pipe_fds[0], buf, sizeof buf)) > 0 || (n < 0 && errno == EINTR)) {
-    if (n > 0) output->append(buf, static_cast<size_t>(n));
+    if (n > 0) run.output.append(buf, static_cast<size_t>(n));
   }
   close(pipe_fds[0]);
   int status = 0;
   while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  *output += "\n" + python + " was killed by signal " + std::to_string(WTERMSIG(status));
-  return -1;
+  if (!WIFEXITED(status)) {
+    return CliError{ExitCode::kReportFailed,
+                    run.output + "\n" + python + " was killed by signal " + std::to_string(WTERMSIG(status))};
+  }
+  run.exit_status = WEXITSTATUS(status);
+  return run;
 }
 
 bool LooksLikeJobId(const std::string& s) { return s.rfind("j-", 0) == 0 && s.find('/') == std::string::npos; }
 
-// A local path stays as it is; a job id is fetched to `fetch_to`.
-CommandStatus ResolveSource(const std::string& source, const std::string& fetch_to, Session& session,
-                            const Io& io, std::string* path) {
+// The result file to read: a local path as it is; a job id fetched to `fetch_to`.
+CliResult<std::string> ResolveSource(const std::string& source, const std::string& fetch_to, Session& session,
+                                     const Io& io) {
   std::error_code ec;
-  if (fs::exists(source, ec)) {
-    *path = source;
-    return std::nullopt;
-  }
+  if (fs::exists(source, ec)) return source;
   if (!LooksLikeJobId(source)) {
     return CliError::Usage("'" + source + "' is neither a result on this machine (an hxdem-run --out "
                            "directory or a results.h5 file) nor a job id (j-...)");
   }
-  if (CommandStatus s = RunFetch(FetchArgs{source, fetch_to}, session, io)) return s;
-  *path = fetch_to;
-  return std::nullopt;
+  if (CommandStatus s = RunFetch(FetchArgs{source, fetch_to}, session, io); !s.ok()) return s.error();
+  return fetch_to;
 }
 
 CommandStatus MakeOutDir(const std::string& out_dir) {
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) return CliError::Usage("cannot create --out directory '" + out_dir + "': " + ec.message());
-  return std::nullopt;
+  return {};
 }
 
 CommandStatus RunModule(const std::string& module, const std::vector<std::string>& args, const Io& io) {
-  std::string error;
-  const std::vector<std::string> dirs = PackageDirs(&error);
-  if (dirs.empty()) return CliError{ExitCode::kReportFailed, error};
-  std::string output;
-  const int rc = RunPython(module, args, dirs, &output);
+  const CliResult<std::vector<std::string>> dirs = PackageDirs();
+  if (!dirs.ok()) return dirs.error();
+  CliResult<PythonRun> run = RunPython(module, args, *dirs);
+  if (!run.ok()) return run.error();
+  const int rc = run->exit_status;
+  std::string& output = run->output;
   while (!output.empty() && output.back() == '\n') output.pop_back();
   if (rc == 0) {
     if (!output.empty()) io.out << output << '\n';
-    return std::nullopt;
+    return {};
   }
-  if (rc < 0) return CliError{ExitCode::kReportFailed, output};
   // The report script's own messages start with "hxdem report:"; strip it
   // since PrintError adds "hxdem: ".
   const std::string prefix = module == "hxdem.report" ? "hxdem report: " : "hxdem compare: ";
@@ -198,10 +203,10 @@ CommandStatus CompareGroup(const CompareArgs& args, Session& session, const Io& 
       left_out.push_back(m.job_id() + " (" + (m.has_job() ? JobStateName(m.job().state()) : "deleted") + ")");
       continue;
     }
-    std::string path;
     const std::string fetched = (fs::path(args.out_dir) / (m.job_id() + ".h5")).string();
-    if (CommandStatus s = ResolveSource(m.job_id(), fetched, session, io, &path)) return s;
-    module_args.push_back(path);
+    const CliResult<std::string> path = ResolveSource(m.job_id(), fetched, session, io);
+    if (!path.ok()) return path.error();
+    module_args.push_back(*path);
     labels.push_back(SweptValues(m));
   }
   std::string others;
@@ -222,22 +227,22 @@ CommandStatus CompareGroup(const CompareArgs& args, Session& session, const Io& 
 }  // namespace
 
 CommandStatus RunReport(const ReportArgs& args, Session& session, const Io& io) {
-  if (CommandStatus s = MakeOutDir(args.out_dir)) return s;
-  std::string path;
+  if (CommandStatus s = MakeOutDir(args.out_dir); !s.ok()) return s;
   const std::string fetched = (fs::path(args.out_dir) / "results.h5").string();
-  if (CommandStatus s = ResolveSource(args.source, fetched, session, io, &path)) return s;
-  return RunModule("hxdem.report", {path, "--out", args.out_dir}, io);
+  const CliResult<std::string> path = ResolveSource(args.source, fetched, session, io);
+  if (!path.ok()) return path.error();
+  return RunModule("hxdem.report", {*path, "--out", args.out_dir}, io);
 }
 
 CommandStatus RunCompare(const CompareArgs& args, Session& session, const Io& io) {
-  if (CommandStatus s = MakeOutDir(args.out_dir)) return s;
+  if (CommandStatus s = MakeOutDir(args.out_dir); !s.ok()) return s;
   if (!args.group.empty()) return CompareGroup(args, session, io);
   std::vector<std::string> module_args;
   for (const std::string& source : args.sources) {
-    std::string path;
     const std::string fetched = (fs::path(args.out_dir) / (source + ".h5")).string();
-    if (CommandStatus s = ResolveSource(source, fetched, session, io, &path)) return s;
-    module_args.push_back(path);
+    const CliResult<std::string> path = ResolveSource(source, fetched, session, io);
+    if (!path.ok()) return path.error();
+    module_args.push_back(*path);
   }
   module_args.insert(module_args.end(), {"--out", args.out_dir});
   return RunModule("hxdem.compare", module_args, io);

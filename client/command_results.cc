@@ -28,7 +28,7 @@ CommandStatus RunResults(const ResultsArgs& args, Session& session, const Io& io
       break;
     }
   }
-  return std::nullopt;
+  return {};
 }
 
 }  // namespace hxdem::cli

@@ -54,7 +54,7 @@ CommandStatus SubmitSweep(const SubmitArgs& args, hxdem::v1::SubmitSweepRequest 
          << group.request_id() << ")";
   if (!args.watch) io.err << "; follow it with `hxdem watch --group " << group.id() << "`";
   io.err << '\n';
-  if (!args.watch) return std::nullopt;
+  if (!args.watch) return {};
   return WatchGroupUntilDone(group.id(), session, io);
 }
 
@@ -62,7 +62,9 @@ CommandStatus SubmitSweep(const SubmitArgs& args, hxdem::v1::SubmitSweepRequest 
 
 CommandStatus RunSubmit(const SubmitArgs& args, Session& session, const Io& io) {
   hxdem::v1::SubmitJobRequest request;
-  if (CommandStatus s = LoadCase(args.case_path, request.mutable_case_())) return s;
+  CliResult<hxdem::v1::Case> loaded = LoadCase(args.case_path);
+  if (!loaded.ok()) return loaded.error();
+  *request.mutable_case_() = std::move(loaded).value();
   // Range checks are left to the server: its limits (--max-particles) are the
   // ones that count, and it reports every violation in BadRequest details.
   for (const Label& l : args.labels) (*request.mutable_labels())[l.first] = l.second;
@@ -87,7 +89,7 @@ CommandStatus RunSubmit(const SubmitArgs& args, Session& session, const Io& io) 
          << job.request_id() << ")";
   if (!args.watch) io.err << "; follow it with `hxdem watch " << job.id() << "`";
   io.err << '\n';
-  if (!args.watch) return std::nullopt;
+  if (!args.watch) return {};
   return WatchUntilDone(job.id(), session, io);
 }
 

@@ -33,7 +33,7 @@ CommandStatus Outcome(const hxdem::v1::Job& job, ProgressBar* bar) {
         msg += " in " + FormatDuration((job.finished_unix_ms() - job.started_unix_ms()) / 1000.0);
       }
       bar->Finish(msg + "; see `hxdem results " + job.id() + "`");
-      return std::nullopt;
+      return {};
     }
     case hxdem::v1::JOB_STATE_FAILED:
       bar->Finish("");

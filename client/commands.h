@@ -1,11 +1,10 @@
 // The `hxdem` subcommands. Each takes its parsed arguments, talks to the
 // server through a Session (validate alone works offline) and writes its
-// normal output to io.out. A command returns nullopt on success or the
+// normal output to io.out. A command returns a CommandStatus: ok, or the
 // CliError that main reports on stderr and turns into the exit code; no
 // command exits the process or lets an exception escape.
 #pragma once
 
-#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -22,8 +21,6 @@ struct Io {
   std::ostream& err;   // notes for a human (e.g. "queued job ..."); errors go back as CliError
   bool out_is_terminal = false;
 };
-
-using CommandStatus = std::optional<CliError>;
 
 // Prints the new job's id on stdout; with --watch then follows it like `watch`.
 CommandStatus RunSubmit(const SubmitArgs& args, Session& session, const Io& io);
@@ -62,7 +59,7 @@ grpc::Status LookUpGroupForCli(Session& session, const std::string& group_id, hx
 
 // Reads and parses a case file (no range checks): kUsage when the file cannot
 // be opened, kInvalidCase listing every parse problem.
-CommandStatus LoadCase(const std::string& path, hxdem::v1::Case* out);
+CliResult<hxdem::v1::Case> LoadCase(const std::string& path);
 
 // kInvalidCase: "PATH is not a valid case (N problems):" then one line each.
 CliError InvalidCaseError(const std::string& path, const std::vector<casefile::Violation>& violations);

@@ -22,18 +22,30 @@ void PrintError(std::ostream& err, const std::string& message) {
   err.flush();
 }
 
+namespace {
+
+// The exit code of a command's outcome, its error on stderr.
+int Report(const CommandStatus& s, std::ostream& err) {
+  if (s.ok()) return ToInt(ExitCode::kOk);
+  PrintError(err, s.error().message);
+  return ToInt(s.error().code);
+}
+
+}  // namespace
+
 int RunCli(const std::vector<std::string>& args, const ClientEnv& env, std::ostream& out,
            std::ostream& err, bool out_is_terminal) {
-  std::variant<CommandLine, CliError> parsed = ParseCommandLine(args, env);
-  if (auto* e = std::get_if<CliError>(&parsed)) {
-    if (e->message.empty()) {
+  const CliResult<CommandLine> parsed = ParseCommandLine(args, env);
+  if (!parsed.ok()) {
+    const CliError& e = parsed.error();
+    if (e.message.empty()) {
       err << HelpText("");  // bare `hxdem`
     } else {
-      PrintError(err, e->message);
+      PrintError(err, e.message);
     }
-    return ToInt(e->code);
+    return ToInt(e.code);
   }
-  const CommandLine& cl = std::get<CommandLine>(parsed);
+  const CommandLine& cl = *parsed;
   const Io io{out, err, out_is_terminal};
 
   if (const auto* help = std::get_if<HelpArgs>(&cl.args)) {
@@ -41,9 +53,7 @@ int RunCli(const std::vector<std::string>& args, const ClientEnv& env, std::ostr
     return ToInt(ExitCode::kOk);
   }
   if (const auto* v = std::get_if<ValidateArgs>(&cl.args)) {
-    const CommandStatus s = RunValidate(*v, io);
-    if (s) PrintError(err, s->message);
-    return ToInt(s ? s->code : ExitCode::kOk);
+    return Report(RunValidate(*v, io), err);
   }
 
   SessionOptions options;
@@ -75,11 +85,10 @@ int RunCli(const std::vector<std::string>& args, const ClientEnv& env, std::ostr
         if constexpr (std::is_same_v<T, FetchArgs>) return RunFetch(a, session, io);
         if constexpr (std::is_same_v<T, ReportArgs>) return RunReport(a, session, io);
         if constexpr (std::is_same_v<T, CompareArgs>) return RunCompare(a, session, io);
-        return std::nullopt;  // help and validate were handled above
+        return {};  // help and validate were handled above
       },
       cl.args);
-  if (s) PrintError(err, s->message);
-  return ToInt(s ? s->code : ExitCode::kOk);
+  return Report(s, err);
 }
 
 }  // namespace hxdem::cli

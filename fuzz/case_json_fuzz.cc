@@ -14,21 +14,20 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size > 64 * 1024) return 0;  // hxdem reads case files of a few KB
   const std::string text(reinterpret_cast<const char*>(data), size);
-  hxdem::v1::Case c;
-  std::vector<hxdem::casefile::Violation> errors;
-  if (!hxdem::casefile::ParseCaseJson(text, &c, &errors)) {
-    if (errors.empty()) std::abort();  // a refusal must say why
-    (void)hxdem::casefile::FormatViolations(errors);
+  const hxdem::casefile::CaseOrViolations parsed = hxdem::casefile::ParseCaseJson(text);
+  if (!parsed.ok()) {
+    if (parsed.error().empty()) std::abort();  // a refusal must say why
+    (void)hxdem::casefile::FormatViolations(parsed.error());
     return 0;
   }
+  const hxdem::v1::Case& c = *parsed;
   const std::vector<hxdem::casefile::Violation> violations =
       hxdem::casefile::ValidateCase(c, hxdem::casefile::Limits{});
   (void)hxdem::casefile::FormatViolations(violations);
   if (!violations.empty()) return 0;
   const std::string canonical = hxdem::casefile::CaseToJson(c);
-  hxdem::v1::Case again;
-  std::vector<hxdem::casefile::Violation> again_errors;
-  if (!hxdem::casefile::ParseCaseJson(canonical, &again, &again_errors)) std::abort();
-  if (hxdem::casefile::CaseHash(again) != hxdem::casefile::CaseHash(c)) std::abort();
+  const hxdem::casefile::CaseOrViolations again = hxdem::casefile::ParseCaseJson(canonical);
+  if (!again.ok()) std::abort();
+  if (hxdem::casefile::CaseHash(*again) != hxdem::casefile::CaseHash(c)) std::abort();
   return 0;
 }

@@ -140,9 +140,9 @@ bool ParseFlags(int argc, char** argv, Flags* f) {
 int main(int argc, char** argv) {
   Flags flags;
   if (!ParseFlags(argc, argv, &flags)) return 2;
-  hxdem::v1::Case tiny;
-  std::vector<hxdem::casefile::Violation> errors;
-  if (!hxdem::casefile::ParseCaseJson(kTinyCase, &tiny, &errors)) return 2;
+  const hxdem::casefile::CaseOrViolations parsed = hxdem::casefile::ParseCaseJson(kTinyCase);
+  if (!parsed.ok()) return 2;
+  const hxdem::v1::Case& tiny = *parsed;
 
   // ---- the server: ours alone, on loopback.
   char dir_template[] = "/tmp/hxdem-load-XXXXXX";

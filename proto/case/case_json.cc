@@ -99,42 +99,40 @@ Violation JsonErrorToViolation(const std::string& raw) {
 
 }  // namespace
 
-bool ParseCaseJson(const std::string& json, hxdem::v1::Case* out, std::vector<Violation>* errors) {
+CaseOrViolations ParseCaseJson(const std::string& json) {
   google::protobuf::util::JsonParseOptions options;
   options.ignore_unknown_fields = false;  // a misspelt field must not silently default
-  out->Clear();
-  const auto status = google::protobuf::util::JsonStringToMessage(json, out, options);
-  if (status.ok()) return true;
+  hxdem::v1::Case c;
+  const auto status = google::protobuf::util::JsonStringToMessage(json, &c, options);
+  if (status.ok()) return c;
   // protobuf reports only its first problem. Every unknown field is listed
   // with its path; protobuf's own report is kept unless it is one of them.
   const std::string raw = status.ToString();
   std::vector<Violation> unknown = FindUnknownFields(json, *hxdem::v1::Case::descriptor());
+  std::vector<Violation> errors;
   if (unknown.empty() || raw.find(kUnknownFieldText) == std::string::npos) {
-    errors->push_back(JsonErrorToViolation(raw));
+    errors.push_back(JsonErrorToViolation(raw));
   }
-  errors->insert(errors->end(), unknown.begin(), unknown.end());
-  return false;
+  errors.insert(errors.end(), unknown.begin(), unknown.end());
+  return errors;
 }
 
-bool LoadCaseFile(const std::string& path, hxdem::v1::Case* out, std::vector<Violation>* errors) {
+CaseOrViolations LoadCaseFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    errors->push_back({"", "cannot read case file \"" + path +
-                               "\": check that the path exists and is readable"});
-    return false;
+    return std::vector<Violation>{
+        {"", "cannot read case file \"" + path + "\": check that the path exists and is readable"}};
   }
   std::ostringstream buffer;
   buffer << in.rdbuf();
-  if (in.bad()) {
-    errors->push_back({"", "error while reading case file \"" + path + "\""});
-    return false;
+  if (in.bad()) return std::vector<Violation>{{"", "error while reading case file \"" + path + "\""}};
+  CaseOrViolations parsed = ParseCaseJson(buffer.str());
+  if (parsed.ok()) return parsed;
+  std::vector<Violation> errors = parsed.error();
+  for (Violation& v : errors) {
+    if (v.field.empty()) v.description = path + ": " + v.description;
   }
-  const size_t before = errors->size();
-  if (ParseCaseJson(buffer.str(), out, errors)) return true;
-  for (size_t i = before; i < errors->size(); ++i) {
-    if ((*errors)[i].field.empty()) (*errors)[i].description = path + ": " + (*errors)[i].description;
-  }
-  return false;
+  return errors;
 }
 
 std::string FormatViolations(const std::vector<Violation>& violations) {
@@ -144,6 +142,12 @@ std::string FormatViolations(const std::vector<Violation>& violations) {
     text += v.field.empty() ? v.description : v.field + ": " + v.description;
   }
   return text;
+}
+
+std::string InvalidCaseMessage(const std::string& path, const std::vector<Violation>& violations) {
+  const size_t n = violations.size();
+  return path + " is not a valid case (" + std::to_string(n) + (n == 1 ? " problem" : " problems") + "):\n" +
+         FormatViolations(violations);
 }
 
 std::string CaseToJson(const hxdem::v1::Case& c) {

@@ -103,8 +103,12 @@ std::optional<T> ParseNumber(std::string_view s) {
   return v;
 }
 
-// Parses argv; returns an error message (empty: fine).
-std::string ParseArgs(int argc, char** argv, Args* a) {
+hxdem::Status Usage(std::string message) { return hxdem::Status::InvalidArgument(std::move(message)); }
+
+// Parses argv: the arguments, or a usage error naming what is wrong.
+hxdem::Result<Args> ParseArgs(int argc, char** argv) {
+  Args parsed;
+  Args* a = &parsed;
   std::vector<std::string_view> args(argv + 1, argv + argc);
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string_view arg = args[i];
@@ -115,18 +119,19 @@ std::string ParseArgs(int argc, char** argv, Args* a) {
     };
     if (arg == "--help" || arg == "-h") {
       a->help = true;
+      return parsed;  // the usage text, whatever else the line holds
     } else if (arg == "--quiet" || arg == "-q") {
       a->quiet = true;
     } else if (arg == "--resolved-config") {
       a->resolved_config = true;
     } else if (arg == "--out") {
       const auto v = value();
-      if (!v || v->empty()) return "--out needs a directory, e.g. --out runs/quick";
+      if (!v || v->empty()) return Usage("--out needs a directory, e.g. --out runs/quick");
       a->out_dir = std::string(*v);
     } else if (arg == "--threads") {
       const auto v = value();
       const auto n = v ? ParseNumber<int>(*v) : std::nullopt;
-      if (!n || *n < 0) return "--threads needs a whole number >= 0 (0: all cores)";
+      if (!n || *n < 0) return Usage("--threads needs a whole number >= 0 (0: all cores)");
       a->threads = *n;
     } else if (arg == "--resume") {
       a->resume = true;
@@ -147,21 +152,20 @@ std::string ParseArgs(int argc, char** argv, Args* a) {
     } else if (arg == "--max-particles") {
       const auto v = value();
       const auto n = v ? ParseNumber<int64_t>(*v) : std::nullopt;
-      if (!n || *n <= 0) return "--max-particles needs a whole number > 0, e.g. 200000";
+      if (!n || *n <= 0) return Usage("--max-particles needs a whole number > 0, e.g. 200000");
       a->max_particles = *n;
     } else if (!arg.empty() && arg[0] == '-') {
-      return "unknown option '" + std::string(arg) + "' (see --help)";
+      return Usage("unknown option '" + std::string(arg) + "' (see --help)");
     } else if (a->case_path.empty()) {
       a->case_path = std::string(arg);
     } else {
-      return "more than one case file given ('" + a->case_path + "' and '" + std::string(arg) +
-             "'); run one case at a time";
+      return Usage("more than one case file given ('" + a->case_path + "' and '" + std::string(arg) +
+                   "'); run one case at a time");
     }
   }
-  if (a->help) return "";
-  if (a->case_path.empty()) return "no case file given";
-  if (a->out_dir.empty() && !a->resolved_config) return "no output directory given: add --out DIR";
-  return "";
+  if (a->case_path.empty()) return Usage("no case file given");
+  if (a->out_dir.empty() && !a->resolved_config) return Usage("no output directory given: add --out DIR");
+  return parsed;
 }
 
 double NowSeconds() {
@@ -170,20 +174,20 @@ double NowSeconds() {
 }
 
 int Run(const Args& args) {
-  hxdem::v1::Case c;
-  std::vector<hxdem::casefile::Violation> violations;
-  if (!hxdem::casefile::LoadCaseFile(args.case_path, &c, &violations)) {
-    std::fprintf(stderr, "hxdem-run: cannot read case '%s':\n%s\n", args.case_path.c_str(),
-                 hxdem::casefile::FormatViolations(violations).c_str());
+  // The wording of `hxdem validate` for a case that does not parse or validate.
+  const hxdem::casefile::CaseOrViolations loaded = hxdem::casefile::LoadCaseFile(args.case_path);
+  if (!loaded.ok()) {
+    std::fprintf(stderr, "hxdem-run: %s\n",
+                 hxdem::casefile::InvalidCaseMessage(args.case_path, loaded.error()).c_str());
     return kExitUsage;
   }
+  const hxdem::v1::Case& c = *loaded;
   hxdem::casefile::Limits limits;
   if (args.max_particles > 0) limits.max_particles = args.max_particles;
-  violations = hxdem::casefile::ValidateCase(c, limits);
+  const std::vector<hxdem::casefile::Violation> violations = hxdem::casefile::ValidateCase(c, limits);
   if (!violations.empty()) {
-    std::fprintf(stderr, "hxdem-run: case '%s' is invalid (%zu problem%s):\n%s\n",
-                 args.case_path.c_str(), violations.size(), violations.size() == 1 ? "" : "s",
-                 hxdem::casefile::FormatViolations(violations).c_str());
+    std::fprintf(stderr, "hxdem-run: %s\n",
+                 hxdem::casefile::InvalidCaseMessage(args.case_path, violations).c_str());
     return kExitUsage;
   }
   if (args.resolved_config) {
@@ -248,18 +252,17 @@ int Run(const Args& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Args args;
-  const std::string error = ParseArgs(argc, argv, &args);
-  if (args.help) {
+  const hxdem::Result<Args> args = ParseArgs(argc, argv);
+  if (args.ok() && args->help) {
     std::fputs(kUsage, stdout);
     return kExitOk;
   }
-  if (!error.empty()) {
+  if (!args.ok()) {
     // The first line of the usage text, not all of it: the error is the news.
     const std::string_view usage(kUsage);
-    std::fprintf(stderr, "hxdem-run: %s\n%.*s (see --help)\n", error.c_str(),
+    std::fprintf(stderr, "hxdem-run: %s\n%.*s (see --help)\n", args.status().message().c_str(),
                  static_cast<int>(usage.find('\n')), usage.data());
     return kExitUsage;
   }
-  return Run(args);
+  return Run(*args);
 }

@@ -17,18 +17,16 @@ bool Contains(const std::string& text, const std::string& part) {
 
 // The violations of a case that must not parse; parsing it is a test failure.
 std::vector<Violation> ParseFailure(const std::string& json) {
-  hxdem::v1::Case c;
-  std::vector<Violation> errors;
-  EXPECT_FALSE(ParseCaseJson(json, &c, &errors)) << json;
-  return errors;
+  const CaseOrViolations c = ParseCaseJson(json);
+  EXPECT_FALSE(c.ok()) << json;
+  return c.error();
 }
 
 TEST(ParseCaseJson, AcceptsAMinimalCase) {
-  hxdem::v1::Case c;
-  std::vector<Violation> errors;
-  ASSERT_TRUE(ParseCaseJson(R"({"name": "x", "exchanger": {"width": 0.6}})", &c, &errors))
-      << FormatViolations(errors);
-  EXPECT_TRUE(errors.empty());
+  const CaseOrViolations parsed = ParseCaseJson(R"({"name": "x", "exchanger": {"width": 0.6}})");
+  ASSERT_TRUE(parsed.ok()) << FormatViolations(parsed.error());
+  EXPECT_TRUE(parsed.error().empty());
+  const hxdem::v1::Case& c = *parsed;
   EXPECT_EQ(c.name(), "x");
   EXPECT_TRUE(c.exchanger().has_width());
   EXPECT_DOUBLE_EQ(c.exchanger().width(), 0.6);
@@ -123,9 +121,9 @@ TEST(ParseCaseJson, UnknownEnumValueIsRejected) {
 }
 
 TEST(LoadCaseFile, MissingFileNamesThePath) {
-  hxdem::v1::Case c;
-  std::vector<Violation> errors;
-  EXPECT_FALSE(LoadCaseFile("/nonexistent/dir/case.json", &c, &errors));
+  const CaseOrViolations c = LoadCaseFile("/nonexistent/dir/case.json");
+  ASSERT_FALSE(c.ok());
+  const std::vector<Violation>& errors = c.error();
   ASSERT_EQ(errors.size(), 1u);
   EXPECT_TRUE(Contains(errors[0].description, "/nonexistent/dir/case.json"));
 }
@@ -143,11 +141,10 @@ TEST(CaseToJson, RoundTripsToAnEqualMessage) {
   const std::string json = CaseToJson(c);
   EXPECT_TRUE(Contains(json, "\"periodicDepth\": false")) << json;  // explicit false is kept
   EXPECT_TRUE(Contains(json, "\"columnX\"")) << json;
-  hxdem::v1::Case back;
-  std::vector<Violation> errors;
-  ASSERT_TRUE(ParseCaseJson(json, &back, &errors)) << FormatViolations(errors);
-  EXPECT_EQ(back.SerializeAsString(), c.SerializeAsString());
-  EXPECT_EQ(CaseHash(back), CaseHash(c));
+  const CaseOrViolations back = ParseCaseJson(json);
+  ASSERT_TRUE(back.ok()) << FormatViolations(back.error());
+  EXPECT_EQ(back->SerializeAsString(), c.SerializeAsString());
+  EXPECT_EQ(CaseHash(*back), CaseHash(c));
 }
 
 TEST(CaseHash, StableAndSensitive) {

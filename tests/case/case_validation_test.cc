@@ -235,10 +235,9 @@ TEST(ValidateCase, TooManyStepsAtNoTimeScale) {
 }
 
 TEST(ValidateCase, NonFiniteNumbersAreReported) {
-  hxdem::v1::Case c;
-  std::vector<Violation> errors;
-  ASSERT_TRUE(ParseCaseJson(R"({"exchanger": {"width": "NaN"}, "timeScale": 300})", &c, &errors));
-  const auto vs = Validate(c);
+  const CaseOrViolations c = ParseCaseJson(R"({"exchanger": {"width": "NaN"}, "timeScale": 300})");
+  ASSERT_TRUE(c.ok()) << FormatViolations(c.error());
+  const auto vs = Validate(*c);
   EXPECT_VIOLATION(vs, "exchanger.width", "finite");
 }
 
@@ -291,10 +290,9 @@ TEST(ValidateCase, StaggeredSingleColumnNeedsOffset) {
 // as the default model. From JSON and from a proto alike it is refused,
 // naming the accepted values.
 TEST(ValidateCase, UnknownEnumNumbersAreRefused) {
-  hxdem::v1::Case c;
-  std::vector<Violation> errors;
-  ASSERT_TRUE(ParseCaseJson(R"({"numerics": {"rollingModel": 99}})", &c, &errors)) << FormatViolations(errors);
-  auto vs = Validate(c);
+  const CaseOrViolations c = ParseCaseJson(R"({"numerics": {"rollingModel": 99}})");
+  ASSERT_TRUE(c.ok()) << FormatViolations(c.error());
+  auto vs = Validate(*c);
   EXPECT_VIOLATION(vs, "numerics.rollingModel", "99 is not a RollingModel: use one of ROLLING_MODEL_CONSTANT_TORQUE");
   EXPECT_EQ(For(vs, "numerics.rollingModel").find("UNSPECIFIED"), std::string::npos);
 
@@ -345,10 +343,9 @@ TEST(ValidateCase, ListsAndTrackedTrajectoriesAreBounded) {
 // and then took 24 GB before the OOM killer ended it. The peak-memory
 // estimate refuses it, naming the field that drives it.
 TEST(ValidateCase, APeakMemoryAboveTheLimitIsRefusedNamingItsDriver) {
-  hxdem::v1::Case quick;
-  std::vector<Violation> errors;
-  ASSERT_TRUE(LoadCaseFile(std::string(HXDEM_SOURCE_DIR) + "/cases/quick.json", &quick, &errors))
-      << FormatViolations(errors);
+  CaseOrViolations loaded = LoadCaseFile(std::string(HXDEM_SOURCE_DIR) + "/cases/quick.json");
+  ASSERT_TRUE(loaded.ok()) << FormatViolations(loaded.error());
+  hxdem::v1::Case& quick = *loaded;
   Limits limits;
   limits.max_job_memory = int64_t{8} << 30;  // 8 GiB, whatever this machine has
   EXPECT_TRUE(ValidateCase(quick, limits).empty()) << FormatViolations(ValidateCase(quick, limits));

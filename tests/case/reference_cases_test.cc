@@ -13,11 +13,10 @@ namespace hxdem::casefile {
 namespace {
 
 hxdem::v1::Case Load(const std::string& name) {
-  hxdem::v1::Case c;
-  std::vector<Violation> errors;
   const std::string path = std::string(HXDEM_SOURCE_DIR) + "/cases/" + name;
-  EXPECT_TRUE(LoadCaseFile(path, &c, &errors)) << FormatViolations(errors);
-  return c;
+  CaseOrViolations c = LoadCaseFile(path);
+  EXPECT_TRUE(c.ok()) << FormatViolations(c.error());
+  return c.ok() ? std::move(c).value() : hxdem::v1::Case{};
 }
 
 TEST(ReferenceCases, PaperParsesAndValidatesClean) {
@@ -59,10 +58,9 @@ TEST(ReferenceCases, QuickParsesAndValidatesClean) {
 TEST(ReferenceCases, JsonRoundTripKeepsTheHash) {
   for (const char* name : {"paper.json", "quick.json"}) {
     const auto c = Load(name);
-    hxdem::v1::Case back;
-    std::vector<Violation> errors;
-    ASSERT_TRUE(ParseCaseJson(CaseToJson(c), &back, &errors)) << FormatViolations(errors);
-    EXPECT_EQ(CaseHash(back), CaseHash(c)) << name;
+    const CaseOrViolations back = ParseCaseJson(CaseToJson(c));
+    ASSERT_TRUE(back.ok()) << FormatViolations(back.error());
+    EXPECT_EQ(CaseHash(*back), CaseHash(c)) << name;
   }
   EXPECT_NE(CaseHash(Load("paper.json")), CaseHash(Load("quick.json")));
 }

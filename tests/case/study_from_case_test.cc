@@ -16,11 +16,10 @@ namespace hxdem::server {
 namespace {
 
 hxdem::v1::Case Load(const std::string& name) {
-  hxdem::v1::Case c;
-  std::vector<casefile::Violation> errors;
   const std::string path = std::string(HXDEM_SOURCE_DIR) + "/cases/" + name;
-  EXPECT_TRUE(casefile::LoadCaseFile(path, &c, &errors)) << casefile::FormatViolations(errors);
-  return c;
+  casefile::CaseOrViolations c = casefile::LoadCaseFile(path);
+  EXPECT_TRUE(c.ok()) << casefile::FormatViolations(c.error());
+  return c.ok() ? std::move(c).value() : hxdem::v1::Case{};
 }
 
 const NamedArea* Find(const std::vector<NamedArea>& areas, const std::string& name) {

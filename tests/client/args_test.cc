@@ -11,24 +11,23 @@ namespace {
 using Args = std::vector<std::string>;
 
 CommandLine ParseOk(const Args& a, const char* env = nullptr) {
-  auto r = ParseCommandLine(a, env);
-  if (auto* e = std::get_if<CliError>(&r)) {
-    ADD_FAILURE() << "unexpected error: " << e->message;
+  CliResult<CommandLine> r = ParseCommandLine(a, env);
+  if (!r.ok()) {
+    ADD_FAILURE() << "unexpected error: " << r.error().message;
     return {};
   }
-  return std::get<CommandLine>(std::move(r));
+  return std::move(r).value();
 }
 
 // The usage error's message; fails the test if parsing succeeded.
 std::string ParseError(const Args& a, const char* env = nullptr) {
-  auto r = ParseCommandLine(a, env);
-  auto* e = std::get_if<CliError>(&r);
-  if (e == nullptr) {
+  const CliResult<CommandLine> r = ParseCommandLine(a, env);
+  if (r.ok()) {
     ADD_FAILURE() << "expected a usage error";
     return "";
   }
-  EXPECT_EQ(e->code, ExitCode::kUsage);
-  return e->message;
+  EXPECT_EQ(r.error().code, ExitCode::kUsage);
+  return r.error().message;
 }
 
 TEST(ArgsTest, TokenAndCaFromFlagsOrEnvironment) {
@@ -36,14 +35,14 @@ TEST(ArgsTest, TokenAndCaFromFlagsOrEnvironment) {
   env.token = "env-token";
   env.ca = "env-ca.pem";
   auto from_env = ParseCommandLine({"list"}, env);
-  ASSERT_TRUE(std::holds_alternative<CommandLine>(from_env));
-  EXPECT_EQ(std::get<CommandLine>(from_env).token, "env-token");
-  EXPECT_EQ(std::get<CommandLine>(from_env).ca, "env-ca.pem");
+  ASSERT_TRUE(from_env.ok());
+  EXPECT_EQ(from_env->token, "env-token");
+  EXPECT_EQ(from_env->ca, "env-ca.pem");
   // Flags win, anywhere on the line.
   auto flags = ParseCommandLine({"--token", "t1", "list", "--ca=ca.pem"}, env);
-  ASSERT_TRUE(std::holds_alternative<CommandLine>(flags));
-  EXPECT_EQ(std::get<CommandLine>(flags).token, "t1");
-  EXPECT_EQ(std::get<CommandLine>(flags).ca, "ca.pem");
+  ASSERT_TRUE(flags.ok());
+  EXPECT_EQ(flags->token, "t1");
+  EXPECT_EQ(flags->ca, "ca.pem");
   const CommandLine none = ParseOk({"list"});
   EXPECT_EQ(none.token, "");
   EXPECT_EQ(none.ca, "");
@@ -89,8 +88,11 @@ TEST(ArgsTest, BadServerAddresses) {
   EXPECT_NE(ParseError({"--server", "localhost", "list"}).find("HOST:PORT"), std::string::npos);
   EXPECT_NE(ParseError({"--server", "h:0", "list"}).find("1..65535"), std::string::npos);
   EXPECT_NE(ParseError({"list"}, "h:x").find("HXDEM_SERVER"), std::string::npos);
-  EXPECT_TRUE(CheckServerAddress("[::1]:50051").empty());
-  EXPECT_FALSE(CheckServerAddress("::1:50051").empty());
+  EXPECT_TRUE(CheckServerAddress("[::1]:50051").ok());
+  const CommandStatus bad = CheckServerAddress("::1:50051");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().code, ExitCode::kUsage);
+  EXPECT_NE(bad.error().message.find("IPv6 host in brackets"), std::string::npos);
 }
 
 TEST(ArgsTest, ListOptions) {

@@ -71,10 +71,9 @@ class HxdemRunTest : public ::testing::Test {
 };
 
 TEST_F(HxdemRunTest, ParsedCasePrintsEveryViolationAndRunsNothing) {
-  hxdem::v1::Case c;
-  std::vector<casefile::Violation> errors;
-  ASSERT_TRUE(casefile::ParseCaseJson(kThreeMistakesJson, &c, &errors)) << casefile::FormatViolations(errors);
-  const std::vector<casefile::Violation> expected = casefile::ValidateCase(c, casefile::Limits{});
+  const casefile::CaseOrViolations c = casefile::ParseCaseJson(kThreeMistakesJson);
+  ASSERT_TRUE(c.ok()) << casefile::FormatViolations(c.error());
+  const std::vector<casefile::Violation> expected = casefile::ValidateCase(*c, casefile::Limits{});
   ASSERT_GE(expected.size(), 3u) << casefile::FormatViolations(expected);
 
   std::string err;
@@ -94,7 +93,7 @@ TEST_F(HxdemRunTest, ParsedCasePrintsEveryViolationAndRunsNothing) {
 TEST_F(HxdemRunTest, UnknownFieldsStopAtTheParseErrorNamingEachPath) {
   std::string err;
   EXPECT_EQ(RunOn(R"({"exchanger": {"widht": 0.3}, "timeScale": 0.5, "bogus": 1})", &err), kExitUsage) << err;
-  EXPECT_NE(err.find("cannot read case"), std::string::npos) << err;
+  EXPECT_NE(err.find("is not a valid case (2 problems)"), std::string::npos) << err;
   EXPECT_NE(err.find("exchanger.widht"), std::string::npos) << err;
   EXPECT_NE(err.find("did you mean \"exchanger.width\"?"), std::string::npos) << err;
   EXPECT_NE(err.find("bogus"), std::string::npos) << err;

@@ -36,9 +36,9 @@ inline constexpr const char* kTinyCaseJson = R"({
 
 // kTinyCaseJson parsed; a failed parse or validation is a test failure.
 inline v1::Case TinyCase() {
-  v1::Case c;
-  std::vector<casefile::Violation> errors;
-  EXPECT_TRUE(casefile::ParseCaseJson(kTinyCaseJson, &c, &errors)) << casefile::FormatViolations(errors);
+  casefile::CaseOrViolations parsed = casefile::ParseCaseJson(kTinyCaseJson);
+  EXPECT_TRUE(parsed.ok()) << casefile::FormatViolations(parsed.error());
+  const v1::Case c = parsed.ok() ? std::move(parsed).value() : v1::Case{};
   const std::vector<casefile::Violation> violations = casefile::ValidateCase(c, casefile::Limits{});
   EXPECT_TRUE(violations.empty()) << casefile::FormatViolations(violations);
   return c;

@@ -9,6 +9,7 @@
 
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 namespace hxdem {
@@ -37,14 +38,28 @@ class [[nodiscard]] Status {
   std::string message_;
 };
 
-// A value or the Status that explains why there is none.
-template <typename T>
+// A value, or the error that explains why there is none. The error is a
+// Status by default; where one call reports several problems at once the
+// error is their list (the case library's parsers: Result<Case,
+// std::vector<Violation>>), and the CLI's carries its exit code
+// (Result<T, CliError>). Result<void, E> is success or an error, no value.
+template <typename T, typename E = Status>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : value_(std::move(value)) {}  // NOLINT: implicit by design
-  Result(Status status) : status_(std::move(status)) {}  // NOLINT
+  // From anything a T is made of (a T, or e.g. one alternative of a variant T).
+  template <typename U = T>
+    requires(std::is_constructible_v<T, U &&> && !std::is_same_v<std::remove_cvref_t<U>, Result> &&
+             !std::is_same_v<std::remove_cvref_t<U>, E>)
+  Result(U&& value) : value_(std::forward<U>(value)) {}  // NOLINT: implicit by design
+  Result(E error) : error_(std::move(error)) {}  // NOLINT
   bool ok() const { return value_.has_value(); }
-  const Status& status() const { return status_; }
+  // The error; a default E (for Status: OK) when ok().
+  const E& error() const { return error_; }
+  const E& status() const
+    requires std::is_same_v<E, Status>
+  {
+    return error_;
+  }
   T& value() & { return *value_; }
   const T& value() const& { return *value_; }
   T&& value() && { return std::move(*value_); }
@@ -55,7 +70,20 @@ class [[nodiscard]] Result {
 
  private:
   std::optional<T> value_;
-  Status status_;
+  E error_;
+};
+
+template <typename E>
+class [[nodiscard]] Result<void, E> {
+ public:
+  Result() = default;  // success
+  Result(E error) : error_(std::move(error)) {}  // NOLINT: implicit by design
+  bool ok() const { return !error_.has_value(); }
+  // REQUIRES: !ok().
+  const E& error() const { return *error_; }
+
+ private:
+  std::optional<E> error_;
 };
 
 }  // namespace hxdem

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "hxdem/common/bed_formulas.h"
+#include "hxdem/common/status.h"
 #include "hxdem/v1/case.pb.h"
 
 namespace hxdem::casefile {
@@ -45,14 +46,16 @@ struct MemoryEstimate {
 };
 MemoryEstimate EstimatePeakMemory(const hxdem::v1::Case& c);
 
+// A parsed case, or every problem that kept it from parsing.
+using CaseOrViolations = Result<hxdem::v1::Case, std::vector<Violation>>;
+
 // Parses a case from JSON. Unknown fields are errors (a misspelt field must
-// not silently take its default). On failure returns false and appends to
-// `errors` (which must not be null); `out` is then unspecified.
-bool ParseCaseJson(const std::string& json, hxdem::v1::Case* out, std::vector<Violation>* errors);
+// not silently take its default), each with its path.
+CaseOrViolations ParseCaseJson(const std::string& json);
 
 // Reads and parses the file at `path`. An unreadable file gives a violation
 // naming the path.
-bool LoadCaseFile(const std::string& path, hxdem::v1::Case* out, std::vector<Violation>* errors);
+CaseOrViolations LoadCaseFile(const std::string& path);
 
 // Returns EVERY problem found (never stops at the first); empty: valid. The
 // checks run on the case with defaults applied (WithDefaults), so an absent
@@ -62,6 +65,11 @@ std::vector<Violation> ValidateCase(const hxdem::v1::Case& c, const Limits& limi
 // One violation per line: "field: description" (just the description when
 // field is empty). No trailing newline.
 std::string FormatViolations(const std::vector<Violation>& violations);
+
+// "PATH is not a valid case (N problems):" and then FormatViolations: how the
+// tools that read a case file (hxdem, hxdem-run) report one that does not
+// parse or validate.
+std::string InvalidCaseMessage(const std::string& path, const std::vector<Violation>& violations);
 
 // Canonical JSON of the case as given (defaults NOT applied): lowerCamelCase,
 // fields in field-number order, two-space indentation. Parses back to an
