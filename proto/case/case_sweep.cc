@@ -173,9 +173,8 @@ std::string SetScalar(Message* m, const FieldDescriptor* f, int index, const std
   return path + " is not a single value";
 }
 
-}  // namespace
-
-std::string SetCaseField(hxdem::v1::Case* c, const std::string& path, const std::string& value) {
+// SetCaseField's work: "" when set, else what is wrong.
+std::string SetField(hxdem::v1::Case* c, const std::string& path, const std::string& value) {
   std::vector<Segment> segments;
   if (std::string why = SplitPath(path, &segments); !why.empty()) return why;
   Message* m = c;
@@ -223,6 +222,13 @@ std::string SetCaseField(hxdem::v1::Case* c, const std::string& path, const std:
   return "";  // unreachable: SplitPath returns at least one segment
 }
 
+}  // namespace
+
+Status SetCaseField(hxdem::v1::Case* c, const std::string& path, const std::string& value) {
+  const std::string why = SetField(c, path, value);
+  return why.empty() ? Status::Ok() : Status::InvalidArgument(why);
+}
+
 std::string VariantName(const std::vector<SweepAxis>& axes, const std::vector<std::string>& values) {
   std::string name;
   for (size_t i = 0; i < axes.size() && i < values.size(); ++i) {
@@ -231,12 +237,11 @@ std::string VariantName(const std::vector<SweepAxis>& axes, const std::vector<st
   return name;
 }
 
-bool ExpandSweep(const hxdem::v1::Case& base, const std::vector<SweepAxis>& axes,
-                 std::vector<SweepVariant>* out, std::vector<Violation>* errors) {
-  const size_t first_error = errors->size();
+SweepOrViolations ExpandSweep(const hxdem::v1::Case& base, const std::vector<SweepAxis>& axes) {
+  std::vector<Violation> problems;
   if (axes.empty()) {
-    errors->push_back({"sweep", "a sweep needs at least one swept field, e.g. --sweep timeScale=1000,300"});
-    return false;
+    return std::vector<Violation>{
+        {"sweep", "a sweep needs at least one swept field, e.g. --sweep timeScale=1000,300"}};
   }
   std::set<std::string> fields;
   int64_t variants = 1;
@@ -244,22 +249,24 @@ bool ExpandSweep(const hxdem::v1::Case& base, const std::vector<SweepAxis>& axes
     const std::string where = "sweep[" + std::to_string(i) + "]";
     const SweepAxis& axis = axes[i];
     if (!fields.insert(axis.field).second) {
-      errors->push_back({where, axis.field + " is swept twice; give all its values in one list"});
+      problems.push_back({where, axis.field + " is swept twice; give all its values in one list"});
     }
     if (axis.values.empty()) {
-      errors->push_back({where, axis.field + " has no values; give one or more, e.g. " + axis.field + "=1,2"});
+      problems.push_back(
+          {where, axis.field + " has no values; give one or more, e.g. " + axis.field + "=1,2"});
     }
     std::set<std::string> seen;
     for (const std::string& v : axis.values) {
       if (v.empty()) {
-        errors->push_back({where, axis.field + " has an empty value; remove the extra comma"});
+        problems.push_back({where, axis.field + " has an empty value; remove the extra comma"});
       } else if (!seen.insert(v).second) {
-        errors->push_back({where, axis.field + " lists the value " + v + " twice; each variant must differ"});
+        problems.push_back(
+            {where, axis.field + " lists the value " + v + " twice; each variant must differ"});
       }
       // Type and path checked on a copy of the base: one message per bad value.
       hxdem::v1::Case probe = base;
-      if (std::string why = SetCaseField(&probe, axis.field, v); !why.empty()) {
-        errors->push_back({where, why});
+      if (Status set = SetCaseField(&probe, axis.field, v); !set.ok()) {
+        problems.push_back({where, set.message()});
         break;  // a wrong path is wrong for every value
       }
     }
@@ -269,33 +276,34 @@ bool ExpandSweep(const hxdem::v1::Case& base, const std::vector<SweepAxis>& axes
   if (variants > kMaxSweepVariants) {
     std::string sizes;
     for (const SweepAxis& a : axes) sizes += (sizes.empty() ? "" : " x ") + std::to_string(a.values.size());
-    errors->push_back({"sweep", "the sweep makes " + std::to_string(variants) + " variants (" + sizes +
-                                    "); at most " + std::to_string(kMaxSweepVariants) +
-                                    " per sweep: split it into several sweeps or sweep fewer values"});
+    problems.push_back({"sweep", "the sweep makes " + std::to_string(variants) + " variants (" + sizes +
+                                     "); at most " + std::to_string(kMaxSweepVariants) +
+                                     " per sweep: split it into several sweeps or sweep fewer values"});
   }
-  if (errors->size() > first_error) return false;
+  if (!problems.empty()) return problems;
 
-  out->clear();
+  std::vector<SweepVariant> out;
   std::vector<size_t> at(axes.size(), 0);  // an odometer over the value lists
   for (;;) {
     SweepVariant v;
     v.c = base;
     for (size_t i = 0; i < axes.size(); ++i) {
       v.values.push_back(axes[i].values[at[i]]);
-      SetCaseField(&v.c, axes[i].field, axes[i].values[at[i]]);  // checked above
+      (void)SetCaseField(&v.c, axes[i].field, axes[i].values[at[i]]);  // checked above
     }
-    out->push_back(std::move(v));
+    out.push_back(std::move(v));
     size_t i = axes.size();
     while (i > 0 && ++at[i - 1] == axes[i - 1].values.size()) at[--i] = 0;
-    if (i == 0) return true;
+    if (i == 0) return out;
   }
 }
 
-std::vector<Violation> ValidateSweep(const hxdem::v1::Case& base, const std::vector<SweepAxis>& axes,
-                                     const Limits& limits, std::vector<SweepVariant>* out) {
+SweepOrViolations ValidateSweep(const hxdem::v1::Case& base, const std::vector<SweepAxis>& axes,
+                                const Limits& limits) {
+  SweepOrViolations expanded = ExpandSweep(base, axes);
+  if (!expanded.ok()) return expanded;
+  std::vector<SweepVariant> variants = std::move(expanded).value();
   std::vector<Violation> problems;
-  std::vector<SweepVariant> variants;
-  if (!ExpandSweep(base, axes, &variants, &problems)) return problems;
   for (size_t k = 0; k < variants.size(); ++k) {
     const std::string name = "variant " + std::to_string(k + 1) + " of " + std::to_string(variants.size()) +
                              " (" + VariantName(axes, variants[k].values) + "): ";
@@ -304,8 +312,8 @@ std::vector<Violation> ValidateSweep(const hxdem::v1::Case& base, const std::vec
       problems.push_back(std::move(v));
     }
   }
-  if (problems.empty() && out != nullptr) *out = std::move(variants);
-  return problems;
+  if (!problems.empty()) return problems;
+  return variants;
 }
 
 }  // namespace hxdem::casefile

@@ -366,7 +366,13 @@ grpc::Status SimulationsService::DoSubmitSweep(const Caller& caller, const v1::S
     violations.push_back({"case", "no case given: set SubmitSweepRequest.case to the base case of the sweep"});
   } else {
     // Every variant through the checks and limits of a single submission.
-    violations = casefile::ValidateSweep(request.case_(), axes, manager_->options().limits, &variants);
+    casefile::SweepOrViolations sweep =
+        casefile::ValidateSweep(request.case_(), axes, manager_->options().limits);
+    if (sweep.ok()) {
+      variants = std::move(sweep).value();
+    } else {
+      violations = sweep.error();
+    }
   }
   AddLabelViolations(request.labels(), &violations);
   if (!violations.empty()) return InvalidCaseStatus(violations);

@@ -30,61 +30,61 @@ hxdem::v1::Case Base() {
 
 TEST(CaseSweepTest, SetsFieldsByTheirJsonNamesAsTheFieldsType) {
   hxdem::v1::Case c = Base();
-  EXPECT_EQ(SetCaseField(&c, "timeScale", "1000"), "");
+  EXPECT_TRUE(SetCaseField(&c, "timeScale", "1000").ok());
   EXPECT_EQ(c.time_scale(), 1000.0);
-  EXPECT_EQ(SetCaseField(&c, "tubeGrid.diameter", "0.10"), "");
+  EXPECT_TRUE(SetCaseField(&c, "tubeGrid.diameter", "0.10").ok());
   EXPECT_EQ(c.tube_grid().diameter(), 0.10);
-  EXPECT_EQ(SetCaseField(&c, "tubeGrid.rowZ[2]", "0.7"), "");
+  EXPECT_TRUE(SetCaseField(&c, "tubeGrid.rowZ[2]", "0.7").ok());
   EXPECT_EQ(c.tube_grid().row_z(2), 0.7);
-  EXPECT_EQ(SetCaseField(&c, "numerics.seed", "7"), "");
+  EXPECT_TRUE(SetCaseField(&c, "numerics.seed", "7").ok());
   EXPECT_EQ(c.numerics().seed(), 7u);
-  EXPECT_EQ(SetCaseField(&c, "exchanger.periodicDepth", "false"), "");
+  EXPECT_TRUE(SetCaseField(&c, "exchanger.periodicDepth", "false").ok());
   EXPECT_FALSE(c.exchanger().periodic_depth());
   EXPECT_TRUE(c.exchanger().has_periodic_depth());
-  EXPECT_EQ(SetCaseField(&c, "numerics.rollingModel", "ROLLING_MODEL_EPSD"), "");
+  EXPECT_TRUE(SetCaseField(&c, "numerics.rollingModel", "ROLLING_MODEL_EPSD").ok());
   EXPECT_EQ(c.numerics().rolling_model(), hxdem::v1::ROLLING_MODEL_EPSD);
-  EXPECT_EQ(SetCaseField(&c, "name", "\"wide\""), "");
+  EXPECT_TRUE(SetCaseField(&c, "name", "\"wide\"").ok());
   EXPECT_EQ(c.name(), "wide");
   // The proto spelling is accepted too.
-  EXPECT_EQ(SetCaseField(&c, "time_scale", "50"), "");
+  EXPECT_TRUE(SetCaseField(&c, "time_scale", "50").ok());
   EXPECT_EQ(c.time_scale(), 50.0);
 }
 
 TEST(CaseSweepTest, ABadPathOrValueSaysWhatIsWrong) {
   hxdem::v1::Case c = Base();
-  std::string why = SetCaseField(&c, "tubeGrid.diamter", "0.1");
+  std::string why = SetCaseField(&c, "tubeGrid.diamter", "0.1").message();
   EXPECT_NE(why.find("tubeGrid has no field 'diamter'"), std::string::npos) << why;
   EXPECT_NE(why.find("diameter"), std::string::npos) << why;  // lists the real ones
-  why = SetCaseField(&c, "timeScal", "1");
+  why = SetCaseField(&c, "timeScal", "1").message();
   EXPECT_NE(why.find("the case has no field 'timeScal'"), std::string::npos) << why;
-  why = SetCaseField(&c, "timeScale", "fast");
+  why = SetCaseField(&c, "timeScale", "fast").message();
   EXPECT_NE(why.find("'fast' is not a value of timeScale, which takes a number"), std::string::npos) << why;
-  why = SetCaseField(&c, "numerics.seed", "1.5");
+  why = SetCaseField(&c, "numerics.seed", "1.5").message();
   EXPECT_NE(why.find("integer"), std::string::npos) << why;
-  why = SetCaseField(&c, "exchanger.periodicDepth", "yes");
+  why = SetCaseField(&c, "exchanger.periodicDepth", "yes").message();
   EXPECT_NE(why.find("true or false"), std::string::npos) << why;
-  why = SetCaseField(&c, "numerics.rollingModel", "EPSD");
+  why = SetCaseField(&c, "numerics.rollingModel", "EPSD").message();
   EXPECT_NE(why.find("ROLLING_MODEL_EPSD"), std::string::npos) << why;
-  why = SetCaseField(&c, "tubeGrid", "1");
+  why = SetCaseField(&c, "tubeGrid", "1").message();
   EXPECT_NE(why.find("tubeGrid is a group of fields"), std::string::npos) << why;
-  why = SetCaseField(&c, "tubeGrid.rowZ", "0.1");
+  why = SetCaseField(&c, "tubeGrid.rowZ", "0.1").message();
   EXPECT_NE(why.find("tubeGrid.rowZ is a list; sweep one element of it, e.g. tubeGrid.rowZ[0]"),
             std::string::npos)
       << why;
-  why = SetCaseField(&c, "tubeGrid.rowZ[3]", "0.1");
+  why = SetCaseField(&c, "tubeGrid.rowZ[3]", "0.1").message();
   EXPECT_NE(why.find("has 3 elements"), std::string::npos) << why;
-  why = SetCaseField(&c, "timeScale.x", "1");
+  why = SetCaseField(&c, "timeScale.x", "1").message();
   EXPECT_NE(why.find("timeScale is a single value"), std::string::npos) << why;
-  why = SetCaseField(&c, "tubes[x].x", "1");
+  why = SetCaseField(&c, "tubes[x].x", "1").message();
   EXPECT_NE(why.find("NAME[INDEX]"), std::string::npos) << why;
 }
 
 TEST(CaseSweepTest, TheProductHasEveryCombinationLastAxisFastest) {
-  std::vector<SweepVariant> variants;
-  std::vector<Violation> errors;
   const std::vector<SweepAxis> axes = {{"timeScale", {"1000", "300", "100"}},
                                        {"tubeGrid.diameter", {"0.10", "0.12"}}};
-  ASSERT_TRUE(ExpandSweep(Base(), axes, &variants, &errors)) << FormatViolations(errors);
+  const SweepOrViolations sweep = ExpandSweep(Base(), axes);
+  ASSERT_TRUE(sweep.ok()) << FormatViolations(sweep.error());
+  const std::vector<SweepVariant>& variants = *sweep;
   ASSERT_EQ(variants.size(), 6u);
   const double k[] = {1000, 1000, 300, 300, 100, 100};
   const double d[] = {0.10, 0.12, 0.10, 0.12, 0.10, 0.12};
@@ -98,21 +98,19 @@ TEST(CaseSweepTest, TheProductHasEveryCombinationLastAxisFastest) {
 }
 
 TEST(CaseSweepTest, BadAxesAreRejectedWithTheirIndex) {
-  std::vector<SweepVariant> variants;
-  std::vector<Violation> errors;
-  EXPECT_FALSE(ExpandSweep(Base(), {}, &variants, &errors));
-  ASSERT_EQ(errors.size(), 1u);
-  EXPECT_EQ(errors[0].field, "sweep");
+  SweepOrViolations sweep = ExpandSweep(Base(), {});
+  ASSERT_FALSE(sweep.ok());
+  ASSERT_EQ(sweep.error().size(), 1u);
+  EXPECT_EQ(sweep.error()[0].field, "sweep");
 
-  errors.clear();
-  EXPECT_FALSE(ExpandSweep(Base(), {{"timeScale", {"100"}}, {"tubeGrid.diamter", {"0.1", "0.2"}}}, &variants,
-                           &errors));
-  ASSERT_EQ(errors.size(), 1u);  // one message for a wrong path, not one per value
-  EXPECT_EQ(errors[0].field, "sweep[1]");
+  sweep = ExpandSweep(Base(), {{"timeScale", {"100"}}, {"tubeGrid.diamter", {"0.1", "0.2"}}});
+  ASSERT_FALSE(sweep.ok());
+  ASSERT_EQ(sweep.error().size(), 1u);  // one message for a wrong path, not one per value
+  EXPECT_EQ(sweep.error()[0].field, "sweep[1]");
 
-  errors.clear();
-  EXPECT_FALSE(ExpandSweep(Base(), {{"timeScale", {"100", "100", ""}}, {"timeScale", {"5"}}}, &variants, &errors));
-  const std::string text = FormatViolations(errors);
+  sweep = ExpandSweep(Base(), {{"timeScale", {"100", "100", ""}}, {"timeScale", {"5"}}});
+  ASSERT_FALSE(sweep.ok());
+  const std::string text = FormatViolations(sweep.error());
   EXPECT_NE(text.find("lists the value 100 twice"), std::string::npos) << text;
   EXPECT_NE(text.find("empty value"), std::string::npos) << text;
   EXPECT_NE(text.find("timeScale is swept twice"), std::string::npos) << text;
@@ -122,23 +120,23 @@ TEST(CaseSweepTest, TheSizeIsBounded) {
   std::vector<std::string> ten, eleven;
   for (int i = 0; i < 10; ++i) ten.push_back(std::to_string(100 + i));
   for (int i = 0; i < 11; ++i) eleven.push_back(std::to_string(1 + i));
-  std::vector<SweepVariant> variants;
-  std::vector<Violation> errors;
-  ASSERT_TRUE(ExpandSweep(Base(), {{"timeScale", ten}, {"numerics.seed", ten}}, &variants, &errors));
-  EXPECT_EQ(variants.size(), 100u);  // exactly the limit is accepted
-  EXPECT_FALSE(ExpandSweep(Base(), {{"timeScale", ten}, {"numerics.seed", eleven}}, &variants, &errors));
-  const std::string text = FormatViolations(errors);
+  const SweepOrViolations at_limit = ExpandSweep(Base(), {{"timeScale", ten}, {"numerics.seed", ten}});
+  ASSERT_TRUE(at_limit.ok()) << FormatViolations(at_limit.error());
+  EXPECT_EQ(at_limit->size(), 100u);  // exactly the limit is accepted
+  const SweepOrViolations over = ExpandSweep(Base(), {{"timeScale", ten}, {"numerics.seed", eleven}});
+  ASSERT_FALSE(over.ok());
+  const std::string text = FormatViolations(over.error());
   EXPECT_NE(text.find("the sweep makes 110 variants (10 x 11); at most 100 per sweep"), std::string::npos)
       << text;
 }
 
 TEST(CaseSweepTest, EveryVariantIsValidatedAndTheBadOneNamed) {
-  std::vector<SweepVariant> variants;
   // K = 0.5 is below 1: the third variant of four is invalid.
-  const std::vector<Violation> problems = ValidateSweep(
-      Base(), {{"timeScale", {"300", "0.5"}}, {"tubeGrid.diameter", {"0.10", "0.12"}}}, Limits{}, &variants);
+  const SweepOrViolations bad = ValidateSweep(
+      Base(), {{"timeScale", {"300", "0.5"}}, {"tubeGrid.diameter", {"0.10", "0.12"}}}, Limits{});
+  ASSERT_FALSE(bad.ok());  // nothing handed out when any variant is bad
+  const std::vector<Violation>& problems = bad.error();
   ASSERT_FALSE(problems.empty());
-  EXPECT_TRUE(variants.empty());  // nothing handed out when any variant is bad
   for (const Violation& v : problems) {
     EXPECT_EQ(v.description.find("variant 3 of 4 (timeScale=0.5, tubeGrid.diameter=0.10): ") == 0 ||
                   v.description.find("variant 4 of 4 (timeScale=0.5, tubeGrid.diameter=0.12): ") == 0,
@@ -150,14 +148,15 @@ TEST(CaseSweepTest, EveryVariantIsValidatedAndTheBadOneNamed) {
   // The server's limits apply to each variant as they do to one case.
   Limits tight;
   tight.max_particles = 100;
-  const std::vector<Violation> too_big = ValidateSweep(Base(), {{"timeScale", {"300"}}}, tight, nullptr);
-  ASSERT_FALSE(too_big.empty());
-  EXPECT_EQ(too_big[0].description.find("variant 1 of 1 (timeScale=300): "), 0u) << too_big[0].description;
+  const SweepOrViolations too_big = ValidateSweep(Base(), {{"timeScale", {"300"}}}, tight);
+  ASSERT_FALSE(too_big.ok());
+  ASSERT_FALSE(too_big.error().empty());
+  EXPECT_EQ(too_big.error()[0].description.find("variant 1 of 1 (timeScale=300): "), 0u)
+      << too_big.error()[0].description;
 
-  const std::vector<Violation> fine =
-      ValidateSweep(Base(), {{"timeScale", {"300", "100"}}}, Limits{}, &variants);
-  EXPECT_TRUE(fine.empty()) << FormatViolations(fine);
-  EXPECT_EQ(variants.size(), 2u);
+  const SweepOrViolations fine = ValidateSweep(Base(), {{"timeScale", {"300", "100"}}}, Limits{});
+  ASSERT_TRUE(fine.ok()) << FormatViolations(fine.error());
+  EXPECT_EQ(fine->size(), 2u);
 }
 
 }  // namespace

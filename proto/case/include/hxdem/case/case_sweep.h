@@ -36,28 +36,30 @@ struct SweepVariant {
 };
 
 // Sets the field at `path` in `c` to `value` parsed as the field's type.
-// Returns "" on success, else what is wrong and how to fix it (e.g. the
-// fields that do exist at that level, or the type the field takes).
-std::string SetCaseField(hxdem::v1::Case* c, const std::string& path, const std::string& value);
+// InvalidArgument says what is wrong and how to fix it (e.g. the fields that
+// do exist at that level, or the type the field takes).
+Status SetCaseField(hxdem::v1::Case* c, const std::string& path, const std::string& value);
+
+// The variants of a sweep, or every problem that keeps it from being one.
+using SweepOrViolations = Result<std::vector<SweepVariant>, std::vector<Violation>>;
 
 // The product of `axes` over `base`, in nested-loop order (the last axis
-// varies fastest). On a problem with the axes themselves (no axes, an empty
-// or repeated field or value, a path that names no scalar case field, a value
-// of the wrong type, more than kMaxSweepVariants variants) returns false and
-// appends violations with field "sweep[i]" (the axis index) to `errors`.
-// The variants are NOT validated here; see ValidateSweep.
-bool ExpandSweep(const hxdem::v1::Case& base, const std::vector<SweepAxis>& axes,
-                 std::vector<SweepVariant>* out, std::vector<Violation>* errors);
+// varies fastest). A problem with the axes themselves (no axes, an empty or
+// repeated field or value, a path that names no scalar case field, a value
+// of the wrong type, more than kMaxSweepVariants variants) is a violation
+// with field "sweep[i]" (the axis index). The variants are NOT validated
+// here; see ValidateSweep.
+SweepOrViolations ExpandSweep(const hxdem::v1::Case& base, const std::vector<SweepAxis>& axes);
 
 // "timeScale=1000, tubeGrid.diameter=0.10": a variant named by its values.
 std::string VariantName(const std::vector<SweepAxis>& axes, const std::vector<std::string>& values);
 
 // Expands the sweep and validates every variant with ValidateCase and
-// `limits`, the checks a single submission gets. Returns every problem
-// (empty: all valid, and `out`, if not null, holds the variants). A variant's
-// violations keep their field path and start their description with the
-// variant's name: "variant 2 of 4 (timeScale=0.5, tubeGrid.diameter=0.12): ...".
-std::vector<Violation> ValidateSweep(const hxdem::v1::Case& base, const std::vector<SweepAxis>& axes,
-                                     const Limits& limits, std::vector<SweepVariant>* out);
+// `limits`, the checks a single submission gets: the variants when all are
+// valid, else every problem. A variant's violations keep their field path
+// and start their description with the variant's name:
+// "variant 2 of 4 (timeScale=0.5, tubeGrid.diameter=0.12): ...".
+SweepOrViolations ValidateSweep(const hxdem::v1::Case& base, const std::vector<SweepAxis>& axes,
+                                const Limits& limits);
 
 }  // namespace hxdem::casefile
