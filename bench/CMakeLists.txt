@@ -7,12 +7,11 @@ add_executable(hxdem-bench
   bed_file.cc
 )
 target_link_libraries(hxdem-bench PRIVATE hxdem_engine)
+target_include_directories(hxdem-bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(hxdem-bench PRIVATE ${HXDEM_WARNINGS})
 if(HXDEM_NATIVE)
   target_compile_options(hxdem-bench PRIVATE -march=native)
 endif()
 
 # The service's load test (bench/load/).
-if(TARGET hxdem_case AND TARGET hxdem_proto)
-  add_subdirectory(load)
-endif()
+add_subdirectory(load)

@@ -1,4 +1,4 @@
-#include "bed_file.h"
+#include "bench/bed_file.h"
 
 #include <fstream>
 #include <sstream>

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "hxdem/common/status.h"
-#include "slab_bed.h"
+#include "bench/slab_bed.h"
 
 namespace hxdem::bench {
 

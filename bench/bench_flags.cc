@@ -1,4 +1,4 @@
-#include "bench_flags.h"
+#include "bench/bench_flags.h"
 
 #include <charconv>
 #include <cmath>

@@ -26,9 +26,9 @@
 #include <string>
 #include <vector>
 
-#include "bed_file.h"
-#include "bench_flags.h"
-#include "slab_bed.h"
+#include "bench/bed_file.h"
+#include "bench/bench_flags.h"
+#include "bench/slab_bed.h"
 
 namespace hxdem::bench {
 namespace {

@@ -1,4 +1,4 @@
-#include "slab_bed.h"
+#include "bench/slab_bed.h"
 
 #include <algorithm>
 #include <chrono>

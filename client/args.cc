@@ -1,4 +1,4 @@
-#include "args.h"
+#include "client/args.h"
 
 #include <charconv>
 #include <cstddef>

@@ -18,7 +18,7 @@
 #include <variant>
 #include <vector>
 
-#include "cli_error.h"
+#include "client/cli_error.h"
 
 namespace hxdem::cli {
 

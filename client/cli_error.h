@@ -9,7 +9,7 @@
 #include <string>
 #include <utility>
 
-#include "exit_codes.h"
+#include "client/exit_codes.h"
 #include "hxdem/common/status.h"
 
 namespace hxdem::cli {

@@ -12,7 +12,7 @@
 #include <fstream>
 #include <system_error>
 
-#include "commands.h"
+#include "client/commands.h"
 #include "hxdem/common/sha256.h"
 
 namespace hxdem::cli {

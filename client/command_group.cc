@@ -8,9 +8,9 @@
 #include <thread>
 #include <vector>
 
-#include "commands.h"
-#include "job_format.h"
-#include "text_table.h"
+#include "client/commands.h"
+#include "client/job_format.h"
+#include "client/text_table.h"
 
 namespace hxdem::cli {
 namespace {

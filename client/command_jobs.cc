@@ -3,8 +3,8 @@
 #include <string>
 #include <vector>
 
-#include "commands.h"
-#include "job_format.h"
+#include "client/commands.h"
+#include "client/job_format.h"
 
 namespace hxdem::cli {
 namespace {

@@ -20,8 +20,8 @@
 #include <system_error>
 #include <vector>
 
-#include "commands.h"
-#include "job_format.h"
+#include "client/commands.h"
+#include "client/job_format.h"
 
 extern char** environ;
 

@@ -1,7 +1,7 @@
 // `hxdem results ID [--format table|json|csv]`.
 
-#include "commands.h"
-#include "results_format.h"
+#include "client/commands.h"
+#include "client/results_format.h"
 
 namespace hxdem::cli {
 

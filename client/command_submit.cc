@@ -5,9 +5,9 @@
 #include <optional>
 #include <thread>
 
-#include "commands.h"
-#include "job_format.h"
-#include "request_id.h"
+#include "client/commands.h"
+#include "client/job_format.h"
+#include "client/request_id.h"
 
 namespace hxdem::cli {
 namespace {

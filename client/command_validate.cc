@@ -4,7 +4,7 @@
 #include <cstring>
 #include <fstream>
 
-#include "commands.h"
+#include "client/commands.h"
 #include "hxdem/case/case_file.h"
 
 namespace hxdem::cli {

@@ -4,9 +4,9 @@
 #include <chrono>
 #include <thread>
 
-#include "commands.h"
-#include "job_format.h"
-#include "progress_bar.h"
+#include "client/commands.h"
+#include "client/job_format.h"
+#include "client/progress_bar.h"
 
 namespace hxdem::cli {
 namespace {

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "args.h"
-#include "cli_error.h"
-#include "grpc_session.h"
+#include "client/args.h"
+#include "client/cli_error.h"
+#include "client/grpc_session.h"
 #include "hxdem/case/case_file.h"
 
 namespace hxdem::cli {

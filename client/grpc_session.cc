@@ -1,4 +1,4 @@
-#include "grpc_session.h"
+#include "client/grpc_session.h"
 
 #include <algorithm>
 #include <cctype>

@@ -14,7 +14,7 @@
 
 #include <grpcpp/grpcpp.h>
 
-#include "cli_error.h"
+#include "client/cli_error.h"
 #include "hxdem/v1/service.grpc.pb.h"
 
 namespace hxdem::cli {

@@ -1,4 +1,4 @@
-#include "help.h"
+#include "client/help.h"
 
 namespace hxdem::cli {
 namespace {

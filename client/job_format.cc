@@ -1,4 +1,4 @@
-#include "job_format.h"
+#include "client/job_format.h"
 
 #include <algorithm>
 #include <cctype>
@@ -6,7 +6,7 @@
 #include <ctime>
 #include <map>
 
-#include "text_table.h"
+#include "client/text_table.h"
 
 namespace hxdem::cli {
 namespace {

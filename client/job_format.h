@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "hxdem/v1/service.pb.h"
-#include "progress_bar.h"
+#include "client/progress_bar.h"
 
 namespace hxdem::cli {
 

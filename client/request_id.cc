@@ -1,4 +1,4 @@
-#include "request_id.h"
+#include "client/request_id.h"
 
 #include <cstdint>
 #include <random>

@@ -1,11 +1,11 @@
-#include "results_format.h"
+#include "client/results_format.h"
 
 #include <cmath>
 #include <cstdio>
 #include <vector>
 
 #include "hxdem/case/results_json.h"
-#include "text_table.h"
+#include "client/text_table.h"
 
 namespace hxdem::cli {
 namespace {

@@ -1,13 +1,13 @@
-#include "run.h"
+#include "client/run.h"
 
 #include <fstream>
 #include <sstream>
 #include <type_traits>
 #include <variant>
 
-#include "args.h"
-#include "commands.h"
-#include "help.h"
+#include "client/args.h"
+#include "client/commands.h"
+#include "client/help.h"
 
 namespace hxdem::cli {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "args.h"
+#include "client/args.h"
 
 namespace hxdem::cli {
 

@@ -1,4 +1,4 @@
-#include "text_table.h"
+#include "client/text_table.h"
 
 #include <algorithm>
 #include <charconv>

@@ -13,8 +13,9 @@ add_library(hxdem_engine
   src/study.cc
   src/progress_estimate.cc
 )
+# Public headers as "hxdem/...", internal ones by their path, "engine/src/...".
 target_include_directories(hxdem_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+                                        PRIVATE ${PROJECT_SOURCE_DIR})
 # hxdem_common: the standard-library-only pieces shared with the case library
 # (bed formulas; see common/CMakeLists.txt).
 target_link_libraries(hxdem_engine PUBLIC hxdem_common Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -7,7 +7,7 @@
 #include <utility>
 
 #include "hxdem/common/bed_formulas.h"
-#include "study_internal.h"
+#include "engine/src/study_internal.h"
 
 namespace hxdem {
 namespace {

@@ -1,4 +1,4 @@
-#include "neighbor_list.h"
+#include "engine/src/neighbor_list.h"
 
 #include <omp.h>
 

@@ -1,4 +1,4 @@
-#include "pair_kernel.h"
+#include "engine/src/pair_kernel.h"
 
 #include <cstddef>
 

@@ -30,7 +30,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "pair_kernel_view.h"
+#include "engine/src/pair_kernel_view.h"
 
 namespace hxdem::internal {
 

@@ -2,7 +2,7 @@
 // nothing else special (no FMA: see pair_kernel.h).
 #include <immintrin.h>
 
-#include "pair_kernel_view.h"
+#include "engine/src/pair_kernel_view.h"
 
 namespace hxdem::internal {
 namespace {
@@ -12,7 +12,7 @@ typedef double V __attribute__((vector_size(kW * sizeof(double))));
 typedef long VL __attribute__((vector_size(kW * sizeof(long))));
 inline V Sqrt(V x) { return (V)_mm256_sqrt_pd((__m256d)x); }
 
-#include "pair_kernel_body.h"
+#include "engine/src/pair_kernel_body.h"
 
 }  // namespace
 

@@ -7,11 +7,11 @@
 #include <limits>
 #include <string>
 
-#include "contact_hertz_mindlin.h"
-#include "neighbor_list.h"
-#include "pair_kernel.h"
-#include "rolling_friction.h"
-#include "work_team.h"
+#include "engine/src/contact_hertz_mindlin.h"
+#include "engine/src/neighbor_list.h"
+#include "engine/src/pair_kernel.h"
+#include "engine/src/rolling_friction.h"
+#include "engine/src/work_team.h"
 
 namespace hxdem {
 

@@ -16,7 +16,7 @@
 #include "hxdem/progress_estimate.h"
 #include "hxdem/simulation.h"
 #include "hxdem/study_checkpoint.h"
-#include "study_internal.h"
+#include "engine/src/study_internal.h"
 
 namespace hxdem {
 namespace {

@@ -7,7 +7,7 @@
 
 #include "hxdem/common/bed_formulas.h"
 #include "hxdem/study.h"
-#include "study_internal.h"
+#include "engine/src/study_internal.h"
 
 namespace hxdem {
 

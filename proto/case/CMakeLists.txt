@@ -13,8 +13,9 @@ add_library(hxdem_case STATIC
   results_json.cc
   tube_layout.cc
 )
+# Public headers as "hxdem/case/...", internal ones as "proto/case/...".
 target_include_directories(hxdem_case PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+                                      PRIVATE ${PROJECT_SOURCE_DIR})
 # hxdem_common for the bed formulas shared with the engine (header-only,
 # standard library only: the case library stays engine-free).
 target_link_libraries(hxdem_case PUBLIC hxdem_proto hxdem_common)

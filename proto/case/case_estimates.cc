@@ -7,7 +7,7 @@
 #include <cmath>
 #include <utility>
 
-#include "case_estimates_internal.h"
+#include "proto/case/case_estimates_internal.h"
 #include "hxdem/common/bed_formulas.h"
 #include "hxdem/case/case_defaults.h"
 #include "hxdem/case/case_file.h"

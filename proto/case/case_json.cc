@@ -6,7 +6,7 @@
 
 #include <google/protobuf/util/json_util.h>
 
-#include "case_unknown_fields_internal.h"
+#include "proto/case/case_unknown_fields_internal.h"
 #include "hxdem/case/case_file.h"
 
 namespace hxdem::casefile {

@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "case_unknown_fields_internal.h"
+#include "proto/case/case_unknown_fields_internal.h"
 
 namespace hxdem::casefile {
 namespace {

@@ -14,9 +14,9 @@
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/message.h>
 
-#include "case_estimates_internal.h"
+#include "proto/case/case_estimates_internal.h"
 #include "hxdem/common/bed_formulas.h"
-#include "case_validation_internal.h"
+#include "proto/case/case_validation_internal.h"
 #include "hxdem/case/case_defaults.h"
 
 namespace hxdem::casefile {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <string>
 
-#include "case_validation_internal.h"
+#include "proto/case/case_validation_internal.h"
 #include "hxdem/case/case_defaults.h"
 #include "hxdem/case/tube_layout.h"
 

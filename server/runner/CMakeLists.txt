@@ -25,14 +25,13 @@ add_library(hxdem_results
 # Plain paths rather than the HDF5::HDF5 imported target: that target is
 # local to this directory, and hxdem_service (in ../) links us transitively.
 target_include_directories(hxdem_results
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/engine/include ${HDF5_C_INCLUDE_DIRS})
+  PUBLIC ${PROJECT_SOURCE_DIR} ${HDF5_C_INCLUDE_DIRS})  # "server/runner/..."
 target_link_libraries(hxdem_results PUBLIC Eigen3::Eigen ${HDF5_C_LIBRARIES})
 target_compile_definitions(hxdem_results PUBLIC ${HDF5_C_DEFINITIONS})
 target_compile_options(hxdem_results PRIVATE ${HXDEM_WARNINGS})
 target_link_libraries(hxdem_results PUBLIC hxdem_engine)
 
 add_library(hxdem_runner study_from_case.cc run_job.cc resolved_config.cc results_proto.cc)
-target_include_directories(hxdem_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hxdem_runner PUBLIC hxdem_results hxdem_engine hxdem_case hxdem_proto)
 target_compile_options(hxdem_runner PRIVATE ${HXDEM_WARNINGS})
 

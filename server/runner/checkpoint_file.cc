@@ -1,4 +1,4 @@
-#include "checkpoint_file.h"
+#include "server/runner/checkpoint_file.h"
 
 #include <cerrno>
 #include <cstring>
@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "atomic_file.h"
+#include "server/runner/atomic_file.h"
 #include "hxdem/common/sha256.h"
 
 namespace hxdem::server {

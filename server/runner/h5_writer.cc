@@ -1,4 +1,4 @@
-#include "h5_writer.h"
+#include "server/runner/h5_writer.h"
 
 #include <utility>
 

@@ -24,13 +24,13 @@
 #include <vector>
 
 #include "hxdem/case/case_file.h"
-#include "resolved_config.h"
-#include "job_format.h"  // client/: hxdem_cli_format
-#include "progress_bar.h"
-#include "results_format.h"
-#include "results_proto.h"
-#include "run_job.h"
-#include "study_from_case.h"
+#include "server/runner/resolved_config.h"
+#include "client/job_format.h"  // client/: hxdem_cli_format
+#include "client/progress_bar.h"
+#include "client/results_format.h"
+#include "server/runner/results_proto.h"
+#include "server/runner/run_job.h"
+#include "server/runner/study_from_case.h"
 
 namespace {
 

@@ -1,12 +1,12 @@
-#include "job_outputs.h"
+#include "server/runner/job_outputs.h"
 
 #include <filesystem>
 #include <system_error>
 #include <utility>
 
-#include "atomic_file.h"
-#include "results_h5.h"
-#include "xdmf.h"
+#include "server/runner/atomic_file.h"
+#include "server/runner/results_h5.h"
+#include "server/runner/xdmf.h"
 
 namespace hxdem::server {
 

@@ -1,4 +1,4 @@
-#include "json_writer.h"
+#include "server/runner/json_writer.h"
 
 #include <cassert>
 #include <charconv>

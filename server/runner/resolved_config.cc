@@ -1,9 +1,9 @@
-#include "resolved_config.h"
+#include "server/runner/resolved_config.h"
 
 #include <algorithm>
 #include <string_view>
 
-#include "json_writer.h"
+#include "server/runner/json_writer.h"
 
 namespace hxdem::server {
 namespace {

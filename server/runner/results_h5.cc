@@ -1,4 +1,4 @@
-#include "results_h5.h"
+#include "server/runner/results_h5.h"
 
 #include <algorithm>
 #include <cstddef>
@@ -9,9 +9,9 @@
 #include <memory>
 #include <vector>
 
-#include "atomic_file.h"
-#include "h5_writer.h"
-#include "tracer_frames.h"
+#include "server/runner/atomic_file.h"
+#include "server/runner/h5_writer.h"
+#include "server/runner/tracer_frames.h"
 
 namespace hxdem::server {
 namespace {

@@ -1,4 +1,4 @@
-#include "results_proto.h"
+#include "server/runner/results_proto.h"
 
 namespace hxdem::server {
 

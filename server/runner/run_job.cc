@@ -1,4 +1,4 @@
-#include "run_job.h"
+#include "server/runner/run_job.h"
 
 #include <algorithm>
 #include <cctype>
@@ -10,12 +10,12 @@
 #include <utility>
 #include <vector>
 
-#include "checkpoint_file.h"
+#include "server/runner/checkpoint_file.h"
 #include "hxdem/case/case_file.h"
 #include "hxdem/case/results_json.h"
-#include "results_proto.h"
+#include "server/runner/results_proto.h"
 #include "hxdem/study_checkpoint.h"
-#include "study_from_case.h"
+#include "server/runner/study_from_case.h"
 
 namespace hxdem::server {
 namespace {

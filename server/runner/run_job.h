@@ -12,7 +12,7 @@
 #include "hxdem/common/status.h"
 #include "hxdem/study.h"
 #include "hxdem/v1/case.pb.h"
-#include "job_outputs.h"
+#include "server/runner/job_outputs.h"
 
 namespace hxdem::server {
 

@@ -1,4 +1,4 @@
-#include "study_from_case.h"
+#include "server/runner/study_from_case.h"
 
 #include <vector>
 

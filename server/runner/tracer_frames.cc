@@ -1,4 +1,4 @@
-#include "tracer_frames.h"
+#include "server/runner/tracer_frames.h"
 
 #include <algorithm>
 #include <limits>

@@ -1,11 +1,11 @@
-#include "xdmf.h"
+#include "server/runner/xdmf.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
 
-#include "atomic_file.h"
+#include "server/runner/atomic_file.h"
 
 namespace hxdem::server {
 namespace {

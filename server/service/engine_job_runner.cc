@@ -4,7 +4,7 @@
 #include <utility>
 
 #include "hxdem/case/case_file.h"
-#include "results_proto.h"  // server/runner/
+#include "server/runner/results_proto.h"  // server/runner/
 
 namespace hxdem::server {
 

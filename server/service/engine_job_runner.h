@@ -5,7 +5,7 @@
 // service builds, and is tested, without the engine or its headers.
 #pragma once
 
-#include "run_job.h"  // server/runner/
+#include "server/runner/run_job.h"  // server/runner/
 #include "server/service/job_manager.h"
 
 namespace hxdem::server {

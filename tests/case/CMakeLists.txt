@@ -16,15 +16,11 @@ gtest_discover_tests(case_library_test)
 
 # study_from_case.cc belongs to hxdem_runner (server/runner/); compiled in
 # directly here so the translation is tested without the rest of the runner.
-# Skipped until the engine target exists (it implements DefaultRegions etc.).
-if(TARGET hxdem_engine)
-  add_executable(study_from_case_test
-    study_from_case_test.cc
-    ${HXDEM_REPO_ROOT}/server/runner/study_from_case.cc
-  )
-  target_include_directories(study_from_case_test PRIVATE ${HXDEM_REPO_ROOT}/server)
-  target_link_libraries(study_from_case_test PRIVATE hxdem_case hxdem_engine GTest::gtest_main)
-  target_compile_options(study_from_case_test PRIVATE ${HXDEM_WARNINGS})
-  target_compile_definitions(study_from_case_test PRIVATE HXDEM_SOURCE_DIR="${HXDEM_REPO_ROOT}")
-  gtest_discover_tests(study_from_case_test)
-endif()
+add_executable(study_from_case_test
+  study_from_case_test.cc
+  ${HXDEM_REPO_ROOT}/server/runner/study_from_case.cc
+)
+target_link_libraries(study_from_case_test PRIVATE hxdem_case hxdem_engine GTest::gtest_main)
+target_compile_options(study_from_case_test PRIVATE ${HXDEM_WARNINGS})
+target_compile_definitions(study_from_case_test PRIVATE HXDEM_SOURCE_DIR="${HXDEM_REPO_ROOT}")
+gtest_discover_tests(study_from_case_test)

@@ -1,6 +1,6 @@
 // StudyConfigFromCase: the case's values, defaults and tube layout arrive in
 // the engine's StudyConfig.
-#include "runner/study_from_case.h"
+#include "server/runner/study_from_case.h"
 
 #include <algorithm>
 #include <atomic>

@@ -21,7 +21,7 @@
 
 #include <gtest/gtest.h>
 
-#include "subprocess.h"
+#include "tests/client/subprocess.h"
 
 namespace hxdem::testing {
 namespace {

@@ -1,4 +1,4 @@
-#include "job_format.h"
+#include "client/job_format.h"
 
 #include <string>
 #include <vector>

@@ -1,4 +1,4 @@
-#include "progress_bar.h"
+#include "client/progress_bar.h"
 
 #include <sstream>
 #include <string>

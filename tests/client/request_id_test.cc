@@ -1,4 +1,4 @@
-#include "request_id.h"
+#include "client/request_id.h"
 
 #include <set>
 #include <string>

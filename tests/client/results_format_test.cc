@@ -1,4 +1,4 @@
-#include "results_format.h"
+#include "client/results_format.h"
 
 #include <cmath>
 #include <sstream>

@@ -1,4 +1,4 @@
-#include "subprocess.h"
+#include "tests/client/subprocess.h"
 
 #include <arpa/inet.h>
 #include <fcntl.h>

@@ -20,7 +20,6 @@ foreach(name IN LISTS HXDEM_ENGINE_TESTS)
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE hxdem_engine GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${HXDEM_WARNINGS})
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   # Passive OpenMP waiting: on a shared, oversubscribed machine spinning
   # threads starve each other (the 2-thread determinism run took 63 s instead
   # of 3 s at load 13 on 2 cores). It changes no result, only the waiting.
@@ -40,7 +39,6 @@ foreach(name analysis_test discharge_recorder_test study_geometry_test study_pha
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE hxdem_engine GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${HXDEM_WARNINGS})
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endforeach()
 foreach(name analysis_test discharge_recorder_test study_geometry_test)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30

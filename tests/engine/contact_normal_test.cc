@@ -8,7 +8,7 @@
 #include <string>
 #include <tuple>
 
-#include "engine_test_support.h"
+#include "tests/engine/engine_test_support.h"
 #include "hxdem/simulation.h"
 #include "hxdem/walls.h"
 

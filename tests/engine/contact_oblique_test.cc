@@ -18,7 +18,7 @@
 #include <cmath>
 #include <string>
 
-#include "engine_test_support.h"
+#include "tests/engine/engine_test_support.h"
 #include "hxdem/simulation.h"
 #include "hxdem/walls.h"
 

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "engine_test_support.h"
+#include "tests/engine/engine_test_support.h"
 #include "hxdem/simulation.h"
 
 namespace hxdem {

@@ -20,7 +20,7 @@
 #include <cmath>
 #include <vector>
 
-#include "engine_test_support.h"
+#include "tests/engine/engine_test_support.h"
 #include "hxdem/simulation.h"
 #include "hxdem/walls.h"
 

@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "engine_test_support.h"
+#include "tests/engine/engine_test_support.h"
 
 namespace hxdem {
 namespace {

@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <memory>
 
-#include "engine_test_support.h"
+#include "tests/engine/engine_test_support.h"
 #include "hxdem/simulation.h"
 
 namespace hxdem {

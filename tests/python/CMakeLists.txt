@@ -17,19 +17,15 @@ add_test(NAME python_results_test
          COMMAND ${hxdem_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/test_results.py
                  ${CMAKE_CURRENT_SOURCE_DIR}/test_figures.py ${CMAKE_CURRENT_SOURCE_DIR}/test_compare.py)
 set(hxdem_results_env "${hxdem_pyenv}")
-if(TARGET hxdem)
-  list(APPEND hxdem_results_env "HXDEM_CLI=$<TARGET_FILE:hxdem>")
-endif()
+list(APPEND hxdem_results_env "HXDEM_CLI=$<TARGET_FILE:hxdem>")
 set_tests_properties(python_results_test PROPERTIES ENVIRONMENT "${hxdem_results_env}" TIMEOUT 300)
 
 # `hxdem report` on a finished quick job (cases/quick.json through hxdem-run,
 # about 30 s on 2 cores), and the page in headless Chromium where installed.
-if(TARGET hxdem AND TARGET hxdem-run)
-  add_test(NAME python_report_e2e_test COMMAND ${hxdem_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/test_report_e2e.py)
-  set_tests_properties(python_report_e2e_test PROPERTIES
-    ENVIRONMENT "${hxdem_pyenv};HXDEM_CLI=$<TARGET_FILE:hxdem>;HXDEM_RUN=$<TARGET_FILE:hxdem-run>"
-    TIMEOUT 900 RUN_SERIAL TRUE)
-endif()
+add_test(NAME python_report_e2e_test COMMAND ${hxdem_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/test_report_e2e.py)
+set_tests_properties(python_report_e2e_test PROPERTIES
+  ENVIRONMENT "${hxdem_pyenv};HXDEM_CLI=$<TARGET_FILE:hxdem>;HXDEM_RUN=$<TARGET_FILE:hxdem-run>"
+  TIMEOUT 900 RUN_SERIAL TRUE)
 
 # The validation scripts (validation/sensitivity_table.py, liggghts/compare.py)
 # on the summary.json of a tiny hxdem-run case (seconds): the seam between
@@ -40,7 +36,7 @@ set_tests_properties(python_validation_scripts_test PROPERTIES
   ENVIRONMENT "${hxdem_pyenv};HXDEM_RUN=$<TARGET_FILE:hxdem-run>" TIMEOUT 300)
 
 # hxdem.Client against a real hxdemd on a loopback port (tiny case, seconds).
-if(TARGET hxdemd AND TARGET hxdem_python_stubs)
+if(TARGET hxdem_python_stubs)
   add_test(NAME python_client_test COMMAND ${hxdem_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/test_client.py)
   set_tests_properties(python_client_test PROPERTIES
     ENVIRONMENT "${hxdem_results_env};HXDEMD=$<TARGET_FILE:hxdemd>" TIMEOUT 600)

@@ -5,7 +5,7 @@
 // UNAUTHENTICATED, and health checking needs no token.
 #include <gtest/gtest.h>
 
-#include "service_fixture.h"
+#include "tests/server/service_fixture.h"
 #include "server/service/authenticator.h"
 #include "server/service/tokens.h"
 

@@ -10,7 +10,7 @@
 #include <fstream>
 #include <string>
 
-#include "checkpoint_file.h"
+#include "server/runner/checkpoint_file.h"
 #include "hxdem/study.h"
 #include "hxdem/study_checkpoint.h"
 

@@ -15,9 +15,9 @@
 
 #include <grpcpp/grpcpp.h>
 
-#include "daemon_process.h"
+#include "tests/server/daemon_process.h"
 #include "hxdem/v1/service.grpc.pb.h"
-#include "server_test_support.h"
+#include "tests/server/server_test_support.h"
 
 namespace hxdem::server {
 namespace {

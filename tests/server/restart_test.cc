@@ -27,8 +27,8 @@
 
 #include "hxdem/v1/service.grpc.pb.h"
 #include "server/store/job_store.h"
-#include "daemon_process.h"
-#include "server_test_support.h"
+#include "tests/server/daemon_process.h"
+#include "tests/server/server_test_support.h"
 
 namespace hxdem::server {
 namespace {

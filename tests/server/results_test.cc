@@ -18,11 +18,11 @@
 
 #include <gtest/gtest.h>
 
-#include "h5_writer.h"
-#include "job_outputs.h"
-#include "json_writer.h"
-#include "results_h5.h"
-#include "xdmf.h"
+#include "server/runner/h5_writer.h"
+#include "server/runner/job_outputs.h"
+#include "server/runner/json_writer.h"
+#include "server/runner/results_h5.h"
+#include "server/runner/xdmf.h"
 
 namespace hxdem::server {
 namespace {

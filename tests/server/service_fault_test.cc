@@ -3,8 +3,8 @@
 // watch with a terminal state; DeleteJob, retention and GetServerInfo.
 #include <gtest/gtest.h>
 
-#include "faulty_vfs.h"
-#include "service_fixture.h"
+#include "tests/server/faulty_vfs.h"
+#include "tests/server/service_fixture.h"
 
 namespace hxdem::server::service_test {
 namespace {

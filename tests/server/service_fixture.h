@@ -28,7 +28,7 @@
 #include "server/service/job_manager.h"
 #include "server/service/simulations_service.h"
 #include "server/store/job_store.h"
-#include "server_test_support.h"
+#include "tests/server/server_test_support.h"
 
 namespace hxdem::server::service_test {
 

@@ -10,7 +10,7 @@
 
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
-#include "service_fixture.h"
+#include "tests/server/service_fixture.h"
 
 namespace hxdem::server::service_test {
 namespace {

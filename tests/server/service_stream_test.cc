@@ -15,11 +15,9 @@
 #include <grpcpp/grpcpp.h>
 
 #include "hxdem/common/sha256.h"
-#include "service_fixture.h"
-#ifdef HXDEM_HAVE_ENGINE_RUNNER
+#include "tests/server/service_fixture.h"
 #include "server/service/engine_job_runner.h"
 #include "server/service/file_digest.h"
-#endif
 
 namespace hxdem::server::service_test {
 namespace {
@@ -101,7 +99,6 @@ TEST_F(ServiceTest, DownloadedArtifactMatchesFileAndChecksum) {
 
 // ---------------------------------------------------------------- engine
 
-#ifdef HXDEM_HAVE_ENGINE_RUNNER
 class EngineServiceTest : public ServiceFixture {
  protected:
   void SetUp() override { StartServer(EngineJobRunner(RunJobOptions{})); }
@@ -139,7 +136,6 @@ TEST_F(EngineServiceTest, TinyCaseSubmitWatchResultsDownload) {
   EXPECT_EQ(on_disk->sha256, first.sha256());
   EXPECT_EQ(bytes.substr(0, 8), std::string("\x89HDF\r\n\x1a\n", 8));  // HDF5 signature
 }
-#endif
 
 }  // namespace
 }  // namespace hxdem::server::service_test

@@ -21,7 +21,7 @@
 #include "google/rpc/error_details.pb.h"
 #include "google/rpc/status.pb.h"
 #include "hxdem/case/case_file.h"
-#include "service_fixture.h"
+#include "tests/server/service_fixture.h"
 
 namespace hxdem::server::service_test {
 namespace {

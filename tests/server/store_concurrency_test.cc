@@ -14,7 +14,7 @@
 #include <thread>
 #include <vector>
 
-#include "store_test_fixture.h"
+#include "tests/server/store_test_fixture.h"
 
 namespace hxdem::server::store_test {
 namespace {

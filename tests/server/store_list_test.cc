@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "store_test_fixture.h"
+#include "tests/server/store_test_fixture.h"
 
 namespace hxdem::server::store_test {
 namespace {
