@@ -7,29 +7,13 @@
 #include <gtest/gtest.h>
 
 #include "hxdem/case/case_sweep.h"
+#include "tests/case/small_case.h"
 
 namespace hxdem::casefile {
 namespace {
 
-// The quick case's geometry: 0.6 m wide, one column of three 0.12 m tubes, K = 300.
-hxdem::v1::Case Base() {
-  hxdem::v1::Case c;
-  c.mutable_particles()->set_diameter(0.04);
-  auto* ex = c.mutable_exchanger();
-  ex->set_width(0.6);
-  ex->set_height(0.81);
-  ex->set_depth(0.12);
-  ex->set_fill_height(1.3);
-  auto* g = c.mutable_tube_grid();
-  g->add_column_x(0.3);
-  for (double z : {0.135, 0.405, 0.675}) g->add_row_z(z);
-  g->set_diameter(0.12);
-  c.set_time_scale(300);
-  return c;
-}
-
 TEST(CaseSweepTest, SetsFieldsByTheirJsonNamesAsTheFieldsType) {
-  hxdem::v1::Case c = Base();
+  hxdem::v1::Case c = SmallCase();
   EXPECT_TRUE(SetCaseField(&c, "timeScale", "1000").ok());
   EXPECT_EQ(c.time_scale(), 1000.0);
   EXPECT_TRUE(SetCaseField(&c, "tubeGrid.diameter", "0.10").ok());
@@ -51,7 +35,7 @@ TEST(CaseSweepTest, SetsFieldsByTheirJsonNamesAsTheFieldsType) {
 }
 
 TEST(CaseSweepTest, ABadPathOrValueSaysWhatIsWrong) {
-  hxdem::v1::Case c = Base();
+  hxdem::v1::Case c = SmallCase();
   std::string why = SetCaseField(&c, "tubeGrid.diamter", "0.1").message();
   EXPECT_NE(why.find("tubeGrid has no field 'diamter'"), std::string::npos) << why;
   EXPECT_NE(why.find("diameter"), std::string::npos) << why;  // lists the real ones
@@ -82,7 +66,7 @@ TEST(CaseSweepTest, ABadPathOrValueSaysWhatIsWrong) {
 TEST(CaseSweepTest, TheProductHasEveryCombinationLastAxisFastest) {
   const std::vector<SweepAxis> axes = {{"timeScale", {"1000", "300", "100"}},
                                        {"tubeGrid.diameter", {"0.10", "0.12"}}};
-  const SweepOrViolations sweep = ExpandSweep(Base(), axes);
+  const SweepOrViolations sweep = ExpandSweep(SmallCase(), axes);
   ASSERT_TRUE(sweep.ok()) << FormatViolations(sweep.error());
   const std::vector<SweepVariant>& variants = *sweep;
   ASSERT_EQ(variants.size(), 6u);
@@ -98,17 +82,17 @@ TEST(CaseSweepTest, TheProductHasEveryCombinationLastAxisFastest) {
 }
 
 TEST(CaseSweepTest, BadAxesAreRejectedWithTheirIndex) {
-  SweepOrViolations sweep = ExpandSweep(Base(), {});
+  SweepOrViolations sweep = ExpandSweep(SmallCase(), {});
   ASSERT_FALSE(sweep.ok());
   ASSERT_EQ(sweep.error().size(), 1u);
   EXPECT_EQ(sweep.error()[0].field, "sweep");
 
-  sweep = ExpandSweep(Base(), {{"timeScale", {"100"}}, {"tubeGrid.diamter", {"0.1", "0.2"}}});
+  sweep = ExpandSweep(SmallCase(), {{"timeScale", {"100"}}, {"tubeGrid.diamter", {"0.1", "0.2"}}});
   ASSERT_FALSE(sweep.ok());
   ASSERT_EQ(sweep.error().size(), 1u);  // one message for a wrong path, not one per value
   EXPECT_EQ(sweep.error()[0].field, "sweep[1]");
 
-  sweep = ExpandSweep(Base(), {{"timeScale", {"100", "100", ""}}, {"timeScale", {"5"}}});
+  sweep = ExpandSweep(SmallCase(), {{"timeScale", {"100", "100", ""}}, {"timeScale", {"5"}}});
   ASSERT_FALSE(sweep.ok());
   const std::string text = FormatViolations(sweep.error());
   EXPECT_NE(text.find("lists the value 100 twice"), std::string::npos) << text;
@@ -120,10 +104,10 @@ TEST(CaseSweepTest, TheSizeIsBounded) {
   std::vector<std::string> ten, eleven;
   for (int i = 0; i < 10; ++i) ten.push_back(std::to_string(100 + i));
   for (int i = 0; i < 11; ++i) eleven.push_back(std::to_string(1 + i));
-  const SweepOrViolations at_limit = ExpandSweep(Base(), {{"timeScale", ten}, {"numerics.seed", ten}});
+  const SweepOrViolations at_limit = ExpandSweep(SmallCase(), {{"timeScale", ten}, {"numerics.seed", ten}});
   ASSERT_TRUE(at_limit.ok()) << FormatViolations(at_limit.error());
   EXPECT_EQ(at_limit->size(), 100u);  // exactly the limit is accepted
-  const SweepOrViolations over = ExpandSweep(Base(), {{"timeScale", ten}, {"numerics.seed", eleven}});
+  const SweepOrViolations over = ExpandSweep(SmallCase(), {{"timeScale", ten}, {"numerics.seed", eleven}});
   ASSERT_FALSE(over.ok());
   const std::string text = FormatViolations(over.error());
   EXPECT_NE(text.find("the sweep makes 110 variants (10 x 11); at most 100 per sweep"), std::string::npos)
@@ -133,7 +117,7 @@ TEST(CaseSweepTest, TheSizeIsBounded) {
 TEST(CaseSweepTest, EveryVariantIsValidatedAndTheBadOneNamed) {
   // K = 0.5 is below 1: the third variant of four is invalid.
   const SweepOrViolations bad = ValidateSweep(
-      Base(), {{"timeScale", {"300", "0.5"}}, {"tubeGrid.diameter", {"0.10", "0.12"}}}, Limits{});
+      SmallCase(), {{"timeScale", {"300", "0.5"}}, {"tubeGrid.diameter", {"0.10", "0.12"}}}, Limits{});
   ASSERT_FALSE(bad.ok());  // nothing handed out when any variant is bad
   const std::vector<Violation>& problems = bad.error();
   ASSERT_FALSE(problems.empty());
@@ -148,13 +132,13 @@ TEST(CaseSweepTest, EveryVariantIsValidatedAndTheBadOneNamed) {
   // The server's limits apply to each variant as they do to one case.
   Limits tight;
   tight.max_particles = 100;
-  const SweepOrViolations too_big = ValidateSweep(Base(), {{"timeScale", {"300"}}}, tight);
+  const SweepOrViolations too_big = ValidateSweep(SmallCase(), {{"timeScale", {"300"}}}, tight);
   ASSERT_FALSE(too_big.ok());
   ASSERT_FALSE(too_big.error().empty());
   EXPECT_EQ(too_big.error()[0].description.find("variant 1 of 1 (timeScale=300): "), 0u)
       << too_big.error()[0].description;
 
-  const SweepOrViolations fine = ValidateSweep(Base(), {{"timeScale", {"300", "100"}}}, Limits{});
+  const SweepOrViolations fine = ValidateSweep(SmallCase(), {{"timeScale", {"300", "100"}}}, Limits{});
   ASSERT_TRUE(fine.ok()) << FormatViolations(fine.error());
   EXPECT_EQ(fine->size(), 2u);
 }
