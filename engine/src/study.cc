@@ -324,7 +324,7 @@ Status StudyRun::Settle() {
   report_.Maybe(prog_, true);
   const int64_t check_steps =
       std::max<int64_t>(1, static_cast<int64_t>(std::lround(c_.settle_check_interval / sim_.dt())));
-  const double speed_limit = c_.settle_speed_fraction * c_.baffle_speed * k_;
+  const double speed_limit = SettleSpeedLimit(c_);
   for (;;) {
     while (settle_interval_steps_ < check_steps) {
       const int64_t chunk = std::min<int64_t>(kCheckEvery, check_steps - settle_interval_steps_);

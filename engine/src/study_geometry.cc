@@ -87,6 +87,10 @@ Status CheckStudyConfig(const StudyConfig& c) {
   return Status::InvalidArgument(o.str());
 }
 
+double SettleSpeedLimit(const StudyConfig& c) {
+  return c.settle_max_speed > 0.0 ? c.settle_max_speed : c.settle_speed_fraction * c.baffle_speed * c.time_scale;
+}
+
 std::vector<NamedArea> DefaultRegions(const StudyConfig& c, double bl, double far) {
   const double z0 = 0.0, z1 = c.height;
   std::vector<NamedArea> out;

@@ -206,6 +206,9 @@ void CheckNumerics(const Case& d, ViolationList* out) {
   if (s.ke_per_particle() <= 0) {
     out->Add("settle.kePerParticle", "must be > 0 J, got " + Num(s.ke_per_particle()));
   }
+  if (s.has_max_speed() && s.max_speed() <= 0) {
+    out->Add("settle.maxSpeed", "must be > 0 m/s (or absent: speedFraction applies), got " + Num(s.max_speed()));
+  }
   if (s.speed_fraction() <= 0) {
     out->Add("settle.speedFraction", "must be > 0, got " + Num(s.speed_fraction()));
   }

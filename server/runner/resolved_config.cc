@@ -114,7 +114,7 @@ std::string ResolvedConfigJson(const StudyConfig& c) {
   j.NumberField("epsd_damping_ratio", c.contact.epsd_damping_ratio);
   j.IntField("seed", static_cast<int64_t>(c.seed));
   j.NumberField("settle_ke_per_particle", c.settle_ke_per_particle);
-  j.NumberField("settle_speed_limit", c.settle_speed_fraction * c.baffle_speed * c.time_scale);
+  j.NumberField("settle_speed_limit", SettleSpeedLimit(c));
   j.NumberField("settle_max_time", c.settle_max_time);
   j.NumberField("settle_check_interval", c.settle_check_interval);
   j.NumberField("max_physical_time", c.max_physical_time);

@@ -124,6 +124,7 @@ StudyConfig StudyConfigFromCase(const Case& input) {
 
   s.settle_ke_per_particle = c.settle().ke_per_particle();
   s.settle_speed_fraction = c.settle().speed_fraction();
+  s.settle_max_speed = c.settle().has_max_speed() ? c.settle().max_speed() : 0.0;
   s.settle_max_time = c.settle().max_time();
   s.settle_check_interval = c.settle().check_interval();
   s.max_physical_time = c.stop().max_physical_time();

@@ -137,6 +137,20 @@ TEST(StudyConfigFromCase, ExplicitValuesAreKept) {
   EXPECT_DOUBLE_EQ(s.tubes[0].radius, 0.05);
 }
 
+// settle.maxSpeed replaces the K-scaled limit; absent, the fraction rule holds.
+TEST(StudyConfigFromCase, SettleMaxSpeedIsAnAbsoluteLimitIndependentOfK) {
+  hxdem::v1::Case c = Load("quick.json");  // K = 1000, speed 6e-4 m/s, fraction 0.5
+  EXPECT_DOUBLE_EQ(SettleSpeedLimit(StudyConfigFromCase(c)), 0.5 * 6e-4 * 1000);
+  c.mutable_settle()->set_max_speed(0.03);
+  EXPECT_DOUBLE_EQ(SettleSpeedLimit(StudyConfigFromCase(c)), 0.03);
+  c.set_time_scale(100);
+  EXPECT_DOUBLE_EQ(SettleSpeedLimit(StudyConfigFromCase(c)), 0.03);
+  c.mutable_settle()->set_max_speed(-1.0);
+  bool named = false;
+  for (const auto& v : casefile::ValidateCase(c, casefile::Limits{})) named |= v.field == "settle.maxSpeed";
+  EXPECT_TRUE(named) << "a negative settle.maxSpeed must be refused by name";
+}
+
 TEST(StudyConfigFromCase, EveryRollingModelMapsToItsEngineModel) {
   const std::pair<hxdem::v1::RollingModel, RollingModel> map[] = {
       {hxdem::v1::ROLLING_MODEL_CONSTANT_TORQUE, RollingModel::kConstantTorque},

@@ -240,6 +240,28 @@ TEST_F(StudyPhasesTest, EveryParticleInTheBandIsATracer) {
   EXPECT_GT(inside.size(), 0u);
 }
 
+// With an absolute settle speed limit two runs at different K settle to the
+// same bed: the settle phase does not see K (the baffle is still), so the
+// step at which the test passes and the tracer layer are identical.
+TEST_F(StudyPhasesTest, AbsoluteSettleLimitGivesOneBedForEveryK) {
+  auto run = [](double k) {
+    StudyConfig c = TinyExchanger();
+    c.time_scale = k;
+    c.settle_max_speed = 0.15;
+    c.max_physical_time = 1.0;
+    return RunStudy(c, {}, nullptr);
+  };
+  const Result<StudyResult> a = run(500.0), b = run(2000.0);
+  ASSERT_TRUE(a.ok()) << a.status().message();
+  ASSERT_TRUE(b.ok()) << b.status().message();
+  EXPECT_EQ(a->stats.settle_steps, b->stats.settle_steps);
+  ASSERT_EQ(a->tracers.size(), b->tracers.size());
+  for (size_t k = 0; k < a->tracers.size(); ++k) {
+    EXPECT_EQ(a->tracers[k].id, b->tracers[k].id);
+    EXPECT_EQ(a->tracers[k].x0, b->tracers[k].x0);
+  }
+}
+
 // A run stopped while tracers are still inside (at 300 s physical, about the
 // plug-flow time of the band) does not drop them: the bins count them, and
 // each bin's mean with them counted at the stop time is the weighted mean of

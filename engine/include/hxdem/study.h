@@ -95,6 +95,9 @@ struct StudyConfig {
   // settle_speed_fraction x (baffle_speed x K). Fails after settle_max_time.
   double settle_ke_per_particle = 1e-7;
   double settle_speed_fraction = 0.5;
+  // > 0: the speed limit is this [m/s] instead, independent of K (one
+  // settled bed for every K of a case). 0: the fraction rule.
+  double settle_max_speed = 0.0;
   double settle_max_time = 10.0;  // simulated seconds
   double settle_check_interval = 0.02;  // simulated seconds between checks
 
@@ -286,5 +289,9 @@ std::vector<NamedArea> DefaultRegions(const StudyConfig& c, double boundary_laye
 std::vector<NamedArea> DefaultVoidageAreas(const StudyConfig& c);
 
 const char* EngineVersion();
+
+// The settling test's largest-speed limit [m/s]: settle_max_speed if set,
+// else settle_speed_fraction x baffle_speed x K.
+double SettleSpeedLimit(const StudyConfig& c);
 
 }  // namespace hxdem
