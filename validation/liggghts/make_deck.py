@@ -101,9 +101,20 @@ def write_data(path, particles, box, density):
             f.write(f"{n} 1 {2 * r!r} {density!r} {x!r} {y!r} {z!r}\n")
 
 
-def write_baffle_stl(path, width, depth, z):
-    # Two triangles covering [0, width] x [0, depth], normal +z.
-    tris = [((0, 0, z), (width, 0, z), (width, depth, z)), ((0, 0, z), (width, depth, z), (0, depth, z))]
+def write_baffle_stl(path, width, depth, z, dmax):
+    """The baffle [0, width] x [0, depth] at height z, normal +z, as strips along x
+    no wider than min(0.2 m, 5 dmax), two triangles each. One pair of triangles
+    across a wide bed (3 m x 0.2 m on the paper case) makes LIGGGHTS 3.8.0 abort
+    at the first run with "assertion failed (./src/region_neighbor_list_I.h:165)"
+    (printed only with a tty); 15 strips of 0.2 m run. A facet much larger than the
+    particles spans more neighbour-list bins than that code expects."""
+    strip = min(0.2, 5.0 * dmax)
+    n = max(1, math.ceil(width / strip - 1e-9))
+    xs = [width * k / n for k in range(n + 1)]
+    tris = []
+    for x0, x1 in zip(xs[:-1], xs[1:]):
+        tris.append(((x0, 0, z), (x1, 0, z), (x1, depth, z)))
+        tris.append(((x0, 0, z), (x1, depth, z), (x0, depth, z)))
     with open(path, "w") as f:
         f.write("solid baffle\n")
         for t in tris:
@@ -233,7 +244,7 @@ def main():
     box = ((0.0, g["width"]), (0.0, g["depth"]), (z_lo, wall_top + 2 * dmax))
     os.makedirs(args.out_dir, exist_ok=True)
     write_data(os.path.join(args.out_dir, "particles.data"), particles, box, cfg["materials"]["particle"]["density"])
-    write_baffle_stl(os.path.join(args.out_dir, "baffle.stl"), g["width"], g["depth"], g["baffle_z0"])
+    write_baffle_stl(os.path.join(args.out_dir, "baffle.stl"), g["width"], g["depth"], g["baffle_z0"], dmax)
     text, steps = deck(cfg, len(particles), wall_top, z_lo)
     with open(os.path.join(args.out_dir, "in.study"), "w") as f:
         f.write(text)
