@@ -12,11 +12,12 @@ out=${1:?usage: validation/sensitivity.sh OUT_DIR [NAME ...]}
 shift
 run=${HXDEM_BUILD_DIR:-$here/build}/server/runner/hxdem-run
 k=${HXDEM_SENSITIVITY_K:-100}
-# NAME  overrides of the case (dotted keys = JSON values)
+# NAME  overrides of the case (dotted keys = JSON values); the rolling model's
+# default is cdt, so the other variants vary the cdt case
 variants=(
-  'stick-s1'
-  'stick-s2   numerics.seed="2"'
-  'stick-s3   numerics.seed="3"'
+  'stick-s1   numerics.rollingModel="ROLLING_MODEL_CONSTANT_TORQUE"'
+  'stick-s2   numerics.rollingModel="ROLLING_MODEL_CONSTANT_TORQUE" numerics.seed="2"'
+  'stick-s3   numerics.rollingModel="ROLLING_MODEL_CONSTANT_TORQUE" numerics.seed="3"'
   'lit-s1     numerics.rollingModel="ROLLING_MODEL_CONSTANT_TORQUE_LITERAL"'
   'cdt-s1     numerics.rollingModel="ROLLING_MODEL_CDT"'
   'cdt-s2     numerics.rollingModel="ROLLING_MODEL_CDT" numerics.seed="2"'

@@ -107,7 +107,7 @@ Case WithDefaults(const Case& in) {
   if (!num->has_dt_fraction()) num->set_dt_fraction(0.2);
   if (!num->has_force_dt()) num->set_force_dt(false);
   if (num->rolling_model() == hxdem::v1::ROLLING_MODEL_UNSPECIFIED) {
-    num->set_rolling_model(hxdem::v1::ROLLING_MODEL_CONSTANT_TORQUE);
+    num->set_rolling_model(hxdem::v1::ROLLING_MODEL_CDT);
   }
   if (num->restitution_mode() == hxdem::v1::RESTITUTION_MODE_UNSPECIFIED) {
     num->set_restitution_mode(hxdem::v1::RESTITUTION_MODE_ATTRACTIVE_TAIL);

@@ -191,7 +191,7 @@ TEST(WithDefaults, FillsPaperValuesAndKeepsExplicitOnes) {
   EXPECT_DOUBLE_EQ(d.tracer().thickness(), 0.04);
   EXPECT_DOUBLE_EQ(d.baffle().speed(), 6e-4);
   EXPECT_DOUBLE_EQ(d.time_scale(), 1.0);
-  EXPECT_EQ(d.numerics().rolling_model(), hxdem::v1::ROLLING_MODEL_CONSTANT_TORQUE);
+  EXPECT_EQ(d.numerics().rolling_model(), hxdem::v1::ROLLING_MODEL_CDT);
   EXPECT_DOUBLE_EQ(d.analysis().boundary_layer_width(), 0.08);
   // Idempotent.
   EXPECT_EQ(WithDefaults(d).SerializeAsString(), d.SerializeAsString());

@@ -59,7 +59,7 @@ TEST(StudyConfigFromCase, PaperCase) {
   EXPECT_EQ(s.rt_bin_edges.size(), 10u);
   EXPECT_EQ(s.rt_bin_labels.size(), 9u);
   EXPECT_EQ(s.pattern_times_physical.size(), 5u);
-  EXPECT_EQ(s.contact.rolling_model, RollingModel::kConstantTorque);
+  EXPECT_EQ(s.contact.rolling_model, RollingModel::kCdt);
   EXPECT_EQ(s.contact.restitution_mode, RestitutionMode::kAttractiveTail);
 
   // Default regions of REPRODUCTION.md: MFRC between the two FARs.

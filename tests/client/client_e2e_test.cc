@@ -33,6 +33,9 @@ constexpr double kRunTimeout = 240;     // [s] for a whole tiny study
 
 // The tiny case. `time_scale` 2000 makes it fast; `slow` (K = 1) makes the
 // discharge last hours so there is something to cancel.
+// kePerParticle 1e-6 J: with the default cdt rolling model this small bed
+// keeps about 3e-7 J per particle (a slow spin; the largest speed 5e-4 m/s)
+// and can miss the default 1e-7 within maxTime.
 std::string TinyCase(bool slow) {
   std::ostringstream s;
   s << R"({
@@ -42,7 +45,7 @@ std::string TinyCase(bool slow) {
   "tubes": [{"x": 0.15, "z": 0.1, "diameter": 0.06}],
   "timeScale": )" << (slow ? 1 : 2000) << R"(,
   "numerics": {"threads": 1},
-  "settle": {"maxTime": 5},
+  "settle": {"maxTime": 5, "kePerParticle": 1e-6},
   "stop": {"maxPhysicalTime": 2000}
 })";
   return s.str();

@@ -40,6 +40,10 @@ StudyConfig SmallExchanger() {
   c.sample_interval_physical = 5.0;
   c.regions = DefaultRegions(c, 0.05, 0.05);
   c.voidage_areas = DefaultVoidageAreas(c);
+  // The constant torque: with the default cdt this bed's kinetic energy
+  // stays above settle_ke_per_particle (1.2e-7 J at the 10 s limit, largest
+  // speed 2e-6 m/s), so it never counts as settled.
+  c.contact.rolling_model = RollingModel::kConstantTorque;
   return c;
 }
 

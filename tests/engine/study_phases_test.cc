@@ -59,6 +59,11 @@ StudyConfig TinyExchanger() {
   c.max_physical_time = 3000.0;
   c.regions = DefaultRegions(c, 0.08, 0.07);
   c.voidage_areas = DefaultVoidageAreas(c);
+  // The constant torque (with its stick limit) settles this small bed in
+  // 39,610 steps, the default cdt in 223,214 (hxdem-run on the same bed):
+  // the phases are tested on the faster one; cdt's study path is covered by
+  // the service and runner tests, which run the default.
+  c.contact.rolling_model = RollingModel::kConstantTorque;
   return c;
 }
 

@@ -24,7 +24,7 @@ pytestmark = pytest.mark.skipif(not RUN, reason="HXDEM_RUN names the built hxdem
 TINY = {"name": "tiny", "particles": {"diameter": 0.04},
         "exchanger": {"width": 0.3, "height": 0.2, "depth": 0.1, "periodicDepth": True, "fillHeight": 0.45},
         "tubes": [{"x": 0.15, "z": 0.1, "diameter": 0.06}], "timeScale": 2000,
-        "numerics": {"threads": 1}, "settle": {"maxTime": 5}, "stop": {"maxPhysicalTime": 2000}}
+        "numerics": {"threads": 1}, "settle": {"maxTime": 5, "kePerParticle": 1e-6}, "stop": {"maxPhysicalTime": 2000}}
 
 
 @pytest.fixture(scope="module")

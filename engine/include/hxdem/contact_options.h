@@ -12,7 +12,8 @@ namespace hxdem {
 enum class RestitutionMode { kAttractiveTail, kClipped };
 
 // Rolling resistance (equations and sources: engine/src/rolling_friction.h).
-//  kConstantTorque (default): the paper's eq. (6), EDEM "standard"/type A: on
+//  kConstantTorque (a bare Simulation's default; a study's, StudyConfig and
+//    the case library, is kCdt): the paper's eq. (6), EDEM "standard"/type A: on
 //    each sphere tau = -mu_r |F_n| r_c w/|w|, with r_c its centre-to-contact
 //    distance and w its own angular velocity, with a stick limit: when the
 //    torque that brings the half-step spin (the one the contacts see) to zero
@@ -23,7 +24,10 @@ enum class RestitutionMode { kAttractiveTail, kClipped };
 //    as written): a sphere at rest chatters, its spin flipping every step.
 //  kCdt: LIGGGHTS's "cdt": per contact, mu_r (elastic F_n) R* along the
 //    pair's RELATIVE angular velocity w_i - w_j (torsion part removed), equal
-//    and opposite on the two spheres; no stick. For cross-checks.
+//    and opposite on the two spheres; no stick. The case library's default:
+//    unlike the own-spin torque it does not brake spheres that roll together
+//    with their neighbours (a rigidly rotating cluster has no relative spin),
+//    and it is LIGGGHTS's law (docs/validation.md sections 2-3).
 //  kEpsd: elastic-plastic spring-dashpot (Ai et al. 2011, EDEM type C):
 //    an incremental rolling spring k_r = 2.25 k_n mu_r^2 R*^2 on the relative
 //    rolling rotation, capped at mu_r R* |F_n|, with viscous damping. It holds

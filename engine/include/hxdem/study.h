@@ -86,7 +86,9 @@ struct StudyConfig {
   double dt = 0.0;            // [s]; 0: dt_fraction x Rayleigh time
   double dt_fraction = 0.2;
   bool force_dt = false;
-  ContactOptions contact;
+  // The case library's default rolling model is cdt (the pair's relative
+  // spin; docs/validation.md section 3), not ContactOptions' own default.
+  ContactOptions contact{.rolling_model = RollingModel::kCdt};
   uint64_t seed = 1;
   int threads = 0;            // 0: all cores
 
