@@ -400,14 +400,17 @@ def voidage_data(r) -> Dict:
     standard error (and the paper's value for the paper case)."""
     from . import paper
 
-    paper_values = paper.VOIDAGE if r.is_paper_case else None
     f = r.fields
     v = r.voidage
     return {"geometry": geometry_data(r), "x_edges": f.x0 + f.dx * np.arange(len(f.x) + 1),
             "z_edges": f.z0 + f.dz * np.arange(len(f.z) + 1), "solid_fraction": _grid(r, "solid_fraction"),
             "areas": r.geometry.voidage_areas or {}, "names": list(v.name),
             "voidage": np.asarray(v.voidage, dtype=float), "std_error": np.asarray(v.std_error, dtype=float),
-            "paper": [paper_values.get(n, math.nan) for n in v.name] if paper_values else None}
+            "paper": [_or_nan(paper.voidage_of(n)) for n in v.name] if r.is_paper_case else None}
+
+
+def _or_nan(value):
+    return math.nan if value is None else value
 
 
 def draw_voidage_map(data):

@@ -115,8 +115,9 @@ def summary_rows(r: Results) -> List[Dict]:
             paper.AREA_RATIO_MFRC_MFRL)
 
     for name, v, e in zip(r.voidage.name, r.voidage.voidage, r.voidage.std_error):
-        add("voidage", f"voidage, {name}", "%", 100 * float(v), 100 * paper.VOIDAGE[name]
-            if name in paper.VOIDAGE else None, error=100 * float(e))
+        p = paper.voidage_of(name)
+        add("voidage", f"voidage, {name}", "%", 100 * float(v), None if p is None else 100 * p,
+            error=100 * float(e))
 
     rel = np.asarray(r.mass_balance.relative_error, dtype=float)
     if rel.size:

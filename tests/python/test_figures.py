@@ -196,3 +196,14 @@ def test_markdown_fragment_links_every_figure_and_the_summary(r, tmp_path):
     assert report.main([r.path, "--out", str(tmp_path / "cli"), "--markdown", str(tmp_path / "f.md"),
                         "--image-prefix", "x/"]) == 0
     assert "![rt_profile](x/rt_profile.png)" in open(tmp_path / "f.md", encoding="utf-8").read()
+
+
+def test_paper_voidage_found_for_names_qualified_with_area_numbers():
+    # The paper case's engine names the areas "below lower tubes (areas 3-4)";
+    # the lookup must not depend on that qualifier (it did: the paper case's
+    # table showed "—" for the paper's 59.4 % and 53.6 %).
+    from hxdem import paper
+    assert paper.voidage_of("below lower tubes (areas 3-4)") == pytest.approx(0.594)
+    assert paper.voidage_of("beside lower tubes (areas 1-2)") == pytest.approx(0.536)
+    assert paper.voidage_of("major flow regions") == pytest.approx(0.436)
+    assert paper.voidage_of("somewhere else") is None
