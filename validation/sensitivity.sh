@@ -12,22 +12,25 @@ out=${1:?usage: validation/sensitivity.sh OUT_DIR [NAME ...]}
 shift
 run=${HXDEM_BUILD_DIR:-$here/build}/server/runner/hxdem-run
 k=${HXDEM_SENSITIVITY_K:-100}
-# NAME  overrides of the case (dotted keys = JSON values); the rolling model's
-# default is cdt, so the other variants vary the cdt case
+# NAME  overrides of the case (dotted keys = JSON values)
 variants=(
+  # Every variant names its rolling model, so the list does not depend on the
+  # case library's default (ROLLING_MODEL_CDT since issue 8; it was the stick).
   'stick-s1   numerics.rollingModel="ROLLING_MODEL_CONSTANT_TORQUE"'
   'stick-s2   numerics.rollingModel="ROLLING_MODEL_CONSTANT_TORQUE" numerics.seed="2"'
   'stick-s3   numerics.rollingModel="ROLLING_MODEL_CONSTANT_TORQUE" numerics.seed="3"'
   'lit-s1     numerics.rollingModel="ROLLING_MODEL_CONSTANT_TORQUE_LITERAL"'
-  'cdt-s1     numerics.rollingModel="ROLLING_MODEL_CDT"'
-  'cdt-s2     numerics.rollingModel="ROLLING_MODEL_CDT" numerics.seed="2"'
   'epsd-s1    numerics.rollingModel="ROLLING_MODEL_EPSD"'
   'none-s1    numerics.rollingModel="ROLLING_MODEL_NONE"'
-  'dt01-s1    numerics.dtFraction=0.1'
-  'dt005-s1   numerics.dtFraction=0.05'
-  'clip-s1    numerics.restitutionMode="RESTITUTION_MODE_CLIPPED"'
-  'settle-s1  settle.speedFraction=0.05'
-  'depth02-s1 exchanger.depth=0.2'
+  # The default (cdt), its seeds, and one factor at a time around it.
+  'cdt-s1     numerics.rollingModel="ROLLING_MODEL_CDT"'
+  'cdt-s2     numerics.rollingModel="ROLLING_MODEL_CDT" numerics.seed="2"'
+  'cdt-s3     numerics.rollingModel="ROLLING_MODEL_CDT" numerics.seed="3"'
+  'cdt-dt01-s1    numerics.rollingModel="ROLLING_MODEL_CDT" numerics.dtFraction=0.1'
+  'cdt-dt005-s1   numerics.rollingModel="ROLLING_MODEL_CDT" numerics.dtFraction=0.05'
+  'cdt-clip-s1    numerics.rollingModel="ROLLING_MODEL_CDT" numerics.restitutionMode="RESTITUTION_MODE_CLIPPED"'
+  'cdt-settle-s1  numerics.rollingModel="ROLLING_MODEL_CDT" settle.speedFraction=0.05'
+  'cdt-depth02-s1 numerics.rollingModel="ROLLING_MODEL_CDT" exchanger.depth=0.2'
 )
 want=("$@")
 for v in "${variants[@]}"; do
