@@ -119,9 +119,10 @@ CommandStatus RunInfo(const InfoArgs&, Session& session, const Io& io) {
   }
   io.out << '\n';
   io.out << "limits:        " << info.max_particles() << " particles, " << info.max_steps()
-         << " steps, " << info.max_queued() << " queued jobs\n";
+         << " steps, " << mib(info.max_job_memory()) << " estimated peak memory per job, "
+         << info.max_queued() << " queued jobs\n";
   io.out << "interruptions: a job is FAILED after " << info.max_interruptions()
-         << " server deaths\n";
+         << " server deaths since its last checkpoint\n";
   io.out << "retention:     "
          << (info.retain_days() > 0 ? "finished jobs deleted after " + std::to_string(info.retain_days()) + " days"
                                     : std::string("finished jobs kept"))

@@ -1,6 +1,7 @@
 // `hxdem validate CASE.json`: the server's checks, offline.
 
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <fstream>
 
@@ -25,16 +26,39 @@ CliResult<hxdem::v1::Case> LoadCase(const std::string& path) {
   return std::move(c).value();
 }
 
-CommandStatus RunValidate(const ValidateArgs& args, const Io& io) {
+CommandStatus RunValidate(const ValidateArgs& args, Session& session, const Io& io) {
   const CliResult<hxdem::v1::Case> loaded = LoadCase(args.case_path);
   if (!loaded.ok()) return loaded.error();
   const hxdem::v1::Case& c = *loaded;
-  // The server's default limits; a server started with other limits may
-  // still refuse a case that passes here, and says so on submit.
-  const std::vector<casefile::Violation> violations = casefile::ValidateCase(c, casefile::Limits{});
-  if (!violations.empty()) return InvalidCaseError(args.case_path, violations);
+  // The limits of the server this client talks to (GetServerInfo), so that
+  // a case valid here is accepted there; with no server to ask, the
+  // defaults, and the output says so.
+  casefile::Limits limits;
+  std::string against;
+  {
+    hxdem::v1::ServerInfo info;
+    grpc::ClientContext ctx;
+    session.PrepareUnary(&ctx);
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(3));
+    const grpc::Status asked = session.stub().GetServerInfo(&ctx, hxdem::v1::GetServerInfoRequest(), &info);
+    if (asked.ok()) {
+      limits.max_particles = info.max_particles();
+      limits.max_steps = info.max_steps();
+      if (info.max_job_memory() > 0) limits.max_job_memory = info.max_job_memory();
+      against = "the limits of the server at " + session.address();
+    } else {
+      against = "the default limits: the server at " + session.address() + " did not answer (" +
+                asked.error_message() + ")";
+    }
+  }
+  const std::vector<casefile::Violation> violations = casefile::ValidateCase(c, limits);
+  if (!violations.empty()) {
+    CliError e = InvalidCaseError(args.case_path, violations);
+    e.message += "\n(checked against " + against + ")";
+    return e;
+  }
   io.out << args.case_path << ": valid (about " << casefile::EstimateParticleCount(c) << " particles, "
-         << casefile::EstimateStepCount(c) << " time steps)\n";
+         << casefile::EstimateStepCount(c) << " time steps; checked against " << against << ")\n";
   return {};
 }
 

@@ -34,7 +34,7 @@ CommandStatus RunWatch(const WatchArgs& args, Session& session, const Io& io);
 CommandStatus RunResults(const ResultsArgs& args, Session& session, const Io& io);
 CommandStatus RunFetch(const FetchArgs& args, Session& session, const Io& io);
 // Offline: the same checks the server makes, with the default limits.
-CommandStatus RunValidate(const ValidateArgs& args, const Io& io);
+CommandStatus RunValidate(const ValidateArgs& args, Session& session, const Io& io);
 // The report (figures + HTML) of a local result or a job, made by the Python
 // package python/hxdem; a job's HDF5 file is fetched into the output directory
 // first. `session` is used only for job ids.

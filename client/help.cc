@@ -16,7 +16,7 @@ commands:
   cancel ID|--group G stop a queued or running job (every job of a group)
   results ID          residence times, region velocities, voidages, mass balance
   fetch ID --out F    download the job's HDF5 result file (checksum verified)
-  validate CASE.json  check a case file offline, with the server's rules
+  validate CASE.json  check a case file with the server's rules and limits
   delete ID           remove a finished job and its result files
   info                the server's limits, disk use and job counts
   report ID|DIR --out D     figures (PNG, SVG) and an HTML page of one result
@@ -126,8 +126,11 @@ leaves neither file behind.
 
 constexpr char kValidate[] = R"(usage: hxdem validate CASE.json
 
-Checks the case file offline with the same rules (and the default limits) the
-server applies. Exit 0 when valid; 2 with one line per problem otherwise.
+Checks the case file with the same rules the server applies, and the limits of
+the server it would be submitted to (--server; particles, steps, peak memory,
+asked with GetServerInfo). When no server answers, it checks against the
+default limits and says so. Exit 0 when valid; 2 with one line per problem
+otherwise.
 )";
 
 constexpr char kDelete[] = R"(usage: hxdem delete JOB_ID

@@ -52,10 +52,6 @@ int RunCli(const std::vector<std::string>& args, const ClientEnv& env, std::ostr
     out << HelpText(help->topic);
     return ToInt(ExitCode::kOk);
   }
-  if (const auto* v = std::get_if<ValidateArgs>(&cl.args)) {
-    return Report(RunValidate(*v, io), err);
-  }
-
   SessionOptions options;
   options.token = cl.token;
   if (!cl.ca.empty()) {
@@ -85,7 +81,8 @@ int RunCli(const std::vector<std::string>& args, const ClientEnv& env, std::ostr
         if constexpr (std::is_same_v<T, FetchArgs>) return RunFetch(a, session, io);
         if constexpr (std::is_same_v<T, ReportArgs>) return RunReport(a, session, io);
         if constexpr (std::is_same_v<T, CompareArgs>) return RunCompare(a, session, io);
-        return {};  // help and validate were handled above
+        if constexpr (std::is_same_v<T, ValidateArgs>) return RunValidate(a, session, io);
+        return {};  // help was handled above
       },
       cl.args);
   return Report(s, err);

@@ -53,7 +53,7 @@ constexpr const char* kTinyCase = R"({
   "particles": {"diameter": 0.04},
   "exchanger": {"width": 0.3, "height": 0.2, "depth": 0.1, "periodicDepth": true, "fillHeight": 0.45},
   "tubes": [{"x": 0.15, "z": 0.1, "diameter": 0.06}],
-  "timeScale": 2000,
+  "timeScale": 1500,
   "numerics": {"threads": 1}
 })";
 

@@ -181,6 +181,15 @@ void CheckNumerics(const Case& d, ViolationList* out) {
     out->Add("timeScale", "the time scale K must be >= 1 (1: no scaling), got " + Num(d.time_scale()) +
                               "; K speeds the baffle up, it cannot slow it down");
   }
+  const double scaled = d.baffle().speed() * d.time_scale();
+  if (d.time_scale() >= 1 && d.baffle().speed() > 0 && !(scaled <= kMaxScaledBaffleSpeed)) {
+    out->Add("timeScale", "timeScale " + Num(d.time_scale()) + " moves the baffle at " + Num(scaled) +
+                              " m/s in the simulation (baffle.speed " + Num(d.baffle().speed()) +
+                              " m/s x K), above " + Num(kMaxScaledBaffleSpeed) +
+                              " m/s: the bed would fall after the baffle instead of flowing densely, "
+                              "which time scaling assumes. Use timeScale <= " +
+                              Num(kMaxScaledBaffleSpeed / d.baffle().speed()) + " for this baffle speed");
+  }
   const auto& n = d.numerics();
   if (n.dt() < 0) {
     out->Add("numerics.dt", "dt must be >= 0 s (0: automatic from dtFraction), got " + Num(n.dt()));
@@ -334,14 +343,18 @@ void CheckAnalysis(const Case& d, ViolationList* out) {
   }
 }
 
-int64_t HalfThePhysicalMemory() {
+}  // namespace
+
+int64_t DefaultMaxJobMemory() {
   const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
   if (pages <= 0 || page <= 0) return int64_t{8} << 30;  // unknown: 8 GiB
   return static_cast<int64_t>(pages) * page / 2;
 }
 
+namespace {
+
 void CheckLimits(const Case& d, const Limits& limits, ViolationList* out) {
-  const int64_t memory_limit = limits.max_job_memory > 0 ? limits.max_job_memory : HalfThePhysicalMemory();
+  const int64_t memory_limit = limits.max_job_memory > 0 ? limits.max_job_memory : DefaultMaxJobMemory();
   const MemoryEstimate memory = EstimatePeakMemory(d);
   if (memory.bytes > memory_limit) {
     out->Add(memory.driver, "the run would need about " + Count(memory.bytes >> 20) + " MiB at its peak, most of it for " +

@@ -303,6 +303,8 @@ grpc::Status SimulationsService::DoGetServerInfo(const Caller& caller, v1::Serve
   response->set_max_queued(o.max_queued);
   response->set_max_particles(o.limits.max_particles);
   response->set_max_steps(o.limits.max_steps);
+  response->set_max_job_memory(o.limits.max_job_memory > 0 ? o.limits.max_job_memory
+                                                           : casefile::DefaultMaxJobMemory());
   response->set_max_interruptions(o.max_interruptions);
   response->set_tokens_required(!auth_->open());
   response->set_caller(caller.name);

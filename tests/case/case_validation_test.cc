@@ -287,6 +287,25 @@ TEST(ValidateCase, UnknownEnumNumbersAreRefused) {
   EXPECT_TRUE(Validate(p).empty()) << FormatViolations(Validate(p));
 }
 
+// Issue 9: timeScale = 1e12 passed. The simulated baffle (speed x K) must
+// stay at or below kMaxScaledBaffleSpeed (1 m/s), where the flow is dense.
+TEST(ValidateCase, ATimeScaleThatLeavesTheDenseFlowRegimeIsRefused) {
+  hxdem::v1::Case c = SmallCase();  // the default baffle speed, 6e-4 m/s
+  c.set_time_scale(1e12);
+  auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "timeScale", "timeScale 1e+12 moves the baffle at 6e+08 m/s in the simulation");
+  EXPECT_VIOLATION(vs, "timeScale", "Use timeScale <= 1666.67 for this baffle speed");
+  c.set_time_scale(2000);  // 1.2 m/s
+  EXPECT_VIOLATION(Validate(c), "timeScale", "at 1.2 m/s");
+  c.set_time_scale(1500);  // 0.9 m/s
+  vs = Validate(c);
+  EXPECT_TRUE(For(vs, "timeScale").empty()) << FormatViolations(vs);
+  c.set_time_scale(1e4);
+  c.mutable_baffle()->set_speed(6e-5);  // the rule is on the product
+  vs = Validate(c);
+  EXPECT_TRUE(For(vs, "timeScale").empty()) << FormatViolations(vs);
+}
+
 // Issue 9: maxPhysicalTime = 1e15 passed, because the step estimate assumes
 // the tracers leave in about 1.25 H / v. A limit set in the case must fit
 // the step limit by itself.

@@ -3,7 +3,7 @@
 // codes, stdout/stderr text and the downloaded file.
 //
 // The simulation is a deliberately tiny case (a 0.3 m x 0.1 m periodic slab,
-// one tube, a few hundred 40 mm particles, K = 2000) so a full
+// one tube, a few hundred 40 mm particles, K = 1500) so a full
 // submit-to-results run takes seconds on one core.
 
 #include <signal.h>
@@ -31,7 +31,7 @@ namespace fs = std::filesystem;
 constexpr double kCommandTimeout = 30;  // [s] for one unary command
 constexpr double kRunTimeout = 240;     // [s] for a whole tiny study
 
-// The tiny case. `time_scale` 2000 makes it fast; `slow` (K = 1) makes the
+// The tiny case. `time_scale` 1500 makes it fast; `slow` (K = 1) makes the
 // discharge last hours so there is something to cancel.
 // kePerParticle 1e-6 J: with the default cdt rolling model this small bed
 // keeps about 3e-7 J per particle (a slow spin; the largest speed 5e-4 m/s)
@@ -43,7 +43,7 @@ std::string TinyCase(bool slow) {
   "particles": {"diameter": 0.04},
   "exchanger": {"width": 0.3, "height": 0.2, "depth": 0.1, "periodicDepth": true, "fillHeight": 0.45},
   "tubes": [{"x": 0.15, "z": 0.1, "diameter": 0.06}],
-  "timeScale": )" << (slow ? 1 : 2000) << R"(,
+  "timeScale": )" << (slow ? 1 : 1500) << R"(,
   "numerics": {"threads": 1},
   "settle": {"maxTime": 5, "kePerParticle": 1e-6},
   "stop": {"maxPhysicalTime": 2000}
@@ -91,12 +91,13 @@ class ScratchDir {
 class Daemon {
  public:
   static std::optional<Daemon> Start(const fs::path& scratch, std::string* error,
-                                     const std::string& listen = "127.0.0.1:0") {
+                                     const std::string& listen = "127.0.0.1:0",
+                                     const std::vector<std::string>& extra = {}) {
     const std::string data_dir = (scratch / "data").string();
-    std::optional<Child> child =
-        Child::Spawn({HXDEMD_PATH, "--listen", listen, "--data-dir", data_dir, "--workers", "1",
-                      "--threads", "1"},
-                     {}, scratch.string(), error);
+    std::vector<std::string> argv = {HXDEMD_PATH, "--listen", listen, "--data-dir", data_dir,
+                                     "--workers", "1", "--threads", "1"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    std::optional<Child> child = Child::Spawn(argv, {}, scratch.string(), error);
     if (!child) return std::nullopt;
     const std::regex listening(R"(listening on ([0-9.]+):([0-9]+))");
     const double deadline = NowSeconds() + 30;
@@ -128,9 +129,9 @@ class ClientE2eTest : public ::testing::Test {
  protected:
   void SetUp() override { ASSERT_FALSE(scratch_.path().empty()) << "cannot create a scratch directory"; }
 
-  void StartDaemon(const std::string& listen = "127.0.0.1:0") {
+  void StartDaemon(const std::string& listen = "127.0.0.1:0", const std::vector<std::string>& extra = {}) {
     std::string error;
-    std::optional<Daemon> started = Daemon::Start(scratch_.path(), &error, listen);
+    std::optional<Daemon> started = Daemon::Start(scratch_.path(), &error, listen, extra);
     ASSERT_TRUE(started.has_value()) << error;
     daemon_.emplace(std::move(*started));
   }
@@ -168,11 +169,16 @@ class ClientE2eTest : public ::testing::Test {
 std::string FirstLine(const std::string& s) { return s.substr(0, s.find('\n')); }
 
 TEST_F(ClientE2eTest, ValidateGoodAndBadCasesOffline) {
-  const ProcessResult good = Hxdem({"validate", CasePath(false)});
+  const std::string nobody = "127.0.0.1:" + std::to_string(UnusedLocalPort());
+  const ProcessResult good = Hxdem({"validate", CasePath(false), "--server", nobody});
   EXPECT_EQ(good.exit_code, 0) << good.err;
   EXPECT_NE(good.out.find(": valid"), std::string::npos) << good.out;
+  EXPECT_NE(good.out.find("checked against the default limits: the server at " + nobody + " did not answer"),
+            std::string::npos)
+      << good.out;
 
-  const ProcessResult bad = Hxdem({"validate", WriteFile(scratch_.path() / "bad.json", kBadCase)});
+  const ProcessResult bad =
+      Hxdem({"validate", WriteFile(scratch_.path() / "bad.json", kBadCase), "--server", nobody});
   EXPECT_EQ(bad.exit_code, 2) << bad.err;
   EXPECT_NE(bad.err.find("(3 problems)"), std::string::npos) << bad.err;
   for (const char* field : {"\n  exchanger.width: ", "\n  exchanger.fillHeight: ", "\n  timeScale: "}) {
@@ -181,6 +187,21 @@ TEST_F(ClientE2eTest, ValidateGoodAndBadCasesOffline) {
 
   const ProcessResult missing = Hxdem({"validate", (scratch_.path() / "absent.json").string()});
   EXPECT_EQ(missing.exit_code, 1) << missing.err;
+}
+
+// hxdem validate applies the limits of the server it talks to: a server
+// with --max-particles 50 refuses the tiny case, and so does validate.
+TEST_F(ClientE2eTest, ValidateAppliesTheServersLimits) {
+  StartDaemon("127.0.0.1:0", {"--max-particles", "50"});
+  const ProcessResult r = Hxdem({"validate", CasePath(false)});
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("the limit is 50"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("(checked against the limits of the server at " + daemon_->address() + ")"),
+            std::string::npos)
+      << r.err;
+  const ProcessResult info = Hxdem({"info"});
+  EXPECT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_NE(info.out.find("estimated peak memory per job"), std::string::npos) << info.out;
 }
 
 TEST_F(ClientE2eTest, UsageErrorsAndHelp) {
@@ -274,7 +295,7 @@ TEST_F(ClientE2eTest, SubmitWatchResultsFetch) {
   const ProcessResult csv = Hxdem({"results", id, "--format", "csv"});
   EXPECT_EQ(csv.exit_code, 0) << csv.err;
   EXPECT_EQ(FirstLine(csv.out), "section,item,quantity,value,unit");
-  EXPECT_NE(csv.out.find("stats,,time_scale,2000,\n"), std::string::npos) << csv.out;
+  EXPECT_NE(csv.out.find("stats,,time_scale,1500,\n"), std::string::npos) << csv.out;
 
   const fs::path out = scratch_.path() / "result.h5";
   const ProcessResult fetch = Hxdem({"fetch", id, "--out", out.string()}, 60);

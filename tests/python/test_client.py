@@ -1,5 +1,5 @@
 """hxdem.Client against a real hxdemd on a loopback port (port 0: the server
-picks one and prints it). A tiny case (0.3 m slab, one tube, K = 2000, as in
+picks one and prints it). A tiny case (0.3 m slab, one tube, K = 1500, as in
 tests/client/client_e2e_test.cc) runs in seconds."""
 import os
 import re
@@ -22,7 +22,7 @@ pytestmark = pytest.mark.skipif(not HXDEMD, reason="HXDEMD names the built hxdem
 def tiny_case(slow=False):
     return {"name": "tiny-slow" if slow else "tiny", "particles": {"diameter": 0.04},
             "exchanger": {"width": 0.3, "height": 0.2, "depth": 0.1, "periodicDepth": True, "fillHeight": 0.45},
-            "tubes": [{"x": 0.15, "z": 0.1, "diameter": 0.06}], "timeScale": 1 if slow else 2000,
+            "tubes": [{"x": 0.15, "z": 0.1, "diameter": 0.06}], "timeScale": 1 if slow else 1500,
             "numerics": {"threads": 1}, "settle": {"maxTime": 5, "kePerParticle": 1e-6}, "stop": {"maxPhysicalTime": 2000}}
 
 
@@ -77,7 +77,7 @@ def test_submit_watch_results_fetch(finished, tmp_path):
     progress = [e for e in events if isinstance(e, service_pb2.Progress)]
     assert progress and all(0.0 <= p.fraction <= 1.0 for p in progress)
     res = c.results(job.id)
-    assert res.stats.time_scale == 2000 and res.tracers_out > 0 and len(res.rt_profile) > 0
+    assert res.stats.time_scale == 1500 and res.tracers_out > 0 and len(res.rt_profile) > 0
     path = c.fetch(job.id, str(tmp_path / "tiny.h5"))
     assert not os.path.exists(path + ".part")
     r = hxdem.load(path)

@@ -3,7 +3,7 @@ and validation/liggghts/compare.py on the summary.json (JobResults JSON) of a
 tiny case run here, so a change of the results layout cannot silently break
 them. compare.py's LIGGGHTS side is a synthetic analysis (the JSON analyse.py
 writes), its deck's study.json the one make_deck.py makes from the same case.
-The tiny case (0.3 m slab, one tube, K = 2000) runs in a few seconds."""
+The tiny case (0.3 m slab, one tube, K = 1500) runs in a few seconds."""
 import json
 import math
 import os
@@ -23,7 +23,7 @@ pytestmark = pytest.mark.skipif(not RUN, reason="HXDEM_RUN names the built hxdem
 
 TINY = {"name": "tiny", "particles": {"diameter": 0.04},
         "exchanger": {"width": 0.3, "height": 0.2, "depth": 0.1, "periodicDepth": True, "fillHeight": 0.45},
-        "tubes": [{"x": 0.15, "z": 0.1, "diameter": 0.06}], "timeScale": 2000,
+        "tubes": [{"x": 0.15, "z": 0.1, "diameter": 0.06}], "timeScale": 1500,
         "numerics": {"threads": 1}, "settle": {"maxTime": 5, "kePerParticle": 1e-6}, "stop": {"maxPhysicalTime": 2000}}
 
 
@@ -134,7 +134,7 @@ def test_compare_puts_the_results_json_beside_liggghts(run_dir, summary, deck, t
     analysis = tmp_path / "analysis.json"
     analysis.write_text(json.dumps(synthetic_analysis(study)))
     out = script(COMPARE, run_dir, deck, "--analysis", analysis).stdout
-    assert out.startswith("K = 2000; LIGGGHTS window 100-900 s physical, 41 samples")
+    assert out.startswith("K = 1500; LIGGGHTS window 100-900 s physical, 41 samples")
     rows = table_rows(out)
     assert rows["particles"] == [summary["stats"]["particles"], "240"]
     assert rows["tracers out / total"] == [f"{summary['tracersOut']} / {summary['tracersTotal']}", "20 / 21"]
@@ -165,4 +165,4 @@ def test_compare_refuses_a_deck_of_another_time_scale(run_dir, deck, tmp_path):
     analysis.write_text(json.dumps(synthetic_analysis(study)))
     p = script(COMPARE, run_dir, other, "--analysis", analysis, check=False)
     assert p.returncode != 0
-    assert "hxdem ran at K = 2000 but the deck's case at K = 100" in p.stderr
+    assert "hxdem ran at K = 1500 but the deck's case at K = 100" in p.stderr

@@ -316,7 +316,7 @@ TEST_F(AuthServiceTest, AnotherUsersGroupIsNotFoundAndUntouchable) {
   *sweep.mutable_case_() = TinyCase();
   v1::SweepAxis* axis = sweep.add_axes();
   axis->set_field("timeScale");
-  axis->add_values("2000");
+  axis->add_values("1500");
   axis->add_values("1000");
   sweep.set_request_id("alice-sweep");
   v1::JobGroup group;

@@ -31,7 +31,7 @@ inline constexpr const char* kTinyCaseJson = R"({
   "exchanger": {"width": 0.3, "height": 0.2, "depth": 0.1, "periodicDepth": true,
                 "fillHeight": 0.45},
   "tubes": [{"x": 0.15, "z": 0.1, "diameter": 0.06}],
-  "timeScale": 2000
+  "timeScale": 1500
 })";
 
 // kTinyCaseJson parsed; a failed parse or validation is a test failure.

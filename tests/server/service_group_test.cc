@@ -73,7 +73,7 @@ TEST_F(GroupServiceTest, ASweepQueuesTheProductAsOneGroup) {
   fake_.duration = 20ms;
   v1::JobGroup group;
   grpc::Status s = SubmitSweep(
-      Sweep({{"timeScale", {"2000", "1000", "500"}}, {"tubes[0].diameter", {"0.06", "0.05"}}}, "sweep-1"), &group);
+      Sweep({{"timeScale", {"1500", "1000", "500"}}, {"tubes[0].diameter", {"0.06", "0.05"}}}, "sweep-1"), &group);
   ASSERT_TRUE(s.ok()) << s.error_message();
   EXPECT_EQ(group.id().rfind("g-", 0), 0u);
   EXPECT_EQ(group.request_id(), "sweep-1");
@@ -87,7 +87,7 @@ TEST_F(GroupServiceTest, ASweepQueuesTheProductAsOneGroup) {
     ids.insert(m.job_id());
     ASSERT_EQ(m.values_size(), 2);
     EXPECT_EQ(m.values(0).field(), "timeScale");
-    EXPECT_EQ(m.values(0).value(), (std::vector<std::string>{"2000", "1000", "500"}[i / 2]));
+    EXPECT_EQ(m.values(0).value(), (std::vector<std::string>{"1500", "1000", "500"}[i / 2]));
     EXPECT_EQ(m.values(1).value(), (std::vector<std::string>{"0.06", "0.05"}[i % 2]));
     EXPECT_EQ(m.job().id(), m.job_id());
     EXPECT_EQ(m.job().labels().at("study"), "sweep");
@@ -110,7 +110,7 @@ TEST_F(GroupServiceTest, ASweepQueuesTheProductAsOneGroup) {
 TEST_F(GroupServiceTest, OneBadVariantRejectsTheWholeSweepAndIsNamed) {
   v1::JobGroup group;
   const grpc::Status s =
-      SubmitSweep(Sweep({{"timeScale", {"2000", "0.5"}}, {"tubes[0].diameter", {"0.06", "0.05"}}}), &group);
+      SubmitSweep(Sweep({{"timeScale", {"1500", "0.5"}}, {"tubes[0].diameter", {"0.06", "0.05"}}}), &group);
   ASSERT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(s.error_message().find("variant 3 of 4 (timeScale=0.5, tubes[0].diameter=0.06)"), std::string::npos)
       << s.error_message();
@@ -129,11 +129,11 @@ TEST_F(GroupServiceTest, OneBadVariantRejectsTheWholeSweepAndIsNamed) {
 
 TEST_F(GroupServiceTest, AFieldThatIsNotInTheCaseOrAValueOfTheWrongTypeIsNamed) {
   v1::JobGroup group;
-  grpc::Status s = SubmitSweep(Sweep({{"timeScale", {"2000"}}, {"tubeGrid.diamter", {"0.1"}}}), &group);
+  grpc::Status s = SubmitSweep(Sweep({{"timeScale", {"1500"}}, {"tubeGrid.diamter", {"0.1"}}}), &group);
   ASSERT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(s.error_message().find("sweep[1]: tubeGrid has no field 'diamter'"), std::string::npos)
       << s.error_message();
-  s = SubmitSweep(Sweep({{"timeScale", {"2000", "fast"}}}), &group);
+  s = SubmitSweep(Sweep({{"timeScale", {"1500", "fast"}}}), &group);
   ASSERT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(s.error_message().find("'fast' is not a value of timeScale"), std::string::npos) << s.error_message();
   std::vector<std::string> many;
@@ -147,7 +147,7 @@ TEST_F(GroupServiceTest, AFieldThatIsNotInTheCaseOrAValueOfTheWrongTypeIsNamed) 
 TEST_F(GroupServiceTest, ARetryWithTheSameRequestIdReturnsTheSameGroup) {
   fake_.duration = 20ms;
   v1::JobGroup first, again;
-  const v1::SubmitSweepRequest request = Sweep({{"timeScale", {"2000", "1000"}}}, "req-sweep");
+  const v1::SubmitSweepRequest request = Sweep({{"timeScale", {"1500", "1000"}}}, "req-sweep");
   ASSERT_TRUE(SubmitSweep(request, &first).ok());
   ASSERT_TRUE(SubmitSweep(request, &again).ok());
   EXPECT_EQ(again.id(), first.id());
@@ -160,14 +160,14 @@ TEST_F(GroupServiceTest, ARetryWithTheSameRequestIdReturnsTheSameGroup) {
   EXPECT_EQ(CountJobs(), 2);
 
   v1::JobGroup other;
-  EXPECT_EQ(SubmitSweep(Sweep({{"timeScale", {"2000", "500"}}}, "req-sweep"), &other).error_code(),
+  EXPECT_EQ(SubmitSweep(Sweep({{"timeScale", {"1500", "500"}}}, "req-sweep"), &other).error_code(),
             grpc::StatusCode::ALREADY_EXISTS);
 }
 
 TEST_F(GroupServiceTest, CancelGroupCancelsEveryUnfinishedMember) {
   fake_.hold_at_gate = true;  // the first member runs and waits; the rest stay queued
   v1::JobGroup group;
-  ASSERT_TRUE(SubmitSweep(Sweep({{"timeScale", {"2000", "1000", "500"}}}), &group).ok());
+  ASSERT_TRUE(SubmitSweep(Sweep({{"timeScale", {"1500", "1000", "500"}}}), &group).ok());
   v1::Job running;
   ASSERT_TRUE(WaitFor(group.members(0).job_id(), IsRunning, 5s, &running));
 
@@ -197,7 +197,7 @@ class SmallQueueGroupTest : public ServiceFixture {
 };
 
 TEST_F(SmallQueueGroupTest, ASweepThatWouldOverfillTheQueueIsRefusedWhole) {
-  v1::SubmitSweepRequest request = Sweep({{"timeScale", {"2000", "1000", "500"}}});
+  v1::SubmitSweepRequest request = Sweep({{"timeScale", {"1500", "1000", "500"}}});
   grpc::ClientContext ctx;
   v1::JobGroup group;
   const grpc::Status s = stub_->SubmitSweep(&ctx, request, &group);

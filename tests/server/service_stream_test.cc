@@ -122,7 +122,7 @@ TEST_F(EngineServiceTest, TinyCaseSubmitWatchResultsDownload) {
   EXPECT_GT(results.stats().particles(), 50);
   EXPECT_GT(results.tracers_total(), 0);
   EXPECT_EQ(results.tracers_size(), results.tracers_total());
-  EXPECT_EQ(results.stats().time_scale(), 2000.0);
+  EXPECT_EQ(results.stats().time_scale(), 1500.0);
   EXPECT_FALSE(results.stats().engine_version().empty());
 
   std::string bytes;

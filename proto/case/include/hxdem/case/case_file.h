@@ -28,13 +28,25 @@ struct Violation {
 };
 
 // Resource limits a case must respect (a server's or the CLI's settings).
+// The fastest simulated baffle (baffle.speed x timeScale) a case may ask
+// for [m/s]. A particle falling freely over one 40 mm diameter reaches
+// sqrt(2 g d) = 0.89 m/s: a baffle much faster than that runs away from the
+// bed, which then falls after it instead of flowing densely (the reduced
+// exchanger of tests/engine/study_phases_test.cc lost 30-40 % of its flux at
+// 1.2 m/s). Time scaling is only valid while the flow stays dense.
+inline constexpr double kMaxScaledBaffleSpeed = 1.0;
+
 struct Limits {
   int64_t max_particles = bed::kDefaultMaxParticles;
   int64_t max_steps = 50'000'000;
   // Largest estimated peak memory of a run [bytes] (EstimatePeakMemory);
-  // 0: half of this machine's physical memory.
+  // 0: DefaultMaxJobMemory().
   int64_t max_job_memory = 0;
 };
+
+// Half of this machine's physical memory [bytes]: the default of
+// Limits::max_job_memory.
+int64_t DefaultMaxJobMemory();
 
 // A case's estimated peak memory [bytes] and the case field that drives it:
 // particles with their neighbour lists, the field grid (four accumulators
