@@ -412,7 +412,7 @@ TEST_F(ClientE2eTest, SweepSubmitWatchListCompare) {
   EXPECT_GT(fs::file_size(out / "compare.html"), 1000u);
 
   // One invalid variant (K = 0.5): exit 2 naming it, and nothing queued.
-  const ProcessResult bad = Hxdem({"submit", CasePath(false), "--sweep", "timeScale=2000,0.5"});
+  const ProcessResult bad = Hxdem({"submit", CasePath(false), "--sweep", "timeScale=1500,0.5"});
   EXPECT_EQ(bad.exit_code, 2) << bad.err;
   EXPECT_NE(bad.err.find("variant 2 of 2 (timeScale=0.5)"), std::string::npos) << bad.err;
   const ProcessResult typo = Hxdem({"submit", CasePath(false), "--sweep", "tubes[0].diamter=0.05"});

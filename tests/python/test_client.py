@@ -133,7 +133,7 @@ def test_a_sweep_is_one_group_cancelled_as_one(server):
     c.cancel_group(group.id)
     assert all(c.wait(m.job_id).state == service_pb2.JOB_STATE_CANCELLED for m in group.members)
     with pytest.raises(hxdem.ClientError, match="variant 2 of 2"):
-        c.submit_sweep(tiny_case(), {"timeScale": [2000, 0.5]})
+        c.submit_sweep(tiny_case(), {"timeScale": [1500, 0.5]})
 
 
 def test_a_token_is_sent_as_bearer(tmp_path):
