@@ -188,20 +188,11 @@ Result<std::optional<JobRecord>> JobStore::FindByRequestId(const std::string& re
 }
 
 Result<ListPage> JobStore::List(const ListFilter& filter) {
-  if (filter.page_size < 0) {
-    return Status::InvalidArgument("page_size is " + std::to_string(filter.page_size) +
-                                   "; use 0 for the default (" + std::to_string(kDefaultPageSize) +
-                                   ") or a positive count up to " + std::to_string(kMaxPageSize));
-  }
-  const int32_t page_size =
-      filter.page_size == 0 ? kDefaultPageSize : std::min<int32_t>(filter.page_size, kMaxPageSize);
   const uint64_t fingerprint = FilterFingerprint(filter);
-  std::optional<PageCursor> after;
-  if (!filter.page_token.empty()) {
-    Result<PageCursor> cursor = DecodePageToken(filter.page_token, fingerprint);
-    if (!cursor.ok()) return cursor.status();
-    after = cursor.value();
-  }
+  Result<PageRequest> request = ResolvePageRequest(filter.page_size, filter.page_token, fingerprint);
+  if (!request.ok()) return request.status();
+  const int32_t page_size = request.value().page_size;
+  const std::optional<PageCursor>& after = request.value().after;
 
   std::string sql = std::string("SELECT ") + kJobColumns + " FROM jobs j WHERE 1";
   if (filter.state) sql += " AND j.state = ?";

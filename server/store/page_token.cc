@@ -1,5 +1,6 @@
 #include "server/store/page_token.h"
 
+#include <algorithm>
 #include <charconv>
 #include <string_view>
 #include <system_error>
@@ -130,6 +131,24 @@ Result<PageCursor> DecodePageToken(const std::string& token, uint64_t filter_fin
     return BadToken(token, "was issued for a different state or label filter");
   }
   return cursor;
+}
+
+Result<PageRequest> ResolvePageRequest(int32_t page_size, const std::string& page_token,
+                                       uint64_t filter_fingerprint) {
+  if (page_size < 0) {
+    return Status::InvalidArgument("page_size is " + std::to_string(page_size) + "; use 0 for the default (" +
+                                   std::to_string(JobStore::kDefaultPageSize) +
+                                   ") or a positive count up to " + std::to_string(JobStore::kMaxPageSize));
+  }
+  PageRequest request;
+  request.page_size =
+      page_size == 0 ? JobStore::kDefaultPageSize : std::min<int32_t>(page_size, JobStore::kMaxPageSize);
+  if (!page_token.empty()) {
+    Result<PageCursor> cursor = DecodePageToken(page_token, filter_fingerprint);
+    if (!cursor.ok()) return cursor.status();
+    request.after = cursor.value();
+  }
+  return request;
 }
 
 }  // namespace hxdem::server

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "hxdem/common/status.h"
@@ -32,5 +33,16 @@ std::string EncodePageToken(const PageCursor& cursor, uint64_t filter_fingerprin
 // kInvalidArgument for a token this store did not issue, or one issued for a
 // different filter.
 Result<PageCursor> DecodePageToken(const std::string& token, uint64_t filter_fingerprint);
+
+// A page request, checked: the page size resolved (0: JobStore::kDefaultPageSize;
+// above JobStore::kMaxPageSize: capped) and the token, if any, decoded. The one
+// rule for JobStore::List and JobStore::ListGroups; kInvalidArgument for a
+// negative size or a bad token.
+struct PageRequest {
+  int32_t page_size = 0;
+  std::optional<PageCursor> after;
+};
+Result<PageRequest> ResolvePageRequest(int32_t page_size, const std::string& page_token,
+                                       uint64_t filter_fingerprint);
 
 }  // namespace hxdem::server
