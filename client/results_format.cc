@@ -51,6 +51,19 @@ std::string FormatResultsTable(const JobResults& r) {
   }
   out += '\n';
 
+  if (r.has_averaging_window()) {
+    // The window the four tables below average over; a reader must see when
+    // it is shorter than asked (the bed surface fell into the exchanger).
+    const auto& w = r.averaging_window();
+    out += "Averaging window (regions, voidage, fields, mass balance): [" + FormatFixed(w.start(), 1) + ", " +
+           FormatFixed(w.end(), 1) + "] s physical, " + std::to_string(w.samples()) + " samples";
+    out += w.shortened() ? "; requested [" + FormatFixed(w.requested_start(), 1) + ", " +
+                               FormatFixed(w.requested_end(), 1) + "] s\n"
+                         : " (as requested)\n";
+    if (w.shortened() && !w.note().empty()) out += w.note() + "\n";
+    out += '\n';
+  }
+
   out += Title("Region velocities (physical, 1e-4 m/s; vz < 0 is downward)");
   TextTable reg({"region", "vx", "vz", "solid fraction", "area [m^2]"});
   for (const auto& g : r.regions()) {
@@ -129,6 +142,16 @@ std::string FormatResultsCsv(const JobResults& r) {
     row("rt_profile", item, "mean_rt_ci95_high", num(b.ci95_high()), "");
     row("rt_profile", item, "censored", integer(b.censored()), "");
     row("rt_profile", item, "mean_rt_censored_at_stop", num(b.mean_censored_at_stop()), "");
+  }
+  if (r.has_averaging_window()) {
+    const auto& w = r.averaging_window();
+    row("averaging_window", "", "requested_start", num(w.requested_start()), "s");
+    row("averaging_window", "", "requested_end", num(w.requested_end()), "s");
+    row("averaging_window", "", "start", num(w.start()), "s");
+    row("averaging_window", "", "end", num(w.end()), "s");
+    row("averaging_window", "", "shortened", integer(w.shortened() ? 1 : 0), "");
+    row("averaging_window", "", "surface_below_at", num(w.surface_below_at()), "s");
+    row("averaging_window", "", "samples", integer(w.samples()), "");
   }
   for (const auto& g : r.regions()) {
     row("region", g.name(), "vx", num(g.vx()), "m/s");

@@ -110,6 +110,20 @@ double SphereRectVolume(const Vec3& c, double r, const Rect& rect) {
   return volume;
 }
 
+double BedSurfaceHeight(const ParticleStore& p, double width, double column_width) {
+  // 1e-9: a width that is a whole number of columns (0.6 / 0.2) must not lose
+  // one to rounding.
+  const int n = std::max(1, static_cast<int>(std::floor(width / column_width * (1.0 + 1e-9))));
+  std::vector<double> top(n, -std::numeric_limits<double>::infinity());
+  for (size_t i = 0; i < p.size(); ++i) {
+    const double x = p.x[i][0];
+    if (!(x >= 0.0 && x <= width)) continue;
+    const int k = std::min(n - 1, static_cast<int>(x / width * n));
+    top[k] = std::max(top[k], p.x[i][2] + p.radius[i]);
+  }
+  return *std::min_element(top.begin(), top.end());
+}
+
 FieldAccumulator::FieldAccumulator(int nx, int nz, double x0, double z0, double dx, double dz,
                                    double depth)
     : nx_(nx), nz_(nz), x0_(x0), z0_(z0), dx_(dx), dz_(dz), depth_(depth),

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 #include <utility>
@@ -112,7 +113,16 @@ void DischargeRecorder::Observe(ParticleStore& p, const std::vector<int32_t>& in
   }
   const int64_t n = static_cast<int64_t>(p.size());
   for (int64_t id = 0; id < n; ++id) z_now_[id] = p.x[index_of[id]][2];
-  const bool averaging = physical >= avg_t0_ && physical <= avg_t1_;
+  const bool sample_due = t >= s_.next_sample;
+  if (sample_due) {
+    // The exchanger is full while the bed surface lies above the inlet +
+    // margin; from the first sample where it does not, nothing is averaged.
+    const double surface = BedSurfaceHeight(p, c_.width, 2.0 * d_);
+    s_.surface_time.push_back(physical);
+    s_.surface_z.push_back(surface);
+    if (std::isnan(s_.emptied_at) && !(surface >= c_.height + c_.surface_margin)) s_.emptied_at = physical;
+  }
+  const bool averaging = physical >= avg_t0_ && physical <= avg_t1_ && std::isnan(s_.emptied_at);
   if (averaging) {
     flux_.Crossings(s_.z_prev, z_now_, volume_);
     s_.flux_time += (t - s_.t_prev) * K;
@@ -124,7 +134,7 @@ void DischargeRecorder::Observe(ParticleStore& p, const std::vector<int32_t>& in
     RecordPattern(p, index_of);
     ++s_.next_pattern;
   }
-  if (t >= s_.next_sample) {
+  if (sample_due) {
     s_.next_sample += sample_dt_;
     for (Trajectory& tr : s_.trajectories) {
       tr.physical_time.push_back(physical);
@@ -180,6 +190,7 @@ void DischargeRecorder::Summarise(StudyResult* out) const {
   out->field = field_.Finish(c.slow_cell_threshold);
   out->regions = regions_.Velocities();
   out->voidages = voids_.Voidages();
+  out->window = Window();
   double phi_b = 0.0;
   for (double f : s_.baffle_layer) phi_b += f;
   phi_b = s_.baffle_layer.empty() ? 0.0 : phi_b / s_.baffle_layer.size();
@@ -195,6 +206,54 @@ void DischargeRecorder::Summarise(StudyResult* out) const {
   out->flux_series = s_.flux_series;
   out->patterns = s_.patterns;
   out->trajectories = s_.trajectories;
+}
+
+AveragingWindow DischargeRecorder::Window() const {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  AveragingWindow w;
+  w.requested_start = avg_t0_;
+  w.requested_end = avg_t1_;
+  w.inlet_z = c_.height;
+  w.margin = c_.surface_margin;
+  w.surface_below_at = s_.emptied_at;
+  w.surface_at_end = nan;
+  for (size_t k = 0; k < s_.surface_time.size(); ++k) {
+    if (s_.surface_time[k] == s_.emptied_at) w.surface_at_end = s_.surface_z[k];
+  }
+  const bool by_surface = !std::isnan(s_.emptied_at) && s_.emptied_at < std::min(avg_t1_, s_.physical);
+  const bool by_stop = !by_surface && s_.physical < avg_t1_;
+  w.end = by_surface ? s_.emptied_at : std::min(avg_t1_, s_.physical);
+  w.start = std::min(avg_t0_, w.end);
+  w.shortened = by_surface || by_stop;
+  w.samples = field_.samples();
+  w.surface_time = s_.surface_time;
+  w.surface_z = s_.surface_z;
+  char buf[400];
+  const double level = w.inlet_z + w.margin;
+  if (by_surface && s_.emptied_at <= avg_t0_) {
+    std::snprintf(buf, sizeof buf,
+                  "averaging window empty: the bed surface lay below inlet + margin (%.3f m) at %.1f s, before "
+                  "the requested start %.1f s; no field, region, voidage or flux average was taken",
+                  level, w.end, w.requested_start);
+  } else if (by_surface) {
+    std::snprintf(buf, sizeof buf,
+                  "averaging window shortened to [%.1f, %.1f] s: the bed surface fell below inlet + margin "
+                  "(%.3f m) at %.1f s (requested [%.1f, %.1f] s)",
+                  w.start, w.end, level, w.end, w.requested_start, w.requested_end);
+  } else if (by_stop) {
+    std::snprintf(buf, sizeof buf,
+                  "averaging window shortened to [%.1f, %.1f] s: the discharge ended at %.1f s (requested "
+                  "[%.1f, %.1f] s)%s",
+                  w.start, w.end, w.end, w.requested_start, w.requested_end,
+                  w.samples == 0 ? "; no field, region, voidage or flux average was taken" : "");
+  } else {
+    std::snprintf(buf, sizeof buf,
+                  "averaging window [%.1f, %.1f] s as requested; the bed surface stayed above inlet + margin "
+                  "(%.3f m)",
+                  w.start, w.end, level);
+  }
+  w.note = buf;
+  return w;
 }
 
 DischargeRecorder::State DischargeRecorder::state() const {

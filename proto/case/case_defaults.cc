@@ -143,6 +143,13 @@ Case WithDefaults(const Case& in) {
   if (!an->has_slow_cell_threshold()) an->set_slow_cell_threshold(0.1);
   if (!an->has_average_start_fraction()) an->set_average_start_fraction(0.1);
   if (!an->has_average_end_fraction()) an->set_average_end_fraction(0.9);
+  if (!an->has_surface_margin()) {
+    // Two mean diameters keep the loose top layers out of the exchanger; a
+    // fill that stands less than four above the inlet gets half its head
+    // room instead, so that the default always leaves samples to average.
+    const double head_room = c.exchanger().fill_height() - c.exchanger().height();
+    an->set_surface_margin(std::min(2.0 * d_mean, std::max(0.0, 0.5 * head_room)));
+  }
   if (!an->has_tracked_trajectories()) an->set_tracked_trajectories(8);
   return c;
 }

@@ -333,6 +333,16 @@ void CheckAnalysis(const Case& d, ViolationList* out) {
              "the averaging window needs 0 <= averageStartFraction < averageEndFraction <= 1, got [" +
                  Num(s) + ", " + Num(e) + "]");
   }
+  const double margin = a.surface_margin(), head_room = d.exchanger().fill_height() - d.exchanger().height();
+  if (std::isfinite(margin) && margin < 0) {
+    out->Add("analysis.surfaceMargin", "must be >= 0 m, got " + Num(margin));
+  } else if (std::isfinite(margin) && head_room > 0 && margin >= head_room) {
+    out->Add("analysis.surfaceMargin",
+             "the bed surface must stand this far above the inlet for averages to be taken, but the fill "
+             "reaches only " + Num(head_room) + " m above it (exchanger.fillHeight - exchanger.height), so no "
+             "sample would be averaged: lower the margin below " + Num(head_room) + " m or raise fillHeight; got " +
+                 Num(margin) + " m");
+  }
   if (a.tracked_trajectories() > kMaxListLength) {
     out->Add("analysis.trackedTrajectories", "asks for " + Count(a.tracked_trajectories()) +
                                                  " recorded paths; at most " + Count(kMaxListLength) +

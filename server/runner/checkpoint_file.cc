@@ -216,10 +216,10 @@ template <class A>
 void Io(A& a, DischargeRecorder::State& v) {
   auto& [exit_time, tracers_out, z_prev, t_prev, physical, next_sample, flux_time, next_pattern,
          baffle_layer, patterns, trajectories, field, regions, voidages, flux_volume, flux_series, t_window,
-         window_volume] = v;
+         window_volume, surface_time, surface_z, emptied_at] = v;
   Fields(a, exit_time, tracers_out, z_prev, t_prev, physical, next_sample, flux_time, next_pattern,
          baffle_layer, patterns, trajectories, field, regions, voidages, flux_volume, flux_series, t_window,
-         window_volume);
+         window_volume, surface_time, surface_z, emptied_at);
 }
 
 template <class A>

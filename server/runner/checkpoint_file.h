@@ -32,7 +32,9 @@
 
 namespace hxdem::server {
 
-inline constexpr uint32_t kCheckpointFormatVersion = 1;
+// 2: the recorder keeps the bed surface per sample and when it fell below the
+// inlet + margin (the averaging window's end).
+inline constexpr uint32_t kCheckpointFormatVersion = 2;
 
 // The checkpoint as bytes, stamped with `case_hash` and EngineVersion().
 std::string EncodeCheckpoint(const StudyCheckpoint& s, const std::string& case_hash);

@@ -127,6 +127,7 @@ std::string ResolvedConfigJson(const StudyConfig& c) {
   j.NumberField("average_start_fraction", c.average_start_fraction);
   j.NumberField("average_end_fraction", c.average_end_fraction);
   j.NumberField("reference_time", c.height / c.baffle_speed);
+  j.NumberField("surface_margin", c.surface_margin);
   j.NumberField("sample_interval", c.sample_interval_physical);
   WriteNumbers(j, "flux_planes_z", planes);
   WriteAreas(j, "regions", c.regions);

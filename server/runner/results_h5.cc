@@ -251,6 +251,31 @@ void WriteObservables(H5Writer& w, const StudyResult& r) {
   w.Doubles(prof + "/ci95_high", Column(r.rt_profile, &RtBin::ci_hi), kOne);
   w.Int64s(prof + "/censored", Column(r.rt_profile, &RtBin::censored), kOne);
   w.Doubles(prof + "/mean_censored_at_stop", Column(r.rt_profile, &RtBin::mean_censored_at_stop), kOne);
+
+  // The time the field, region, voidage and mass-balance averages cover
+  // (hxdem::AveragingWindow), and the bed surface it was cut by.
+  const AveragingWindow& aw = r.window;
+  const std::string win = "/observables/averaging_window";
+  w.Group(win);
+  w.Attr(win, "units",
+         "requested_start, requested_end, start, end, surface_below_at s (physical); inlet_z, margin, "
+         "surface_at_end m; shortened 0/1; samples count");
+  w.Attr(win, "requested_start", aw.requested_start);
+  w.Attr(win, "requested_end", aw.requested_end);
+  w.Attr(win, "start", aw.start);
+  w.Attr(win, "end", aw.end);
+  w.Attr(win, "shortened", static_cast<int64_t>(aw.shortened ? 1 : 0));
+  w.Attr(win, "inlet_z", aw.inlet_z);
+  w.Attr(win, "margin", aw.margin);
+  w.Attr(win, "surface_below_at", aw.surface_below_at);
+  w.Attr(win, "surface_at_end", aw.surface_at_end);
+  w.Attr(win, "samples", aw.samples);
+  w.Attr(win, "note", aw.note);
+  w.Doubles(win + "/surface_time", aw.surface_time, kSecond);
+  w.Doubles(win + "/surface_z", aw.surface_z, kMetre);
+  w.Attr(win + "/surface_z", "meaning",
+         "bed surface at each field sample: per column of two largest diameters the highest particle top, "
+         "the lowest column; -inf where a column held no particle");
 }
 
 void WriteFields(H5Writer& w, const StudyResult& r) {

@@ -21,6 +21,12 @@
 //   /observables/residence/{id,x0,time,rt}         per tracer
 //   /observables/rt_profile/{label,x0,x1,count,mean,min,max,ci95_low,ci95_high,
 //                            censored,mean_censored_at_stop}
+//   /observables/averaging_window   attrs requested_start, requested_end, start,
+//                           end, shortened, inlet_z, margin, surface_below_at,
+//                           surface_at_end, samples, note: the time the fields,
+//                           regions, voidages and mass balance average over
+//                           (hxdem::AveragingWindow); {surface_time,
+//                           surface_z} the bed surface at every field sample
 //   /fields/{vx,vz,solid_fraction,slow_cell} [nz][nx], attrs nx,nz,x0,z0,dx,dz,samples
 //   /fields/x [nx], /fields/z [nz]                 cell centres
 //   /trajectories/<id>/{time,position}

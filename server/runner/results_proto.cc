@@ -90,6 +90,19 @@ v1::JobResults ResultsToProto(const StudyResult& r, const std::string& job_id, c
     pv->set_std_error(v.std_error);
     pv->set_samples(v.samples);
   }
+  const AveragingWindow& w = r.window;
+  v1::AveragingWindow* pw = out.mutable_averaging_window();
+  pw->set_requested_start(w.requested_start);
+  pw->set_requested_end(w.requested_end);
+  pw->set_start(w.start);
+  pw->set_end(w.end);
+  pw->set_shortened(w.shortened);
+  pw->set_inlet_z(w.inlet_z);
+  pw->set_margin(w.margin);
+  pw->set_surface_below_at(w.surface_below_at);
+  pw->set_surface_at_end(w.surface_at_end);
+  pw->set_samples(w.samples);
+  pw->set_note(w.note);
   for (const FluxCheck& f : r.flux) {
     v1::MassBalance* pf = out.add_mass_balance();
     pf->set_z(f.z);

@@ -141,6 +141,7 @@ StudyConfig StudyConfigFromCase(const Case& input) {
   s.field_z1 = an.field_z1();
   s.average_start_fraction = an.average_start_fraction();
   s.average_end_fraction = an.average_end_fraction();
+  s.surface_margin = an.surface_margin();
   s.slow_cell_threshold = an.slow_cell_threshold();
   s.tracked_particles = an.tracked_trajectories();
   s.flux_planes_z = ToVector(an.flux_planes_z());

@@ -259,6 +259,19 @@ TEST(ValidateCase, ExplicitRegionsAreChecked) {
   EXPECT_VIOLATION(vs, "analysis.boundaryLayerWidth", "default regions only");
 }
 
+TEST(ValidateCase, SurfaceMarginMustLeaveRoomBelowTheFill) {
+  auto c = SmallCase();
+  c.mutable_analysis()->set_surface_margin(-0.01);
+  EXPECT_VIOLATION(Validate(c), "analysis.surfaceMargin", "must be >= 0 m, got -0.01");
+  // The fill reaches fillHeight - height above the inlet: a margin that high
+  // would leave no sample to average.
+  const double head_room = c.exchanger().fill_height() - c.exchanger().height();
+  c.mutable_analysis()->set_surface_margin(head_room);
+  EXPECT_VIOLATION(Validate(c), "analysis.surfaceMargin", "so no sample would be averaged");
+  c.mutable_analysis()->set_surface_margin(0.5 * head_room);
+  EXPECT_TRUE(For(Validate(c), "analysis.surfaceMargin").empty());
+}
+
 TEST(ValidateCase, StaggeredSingleColumnNeedsOffset) {
   auto c = SmallCase();
   c.mutable_tube_grid()->set_staggered(true);

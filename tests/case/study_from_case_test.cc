@@ -61,6 +61,7 @@ TEST(StudyConfigFromCase, PaperCase) {
   EXPECT_EQ(s.pattern_times_physical.size(), 5u);
   EXPECT_EQ(s.contact.rolling_model, RollingModel::kCdt);
   EXPECT_EQ(s.contact.restitution_mode, RestitutionMode::kAttractiveTail);
+  EXPECT_DOUBLE_EQ(s.surface_margin, 0.08) << "default: 2 mean diameters";
 
   // Default regions of REPRODUCTION.md: MFRC between the two FARs.
   const NamedArea* mfrc = Find(s.regions, "MFRC");
@@ -120,8 +121,10 @@ TEST(StudyConfigFromCase, ExplicitValuesAreKept) {
   r->set_x0(0), r->set_x1(1.5), r->set_z0(0), r->set_z1(0.81);
   auto* t = c.add_tubes();
   t->set_x(1.5), t->set_z(0.4), t->set_diameter(0.1);
+  c.mutable_analysis()->set_surface_margin(0.15);
 
   const StudyConfig s = StudyConfigFromCase(c);
+  EXPECT_DOUBLE_EQ(s.surface_margin, 0.15);
   ASSERT_EQ(s.sizes.size(), 2u);
   EXPECT_DOUBLE_EQ(s.sizes[1].diameter, 0.03);
   EXPECT_DOUBLE_EQ(s.sizes[1].number_fraction, 0.3);
@@ -245,6 +248,16 @@ TEST(StudyConfigFromCase, EstimateIsTheEngineFillCount) {
   for (const Named& n : {cases[3], cases[4], cases[5]}) {  // small enough to fill here
     EXPECT_EQ(EngineFillCount(StudyConfigFromCase(n.c)), casefile::EstimateParticleCount(n.c)) << n.name;
   }
+}
+
+// The default surface margin is 2 mean diameters, or half the fill's head
+// room above the inlet where that is less (a default that always validates).
+TEST(StudyConfigFromCase, SurfaceMarginDefaultFitsTheFill) {
+  EXPECT_DOUBLE_EQ(StudyConfigFromCase(SmallBed(0.6, 1.3, 1)).surface_margin, 0.08);
+  const hxdem::v1::Case low = SmallBed(0.6, 0.85, 1);  // 0.04 m above the 0.81 m inlet
+  EXPECT_NEAR(StudyConfigFromCase(low).surface_margin, 0.02, 1e-12);
+  EXPECT_TRUE(casefile::ValidateCase(low, casefile::Limits{}).empty())
+      << casefile::FormatViolations(casefile::ValidateCase(low, casefile::Limits{}));
 }
 
 // A case at the limit passes validation and the engine accepts it; one

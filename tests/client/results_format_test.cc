@@ -76,6 +76,35 @@ TEST(ResultsFormatTest, LocalRunWithTracersLeftBehind) {
   EXPECT_NE(t.find("3 tracers did not leave before the time limit"), std::string::npos) << t;
 }
 
+// The averaging window used is shown above the tables it covers; when the
+// bed surface cut it short, the reason is shown too.
+TEST(ResultsFormatTest, AveragingWindowAndWhyItWasShortened) {
+  hxdem::v1::JobResults r = Sample();
+  auto* w = r.mutable_averaging_window();
+  w->set_requested_start(135), w->set_requested_end(1215), w->set_start(135), w->set_end(600);
+  w->set_samples(47);
+  w->set_shortened(true);
+  w->set_note("averaging window shortened to [135.0, 600.0] s: the bed surface fell below inlet + margin "
+              "(0.890 m) at 600.0 s (requested [135.0, 1215.0] s)");
+  std::string t = FormatResultsTable(r);
+  EXPECT_NE(t.find("Averaging window (regions, voidage, fields, mass balance): [135.0, 600.0] s physical, 47 "
+                   "samples; requested [135.0, 1215.0] s\n"
+                   "averaging window shortened to [135.0, 600.0] s: the bed surface fell below inlet + margin "
+                   "(0.890 m) at 600.0 s"),
+            std::string::npos)
+      << t;
+  EXPECT_LT(t.find("Averaging window"), t.find("Region velocities")) << t;
+  const std::string csv = FormatResultsCsv(r);
+  EXPECT_NE(csv.find("averaging_window,,end,600,s"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("averaging_window,,shortened,1,"), std::string::npos) << csv;
+
+  w->set_shortened(false);
+  w->set_end(1215);
+  t = FormatResultsTable(r);
+  EXPECT_NE(t.find("[135.0, 1215.0] s physical, 47 samples (as requested)"), std::string::npos) << t;
+  EXPECT_EQ(t.find("shortened"), std::string::npos) << t;
+}
+
 TEST(ResultsFormatTest, EmptySectionsSaySo) {
   hxdem::v1::JobResults r;
   r.set_job_id("j-2");

@@ -405,6 +405,36 @@ TEST(AreaAccumulatorTest, StandardErrorFromBatchMeans) {
 }
 
 // ---------------------------------------------------------------------------
+// BedSurfaceHeight
+
+TEST(BedSurfaceHeightTest, LowestColumnTopAndPerchedSphereIgnored) {
+  // Width 0.6 m, columns at least 0.2 m wide: three columns [0, 0.2),
+  // [0.2, 0.4), [0.4, 0.6]. Tops (z + r) 0.52, 0.47 (the dip), 0.55; a sphere
+  // perched on the first column at 0.60 raises that column only.
+  ParticleStore p;
+  const double r = 0.02;
+  p.Add(0, Vec3(0.05, 0.05, 0.50), r, kDensity, 0);
+  p.Add(1, Vec3(0.15, 0.05, 0.30), r, kDensity, 0);
+  p.Add(2, Vec3(0.25, 0.05, 0.45), r, kDensity, 0);
+  p.Add(3, Vec3(0.45, 0.05, 0.53), r, kDensity, 0);
+  p.Add(4, Vec3(0.60, 0.05, 0.10), r, kDensity, 0);  // on the right edge: the last column
+  EXPECT_DOUBLE_EQ(BedSurfaceHeight(p, 0.6, 0.2), 0.47);
+  p.Add(5, Vec3(0.10, 0.05, 0.58), r, kDensity, 0);  // perched on column 1
+  EXPECT_DOUBLE_EQ(BedSurfaceHeight(p, 0.6, 0.2), 0.47);
+  p.x[2][2] = 0.56;  // the dip filled: now the right column (0.55) is the lowest
+  EXPECT_DOUBLE_EQ(BedSurfaceHeight(p, 0.6, 0.2), 0.55);
+  // 0.25 m columns: two of 0.3 m; the sphere outside the width counts nowhere.
+  p.Add(6, Vec3(-0.1, 0.05, 2.0), r, kDensity, 0);
+  EXPECT_DOUBLE_EQ(BedSurfaceHeight(p, 0.6, 0.25), 0.55);
+}
+
+TEST(BedSurfaceHeightTest, AnEmptyColumnIsBelowEverything) {
+  ParticleStore p;
+  p.Add(0, Vec3(0.05, 0.05, 0.50), 0.02, kDensity, 0);
+  EXPECT_EQ(BedSurfaceHeight(p, 0.6, 0.2), -std::numeric_limits<double>::infinity());
+}
+
+// ---------------------------------------------------------------------------
 // RtProfile
 
 TracerResidence Tracer(int64_t id, double x0, double rt) { return {id, x0, rt * 100.0, rt}; }

@@ -1,24 +1,32 @@
 // The discharge recorder on a hand-moved bed (no simulation): exit times
-// interpolated at z = 0, and a state saved half-way and restored into a fresh
-// recorder giving bitwise the results of an uninterrupted record.
+// interpolated at z = 0; the averaging window cut when the bed surface falls
+// below the inlet + margin (and not cut while it stays above); a state saved
+// half-way and restored into a fresh recorder giving bitwise the results of
+// an uninterrupted record.
 #include "hxdem/discharge_recorder.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 namespace hxdem {
 namespace {
 
 // A column of particles 0.1 m apart in z (ids 0..n-1 from the bottom, at
-// z = 0.05, 0.15, ...), falling at `speed` m/s; the top two are tracers.
+// z = 0.05, 0.15, ..., x = 0.25), falling at `speed` m/s; the top two are
+// tracers. Five more columns of the same heights (ids n.., not tracers) fill
+// the rest of the 0.5 m width, so that the bed surface (BedSurfaceHeight:
+// six columns of 1/12 m, two diameters or more) is the top of the stack,
+// 0.05 + 0.1 (n - 1) + 0.02 - speed t, in every column.
 struct FallingBed {
   StudyConfig c;
   ParticleStore p;
   std::vector<int32_t> index_of;
   TracerLayer layer;
   double speed = 0.01;  // simulated [m/s]
+  std::vector<double> z0;  // by index
 
   explicit FallingBed(int n) {
     c.width = 0.5;
@@ -28,9 +36,14 @@ struct FallingBed {
     c.sample_interval_physical = 1.0;
     c.regions = {{"all", {{0.0, 0.5, 0.0, 0.8}}}};
     c.voidage_areas = c.regions;
-    for (int id = 0; id < n; ++id) {
-      p.Add(id, Vec3(0.25, 0.05, 0.05 + 0.1 * id), 0.02, 1000.0, 0);
-      index_of.push_back(id);
+    const double other_x[] = {0.5 / 12, 0.5 * 3 / 12, 0.5 * 5 / 12, 0.5 * 9 / 12, 0.5 * 11 / 12};
+    for (int col = -1; col < 5; ++col) {
+      for (int row = 0; row < n; ++row) {
+        const int id = static_cast<int>(p.size());
+        p.Add(id, Vec3(col < 0 ? 0.25 : other_x[col], 0.05, 0.05 + 0.1 * row), 0.02, 1000.0, 0);
+        index_of.push_back(id);
+        z0.push_back(0.05 + 0.1 * row);
+      }
     }
     for (int id = n - 2; id < n; ++id) {
       layer.ids.push_back(id);
@@ -41,7 +54,7 @@ struct FallingBed {
   // Moves every particle to its place at simulated time t.
   void MoveTo(double t) {
     for (size_t i = 0; i < p.size(); ++i) {
-      p.x[i][2] = 0.05 + 0.1 * static_cast<double>(i) - speed * t;
+      p.x[i][2] = z0[i] - speed * t;
       p.v[i] = Vec3(0, 0, -speed);
     }
   }
@@ -73,24 +86,123 @@ TEST(DischargeRecorderTest, ExitTimeIsInterpolatedAtTheOutlet) {
   EXPECT_FALSE(r.patterns.empty());
 }
 
-TEST(DischargeRecorderTest, RestoredStateContinuesBitwise) {
+// Observes `bed` every kDt simulated seconds up to `t_end` and summarises.
+StudyResult Record(FallingBed& bed, double t_ref, double t_end) {
+  DischargeRecorder rec(bed.c, bed.layer, bed.p, bed.index_of, t_ref, 1);
+  for (int k = 1; k * kDt <= t_end + 1e-12; ++k) {
+    bed.MoveTo(k * kDt);
+    rec.Observe(bed.p, bed.index_of, k * kDt, 0.0);
+  }
+  rec.Finish(bed.p, bed.index_of);
+  StudyResult r;
+  rec.Summarise(&r);
+  return r;
+}
+
+TEST(DischargeRecorderTest, WindowEndsWhenTheSurfaceFallsBelowInletPlusMargin) {
+  // 12 rows: surface 1.17 - 0.01 t [m] (t simulated). Inlet 0.8 m + margin
+  // 0.101 m = 0.901 m, reached at t = 26.9 s; observations (and samples: the
+  // 1 s physical interval is 0.1 s simulated, shorter than kDt) every
+  // 0.25 s, so the first sample below is at t = 27.0 s, 270 s physical
+  // (K = 10). Requested window: [0.1, 0.9] x 1000 s = [100, 900] s physical.
+  FallingBed bed(12);
+  bed.c.surface_margin = 0.101;
+  const StudyResult r = Record(bed, 1000.0, 40.0);
+  const AveragingWindow& w = r.window;
+  EXPECT_DOUBLE_EQ(w.requested_start, 100.0);
+  EXPECT_DOUBLE_EQ(w.requested_end, 900.0);
+  EXPECT_TRUE(w.shortened);
+  EXPECT_NEAR(w.surface_below_at, 270.0, 1e-9);
+  EXPECT_NEAR(w.end, 270.0, 1e-9);
+  EXPECT_DOUBLE_EQ(w.start, 100.0);
+  EXPECT_NEAR(w.surface_at_end, 1.17 - 0.27, 1e-12);
+  EXPECT_DOUBLE_EQ(w.inlet_z, 0.8);
+  EXPECT_DOUBLE_EQ(w.margin, 0.101);
+  // Samples at t = 10.0, 10.25, ..., 26.75 s: 68; the field, regions and
+  // voidages use exactly those.
+  EXPECT_EQ(w.samples, 68);
+  EXPECT_EQ(r.field.samples, 68);
+  EXPECT_EQ(r.voidages[0].samples, 68);
+  // The surface series covers every sample of the discharge (160).
+  ASSERT_EQ(w.surface_time.size(), 160u);
+  EXPECT_NEAR(w.surface_z[0], 1.17 - 0.01 * kDt, 1e-12);
+  EXPECT_NE(w.note.find("averaging window shortened to [100.0, 270.0] s: the bed surface fell below inlet + "
+                        "margin (0.901 m) at 270.0 s"),
+            std::string::npos)
+      << w.note;
+}
+
+TEST(DischargeRecorderTest, WindowIsKeptWhileTheSurfaceStaysAbove) {
+  // The same bed, margin 0.1 m: below 0.9 m only after t = 27 s simulated,
+  // 270 s physical; the requested window [25, 225] s ends before.
+  FallingBed bed(12);
+  bed.c.surface_margin = 0.1;
+  const StudyResult r = Record(bed, 250.0, 26.0);
+  const AveragingWindow& w = r.window;
+  EXPECT_FALSE(w.shortened);
+  EXPECT_DOUBLE_EQ(w.start, 25.0);
+  EXPECT_DOUBLE_EQ(w.end, 225.0);
+  EXPECT_TRUE(std::isnan(w.surface_below_at)) << "still above when the discharge stopped at 260 s";
+  EXPECT_TRUE(std::isnan(w.surface_at_end));
+  // Samples at t = 2.5, 2.75, ..., 22.5 s: 81.
+  EXPECT_EQ(w.samples, 81);
+  EXPECT_EQ(r.voidages[0].samples, 81);
+  EXPECT_NE(w.note.find("as requested"), std::string::npos) << w.note;
+}
+
+TEST(DischargeRecorderTest, WindowIsEmptyWhenTheSurfaceStartsBelow) {
+  // Surface 1.17 m at most, inlet + margin 1.3 m: no sample is averaged.
+  FallingBed bed(12);
+  bed.c.surface_margin = 0.5;
+  const StudyResult r = Record(bed, 1000.0, 20.0);
+  const AveragingWindow& w = r.window;
+  EXPECT_TRUE(w.shortened);
+  EXPECT_EQ(w.samples, 0);
+  EXPECT_EQ(r.field.samples, 0);
+  EXPECT_NEAR(w.surface_below_at, kDt * 10.0, 1e-12) << "the first sample";
+  EXPECT_EQ(w.start, w.end);
+  EXPECT_NE(w.note.find("averaging window empty"), std::string::npos) << w.note;
+}
+
+TEST(DischargeRecorderTest, WindowEndsWithTheDischarge) {
+  // The run stops at 150 s physical, inside the requested [100, 900] s.
+  FallingBed bed(12);
+  bed.c.surface_margin = 0.1;
+  const StudyResult r = Record(bed, 1000.0, 15.0);
+  EXPECT_TRUE(r.window.shortened);
+  EXPECT_DOUBLE_EQ(r.window.end, 150.0);
+  EXPECT_NE(r.window.note.find("the discharge ended at 150.0 s"), std::string::npos) << r.window.note;
+}
+
+// Runs a whole record and one saved after `save_at` observations and
+// resumed in a fresh recorder (as after a restart): the results must be the
+// same bits. Inlet 0.3 m, margin 0.081 m: the surface 0.57 - 0.01 t falls
+// below 0.381 m at t = 18.9 s simulated, first seen at t = 19 s, inside the
+// window [100, 900] s physical (t in [10, 90] s).
+void ExpectResumedBitwise(int save_at) {
+  SCOPED_TRACE("saved after observation " + std::to_string(save_at));
+  constexpr double kRef = 1000.0;
   FallingBed a(6), b(6);
-  DischargeRecorder whole(a.c, a.layer, a.p, a.index_of, kTref, 1);
-  DischargeRecorder first(b.c, b.layer, b.p, b.index_of, kTref, 1);
-  const int kSteps = 240, kHalf = 20;  // saved inside the averaging window
-  for (int k = 1; k <= kHalf; ++k) {
+  a.c.height = b.c.height = 0.3;
+  a.c.surface_margin = b.c.surface_margin = 0.081;
+  DischargeRecorder whole(a.c, a.layer, a.p, a.index_of, kRef, 1);
+  DischargeRecorder first(b.c, b.layer, b.p, b.index_of, kRef, 1);
+  const int kSteps = 240;
+  for (int k = 1; k <= save_at; ++k) {
     a.MoveTo(k * kDt);
     whole.Observe(a.p, a.index_of, k * kDt, -0.001 * k);
     b.MoveTo(k * kDt);
     first.Observe(b.p, b.index_of, k * kDt, -0.001 * k);
   }
-  // Save half-way; a fresh recorder (as after a restart) takes the state.
+  // Save; a fresh recorder (as after a restart) takes the state.
   const DischargeRecorder::State saved = first.state();
   FallingBed c(6);
-  DischargeRecorder resumed(c.c, c.layer, c.p, c.index_of, kTref, 1);
+  c.c.height = 0.3;
+  c.c.surface_margin = 0.081;
+  DischargeRecorder resumed(c.c, c.layer, c.p, c.index_of, kRef, 1);
   resumed.set_state(saved);
   c.p.tags = b.p.tags;  // tags belong to the particles (saved with the bed)
-  for (int k = kHalf + 1; k <= kSteps; ++k) {
+  for (int k = save_at + 1; k <= kSteps; ++k) {
     a.MoveTo(k * kDt);
     whole.Observe(a.p, a.index_of, k * kDt, -0.001 * k);
     c.MoveTo(k * kDt);
@@ -101,6 +213,12 @@ TEST(DischargeRecorderTest, RestoredStateContinuesBitwise) {
   StudyResult x, y;
   whole.Summarise(&x);
   resumed.Summarise(&y);
+  EXPECT_TRUE(x.window.shortened);
+  EXPECT_NEAR(x.window.end, 190.0, 1e-9) << "the surface falls below at t = 19 s simulated";
+  EXPECT_EQ(x.window.end, y.window.end);
+  EXPECT_EQ(x.window.samples, y.window.samples);
+  EXPECT_EQ(x.window.surface_z, y.window.surface_z);
+  EXPECT_EQ(x.window.note, y.window.note);
   ASSERT_EQ(x.tracers.size(), y.tracers.size());
   for (size_t k = 0; k < x.tracers.size(); ++k) EXPECT_EQ(x.tracers[k].time, y.tracers[k].time);
   EXPECT_EQ(x.field.vz, y.field.vz);
@@ -118,6 +236,11 @@ TEST(DischargeRecorderTest, RestoredStateContinuesBitwise) {
   EXPECT_EQ(x.patterns.back().physical_time, y.patterns.back().physical_time);
   EXPECT_EQ(x.trajectories[0].physical_time, y.trajectories[0].physical_time);
   EXPECT_EQ(a.p.tags, c.p.tags);
+}
+
+TEST(DischargeRecorderTest, RestoredStateContinuesBitwise) {
+  ExpectResumedBitwise(60);   // inside the window, before the surface falls below
+  ExpectResumedBitwise(100);  // after: the window's end is part of the state
 }
 
 }  // namespace

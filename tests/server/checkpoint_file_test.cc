@@ -128,7 +128,7 @@ TEST_F(CheckpointFileTest, AnotherVersionOrCaseIsRefusedWithTheReason) {
   std::memcpy(future.data() + 8, &v, sizeof v);
   Result<StudyCheckpoint> r = DecodeCheckpoint(future, kHash);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.status().message().find("format version 2"), std::string::npos) << r.status().message();
+  EXPECT_NE(r.status().message().find("format version " + std::to_string(kCheckpointFormatVersion + 1)), std::string::npos) << r.status().message();
 
   const std::string other = std::string(64, 'f');
   r = DecodeCheckpoint(EncodeCheckpoint(StudyCheckpoint{}, other), kHash);

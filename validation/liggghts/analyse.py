@@ -24,7 +24,11 @@ engine/src/analysis.cc), applied to the dumps:
     the window over the window's time, against the baffle flux v_b W D phi_b,
     phi_b the solid fraction of the layer 2 to 6 diameters above the baffle.
   - the window is [average_start_fraction, average_end_fraction] x H / v_b,
-    and ends when the last tracer leaves (hxdem stops the run there).
+    and ends when the last tracer leaves (hxdem stops the run there), or at
+    the first sample at which the bed surface lies below the inlet (z = H) +
+    surface_margin, whichever is first: hxdem's rule (BedSurfaceHeight in
+    engine/src/analysis.cc: columns at least two largest diameters wide, the
+    highest particle top in each, the lowest column).
 Times are physical (simulated x K), velocities physical (simulated / K).
 """
 import argparse
@@ -110,6 +114,16 @@ def ratio_batch_error(num, den, nb=10):
     return float(math.sqrt(((ratios - whole) ** 2).sum() / (nb - 1) / nb))
 
 
+def bed_surface(x, z, r, width, column_width):
+    """hxdem's BedSurfaceHeight: the lowest over columns of the highest particle top (-inf: an empty column)."""
+    n = max(1, int(math.floor(width / column_width * (1.0 + 1e-9))))  # as hxdem: 0.6 / 0.2 is 3 columns
+    inside = (x >= 0.0) & (x <= width)
+    col = np.minimum(n - 1, (x[inside] / width * n).astype(int))
+    top = np.full(n, -np.inf)
+    np.maximum.at(top, col, z[inside] + r[inside])
+    return float(top.min())
+
+
 def rt_profile(x0, times, edges, labels, rng_seed=1, resamples=2000):
     """RT bins as hxdem's RtProfile, plus censored counts and a bootstrap interval of each bin's mean RT."""
     x0, times = np.asarray(x0, float), np.asarray(times, float)
@@ -170,8 +184,29 @@ def analyse(deck_dir, window=None):
     ts = steps_a * dt * K
     t0, t1 = window if window else (an["average_start_fraction"] * an["reference_time"],
                                      an["average_end_fraction"] * an["reference_time"])
+    requested = (t0, t1)
     t1 = min(t1, t_stop)
-    use = np.nonzero((ts >= t0) & (ts <= t1))[0]
+    # Only while the exchanger is full (hxdem's DischargeRecorder): the window
+    # ends at the first sample with the bed surface below the inlet + margin.
+    # The default margin is the case library's (2 mean diameters) for a
+    # study.json written before the field existed.
+    margin = an.get("surface_margin", 2.0 * d)
+    level = g["height"] + margin
+    surface = [bed_surface(al[f_, :, ca["x"]], al[f_, :, ca["z"]], al[f_, :, ca["radius"]], g["width"], 2.0 * d)
+               for f_ in range(len(ts))]
+    below = [f_ for f_ in range(len(ts)) if not surface[f_] >= level]
+    surface_below_at = float(ts[below[0]]) if below else float("nan")
+    keep = (ts >= t0) & (ts <= t1)
+    if below and surface_below_at < t1:
+        keep &= ts < surface_below_at
+        t1 = surface_below_at
+        why = f"the bed surface fell below inlet + margin ({level:.3f} m) at {t1:.1f} s"
+    else:
+        why = f"the discharge ended at {t1:.1f} s" if t1 < requested[1] else ""
+    t0 = min(t0, t1)
+    note = (f"averaging window shortened to [{t0:.1f}, {t1:.1f}] s: {why}" if why
+            else f"averaging window [{t0:.1f}, {t1:.1f}] s as requested")
+    use = np.nonzero(keep)[0]
     if len(use) < 2:
         sys.exit(f"analyse: fewer than 2 samples in the window [{t0}, {t1}] s")
     depth = g["depth"]
@@ -222,6 +257,7 @@ def analyse(deck_dir, window=None):
     flux = [dict(z=zpl, measured=crossed[k] / flux_time, expected=expected,
                  relative_error=crossed[k] / flux_time / expected - 1.0) for k, zpl in enumerate(planes)]
     return dict(code="LIGGGHTS 3.8.0", deck=os.path.abspath(deck_dir), window=[t0, t1], samples=int(len(use)),
+                requested_window=list(requested), window_note=note, surface_below_at=surface_below_at,
                 tracers=dict(total=int(len(exit_t)), out=n_out, not_out=int(len(exit_t) - n_out),
                              mean_residence_time=mean_t),
                 residence=[dict(x0=float(a), time=float(b)) for a, b in zip(x0, exit_t)],

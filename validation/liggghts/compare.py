@@ -121,6 +121,15 @@ def main():
     w = [max(len(r[i]) for r in rows) for i in range(3)]
     print(f"K = {K:g}; LIGGGHTS window {lg['window'][0]:.0f}-{lg['window'][1]:.0f} s physical, "
           f"{lg['samples']} samples")
+    # Each code averages only while its own bed surface stands above the inlet
+    # + margin (the same rule, hxdem's DischargeRecorder and analyse.py), so
+    # the two windows may end at different times: both are shown.
+    hw = hx.get("averagingWindow")
+    if hw:
+        print(f"hxdem: {hw.get('note') or 'averaging window [%.1f, %.1f] s' % (hw['start'], hw['end'])} "
+              f"({hw.get('samples', 0)} samples)")
+    if lg.get("window_note"):
+        print(f"LIGGGHTS: {lg['window_note']}")
     for k, r in enumerate(rows):
         print("| " + " | ".join(c.ljust(w[i]) for i, c in enumerate(r)) + " |")
         if k == 0:

@@ -28,6 +28,22 @@ namespace hxdem {
 // better; a sphere fully inside gives 4/3 pi r^3 exactly).
 double SphereRectVolume(const Vec3& c, double r, const Rect& rect);
 
+// The height of the bed surface [m]: the bed [0, width] is cut into columns
+// of equal width, as many as fit at least `column_width` wide; in each column
+// the highest particle top (z + r, over the particles whose centre lies in the
+// column) is its surface; the bed's surface is the lowest of those. A column
+// without a particle makes it -infinity.
+// Why this estimator: the exchanger is full only while the bed covers the
+// inlet across the whole width, so a dip anywhere (a crater over a fast
+// channel, a wall column lagging behind) must count; a high percentile of all
+// particle tops would see the high parts and miss the dip. Within a column the
+// highest top is robust in a dense slow bed (nothing flies): a sphere perched
+// on the surface raises only its own column, by at most a diameter, and the
+// minimum over the columns ignores it unless that column is the lowest. The
+// study uses columns two largest diameters wide, so that each holds several
+// surface spheres (a column's top is the bed's, not the gap between two).
+double BedSurfaceHeight(const ParticleStore& p, double width, double column_width);
+
 // Time-averaged fields on a regular x-z grid.
 class FieldAccumulator {
  public:

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "hxdem/analysis.h"
@@ -47,6 +48,12 @@ class DischargeRecorder {
     FluxSeries flux_series;           // the flux in every sample window so far
     double t_window = 0.0;            // simulated time the current window began [s]
     std::vector<double> window_volume;  // per plane, crossed in the current window [m^3]
+    // The bed surface at every field sample (physical time [s], height [m]),
+    // and the physical time of the first sample at which it lay below the
+    // inlet + margin (NaN while the exchanger is full): the averaging window
+    // ends there.
+    std::vector<double> surface_time, surface_z;
+    double emptied_at = std::numeric_limits<double>::quiet_NaN();
   };
 
   // `p` is the settled bed with `index_of[id]` its index; `layer` the tracers.
@@ -60,7 +67,9 @@ class DischargeRecorder {
   // (interpolated between observations) and kTagLeft; flux is counted inside
   // the averaging window; pattern snapshots fall due; every sample interval
   // the trajectories grow and, inside the window, the fields and areas are
-  // sampled. `baffle_z` is the baffle's height now [m].
+  // sampled. The averaging window ends at the first sample at which the bed
+  // surface lies below the inlet + surface_margin (AveragingWindow).
+  // `baffle_z` is the baffle's height now [m].
   void Observe(ParticleStore& p, const std::vector<int32_t>& index_of, double t, double baffle_z);
 
   // After the last observation: the final snapshot if one is still due.
@@ -82,6 +91,7 @@ class DischargeRecorder {
 
  private:
   void RecordPattern(const ParticleStore& p, const std::vector<int32_t>& index_of);
+  AveragingWindow Window() const;  // the window used so far, and why it ends where it does
 
   const StudyConfig& c_;
   const TracerLayer layer_;

@@ -116,6 +116,12 @@ struct StudyConfig {
   // discharge duration (by baffle travel): averages over [start, end].
   double average_start_fraction = 0.1;
   double average_end_fraction = 0.9;
+  // ...and only while the exchanger is full: the window ends at the first
+  // sample at which the bed surface (BedSurfaceHeight, hxdem/analysis.h) lies
+  // below the inlet (z = height) + surface_margin [m] (AveragingWindow).
+  // 0.08: 2 diameters of the default 40 mm sphere (the case library's
+  // default is 2 mean diameters).
+  double surface_margin = 0.08;
   double sample_interval_physical = 2.0;  // [s] between field / flux samples
   std::vector<NamedArea> regions;  // flow regions (BL, FAR, MFRC, ...); empty: none
   std::vector<NamedArea> voidage_areas;
@@ -192,6 +198,28 @@ struct VoidageResult {
   int64_t samples = 0;
 };
 
+// The averaging window the field, region, voidage and flux averages used.
+// Requested: [average_start_fraction, average_end_fraction] x H / v_b. Used:
+// it ends at the first, in time, of the requested end, the end of the
+// discharge, and the first field sample at which the bed surface
+// (BedSurfaceHeight, hxdem/analysis.h) lay below the inlet + surface_margin;
+// start = min(requested start, end). start == end: no sample was averaged.
+struct AveragingWindow {
+  double requested_start = 0, requested_end = 0;  // physical [s]
+  double start = 0, end = 0;                      // used, physical [s]
+  bool shortened = false;  // end < requested_end (`note` says why)
+  double inlet_z = 0;      // the exchanger's inlet, z = height [m]
+  double margin = 0;       // surface_margin [m]
+  // Physical time [s] of the first sample with the bed surface below
+  // inlet + margin, and the surface there [m]; NaN if it never was.
+  double surface_below_at = 0, surface_at_end = 0;
+  int64_t samples = 0;  // field / area samples inside the window
+  std::string note;     // one sentence for a reader: the window used and, if shortened, why
+  // The bed surface at every field sample of the discharge (inside the
+  // window or not): physical time [s] and height [m].
+  std::vector<double> surface_time, surface_z;
+};
+
 struct FluxCheck {
   double z = 0;                // plane height [m]
   double measured = 0;         // solids volume flux through the plane, physical [m^3/s]
@@ -255,6 +283,7 @@ struct StudyResult {
   FieldGrid field;
   std::vector<RegionVelocity> regions;
   std::vector<VoidageResult> voidages;
+  AveragingWindow window;  // the window of field, regions, voidages and flux
   std::vector<FluxCheck> flux;
   FluxSeries flux_series;
   std::vector<PatternSnapshot> patterns;
