@@ -28,35 +28,45 @@
 #pragma once
 
 #include <cstdint>
-#include <vector>
 
 #include "engine/src/pair_kernel_view.h"
 
 namespace hxdem::internal {
 
-// One block's touching pairs, structure of arrays. Inputs are filled by the
-// pair loop; the kernel writes the outputs (and updates xi in place).
+// One block's touching pairs, structure of arrays, of fixed capacity: the
+// pair loop fills at most kPairBatch pairs, then the kernel runs and the loop
+// writes the results back. Fixed-size member arrays (not vectors): every field
+// sits at a constant offset from the batch's address, so the loop's ~25 stores
+// a pair are one instruction each, with no data pointer to reload after each
+// store (the scattered stores through vectors' pointers were 60 % of the
+// step's time before, more than the kernel saved). The whole batch (37 x 68 x
+// 8 B = 20 KB) stays in the L1 cache between gathering, computing and
+// scattering.
+inline constexpr int kPairBatch = 64;
+inline constexpr int kPairBatchCapacity = kPairBatch + 4;  // a whole vector of padding
 struct PairBatch {
+  using Lane = double[kPairBatchCapacity];
   // Inputs, per pair.
-  std::vector<double> dx, dy, dz;      // x_i - x_j, minimum image [m]
-  std::vector<double> r2;              // |d|^2 [m^2]
-  std::vector<double> ri, rj;          // radii [m]
-  std::vector<double> dvx, dvy, dvz;   // v_i - v_j [m/s]
-  std::vector<double> wix, wiy, wiz;   // spins [rad/s]
-  std::vector<double> wjx, wjy, wjz;
-  std::vector<double> inv_mi, inv_mj;  // [1/kg]
-  std::vector<double> e_star, g_star, damp, friction, rolling;  // ContactCoeffs
+  alignas(64) Lane dx, dy, dz;         // x_i - x_j, minimum image [m]
+  Lane r2;                             // |d|^2 [m^2]
+  Lane ri, rj;                         // radii [m]
+  Lane dvx, dvy, dvz;                  // v_i - v_j [m/s]
+  Lane wix, wiy, wiz;                  // spins [rad/s]
+  Lane wjx, wjy, wjz;
+  Lane inv_mi, inv_mj;                 // [1/kg]
+  // ContactCoeffs per pair; unless `uniform`, then lane 0 holds the one pair
+  // type's coefficients for every pair.
+  Lane e_star, g_star, damp, friction, rolling;
   // In and out: tangential spring (oriented for the owner) [m].
-  std::vector<double> xix, xiy, xiz;
+  Lane xix, xiy, xiz;
   // Outputs: force on the owner [N], torques on owner and partner [N m], the
   // constant-torque magnitudes mu_r |F_n| r_c of both sides [N m].
-  std::vector<double> fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz, roll_i, roll_j;
-  std::vector<int32_t> pair;           // pair index k
-  std::vector<int32_t> owner;          // its owner i
+  Lane fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz, roll_i, roll_j;
+  int32_t pair[kPairBatchCapacity];    // pair index k
+  int32_t owner[kPairBatchCapacity];   // its owner i
   int64_t size = 0;
+  bool uniform = false;                // one pair type: coefficients in lane 0 only
 
-  // Room for `n` pairs plus a vector's padding.
-  void Reserve(int64_t n);
   PairBatchView View();
 };
 

@@ -11,6 +11,8 @@ constexpr int kW = 4;
 typedef double V __attribute__((vector_size(kW * sizeof(double))));
 typedef long VL __attribute__((vector_size(kW * sizeof(long))));
 inline V Sqrt(V x) { return (V)_mm256_sqrt_pd((__m256d)x); }
+inline V Broadcast(double x) { return (V)_mm256_set1_pd(x); }
+inline bool Any(VL mask) { return _mm256_movemask_pd((__m256d)mask) != 0; }
 
 #include "engine/src/pair_kernel_body.h"
 

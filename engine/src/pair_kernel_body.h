@@ -1,6 +1,7 @@
 // The vector kernel's body (see pair_kernel.h). Included by
 // pair_kernel_avx2.cc inside an anonymous namespace, after they define the lane count kW, the vector types V
-// (kW doubles) and VL (kW int64) and V Sqrt(V) (IEEE square root).
+// (kW doubles) and VL (kW int64), V Sqrt(V) (IEEE square root), V Broadcast(double) and bool Any(VL) (some
+// lane of a comparison's mask is set).
 //
 // Each line mirrors the scalar code it replaces (the pair loop in
 // simulation.cc and HertzMindlin in contact_hertz_mindlin.h), with the same
@@ -19,6 +20,8 @@ inline V Abs(V x) {  // clears the sign bit, as std::abs (|-0| = +0)
   return (V)((VL)x & (VL{} + 0x7fffffffffffffffL));
 }
 inline V Dot(V ax, V ay, V az, V bx, V by, V bz) { return (ax * bx + ay * by) + az * bz; }
+// A pair coefficient: per pair, or the one pair type's in element 0 (b.uniform).
+inline V Coeff(const double* p, long s, bool uniform) { return uniform ? Broadcast(p[0]) : Load(p + s); }
 
 void Kernel(const PairBatchView& b, bool clipped, double dt) {
   const V zero = V{};
@@ -39,7 +42,8 @@ void Kernel(const PairBatchView& b, bool clipped, double dt) {
     const V vrz = (Load(b.dvz + s) - ci * (wix * ny - wiy * nx)) - cj * (wjx * ny - wjy * nx);
     const V r_eff = ri * rj / rs;
     const V m_eff = 1.0 / (Load(b.inv_mi + s) + Load(b.inv_mj + s));
-    const V e_star = Load(b.e_star + s), g_star = Load(b.g_star + s), damp = Load(b.damp + s);
+    const V e_star = Coeff(b.e_star, s, b.uniform), g_star = Coeff(b.g_star, s, b.uniform);
+    const V damp = Coeff(b.damp, s, b.uniform);
 
     // HertzMindlin.
     const V vn = Dot(vrx, vry, vrz, nx, ny, nz);
@@ -69,9 +73,11 @@ void Kernel(const PairBatchView& b, bool clipped, double dt) {
     V ftx = -st * xix - gt * vtx, fty = -st * xiy - gt * vty, ftz = -st * xiz - gt * vtz;
     const V ft2 = Dot(ftx, fty, ftz, ftx, fty, ftz);
     const V fabs_n = Abs(fn);
-    const V fmax = Load(b.friction + s) * fabs_n;
-    {
-      const auto slide = ft2 > fmax * fmax;
+    const V fmax = Coeff(b.friction, s, b.uniform) * fabs_n;
+    // Coulomb sliding. Skipped when no lane slides (most vectors of a bed at
+    // rest): it is four of the kernel's ten divisions and one of its six
+    // square roots, and skipping it selects nothing different.
+    if (const auto slide = ft2 > fmax * fmax; Any(slide)) {
       const V cap = fmax / Sqrt(ft2);
       const V cx = ftx * cap, cy = fty * cap, cz = ftz * cap;
       xix = slide ? -(cx + gt * vtx) / st : xix;
@@ -99,7 +105,7 @@ void Kernel(const PairBatchView& b, bool clipped, double dt) {
     Store(b.tjx + s, mcj * nxftx);
     Store(b.tjy + s, mcj * nxfty);
     Store(b.tjz + s, mcj * nxftz);
-    const V rolling = Load(b.rolling + s);
+    const V rolling = Coeff(b.rolling, s, b.uniform);
     Store(b.roll_i + s, rolling * fabs_n * ci);
     Store(b.roll_j + s, rolling * fabs_n * cj);
   }

@@ -14,6 +14,7 @@ struct PairBatchView {
   // Outputs.
   double *fx, *fy, *fz, *tix, *tiy, *tiz, *tjx, *tjy, *tjz, *roll_i, *roll_j;
   long size;  // pairs, padded to a multiple of the vector width
+  bool uniform;  // one pair type: e_star ... rolling hold it in element 0 only
 };
 
 // The vector kernel. REQUIRES: the CPU has AVX2.

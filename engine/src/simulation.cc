@@ -58,6 +58,9 @@ struct Simulation::Impl {
   };
   std::vector<PerThread> per_thread;
   int kernel_width = 0;  // lanes of the vectorised pair kernel; 0: the scalar path
+  // The material of every particle when they all share one (one pair type:
+  // the kernel broadcasts its coefficients), else -1. Set by BuildLists.
+  int uniform_material = -1;
 };
 
 namespace {
@@ -233,10 +236,14 @@ void Simulation::BuildLists(std::vector<ContactHistory> old) {
   m.owner_sum.assign(n, internal::PairSide{});
   m.pair_partner.assign(np, internal::PairSide{});
   m.pair_touching.assign(np, 1);
+  const ParticleStore& p = particles_;
+  m.uniform_material = n > 0 ? p.material[0] : -1;
+  for (size_t i = 1; i < n && m.uniform_material >= 0; ++i) {
+    if (p.material[i] != m.uniform_material) m.uniform_material = -1;
+  }
   // Particle-wall candidates: gap below the skin.
   m.wall_start.assign(n + 1, 0);
   m.wall_id.clear();
-  const ParticleStore& p = particles_;
   for (size_t i = 0; i < n; ++i) {
     const Vec3& x = m.x_build[i];
     for (size_t w = 0; w < walls_.size(); ++w) {
@@ -453,13 +460,32 @@ void Simulation::AllForces() {
 
 void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
   Impl& m = *impl_;
-  ParticleStore& p = particles_;
+  const ParticleStore& p = particles_;
   const bool ctorque = SphereSpinTorque(options_.contact.rolling_model);
   internal::PairBatch& b = m.per_thread[thread].batch;
-  // Batches of kPairBatch pairs: the batch's ~37 arrays then stay in the L1
-  // cache (37 x 8 B x 64 = 19 KB) between gathering, computing and scattering.
-  constexpr int64_t kPairBatch = 64;
-  b.Reserve(kPairBatch);
+  // Plain local pointers: a store through one of them (a byte store to
+  // pair_touching may alias anything) then makes the compiler reload nothing.
+  const Vec3* const x = p.x.data();
+  const Vec3* const v = p.v.data();
+  const Vec3* const w = p.w.data();
+  const double* const radius = p.radius.data();
+  const double* const inv_mass = p.inv_mass.data();
+  const int32_t* const material = p.material.data();
+  const int32_t* const start = m.pairs.start.data();
+  const int32_t* const partner = m.pairs.j.data();
+  const int32_t* const rev_pos = m.pairs.rev_pos.data();
+  Vec3* const pair_xi = m.pair_xi.data();
+  internal::PairSide* const owner_sum = m.owner_sum.data();
+  internal::PairSide* const pair_partner = m.pair_partner.data();
+  uint8_t* const touching = m.pair_touching.data();
+  const ContactCoeffs* const coeffs = m.coeffs.data();
+  const internal::Periodicity per = m.per;
+  b.uniform = m.uniform_material >= 0;
+  if (b.uniform) {
+    const ContactCoeffs& cc = coeffs[m.uniform_material * kMax + m.uniform_material];
+    b.e_star[0] = cc.e_star, b.g_star[0] = cc.g_star, b.damp[0] = cc.damp;
+    b.friction[0] = cc.friction, b.rolling[0] = cc.rolling;
+  }
   int64_t c = 0;
   const bool clipped = options_.contact.restitution_mode == RestitutionMode::kClipped;
   auto flush = [&] {
@@ -467,53 +493,57 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
     internal::PairKernel(b, clipped, dt_, m.kernel_width);
     for (int64_t q = 0; q < c; ++q) {
       const int32_t k = b.pair[q];
-      m.pair_xi[k] = Vec3(b.xix[q], b.xiy[q], b.xiz[q]);
+      pair_xi[k] = Vec3(b.xix[q], b.xiy[q], b.xiz[q]);
       const Vec3 f(b.fx[q], b.fy[q], b.fz[q]);
-      internal::PairSide& o = m.owner_sum[b.owner[q]];  // in pair order within each owner
+      internal::PairSide& o = owner_sum[b.owner[q]];  // in pair order within each owner
       o.force += f;
       o.torque += Vec3(b.tix[q], b.tiy[q], b.tiz[q]);
       if (ctorque) o.roll += b.roll_i[q];
-      m.pair_partner[m.pairs.rev_pos[k]] = {f, Vec3(b.tjx[q], b.tjy[q], b.tjz[q]),
-                                            ctorque ? b.roll_j[q] : 0.0};
+      pair_partner[rev_pos[k]] = {f, Vec3(b.tjx[q], b.tjy[q], b.tjz[q]), ctorque ? b.roll_j[q] : 0.0};
     }
     c = 0;
   };
   // Gather: the touching pairs' inputs, structure of arrays; the others get
-  // zero results and history, as on the scalar path.
+  // zero results and history, as on the scalar path. (A branch-free first
+  // pass that tests every listed pair and a second that loads the touching
+  // ones' inputs was measured no faster: more instructions, as many stalls.)
   for (int64_t i = begin; i < end; ++i) {
-    const Vec3 xi = p.x[i];
-    const double ri = p.radius[i];
-    const int mi = p.material[i];
-    m.owner_sum[i] = internal::PairSide{};
-    for (int32_t k = m.pairs.start[i]; k < m.pairs.start[i + 1]; ++k) {
-      const int32_t j = m.pairs.j[k];
-      Vec3 d = xi - p.x[j];
-      m.per.MinimumImage(d);
+    const Vec3 xi = x[i], vi = v[i], wi = w[i];
+    const double ri = radius[i], inv_mi = inv_mass[i];
+    const int mi = material[i];
+    owner_sum[i] = internal::PairSide{};
+    for (int32_t k = start[i]; k < start[i + 1]; ++k) {
+      const int32_t j = partner[k];
+      Vec3 d = xi - x[j];
+      per.MinimumImage(d);
       const double r2 = d.squaredNorm();
-      const double rs = ri + p.radius[j];
+      const double rj = radius[j];
+      const double rs = ri + rj;
       if (r2 >= rs * rs) {
-        if (m.pair_touching[k]) {
-          m.pair_xi[k].setZero();
-          m.pair_partner[m.pairs.rev_pos[k]] = internal::PairSide{};
-          m.pair_touching[k] = 0;
+        if (touching[k]) {
+          pair_xi[k].setZero();
+          pair_partner[rev_pos[k]] = internal::PairSide{};
+          touching[k] = 0;
         }
         continue;
       }
-      m.pair_touching[k] = 1;
-      const Vec3 dv = p.v[i] - p.v[j];
-      const ContactCoeffs& cc = m.coeffs[mi * kMax + p.material[j]];
+      touching[k] = 1;
+      const Vec3 dv = vi - v[j];
       b.dx[c] = d[0], b.dy[c] = d[1], b.dz[c] = d[2], b.r2[c] = r2;
-      b.ri[c] = ri, b.rj[c] = p.radius[j];
+      b.ri[c] = ri, b.rj[c] = rj;
       b.dvx[c] = dv[0], b.dvy[c] = dv[1], b.dvz[c] = dv[2];
-      b.wix[c] = p.w[i][0], b.wiy[c] = p.w[i][1], b.wiz[c] = p.w[i][2];
-      b.wjx[c] = p.w[j][0], b.wjy[c] = p.w[j][1], b.wjz[c] = p.w[j][2];
-      b.inv_mi[c] = p.inv_mass[i], b.inv_mj[c] = p.inv_mass[j];
-      b.e_star[c] = cc.e_star, b.g_star[c] = cc.g_star, b.damp[c] = cc.damp;
-      b.friction[c] = cc.friction, b.rolling[c] = cc.rolling;
-      b.xix[c] = m.pair_xi[k][0], b.xiy[c] = m.pair_xi[k][1], b.xiz[c] = m.pair_xi[k][2];
+      b.wix[c] = wi[0], b.wiy[c] = wi[1], b.wiz[c] = wi[2];
+      b.wjx[c] = w[j][0], b.wjy[c] = w[j][1], b.wjz[c] = w[j][2];
+      b.inv_mi[c] = inv_mi, b.inv_mj[c] = inv_mass[j];
+      if (!b.uniform) {
+        const ContactCoeffs& cc = coeffs[mi * kMax + material[j]];
+        b.e_star[c] = cc.e_star, b.g_star[c] = cc.g_star, b.damp[c] = cc.damp;
+        b.friction[c] = cc.friction, b.rolling[c] = cc.rolling;
+      }
+      b.xix[c] = pair_xi[k][0], b.xiy[c] = pair_xi[k][1], b.xiz[c] = pair_xi[k][2];
       b.pair[c] = k;
       b.owner[c] = static_cast<int32_t>(i);
-      if (++c == kPairBatch) flush();
+      if (++c == internal::kPairBatch) flush();
     }
   }
   flush();

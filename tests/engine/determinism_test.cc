@@ -31,9 +31,23 @@ constexpr int kSettleSteps = 500;
 constexpr int kSteps = 2000;
 constexpr double kWidth = 0.8, kDepth = 0.164;  // [m]
 
+// Paper materials plus a second, denser and rougher particle material (index
+// 2) with its own pair properties against coke and steel.
+MaterialTable MixedMaterials() {
+  MaterialTable t = MaterialTable::PaperDefaults();
+  const int b = t.Add({"semi-coke-b", 1400.0, 2e8, 0.25});
+  t.SetPair(b, b, {0.8, 0.1, 0.4});
+  t.SetPair(b, test::kCoke, {0.5, 0.02, 0.6});
+  t.SetPair(b, test::kSteel, {0.3, 0.05, 0.5});
+  return t;
+}
+
+// `mixed`: every third sphere is of MixedMaterials()'s material 2, so pairs
+// of three types meet (the pair kernel's per-pair coefficients).
 std::unique_ptr<Simulation> BuildBed(int threads, RollingModel rolling = RollingModel::kConstantTorque,
                                      bool scalar_kernel = false,
-                                     RestitutionMode restitution = RestitutionMode::kAttractiveTail) {
+                                     RestitutionMode restitution = RestitutionMode::kAttractiveTail,
+                                     bool mixed = false) {
   SimulationOptions o;
   o.threads = threads;
   o.contact.rolling_model = rolling;
@@ -43,7 +57,7 @@ std::unique_ptr<Simulation> BuildBed(int threads, RollingModel rolling = Rolling
   o.box.periodic[1] = true;
   o.box.lo = Vec3(0, 0, 0);
   o.box.hi = Vec3(0, kDepth, 0);
-  auto sim = std::make_unique<Simulation>(MaterialTable::PaperDefaults(), o);
+  auto sim = std::make_unique<Simulation>(mixed ? MixedMaterials() : MaterialTable::PaperDefaults(), o);
   sim->walls().push_back(Wall::Plane("floor", Vec3::Zero(), Vec3::UnitZ()));
   sim->walls().push_back(Wall::Plane("left", Vec3::Zero(), Vec3::UnitX()));
   sim->walls().push_back(Wall::Plane("right", Vec3(kWidth, 0, 0), -Vec3::UnitX()));
@@ -59,7 +73,11 @@ std::unique_ptr<Simulation> BuildBed(int threads, RollingModel rolling = Rolling
       for (int i = 0; i < nx && id < 2400; ++i) {
         const Vec3 x(kRadius + 0.002 + i * pitch + jitter(rng), (j + 0.5) * (kDepth / ny) + jitter(rng),
                      kRadius + 0.002 + k * pitch + jitter(rng));
-        sim->particles().Add(id, x, kRadius, test::kCokeDensity, test::kCoke);
+        if (mixed && id % 3 == 2) {
+          sim->particles().Add(id, x, kRadius, 1400.0, 2);
+        } else {
+          sim->particles().Add(id, x, kRadius, test::kCokeDensity, test::kCoke);
+        }
         sim->particles().v.back() = Vec3(speed(rng), speed(rng), speed(rng));
         sim->particles().w.back() = Vec3(speed(rng), speed(rng), speed(rng)) / kRadius;
         ++id;
@@ -176,6 +194,27 @@ TEST(DeterminismKernelTest, VectorisedPairKernelMatchesScalarPathBitwise) {
       EXPECT_GT(scalar->stats().neighbour_builds, 5);
     }
   }
+}
+
+// The same with three particle pair types in the bed: the kernel then reads
+// each pair's coefficients instead of broadcasting the one pair type's.
+TEST(DeterminismKernelTest, VectorisedPairKernelMatchesScalarPathWithMixedMaterials) {
+  std::unique_ptr<Simulation> scalar =
+      BuildBed(1, RollingModel::kConstantTorque, /*scalar_kernel=*/true, RestitutionMode::kAttractiveTail, true);
+  std::unique_ptr<Simulation> vector =
+      BuildBed(2, RollingModel::kConstantTorque, /*scalar_kernel=*/false, RestitutionMode::kAttractiveTail, true);
+  ASSERT_TRUE(scalar->Prepare().ok());
+  ASSERT_TRUE(vector->Prepare().ok());
+  scalar->Step(kSettleSteps);
+  vector->Step(kSettleSteps);
+  ExpectBitwiseEqual(vector->particles(), scalar->particles());
+  EXPECT_GT(scalar->stats().active_contacts, 200);
+  // A bed of one material differs: the second material's coefficients act.
+  std::unique_ptr<Simulation> plain = BuildBed(1, RollingModel::kConstantTorque, /*scalar_kernel=*/true);
+  ASSERT_TRUE(plain->Prepare().ok());
+  plain->Step(kSettleSteps);
+  EXPECT_NE(0, std::memcmp(plain->particles().v.data(), scalar->particles().v.data(),
+                           scalar->particles().size() * sizeof(Vec3)));
 }
 
 TEST_F(DeterminismTest, SaveRestoreIntoFreshSimulationResumesBitwise) {
