@@ -100,6 +100,7 @@ void BuildPairList(const std::vector<Vec3>& x, const std::vector<double>& radius
   // blocks are concatenated in owner order, so the list is thread-count independent.
   const int nthreads = std::max(1, threads);
   std::vector<std::vector<int32_t>> partial(nthreads);
+  std::vector<std::vector<uint8_t>> partial_image(nthreads);
 #pragma omp parallel num_threads(nthreads)
   {
     const int t = omp_get_thread_num();
@@ -107,7 +108,9 @@ void BuildPairList(const std::vector<Vec3>& x, const std::vector<double>& radius
     const int begin = static_cast<int>(int64_t(n) * t / nt);
     const int end = static_cast<int>(int64_t(n) * (t + 1) / nt);
     std::vector<int32_t>& mine = partial[t];
+    std::vector<uint8_t>& mine_image = partial_image[t];
     mine.clear();
+    mine_image.clear();
     int32_t cells[27];
     for (int i = begin; i < end; ++i) {
       const int ci = grid.CellOf(x[i]);
@@ -121,9 +124,12 @@ void BuildPairList(const std::vector<Vec3>& x, const std::vector<double>& radius
           const int32_t j = grid.items[s];
           if (j <= i) continue;
           Vec3 d = x[i] - x[j];
-          per.MinimumImage(d);
+          const int image = per.MinimumImage(d);
           const double cut = radius[i] + radius[j] + skin;
-          if (d.squaredNorm() < cut * cut) mine.push_back(j);
+          if (d.squaredNorm() < cut * cut) {
+            mine.push_back(j);
+            mine_image.push_back(static_cast<uint8_t>(image));
+          }
         }
       }
       list.start[i + 1] = static_cast<int32_t>(mine.size()) - before;
@@ -131,9 +137,11 @@ void BuildPairList(const std::vector<Vec3>& x, const std::vector<double>& radius
   }
   for (int i = 0; i < n; ++i) list.start[i + 1] += list.start[i];
   list.j.resize(list.start[n]);
+  list.image.resize(list.start[n]);
   size_t offset = 0;
   for (int t = 0; t < nthreads; ++t) {
     std::copy(partial[t].begin(), partial[t].end(), list.j.begin() + offset);
+    std::copy(partial_image[t].begin(), partial_image[t].end(), list.image.begin() + offset);
     offset += partial[t].size();
   }
   // Reverse index, in increasing pair order for each partner.

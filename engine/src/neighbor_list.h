@@ -28,13 +28,29 @@ struct Periodicity {
   explicit Periodicity(const PeriodicBox& box);
   Periodicity() = default;
   // REQUIRES: |d| < 1.5 length along periodic axes (positions are wrapped at
-  // every rebuild and move less than the skin between rebuilds).
-  void MinimumImage(Vec3& d) const {
+  // every rebuild and move less than the skin between rebuilds). Returns the
+  // image applied, as Shift takes it: bit 2a set if length[a] was subtracted
+  // along axis a, bit 2a + 1 if it was added; 0 if none.
+  int MinimumImage(Vec3& d) const {
+    int image = 0;
     for (int a = 0; a < 3; ++a) {
       if (!on[a]) continue;
       if (d[a] > 0.5 * length[a]) {
         d[a] -= length[a];
+        image |= 1 << (2 * a);
       } else if (d[a] < -0.5 * length[a]) {
+        d[a] += length[a];
+        image |= 2 << (2 * a);
+      }
+    }
+    return image;
+  }
+  // Applies an image MinimumImage returned: the same operations on d.
+  void Shift(Vec3& d, int image) const {
+    for (int a = 0; a < 3; ++a) {
+      if (image & (1 << (2 * a))) {
+        d[a] -= length[a];
+      } else if (image & (2 << (2 * a))) {
         d[a] += length[a];
       }
     }
@@ -60,6 +76,15 @@ struct PairList {
   std::vector<int32_t> j;      // partner index (> owner)
   std::vector<int32_t> rev_start;  // size n + 1: partner slots of particle j are [rev_start[j], rev_start[j+1])
   std::vector<int32_t> rev_pos;    // size of j: the partner slot of pair k
+  // Per pair, the periodic image of x_i - x_j at the build (Periodicity::
+  // MinimumImage's code; 0 for most pairs). It stays the minimum image until
+  // the next build for every pair that can touch: the pair was within
+  // r_i + r_j + skin, each sphere moves less than skin / 2 between builds,
+  // and a periodic length is at least twice that cutoff, so the other image
+  // stays farther than r_i + r_j. The pair loop applies it (Shift) instead of
+  // testing every periodic axis of every pair each step: the same operations
+  // on the same values.
+  std::vector<uint8_t> image;
   size_t size() const { return j.size(); }
 };
 

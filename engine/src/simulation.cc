@@ -474,6 +474,7 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
   const int32_t* const start = m.pairs.start.data();
   const int32_t* const partner = m.pairs.j.data();
   const int32_t* const rev_pos = m.pairs.rev_pos.data();
+  const uint8_t* const image = m.pairs.image.data();
   Vec3* const pair_xi = m.pair_xi.data();
   internal::PairSide* const owner_sum = m.owner_sum.data();
   internal::PairSide* const pair_partner = m.pair_partner.data();
@@ -507,15 +508,20 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
   // zero results and history, as on the scalar path. (A branch-free first
   // pass that tests every listed pair and a second that loads the touching
   // ones' inputs was measured no faster: more instructions, as many stalls.)
+  const bool uniform = b.uniform;
   for (int64_t i = begin; i < end; ++i) {
-    const Vec3 xi = x[i], vi = v[i], wi = w[i];
+    // The owner's values as scalars in registers (a byte store may alias
+    // anything in memory, locals whose address is never taken included).
+    const Vec3 xi = x[i], vi = v[i];
+    const double wix = w[i][0], wiy = w[i][1], wiz = w[i][2];
     const double ri = radius[i], inv_mi = inv_mass[i];
     const int mi = material[i];
     owner_sum[i] = internal::PairSide{};
-    for (int32_t k = start[i]; k < start[i + 1]; ++k) {
+    const int32_t k_end = start[i + 1];
+    for (int32_t k = start[i]; k < k_end; ++k) {
       const int32_t j = partner[k];
       Vec3 d = xi - x[j];
-      per.MinimumImage(d);
+      if (image[k]) per.Shift(d, image[k]);
       const double r2 = d.squaredNorm();
       const double rj = radius[j];
       const double rs = ri + rj;
@@ -532,10 +538,10 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
       b.dx[c] = d[0], b.dy[c] = d[1], b.dz[c] = d[2], b.r2[c] = r2;
       b.ri[c] = ri, b.rj[c] = rj;
       b.dvx[c] = dv[0], b.dvy[c] = dv[1], b.dvz[c] = dv[2];
-      b.wix[c] = wi[0], b.wiy[c] = wi[1], b.wiz[c] = wi[2];
+      b.wix[c] = wix, b.wiy[c] = wiy, b.wiz[c] = wiz;
       b.wjx[c] = w[j][0], b.wjy[c] = w[j][1], b.wjz[c] = w[j][2];
       b.inv_mi[c] = inv_mi, b.inv_mj[c] = inv_mass[j];
-      if (!b.uniform) {
+      if (!uniform) {
         const ContactCoeffs& cc = coeffs[mi * kMax + material[j]];
         b.e_star[c] = cc.e_star, b.g_star[c] = cc.g_star, b.damp[c] = cc.damp;
         b.friction[c] = cc.friction, b.rolling[c] = cc.rolling;
@@ -571,7 +577,7 @@ void Simulation::PairForces(int64_t begin, int64_t end, int thread) {
     for (int32_t k = m.pairs.start[i]; k < m.pairs.start[i + 1]; ++k) {
       const int32_t j = m.pairs.j[k];
       Vec3 d = xi - p.x[j];
-      m.per.MinimumImage(d);
+      if (m.pairs.image[k]) m.per.Shift(d, m.pairs.image[k]);
       const double r2 = d.squaredNorm();
       const double rs = ri + p.radius[j];
       if (r2 >= rs * rs) {
@@ -636,19 +642,38 @@ double Simulation::GatherAndWallForces(int64_t begin, int64_t end, bool kick, bo
   const Vec3 gravity = options_.gravity;
   const double half_dt = 0.5 * dt;
   double max2 = 0.0;
+  // Plain local pointers, as in PairForcesBatched: the compiler then reloads
+  // no vector's data pointer after the stores to the particle arrays.
+  const internal::PairSide* const owner_sum = m.owner_sum.data();
+  const internal::PairSide* const pair_partner = m.pair_partner.data();
+  const int32_t* const rev_start = m.pairs.rev_start.data();
+  const int32_t* const wall_start = m.wall_start.data();
+  const Vec3* const x_build = m.x_build.data();
+  Vec3* const x = p.x.data();
+  Vec3* const v = p.v.data();
+  Vec3* const w = p.w.data();
+  Vec3* const force = p.f.data();
+  Vec3* const torque = p.t.data();
+  const double* const radius = p.radius.data();
+  const double* const inv_mass = p.inv_mass.data();
+  const double* const inv_inertia = p.inv_inertia.data();
   for (int64_t i = begin; i < end; ++i) {
-    const internal::PairSide& own = m.owner_sum[i];  // the owned pairs, summed in pair order
-    Vec3 f = own.force, t = own.torque;
+    const internal::PairSide& own = owner_sum[i];  // the owned pairs, summed in pair order
+    // Scalar sums (kept in registers; the same operations as Vec3's).
+    double fx = own.force[0], fy = own.force[1], fz = own.force[2];
+    double tx = own.torque[0], ty = own.torque[1], tz = own.torque[2];
     double roll = ctorque ? own.roll : 0.0;  // constant-torque rolling resistance available [N m]
-    for (int32_t q = m.pairs.rev_start[i]; q < m.pairs.rev_start[i + 1]; ++q) {  // in pair order
-      const internal::PairSide& o = m.pair_partner[q];
-      f -= o.force;
-      t += o.torque;
+    const int32_t q_end = rev_start[i + 1];
+    for (int32_t q = rev_start[i]; q < q_end; ++q) {  // in pair order
+      const internal::PairSide& o = pair_partner[q];
+      fx -= o.force[0], fy -= o.force[1], fz -= o.force[2];
+      tx += o.torque[0], ty += o.torque[1], tz += o.torque[2];
       if (ctorque) roll += o.roll;
     }
-    const Vec3 xi = p.x[i];
-    const double ri = p.radius[i];
-    for (int32_t k = m.wall_start[i]; k < m.wall_start[i + 1]; ++k) {
+    Vec3 f(fx, fy, fz), t(tx, ty, tz);
+    const Vec3 xi = x[i];
+    const double ri = radius[i];
+    for (int32_t k = wall_start[i]; k < wall_start[i + 1]; ++k) {
       const Wall& wall = walls_[m.wall_id[k]];
       Vec3 nrm;
       double delta;
@@ -691,20 +716,20 @@ double Simulation::GatherAndWallForces(int64_t begin, int64_t end, bool kick, bo
       }
     }
     if (roll > 0.0) {
-      t += stick ? internal::ConstantTorque(roll, t, p.w[i], p.inv_inertia[i], dt)
-                 : internal::LiteralConstantTorque(roll, p.w[i]);
+      t += stick ? internal::ConstantTorque(roll, t, w[i], inv_inertia[i], dt)
+                 : internal::LiteralConstantTorque(roll, w[i]);
     }
-    p.f[i] = f;
-    p.t[i] = t;
+    force[i] = f;
+    torque[i] = t;
     if (kick) {  // stage 5, fused: the second half kick needs only this particle's force
-      p.v[i] += (f * p.inv_mass[i] + gravity) * half_dt;
-      p.w[i] += t * (p.inv_inertia[i] * half_dt);
+      v[i] += (f * inv_mass[i] + gravity) * half_dt;
+      w[i] += t * (inv_inertia[i] * half_dt);
     }
     if (drift) {  // the next step's first half (as IntegrateFirstHalf)
-      p.v[i] += (p.f[i] * p.inv_mass[i] + gravity) * half_dt;
-      p.w[i] += p.t[i] * (p.inv_inertia[i] * half_dt);
-      p.x[i] += p.v[i] * dt;
-      max2 = std::max(max2, (p.x[i] - m.x_build[i]).squaredNorm());
+      v[i] += (f * inv_mass[i] + gravity) * half_dt;
+      w[i] += t * (inv_inertia[i] * half_dt);
+      x[i] += v[i] * dt;
+      max2 = std::max(max2, (x[i] - x_build[i]).squaredNorm());
     }
   }
   return max2;
@@ -751,7 +776,7 @@ SimulationStats Simulation::stats() const {
   s.bytes = n * (5 * sizeof(Vec3) + 3 * sizeof(double) + sizeof(int64_t) + 2 * sizeof(int32_t)) +
             n * sizeof(Vec3) /* x_build */ + 4 * (n + 1) * sizeof(int32_t) /* CSR starts */ +
             n * sizeof(internal::PairSide) /* owner_sum */ +
-            np * (2 * sizeof(int32_t) + sizeof(Vec3) + sizeof(internal::PairSide) + sizeof(uint8_t)) +
+            np * (2 * sizeof(int32_t) + sizeof(Vec3) + sizeof(internal::PairSide) + 2 * sizeof(uint8_t)) +
             m.pair_mr.size() * sizeof(Vec3) +
             nw * (sizeof(int32_t) + sizeof(Vec3)) + m.wall_mr.size() * sizeof(Vec3) +
             (m.grid.cell_start.size() + m.grid.items.size()) * sizeof(int32_t);
