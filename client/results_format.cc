@@ -21,6 +21,14 @@ std::string BinLabel(const hxdem::v1::RtBin& b, int index) {
   return b.label().empty() ? "bin " + std::to_string(index + 1) : b.label();
 }
 
+// "5.82 ± 0.21": a mean and its standard error at the same precision; the
+// mean alone where the error is unknown (NaN: too few samples for batches).
+std::string WithError(double value, double error, int digits) {
+  if (!std::isfinite(value)) return "n/a";
+  return std::isfinite(error) ? FormatFixed(value, digits) + " ± " + FormatFixed(error, digits)
+                              : FormatFixed(value, digits);
+}
+
 std::string RelativePercent(double fraction) {
   return std::isfinite(fraction) ? FormatFixed(100.0 * fraction, 2) + "%" : "n/a";
 }
@@ -61,14 +69,27 @@ std::string FormatResultsTable(const JobResults& r) {
                                FormatFixed(w.requested_end(), 1) + "] s\n"
                          : " (as requested)\n";
     if (w.shortened() && !w.note().empty()) out += w.note() + "\n";
+    if (w.has_error_batches()) {
+      out += w.error_batches() >= 2
+               ? "Errors (±): standard errors from " + std::to_string(w.error_batches()) +
+                     " batch means, batches at least " + FormatFixed(w.correlation_time(), 1) +
+                     " s (the bed moving one diameter)\n"
+               : "Errors: none, the window holds fewer than 2 batches of " +
+                     FormatFixed(w.correlation_time(), 1) + " s\n";
+    }
     out += '\n';
   }
 
   out += Title("Region velocities (physical, 1e-4 m/s; vz < 0 is downward)");
   TextTable reg({"region", "vx", "vz", "solid fraction", "area [m^2]"});
   for (const auto& g : r.regions()) {
-    reg.AddRow({g.name(), FormatFixed(g.vx() / kVelocityUnit, 2), FormatFixed(g.vz() / kVelocityUnit, 2),
-                FormatFixed(g.solid_fraction(), 3), FormatFixed(g.area(), 4)});
+    // Results written before the errors existed have none: the mean alone.
+    const double nan = std::nan("");
+    reg.AddRow({g.name(),
+                WithError(g.vx() / kVelocityUnit, g.has_vx_std_error() ? g.vx_std_error() / kVelocityUnit : nan, 2),
+                WithError(g.vz() / kVelocityUnit, g.has_vz_std_error() ? g.vz_std_error() / kVelocityUnit : nan, 2),
+                WithError(g.solid_fraction(), g.has_solid_fraction_std_error() ? g.solid_fraction_std_error() : nan, 3),
+                FormatFixed(g.area(), 4)});
   }
   out += reg.empty() ? "(no regions)\n" : reg.Render();
   out += '\n';
@@ -152,11 +173,19 @@ std::string FormatResultsCsv(const JobResults& r) {
     row("averaging_window", "", "shortened", integer(w.shortened() ? 1 : 0), "");
     row("averaging_window", "", "surface_below_at", num(w.surface_below_at()), "s");
     row("averaging_window", "", "samples", integer(w.samples()), "");
+    if (w.has_error_batches()) row("averaging_window", "", "error_batches", integer(w.error_batches()), "");
+    row("averaging_window", "", "correlation_time", num(w.correlation_time()), "s");
   }
   for (const auto& g : r.regions()) {
     row("region", g.name(), "vx", num(g.vx()), "m/s");
     row("region", g.name(), "vz", num(g.vz()), "m/s");
     row("region", g.name(), "solid_fraction", num(g.solid_fraction()), "");
+    if (g.has_vx_std_error()) row("region", g.name(), "vx_std_error", num(g.vx_std_error()), "m/s");
+    if (g.has_vz_std_error()) row("region", g.name(), "vz_std_error", num(g.vz_std_error()), "m/s");
+    if (g.has_solid_fraction_std_error()) {
+      row("region", g.name(), "solid_fraction_std_error", num(g.solid_fraction_std_error()), "");
+    }
+    row("region", g.name(), "samples", integer(g.samples()), "");
     row("region", g.name(), "area", num(g.area()), "m^2");
   }
   for (const auto& v : r.voidages()) {

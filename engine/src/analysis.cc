@@ -124,6 +124,47 @@ double BedSurfaceHeight(const ParticleStore& p, double width, double column_widt
   return *std::min_element(top.begin(), top.end());
 }
 
+double BatchMeansError(const std::vector<double>& x, int batches) {
+  const std::vector<double> ones(x.size(), 1.0);
+  return RatioBatchMeansError(x, ones, batches);
+}
+
+double RatioBatchMeansError(const std::vector<double>& num, const std::vector<double>& den, int batches) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const size_t n = num.size();
+  const size_t nb = std::min<size_t>(batches > 0 ? static_cast<size_t>(batches) : 0, n);
+  if (nb < 2 || den.size() != n) return nan;
+  std::vector<double> bn(nb, 0.0), bd(nb, 0.0);
+  double sn = 0.0, sd = 0.0;
+  for (size_t k = 0; k < n; ++k) {
+    const size_t b = k * nb / n;
+    bn[b] += num[k];
+    bd[b] += den[k];
+    sn += num[k];
+    sd += den[k];
+  }
+  if (!(sd > 0.0)) return nan;
+  const double whole = sn / sd;
+  double ss = 0.0;
+  size_t used = 0;
+  for (size_t b = 0; b < nb; ++b) {
+    if (!(bd[b] > 0.0)) continue;
+    const double r = bn[b] / bd[b] - whole;
+    ss += r * r;
+    ++used;
+  }
+  if (used < 2) return nan;
+  return std::sqrt(ss / (used - 1) / used);
+}
+
+int ErrorBatches(int64_t samples, double duration, double correlation_time) {
+  if (samples < 2) return 0;
+  double fit = static_cast<double>(kMaxErrorBatches);
+  // 1e-9: a window of exactly k correlation times makes k batches.
+  if (correlation_time > 0) fit = std::floor(duration / correlation_time * (1.0 + 1e-9));
+  return static_cast<int>(std::min<double>({fit, static_cast<double>(kMaxErrorBatches), static_cast<double>(samples)}));
+}
+
 FieldAccumulator::FieldAccumulator(int nx, int nz, double x0, double z0, double dx, double dz,
                                    double depth)
     : nx_(nx), nz_(nz), x0_(x0), z0_(z0), dx_(dx), dz_(dz), depth_(depth),
@@ -219,8 +260,8 @@ FieldGrid FieldAccumulator::Finish(double slow_threshold) const {
 }
 
 AreaAccumulator::AreaAccumulator(std::vector<NamedArea> areas, double depth)
-    : areas_(std::move(areas)), depth_(depth), m_(areas_.size(), 0.0), mvx_(areas_.size(), 0.0),
-      mvz_(areas_.size(), 0.0), solid_(areas_.size()) {
+    : areas_(std::move(areas)), depth_(depth), m_(areas_.size()), mvx_(areas_.size()),
+      mvz_(areas_.size()), solid_(areas_.size()) {
   for (const NamedArea& a : areas_) {
     double s = 0.0;
     for (const Rect& r : a.rects) s += (r.x1 - r.x0) * (r.z1 - r.z0);
@@ -241,74 +282,69 @@ void AreaAccumulator::Sample(const ParticleStore& p, double velocity_scale) {
       vol[i * na + a] = v;
     }
   }
-  std::vector<double> solid(na, 0.0);
+  std::vector<double> solid(na, 0.0), m(na, 0.0), mvx(na, 0.0), mvz(na, 0.0);
   for (int64_t i = 0; i < n; ++i) {
     const double density = 1.0 / (p.inv_mass[i] * (4.0 / 3.0 * M_PI * std::pow(p.radius[i], 3)));
     for (size_t a = 0; a < na; ++a) {
       const double v = vol[i * na + a];
       if (v <= 0.0) continue;
-      m_[a] += density * v;
-      mvx_[a] += density * v * p.v[i][0] * velocity_scale;
-      mvz_[a] += density * v * p.v[i][2] * velocity_scale;
+      m[a] += density * v;
+      mvx[a] += density * v * p.v[i][0] * velocity_scale;
+      mvz[a] += density * v * p.v[i][2] * velocity_scale;
       solid[a] += v;
     }
   }
   for (size_t a = 0; a < na; ++a) {
+    m_[a].push_back(m[a]);
+    mvx_[a].push_back(mvx[a]);
+    mvz_[a].push_back(mvz[a]);
     solid_[a].push_back(area_m2_[a] > 0 ? solid[a] / (area_m2_[a] * depth_) : 0.0);
   }
 }
 
-std::vector<RegionVelocity> AreaAccumulator::Velocities() const {
+namespace {
+
+double Sum(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return s;
+}
+
+}  // namespace
+
+std::vector<RegionVelocity> AreaAccumulator::Velocities(int batches) const {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<RegionVelocity> out;
   for (size_t a = 0; a < areas_.size(); ++a) {
     RegionVelocity r;
     r.name = areas_[a].name;
     r.area = area_m2_[a];
-    if (m_[a] > 0.0) {
-      r.vx = mvx_[a] / m_[a];
-      r.vz = mvz_[a] / m_[a];
+    r.samples = static_cast<int64_t>(solid_[a].size());
+    const double m = Sum(m_[a]);
+    r.vx = r.vz = r.vx_std_error = r.vz_std_error = nan;
+    if (m > 0.0) {
+      r.vx = Sum(mvx_[a]) / m;
+      r.vz = Sum(mvz_[a]) / m;
+      r.vx_std_error = RatioBatchMeansError(mvx_[a], m_[a], batches);
+      r.vz_std_error = RatioBatchMeansError(mvz_[a], m_[a], batches);
     }
-    double s = 0.0;
-    for (double f : solid_[a]) s += f;
-    r.solid_fraction = solid_[a].empty() ? 0.0 : s / solid_[a].size();
+    r.solid_fraction = solid_[a].empty() ? nan : Sum(solid_[a]) / solid_[a].size();
+    r.solid_fraction_std_error = BatchMeansError(solid_[a], batches);
     out.push_back(r);
   }
   return out;
 }
 
-std::vector<VoidageResult> AreaAccumulator::Voidages() const {
+std::vector<VoidageResult> AreaAccumulator::Voidages(int batches) const {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<VoidageResult> out;
   for (size_t a = 0; a < areas_.size(); ++a) {
     const std::vector<double>& s = solid_[a];
     VoidageResult v;
     v.name = areas_[a].name;
     v.samples = static_cast<int64_t>(s.size());
-    if (s.empty()) {
-      out.push_back(v);
-      continue;
-    }
-    double mean = 0.0;
-    for (double f : s) mean += f;
-    mean /= s.size();
-    v.voidage = 1.0 - mean;
-    // Batch means: 10 consecutive batches (fewer if there are few samples).
-    const size_t nb = std::min<size_t>(10, s.size());
-    if (nb >= 2) {
-      std::vector<double> bm(nb, 0.0);
-      std::vector<size_t> cnt(nb, 0);
-      for (size_t k = 0; k < s.size(); ++k) {
-        const size_t b = k * nb / s.size();
-        bm[b] += s[k];
-        ++cnt[b];
-      }
-      double var = 0.0;
-      for (size_t b = 0; b < nb; ++b) {
-        bm[b] /= cnt[b];
-        var += (bm[b] - mean) * (bm[b] - mean);
-      }
-      var /= (nb - 1);
-      v.std_error = std::sqrt(var / nb);
-    }
+    v.voidage = s.empty() ? nan : 1.0 - Sum(s) / s.size();
+    v.std_error = BatchMeansError(s, batches);  // the error of 1 - mean is the mean's
     out.push_back(v);
   }
   return out;

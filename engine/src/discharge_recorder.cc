@@ -188,9 +188,9 @@ void DischargeRecorder::Summarise(StudyResult* out) const {
                               bins_given ? c.rt_bin_labels : std::vector<std::string>{},
                               s_.physical / out->mean_residence_time);
   out->field = field_.Finish(c.slow_cell_threshold);
-  out->regions = regions_.Velocities();
-  out->voidages = voids_.Voidages();
   out->window = Window();
+  out->regions = regions_.Velocities(out->window.error_batches);
+  out->voidages = voids_.Voidages(out->window.error_batches);
   double phi_b = 0.0;
   for (double f : s_.baffle_layer) phi_b += f;
   phi_b = s_.baffle_layer.empty() ? 0.0 : phi_b / s_.baffle_layer.size();
@@ -226,6 +226,8 @@ AveragingWindow DischargeRecorder::Window() const {
   w.start = std::min(avg_t0_, w.end);
   w.shortened = by_surface || by_stop;
   w.samples = field_.samples();
+  w.correlation_time = d_ / c_.baffle_speed;
+  w.error_batches = ErrorBatches(w.samples, w.end - w.start, w.correlation_time);
   w.surface_time = s_.surface_time;
   w.surface_z = s_.surface_z;
   char buf[400];

@@ -259,7 +259,7 @@ void WriteObservables(H5Writer& w, const StudyResult& r) {
   w.Group(win);
   w.Attr(win, "units",
          "requested_start, requested_end, start, end, surface_below_at s (physical); inlet_z, margin, "
-         "surface_at_end m; shortened 0/1; samples count");
+         "surface_at_end m; shortened 0/1; samples, error_batches count; correlation_time s (physical)");
   w.Attr(win, "requested_start", aw.requested_start);
   w.Attr(win, "requested_end", aw.requested_end);
   w.Attr(win, "start", aw.start);
@@ -270,6 +270,8 @@ void WriteObservables(H5Writer& w, const StudyResult& r) {
   w.Attr(win, "surface_below_at", aw.surface_below_at);
   w.Attr(win, "surface_at_end", aw.surface_at_end);
   w.Attr(win, "samples", aw.samples);
+  w.Attr(win, "error_batches", static_cast<int64_t>(aw.error_batches));
+  w.Attr(win, "correlation_time", aw.correlation_time);
   w.Attr(win, "note", aw.note);
   w.Doubles(win + "/surface_time", aw.surface_time, kSecond);
   w.Doubles(win + "/surface_z", aw.surface_z, kMetre);
@@ -328,6 +330,11 @@ void WriteTables(H5Writer& w, const StudyResult& r) {
   w.Doubles("/regions/vz", Column(r.regions, &RegionVelocity::vz), kSpeed);
   w.Doubles("/regions/area", Column(r.regions, &RegionVelocity::area), "m^2");
   w.Doubles("/regions/solid_fraction", Column(r.regions, &RegionVelocity::solid_fraction), kOne);
+  w.Doubles("/regions/vx_std_error", Column(r.regions, &RegionVelocity::vx_std_error), kSpeed);
+  w.Doubles("/regions/vz_std_error", Column(r.regions, &RegionVelocity::vz_std_error), kSpeed);
+  w.Doubles("/regions/solid_fraction_std_error", Column(r.regions, &RegionVelocity::solid_fraction_std_error),
+            kOne);
+  w.Int64s("/regions/samples", Column(r.regions, &RegionVelocity::samples), kOne);
 
   w.Group("/voidage");
   w.Strings("/voidage/name", Column(r.voidages, &VoidageResult::name), kText);

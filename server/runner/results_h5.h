@@ -23,14 +23,16 @@
 //                            censored,mean_censored_at_stop}
 //   /observables/averaging_window   attrs requested_start, requested_end, start,
 //                           end, shortened, inlet_z, margin, surface_below_at,
-//                           surface_at_end, samples, note: the time the fields,
+//                           surface_at_end, samples, error_batches,
+//                           correlation_time, note: the time the fields,
 //                           regions, voidages and mass balance average over
 //                           (hxdem::AveragingWindow); {surface_time,
 //                           surface_z} the bed surface at every field sample
 //   /fields/{vx,vz,solid_fraction,slow_cell} [nz][nx], attrs nx,nz,x0,z0,dx,dz,samples
 //   /fields/x [nx], /fields/z [nz]                 cell centres
 //   /trajectories/<id>/{time,position}
-//   /regions/{name,vx,vz,area,solid_fraction}      parallel 1-D datasets
+//   /regions/{name,vx,vz,area,solid_fraction,vx_std_error,vz_std_error,
+//            solid_fraction_std_error,samples}     parallel 1-D datasets
 //   /voidage/{name,voidage,std_error,samples}
 //   /mass_balance/{z,measured,expected,relative_error}
 //   /mass_balance/series/{time,measured,expected}  the flux in every sample

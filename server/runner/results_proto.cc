@@ -82,6 +82,10 @@ v1::JobResults ResultsToProto(const StudyResult& r, const std::string& job_id, c
     pg->set_vz(g.vz);
     pg->set_area(g.area);
     pg->set_solid_fraction(g.solid_fraction);
+    pg->set_vx_std_error(g.vx_std_error);
+    pg->set_vz_std_error(g.vz_std_error);
+    pg->set_solid_fraction_std_error(g.solid_fraction_std_error);
+    pg->set_samples(g.samples);
   }
   for (const VoidageResult& v : r.voidages) {
     v1::Voidage* pv = out.add_voidages();
@@ -102,6 +106,8 @@ v1::JobResults ResultsToProto(const StudyResult& r, const std::string& job_id, c
   pw->set_surface_below_at(w.surface_below_at);
   pw->set_surface_at_end(w.surface_at_end);
   pw->set_samples(w.samples);
+  pw->set_error_batches(w.error_batches);
+  pw->set_correlation_time(w.correlation_time);
   pw->set_note(w.note);
   for (const FluxCheck& f : r.flux) {
     v1::MassBalance* pf = out.add_mass_balance();

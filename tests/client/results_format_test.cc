@@ -105,6 +105,34 @@ TEST(ResultsFormatTest, AveragingWindowAndWhyItWasShortened) {
   EXPECT_EQ(t.find("shortened"), std::string::npos) << t;
 }
 
+// Each region number carries its batch-means error ("-6.50 ± 0.21"); results
+// from before the errors existed show the mean alone, never a fake ± 0.
+TEST(ResultsFormatTest, RegionNumbersCarryTheirErrors) {
+  hxdem::v1::JobResults r = Sample();
+  std::string t = FormatResultsTable(r);
+  EXPECT_EQ(t.find("±"), std::string::npos) << t;
+  auto* g = r.mutable_regions(0);
+  g->set_vx_std_error(0.0);
+  g->set_vz_std_error(0.21e-4);
+  g->set_solid_fraction_std_error(0.004);
+  g->set_samples(47);
+  auto* w = r.mutable_averaging_window();
+  w->set_start(135), w->set_end(600), w->set_samples(47);
+  w->set_error_batches(6);
+  w->set_correlation_time(0.04 / 6e-4);
+  t = FormatResultsTable(r);
+  EXPECT_NE(t.find("MFRC    0.00 ± 0.00  -6.50 ± 0.21  0.564 ± 0.004"), std::string::npos) << t;
+  EXPECT_NE(t.find("Errors (±): standard errors from 6 batch means, batches at least 66.7 s"), std::string::npos)
+      << t;
+  g->set_vz_std_error(std::nan(""));  // too few batches
+  w->set_error_batches(1);
+  t = FormatResultsTable(r);
+  EXPECT_NE(t.find("MFRC    0.00 ± 0.00  -6.50  "), std::string::npos) << t;
+  EXPECT_NE(t.find("Errors: none, the window holds fewer than 2 batches of 66.7 s"), std::string::npos) << t;
+  const std::string csv = FormatResultsCsv(r);
+  EXPECT_NE(csv.find("region,MFRC,solid_fraction_std_error,0.004,"), std::string::npos) << csv;
+}
+
 TEST(ResultsFormatTest, EmptySectionsSaySo) {
   hxdem::v1::JobResults r;
   r.set_job_id("j-2");

@@ -355,7 +355,7 @@ TEST(AreaAccumulatorTest, CubicLatticeVoidageAndVelocity) {
   AreaAccumulator acc(areas, kDepth);
   for (int s = 0; s < 5; ++s) acc.Sample(p, scale);
 
-  const std::vector<RegionVelocity> rv = acc.Velocities();
+  const std::vector<RegionVelocity> rv = acc.Velocities(10);
   ASSERT_EQ(rv.size(), 3u);
   const double phi = LatticeSolidFraction(kLatticeR);
   EXPECT_EQ(rv[0].name, "two rects");
@@ -366,11 +366,18 @@ TEST(AreaAccumulatorTest, CubicLatticeVoidageAndVelocity) {
     EXPECT_NEAR(rv[a].vz, vz * scale, 1e-12) << rv[a].name;
     EXPECT_NEAR(rv[a].solid_fraction, phi, 1e-6 * phi) << rv[a].name;
   }
-  EXPECT_EQ(rv[2].vx, 0.0);
-  EXPECT_EQ(rv[2].vz, 0.0);
+  for (int a = 0; a < 2; ++a) {
+    EXPECT_EQ(rv[a].samples, 5);
+    EXPECT_NEAR(rv[a].vz_std_error, 0.0, 1e-15) << "identical samples";
+    EXPECT_NEAR(rv[a].solid_fraction_std_error, 0.0, 1e-15);
+  }
+  // An area no particle ever entered has no velocity (NaN, not a fake 0).
+  EXPECT_TRUE(std::isnan(rv[2].vx));
+  EXPECT_TRUE(std::isnan(rv[2].vz));
+  EXPECT_TRUE(std::isnan(rv[2].vz_std_error));
   EXPECT_EQ(rv[2].solid_fraction, 0.0);
 
-  const std::vector<VoidageResult> vr = acc.Voidages();
+  const std::vector<VoidageResult> vr = acc.Voidages(10);
   ASSERT_EQ(vr.size(), 3u);
   for (int a = 0; a < 2; ++a) {
     EXPECT_EQ(vr[a].name, areas[a].name);
@@ -398,10 +405,131 @@ TEST(AreaAccumulatorTest, StandardErrorFromBatchMeans) {
   for (double f : phi) mean += f / phi.size();
   double var = 0.0;
   for (double f : phi) var += (f - mean) * (f - mean) / (phi.size() - 1);
-  const VoidageResult v = acc.Voidages()[0];
+  const VoidageResult v = acc.Voidages(10)[0];
   EXPECT_EQ(v.samples, 10);
   EXPECT_NEAR(v.voidage, 1.0 - mean, 1e-7);
   EXPECT_NEAR(v.std_error, std::sqrt(var / phi.size()), 1e-6 * std::sqrt(var / phi.size()));
+}
+
+TEST(AreaAccumulatorTest, VelocityAndSolidFractionErrorsFromBatchMeans) {
+  // Ten samples of one lattice moving at vz_k: the mass per sample is the
+  // same, so with ten batches the error of vz is the plain standard error of
+  // the ten vz_k; the solid fraction is constant (error 0).
+  const std::vector<NamedArea> areas = {{"lattice", {{0.0, kNx * kA, 0.0, kNz * kA}}}};
+  AreaAccumulator acc(areas, kDepth);
+  std::vector<double> vz;
+  for (int s = 0; s < 10; ++s) {
+    vz.push_back(-1e-3 * (1.0 + 0.1 * ((s * 3) % 10)));
+    ParticleStore p;
+    AddLattice(p, 0, kNx, 0, kNz, 0.0, kLatticeR, kDensity, Vec3(0.0, 0, vz.back()));
+    acc.Sample(p, 1.0);
+  }
+  double mean = 0.0;
+  for (double v : vz) mean += v / vz.size();
+  double var = 0.0;
+  for (double v : vz) var += (v - mean) * (v - mean) / (vz.size() - 1);
+  const RegionVelocity r = acc.Velocities(10)[0];
+  EXPECT_EQ(r.samples, 10);
+  EXPECT_NEAR(r.vz, mean, 1e-15);
+  EXPECT_NEAR(r.vz_std_error, std::sqrt(var / vz.size()), 1e-9 * std::sqrt(var / vz.size()));
+  EXPECT_NEAR(r.vx_std_error, 0.0, 1e-18);
+  EXPECT_NEAR(r.solid_fraction_std_error, 0.0, 1e-12);
+  // Fewer than 2 batches: no error.
+  EXPECT_TRUE(std::isnan(acc.Velocities(1)[0].vz_std_error));
+  EXPECT_TRUE(std::isnan(acc.Voidages(1)[0].std_error));
+}
+
+// ---------------------------------------------------------------------------
+// Batch means
+
+// Mean over `series` series of the squared batch-means error of `draw`'s
+// samples, and of the naive (independent-samples) squared error.
+template <class Draw>
+std::pair<double, double> MeanSquaredErrors(int series, int n, int batches, Draw draw) {
+  double batch = 0.0, naive = 0.0;
+  std::vector<double> x(n);
+  for (int s = 0; s < series; ++s) {
+    draw(x);
+    const double se = BatchMeansError(x, batches);
+    batch += se * se / series;
+    double mean = 0.0;
+    for (double v : x) mean += v / n;
+    double var = 0.0;
+    for (double v : x) var += (v - mean) * (v - mean) / (n - 1);
+    naive += var / n / series;
+  }
+  return {batch, naive};
+}
+
+TEST(BatchMeansTest, IndependentSamplesGiveSigmaOverRootN) {
+  // i.i.d. normal, sigma = 2: the variance of the mean of n samples is
+  // sigma^2 / n, and the batch-means estimate of it is unbiased. Over 400
+  // series its mean has a relative scatter of sqrt(2 / 9) / 20 = 2.4 % (9
+  // degrees of freedom each): 8 % is over 3 of those.
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> normal(1.5, 2.0);
+  const int n = 1000;
+  const auto [batch, naive] = MeanSquaredErrors(400, n, 10, [&](std::vector<double>& x) {
+    for (double& v : x) v = normal(rng);
+  });
+  const double expected = 4.0 / n;
+  EXPECT_NEAR(batch / expected, 1.0, 0.08);
+  EXPECT_NEAR(naive / expected, 1.0, 0.03);  // the naive error is right here
+}
+
+TEST(BatchMeansTest, Ar1SeriesIsCorrectedWhereTheNaiveErrorIsNot) {
+  // x_t = rho x_{t-1} + e_t, rho = 0.9, var(e) = 1, started stationary:
+  // var(x) = 1 / (1 - rho^2), and the variance of the mean of n samples is
+  // var(x) / n [1 + 2 sum_{k=1}^{n-1} (1 - k / n) rho^k], about 19 x the
+  // naive var(x) / n. Ten batches of 2,000 samples (correlation time about
+  // 19 samples): the batch-means bias is of order 19 / 2000, 1 %; over 200
+  // series the mean's relative scatter is sqrt(2 / 9) / sqrt(200) = 3.3 %.
+  const double rho = 0.9;
+  const int n = 20000;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const double var_x = 1.0 / (1.0 - rho * rho);
+  const auto [batch, naive] = MeanSquaredErrors(200, n, 10, [&](std::vector<double>& x) {
+    double v = normal(rng) * std::sqrt(var_x);
+    for (double& e : x) e = v = rho * v + normal(rng);
+  });
+  double sum = 0.0, rk = 1.0;
+  for (int k = 1; k < n; ++k) {
+    rk *= rho;
+    sum += (1.0 - static_cast<double>(k) / n) * rk;
+  }
+  const double expected = var_x / n * (1.0 + 2.0 * sum);
+  EXPECT_NEAR(batch / expected, 1.0, 0.12);
+  EXPECT_LT(naive / expected, 0.07) << "the naive error underestimates by about sqrt(19)";
+  // Batches shorter than the correlation (1,000 of 20 samples) underestimate too.
+  std::vector<double> x(n);
+  double v = 0.0;
+  for (double& e : x) e = v = rho * v + normal(rng);
+  const double short_batches = BatchMeansError(x, 1000);
+  EXPECT_LT(short_batches * short_batches / expected, 0.9);
+}
+
+TEST(BatchMeansTest, RatioOfSumsPerBatch) {
+  // Two batches: ratios (1 + 2) / (1 + 1) = 1.5 and (3 + 4) / (2 + 2) = 1.75
+  // about the whole 10 / 6: SE = sqrt(((1.5 - 5/3)^2 + (1.75 - 5/3)^2) / 1 / 2).
+  const double whole = 10.0 / 6.0;
+  const double se = std::sqrt((std::pow(1.5 - whole, 2) + std::pow(1.75 - whole, 2)) / 2.0);
+  EXPECT_NEAR(RatioBatchMeansError({1, 2, 3, 4}, {1, 1, 2, 2}, 2), se, 1e-15);
+  // A batch whose denominator is zero is left out: two of three remain.
+  EXPECT_NEAR(RatioBatchMeansError({1, 2, 0, 0, 3, 4}, {1, 1, 0, 0, 2, 2}, 3), se, 1e-15);
+  EXPECT_TRUE(std::isnan(RatioBatchMeansError({1, 2}, {0, 0}, 2)));
+  EXPECT_TRUE(std::isnan(BatchMeansError({1.0}, 10))) << "one sample: no error";
+}
+
+TEST(BatchMeansTest, BatchRuleKeepsBatchesLongerThanTheCorrelationTime) {
+  const double tau = 0.04 / 6e-4;  // d / v_b = 66.7 s
+  EXPECT_EQ(ErrorBatches(47, 465.0, tau), 6) << "465 s hold 6.97 correlation times";
+  EXPECT_EQ(ErrorBatches(541, 1080.0, tau), 10) << "capped at kMaxErrorBatches";
+  EXPECT_EQ(ErrorBatches(5, 1080.0, tau), 5) << "at most one batch per sample";
+  EXPECT_EQ(ErrorBatches(14, 130.0, tau), 1) << "below 2: the errors are NaN";
+  EXPECT_EQ(ErrorBatches(1, 1000.0, tau), 0);
+  EXPECT_EQ(ErrorBatches(40, 3.0 * tau, tau), 3) << "exactly three correlation times";
+  EXPECT_EQ(ErrorBatches(30, 300.0, 0.0), 10) << "no correlation time: the cap";
 }
 
 // ---------------------------------------------------------------------------

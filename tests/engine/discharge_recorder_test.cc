@@ -123,6 +123,16 @@ TEST(DischargeRecorderTest, WindowEndsWhenTheSurfaceFallsBelowInletPlusMargin) {
   EXPECT_EQ(w.samples, 68);
   EXPECT_EQ(r.field.samples, 68);
   EXPECT_EQ(r.voidages[0].samples, 68);
+  // Errors: the used 170 s hold 2 batches of d / v_b = 0.04 / 6e-4 s.
+  EXPECT_NEAR(w.correlation_time, 0.04 / 6e-4, 1e-9);
+  EXPECT_EQ(w.error_batches, 2);
+  ASSERT_EQ(r.regions.size(), 1u);
+  EXPECT_EQ(r.regions[0].samples, 68);
+  EXPECT_NEAR(r.regions[0].vz_std_error, 0.0, 1e-15) << "every particle at the same speed";
+  // A stack 0.1 m apart sliding through [0, 0.8] m with its top above:
+  // the solid volume inside is the same at every sample.
+  EXPECT_NEAR(r.regions[0].solid_fraction_std_error, 0.0, 1e-12);
+  EXPECT_EQ(r.regions[0].solid_fraction_std_error, r.voidages[0].std_error);
   // The surface series covers every sample of the discharge (160).
   ASSERT_EQ(w.surface_time.size(), 160u);
   EXPECT_NEAR(w.surface_z[0], 1.17 - 0.01 * kDt, 1e-12);

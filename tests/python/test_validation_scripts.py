@@ -123,7 +123,10 @@ def synthetic_analysis(study):
             "rt_profile": [{"label": f"bin {k + 1}", "count": 7, "censored": k % 2, "mean": 1.0 + 0.1 * k,
                             "ci_lo": None if k == 0 else 0.9, "ci_hi": None if k == 0 else 1.3}
                            for k in range(3)],
-            "regions": [{"name": r["name"], "vz": -3.0e-4, "vz_err": 1.0e-5} for r in an["regions"]],
+            "window_note": "averaging window shortened to [100.0, 900.0] s: the discharge ended at 900.0 s",
+            "error_batches": 4,
+            "regions": [{"name": r["name"], "vz": -3.0e-4, "vz_err": 1.0e-5, "vx": 0.5e-4, "vx_err": 0.2e-4}
+                        for r in an["regions"]],
             "voidages": [{"name": v["name"], "voidage": 0.5, "err": 0.01} for v in an["voidage_areas"]],
             "mass_balance": [{"z": z, "relative_error": 0.02} for z in an["flux_planes_z"]],
             "baffle_layer_solid_fraction": 0.55}
@@ -135,6 +138,12 @@ def test_compare_puts_the_results_json_beside_liggghts(run_dir, summary, deck, t
     analysis.write_text(json.dumps(synthetic_analysis(study)))
     out = script(COMPARE, run_dir, deck, "--analysis", analysis).stdout
     assert out.startswith("K = 1500; LIGGGHTS window 100-900 s physical, 41 samples")
+    # hxdem's window as it reports it, and the errors' batch rule of both codes.
+    w = summary["averagingWindow"]
+    assert f"hxdem: {w['note']} ({w['samples']} samples)" in out
+    assert "LIGGGHTS: averaging window shortened to [100.0, 900.0] s" in out
+    nb = w.get("errorBatches", 0)
+    assert ("hxdem " + (f"{nb} batches" if nb >= 2 else "too few samples for 2 batches") + "; LIGGGHTS 4 batches") in out
     rows = table_rows(out)
     assert rows["particles"] == [summary["stats"]["particles"], "240"]
     assert rows["tracers out / total"] == [f"{summary['tracersOut']} / {summary['tracersTotal']}", "20 / 21"]
@@ -143,8 +152,13 @@ def test_compare_puts_the_results_json_beside_liggghts(run_dir, summary, deck, t
     assert rows["mean residence time [s]"] == [f"{summary['meanResidenceTime']:.1f}", "512.5"]
     assert rows["RT bin 1 (n, left at stop)"][1] == "1.000 (7, 0)"  # no interval: null in the JSON
     assert rows["RT bin 2 (n, left at stop)"][1] == "1.100 [0.900, 1.300] (7, 1)"
+    def pm(v, e, scale, digits):
+        return f"{v * scale:.{digits}f}" + (f" ± {e * scale:.{digits}f}" if math.isfinite(e) else "")
     for r in summary["regions"]:
-        assert rows[f"v_z {r['name']} [1e-4 m/s]"] == [f"{1e4 * r['vz']:.2f}", "-3.00 ± 0.10"]
+        assert "vzStdError" in r and "samples" in r  # every region number carries its error
+        assert rows[f"v_z {r['name']} [1e-4 m/s]"] == [pm(r.get("vz", 0.0), r["vzStdError"], 1e4, 2), "-3.00 ± 0.10"]
+        assert rows[f"v_x {r['name']} [1e-4 m/s]"] == [pm(r.get("vx", 0.0), r["vxStdError"], 1e4, 2),
+                                                       "0.50 ± 0.20"]
     for v in summary["voidages"]:
         assert rows[f"voidage {v['name']} [%]"] == [f"{100 * v['voidage']:.1f} ± {100 * v['stdError']:.1f}",
                                                     "50.0 ± 1.0"]
@@ -166,3 +180,27 @@ def test_compare_refuses_a_deck_of_another_time_scale(run_dir, deck, tmp_path):
     p = script(COMPARE, run_dir, other, "--analysis", analysis, check=False)
     assert p.returncode != 0
     assert "hxdem ran at K = 1500 but the deck's case at K = 100" in p.stderr
+
+
+def test_analyse_uses_hxdems_window_and_batch_rules():
+    """analyse.py's LIGGGHTS side: the same bed surface, batch rule and batch-means errors as the engine
+    (BedSurfaceHeight, ErrorBatches, BatchMeansError, RatioBatchMeansError; hand values as in
+    tests/engine/analysis_test.cc)."""
+    np = pytest.importorskip("numpy", reason="analyse.py needs numpy (Debian: python3-numpy)")
+    sys.path.insert(0, os.path.dirname(COMPARE))
+    import analyse
+    # Three columns of 0.2 m over 0.6 m (0.6 / 0.2 is 3, not 2.999...): tops 0.52, 0.47, 0.55; lowest wins.
+    x = np.array([0.05, 0.15, 0.25, 0.45, 0.60, 0.10])
+    z = np.array([0.50, 0.30, 0.45, 0.53, 0.10, 0.58])
+    assert analyse.bed_surface(x, z, np.full(6, 0.02), 0.6, 0.2) == pytest.approx(0.47)
+    assert analyse.bed_surface(x[:1], z[:1], np.full(1, 0.02), 0.6, 0.2) == -math.inf
+    tau = 0.04 / 6e-4
+    assert [analyse.error_batches(n, t, tau) for n, t in [(47, 465.0), (541, 1080.0), (5, 1080.0), (14, 130.0),
+                                                          (1, 1000.0), (40, 3 * tau)]] == [6, 10, 5, 1, 0, 3]
+    whole = 10 / 6
+    se = math.sqrt(((1.5 - whole) ** 2 + (1.75 - whole) ** 2) / 2)
+    assert analyse.ratio_batch_error([1, 2, 3, 4], [1, 1, 2, 2], 2) == pytest.approx(se, rel=1e-12)
+    assert analyse.ratio_batch_error([1, 2, 0, 0, 3, 4], [1, 1, 0, 0, 2, 2], 3) == pytest.approx(se, rel=1e-12)
+    v = [0.1 * ((3 * k) % 10) for k in range(10)]
+    assert analyse.batch_error(v, 10) == pytest.approx(np.std(v, ddof=1) / math.sqrt(10), rel=1e-12)
+    assert math.isnan(analyse.batch_error(v, 1))

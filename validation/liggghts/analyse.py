@@ -16,10 +16,13 @@ engine/src/analysis.cc), applied to the dumps:
     inside the area's x-z rectangles (extended over the depth); velocity =
     sum(m phi v) / sum(m phi) over all samples, solid fraction = mean over
     samples of solid volume / (area x depth); voidage = 1 - solid fraction.
-  - errors: voidage and velocity from 10 batch means of the samples in time
-    order (as hxdem's voidage error); RT bins from a bootstrap over the bin's
-    tracers (2,000 resamples, 95 % percentile interval; the normalising mean
-    held fixed).
+  - errors: voidages, region velocities and solid fractions from batch
+    means of the samples in time order, hxdem's rule (ErrorBatches in
+    engine/src/analysis.cc): floor(window / (d / v_b)) batches, at most 10
+    and at most one per sample, each at least the time the bed takes to move
+    one largest diameter; none (NaN) below 2 batches. RT bins from a
+    bootstrap over the bin's tracers (2,000 resamples, 95 % percentile
+    interval; the normalising mean held fixed).
   - mass balance: net solid volume crossing each plane between samples in
     the window over the window's time, against the baffle flux v_b W D phi_b,
     phi_b the solid fraction of the layer 2 to 6 diameters above the baffle.
@@ -91,27 +94,39 @@ def read_dump(path):
     return steps, cols, data
 
 
-def batch_error(values, nb=10):
-    """Standard error of the mean from nb consecutive batch means (hxdem's AreaAccumulator::Voidages)."""
+MAX_ERROR_BATCHES = 10  # hxdem's kMaxErrorBatches
+
+
+def error_batches(samples, duration, correlation_time):
+    """hxdem's ErrorBatches: batches at least correlation_time long, at most 10 and one per sample."""
+    if samples < 2:
+        return 0
+    fit = MAX_ERROR_BATCHES
+    if correlation_time > 0:
+        fit = math.floor(duration / correlation_time * (1.0 + 1e-9))
+    return int(min(fit, MAX_ERROR_BATCHES, samples))
+
+
+def batch_error(values, nb):
+    """Standard error of the mean from nb consecutive batch means (hxdem's BatchMeansError)."""
     values = np.asarray(values, dtype=float)
-    nb = min(nb, len(values))
-    if nb < 2:
-        return float("nan")
-    idx = (np.arange(len(values)) * nb) // len(values)
-    means = np.array([values[idx == b].mean() for b in range(nb)])
-    return float(math.sqrt(((means - values.mean()) ** 2).sum() / (nb - 1) / nb))
+    return ratio_batch_error(values, np.ones_like(values), nb)
 
 
-def ratio_batch_error(num, den, nb=10):
-    """Batch-means error of sum(num)/sum(den) over samples in time order."""
+def ratio_batch_error(num, den, nb):
+    """Batch-means error of sum(num)/sum(den) over samples in time order (hxdem's RatioBatchMeansError):
+    each batch's ratio of sums about the whole ratio; batches with no denominator left out."""
     num, den = np.asarray(num, float), np.asarray(den, float)
     nb = min(nb, len(num))
-    if nb < 2:
+    if nb < 2 or not den.sum() > 0:
         return float("nan")
     idx = (np.arange(len(num)) * nb) // len(num)
-    ratios = np.array([num[idx == b].sum() / den[idx == b].sum() for b in range(nb)])
+    sums = [(num[idx == b].sum(), den[idx == b].sum()) for b in range(nb)]
+    ratios = np.array([n_ / d_ for n_, d_ in sums if d_ > 0])
+    if len(ratios) < 2:
+        return float("nan")
     whole = num.sum() / den.sum()
-    return float(math.sqrt(((ratios - whole) ** 2).sum() / (nb - 1) / nb))
+    return float(math.sqrt(((ratios - whole) ** 2).sum() / (len(ratios) - 1) / len(ratios)))
 
 
 def bed_surface(x, z, r, width, column_width):
@@ -224,15 +239,21 @@ def analyse(deck_dir, window=None):
             solid.append(v.sum() / (a_m2 * depth))
         return np.array(m), np.array(mvx), np.array(mvz), np.array(solid), a_m2
 
+    correlation_time = d / g["baffle_speed"]
+    nb = error_batches(len(use), t1 - t0, correlation_time)
     regions = []
     for area in an["regions"]:
         m, mvx, mvz, solid, a_m2 = area_series(area)
-        regions.append(dict(name=area["name"], vx=float(mvx.sum() / m.sum()), vz=float(mvz.sum() / m.sum()),
-                            vz_err=ratio_batch_error(mvz, m), area=a_m2, solid_fraction=float(solid.mean())))
+        filled = m.sum() > 0
+        regions.append(dict(name=area["name"], vx=float(mvx.sum() / m.sum()) if filled else float("nan"),
+                            vz=float(mvz.sum() / m.sum()) if filled else float("nan"),
+                            vx_err=ratio_batch_error(mvx, m, nb), vz_err=ratio_batch_error(mvz, m, nb), area=a_m2,
+                            solid_fraction=float(solid.mean()), solid_fraction_err=batch_error(solid, nb),
+                            samples=int(len(solid))))
     voidages = []
     for area in an["voidage_areas"]:
         _, _, _, solid, _ = area_series(area)
-        voidages.append(dict(name=area["name"], voidage=float(1.0 - solid.mean()), err=batch_error(solid),
+        voidages.append(dict(name=area["name"], voidage=float(1.0 - solid.mean()), err=batch_error(solid, nb),
                              samples=int(len(solid))))
 
     # Mass balance.
@@ -258,6 +279,7 @@ def analyse(deck_dir, window=None):
                  relative_error=crossed[k] / flux_time / expected - 1.0) for k, zpl in enumerate(planes)]
     return dict(code="LIGGGHTS 3.8.0", deck=os.path.abspath(deck_dir), window=[t0, t1], samples=int(len(use)),
                 requested_window=list(requested), window_note=note, surface_below_at=surface_below_at,
+                error_batches=nb, correlation_time=correlation_time,
                 tracers=dict(total=int(len(exit_t)), out=n_out, not_out=int(len(exit_t) - n_out),
                              mean_residence_time=mean_t),
                 residence=[dict(x0=float(a), time=float(b)) for a, b in zip(x0, exit_t)],

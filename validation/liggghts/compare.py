@@ -12,10 +12,12 @@ study.json is the resolved configuration of the case both codes ran
 baffle comes from there. Errors:
   - RT bins: 95 % bootstrap interval of the bin mean, for both codes, from
     their tracers' residence times (the same function);
-  - voidages: 10 batch means (hxdem reports them; analyse.py computes them);
-  - region velocities: 10 batch means for LIGGGHTS; hxdem keeps no
-    per-sample region velocities, so none is shown (the seed-to-seed spread
-    in docs/validation.md is the honest one).
+  - region velocities and voidages: the standard error from batch means of
+    the window's samples, one rule for both codes (hxdem's ErrorBatches:
+    batches at least d / v_b long, the time the bed moves one diameter, at
+    most 10; none below 2 batches). hxdem reports them (summary.json),
+    analyse.py computes them for LIGGGHTS. The seed-to-seed spread in
+    docs/validation.md is the check that these errors are not too small.
 """
 import argparse
 import json
@@ -107,7 +109,12 @@ def main():
     lreg = {r["name"]: r for r in lg["regions"]}
     for r in hx["regions"]:
         l = lreg.get(r["name"])
-        add((f"v_z {r['name']} [1e-4 m/s]", fmt(r["vz"], 1e4, 2), pm(l["vz"], l["vz_err"], 1e4, 2) if l else "—"))
+        add((f"v_z {r['name']} [1e-4 m/s]", pm(r.get("vz"), r.get("vzStdError"), 1e4, 2),
+             pm(l["vz"], l.get("vz_err"), 1e4, 2) if l else "—"))
+    for r in hx["regions"]:
+        l = lreg.get(r["name"])
+        add((f"v_x {r['name']} [1e-4 m/s]", pm(r.get("vx", 0.0), r.get("vxStdError"), 1e4, 2),
+             pm(l.get("vx"), l.get("vx_err"), 1e4, 2) if l else "—"))
     lvoid = {v["name"]: v for v in lg["voidages"]}
     for v in hx["voidages"]:
         l = lvoid.get(v["name"])
@@ -130,6 +137,9 @@ def main():
               f"({hw.get('samples', 0)} samples)")
     if lg.get("window_note"):
         print(f"LIGGGHTS: {lg['window_note']}")
+    print("errors ±: batch means, " + "; ".join(
+        f"{name} {nb} batches" if nb and nb >= 2 else f"{name} too few samples for 2 batches"
+        for name, nb in (("hxdem", (hw or {}).get("errorBatches")), ("LIGGGHTS", lg.get("error_batches")))))
     for k, r in enumerate(rows):
         print("| " + " | ".join(c.ljust(w[i]) for i, c in enumerate(r)) + " |")
         if k == 0:

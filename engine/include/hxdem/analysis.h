@@ -44,6 +44,33 @@ double SphereRectVolume(const Vec3& c, double r, const Rect& rect);
 // surface spheres (a column's top is the bed's, not the gap between two).
 double BedSurfaceHeight(const ParticleStore& p, double width, double column_width);
 
+// Batch means: the standard error of the mean of `x` (samples in time
+// order, correlated) from `batches` consecutive batches of nearly equal
+// length (sample k goes to batch k * batches / n): SE = sd(batch means) /
+// sqrt(batches), unbiased when a batch is much longer than the samples'
+// correlation time (the batch means are then independent). NaN below 2
+// batches or 2 samples. (Flegal & Jones, Ann. Statist. 38 (2010) 1034, for
+// the method; the batch rule the study uses is ErrorBatches.)
+double BatchMeansError(const std::vector<double>& x, int batches);
+// The same for a ratio of sums, sum(num) / sum(den) (a mass-weighted mean
+// velocity: num = sum m v, den = sum m per sample): each batch's ratio of its
+// sums, their spread about the whole ratio. A batch with sum(den) == 0 is
+// left out (an area a batch never saw filled); NaN below 2 batches left.
+double RatioBatchMeansError(const std::vector<double>& num, const std::vector<double>& den, int batches);
+
+// The study's batch rule for `samples` samples spread over `duration` [s]:
+// floor(duration / correlation_time) batches, so that each is at least
+// `correlation_time` long and the batch means are nearly independent, capped
+// at kMaxErrorBatches (ten batch means give the error with 9 degrees of
+// freedom, about 24 % relative scatter of the error itself; more and shorter
+// batches would become correlated) and at `samples`. Below 2 the error is not
+// reported (NaN). The study's correlation time is d / v_b, the time the bed
+// takes to move one largest diameter at the baffle speed: by then the
+// spheres in an area have mostly been replaced or rearranged, so a region's
+// sample no longer remembers the one before.
+inline constexpr int kMaxErrorBatches = 10;
+int ErrorBatches(int64_t samples, double duration, double correlation_time);
+
 // Time-averaged fields on a regular x-z grid.
 class FieldAccumulator {
  public:
@@ -77,22 +104,27 @@ class FieldAccumulator {
 };
 
 // Mass-weighted velocity and solid fraction over named areas, per sample, so
-// that a time average and its standard error can be reported.
+// that a time average and its standard error can be reported. The errors are
+// batch means (BatchMeansError, RatioBatchMeansError) over `batches`
+// consecutive batches of the samples; an area without samples (or never
+// holding a particle, for velocities) reports NaN.
 class AreaAccumulator {
  public:
   AreaAccumulator(std::vector<NamedArea> areas, double depth);
   void Sample(const ParticleStore& p, double velocity_scale);
-  std::vector<RegionVelocity> Velocities() const;
-  // Voidage 1 - solid fraction: mean over samples and the standard error from
-  // 10 batch means (samples are correlated in time).
-  std::vector<VoidageResult> Voidages() const;
+  // vx, vz: sum over samples of sum m v / sum of sum m; solid fraction: the
+  // mean over samples; each with its batch-means standard error.
+  std::vector<RegionVelocity> Velocities(int batches) const;
+  // Voidage 1 - solid fraction: mean over samples and its batch-means error.
+  std::vector<VoidageResult> Voidages(int batches) const;
   const std::vector<NamedArea>& areas() const { return areas_; }
   void set_threads(int n) { threads_ = n; }  // OpenMP threads for Sample (0: all)
 
-  // The running sums, plain data (a checkpoint saves and restores them).
+  // The per-sample sums, plain data (a checkpoint saves and restores them):
+  // per area, per sample, sum of m, m vx, m vz (physical) and the solid
+  // fraction.
   struct Sums {
-    std::vector<double> m, mvx, mvz;
-    std::vector<std::vector<double>> solid;  // per area, per sample
+    std::vector<std::vector<double>> m, mvx, mvz, solid;
   };
   Sums sums() const { return {m_, mvx_, mvz_, solid_}; }
   // REQUIRES: `s` came from sums() of an accumulator over the same areas.
@@ -105,8 +137,7 @@ class AreaAccumulator {
   std::vector<NamedArea> areas_;
   std::vector<double> area_m2_;
   double depth_;
-  std::vector<double> m_, mvx_, mvz_;
-  std::vector<std::vector<double>> solid_;  // per area, per sample
+  std::vector<std::vector<double>> m_, mvx_, mvz_, solid_;  // per area, per sample
 };
 
 // RT profile: bins by initial x, statistics of RT = t / mean t over tracers

@@ -184,11 +184,17 @@ struct FieldGrid {
   int64_t samples = 0;
 };
 
+// Each mean with its batch-means standard error (AveragingWindow's
+// error_batches consecutive batches of the window's samples; NaN when fewer
+// than 2 fit, see ErrorBatches in hxdem/analysis.h).
 struct RegionVelocity {
   std::string name;
   double vx = 0, vz = 0;        // mass-weighted mean, physical [m/s]
   double area = 0;              // rectangle area in the x-z plane [m^2]
   double solid_fraction = 0;
+  double vx_std_error = 0, vz_std_error = 0;  // physical [m/s]
+  double solid_fraction_std_error = 0;        // [-]
+  int64_t samples = 0;
 };
 
 struct VoidageResult {
@@ -214,6 +220,12 @@ struct AveragingWindow {
   // inlet + margin, and the surface there [m]; NaN if it never was.
   double surface_below_at = 0, surface_at_end = 0;
   int64_t samples = 0;  // field / area samples inside the window
+  // The standard errors of the region and voidage means: batch means over
+  // this many consecutive batches of the samples (0: too few samples for 2
+  // batches, errors NaN), each at least `correlation_time` long: d / v_b,
+  // the time the bed takes to move one largest diameter [s physical].
+  int error_batches = 0;
+  double correlation_time = 0;
   std::string note;     // one sentence for a reader: the window used and, if shortened, why
   // The bed surface at every field sample of the discharge (inside the
   // window or not): physical time [s] and height [m].
