@@ -36,7 +36,7 @@ const std::vector<CommandSpec>& Commands() {
       {"cancel", {{"group", true}}, {"JOB_ID"}},
       {"results", {{"format", true}}, {"JOB_ID"}},
       {"fetch", {{"out", true}}, {"JOB_ID"}},
-      {"validate", {}, {"CASE.json"}},
+      {"validate", {{"sweep", true}}, {"CASE.json"}},
       {"delete", {}, {"JOB_ID"}},
       {"info", {}, {}},
       {"report", {{"out", true}}, {"JOB_ID|DIR"}},
@@ -198,6 +198,18 @@ CliResult<std::vector<Label>> Labels(const RawArgs& raw) {
   return out;
 }
 
+// Every --sweep (submit, validate), in order.
+CliResult<std::vector<SweepArg>> Sweeps(const RawArgs& raw) {
+  std::vector<SweepArg> out;
+  const auto range = raw.options.equal_range("sweep");
+  for (auto it = range.first; it != range.second; ++it) {
+    CliResult<SweepArg> sweep = ParseSweep(it->second);
+    if (!sweep.ok()) return sweep.error();
+    out.push_back(std::move(sweep).value());
+  }
+  return out;
+}
+
 // Exactly the declared positionals, or a message naming what is missing/extra.
 CommandStatus Positionals(const RawArgs& raw) {
   const CommandSpec& c = *raw.command;
@@ -272,12 +284,9 @@ CliResult<CommandArgs> Interpret(const RawArgs& raw) {
       return CliError::Usage("--request-id must not be empty; omit it to have one generated");
     }
     s.watch = Has(raw, "watch");
-    const auto sweeps = raw.options.equal_range("sweep");
-    for (auto it = sweeps.first; it != sweeps.second; ++it) {
-      CliResult<SweepArg> sweep = ParseSweep(it->second);
-      if (!sweep.ok()) return sweep.error();
-      s.sweeps.push_back(std::move(sweep).value());
-    }
+    CliResult<std::vector<SweepArg>> sweeps = Sweeps(raw);
+    if (!sweeps.ok()) return sweeps.error();
+    s.sweeps = std::move(sweeps).value();
     return s;
   }
   if (name == "list") {
@@ -344,7 +353,11 @@ CliResult<CommandArgs> Interpret(const RawArgs& raw) {
     if (name == "report") return ReportArgs{first, out};
     return CompareArgs{raw.positionals, out, ""};
   }
-  return ValidateArgs{first};  // the only command left
+  ValidateArgs v{first, {}};  // the only command left
+  CliResult<std::vector<SweepArg>> sweeps = Sweeps(raw);
+  if (!sweeps.ok()) return sweeps.error();
+  v.sweeps = std::move(sweeps).value();
+  return v;
 }
 
 }  // namespace

@@ -89,6 +89,7 @@ struct FetchArgs {
 
 struct ValidateArgs {
   std::string case_path;
+  std::vector<SweepArg> sweeps;  // non-empty: check every variant of this sweep
 };
 
 // A result to report on: a local results.h5 or hxdem-run output directory

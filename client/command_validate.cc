@@ -1,4 +1,4 @@
-// `hxdem validate CASE.json`: the server's checks, offline.
+// `hxdem validate CASE.json [--sweep F=V1,V2]...`: the server's checks, offline.
 
 #include <cerrno>
 #include <chrono>
@@ -7,6 +7,7 @@
 
 #include "client/commands.h"
 #include "hxdem/case/case_file.h"
+#include "hxdem/case/case_sweep.h"
 
 namespace hxdem::cli {
 
@@ -51,12 +52,22 @@ CommandStatus RunValidate(const ValidateArgs& args, Session& session, const Io& 
                 asked.error_message() + ")";
     }
   }
-  const std::vector<casefile::Violation> violations = casefile::ValidateCase(c, limits);
-  if (!violations.empty()) {
-    CliError e = InvalidCaseError(args.case_path, violations);
+  const auto refused = [&against](const std::string& what, const std::vector<casefile::Violation>& v) {
+    CliError e = InvalidCaseError(what, v);
     e.message += "\n(checked against " + against + ")";
     return e;
+  };
+  if (!args.sweeps.empty()) {
+    std::vector<casefile::SweepAxis> axes;
+    for (const SweepArg& s : args.sweeps) axes.push_back({s.field, s.values});
+    const casefile::SweepOrViolations variants = casefile::ValidateSweep(c, axes, limits);
+    if (!variants.ok()) return refused(args.case_path + " swept", variants.error());
+    io.out << args.case_path << ": valid, and every one of its " << variants->size()
+           << " sweep variants (checked against " << against << ")\n";
+    return {};
   }
+  const std::vector<casefile::Violation> violations = casefile::ValidateCase(c, limits);
+  if (!violations.empty()) return refused(args.case_path, violations);
   io.out << args.case_path << ": valid (about " << casefile::EstimateParticleCount(c) << " particles, "
          << casefile::EstimateStepCount(c) << " time steps; checked against " << against << ")\n";
   return {};

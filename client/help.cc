@@ -124,13 +124,14 @@ SHA-256 against the server's, then renames it to FILE.h5. A failed download
 leaves neither file behind.
 )";
 
-constexpr char kValidate[] = R"(usage: hxdem validate CASE.json
+constexpr char kValidate[] = R"(usage: hxdem validate CASE.json [--sweep FIELD=V1,V2,...]...
 
 Checks the case file with the same rules the server applies, and the limits of
 the server it would be submitted to (--server; particles, steps, peak memory,
 asked with GetServerInfo). When no server answers, it checks against the
 default limits and says so. Exit 0 when valid; 2 with one line per problem
 otherwise.
+With --sweep (as for `hxdem submit`), checks every variant of the sweep.
 )";
 
 constexpr char kDelete[] = R"(usage: hxdem delete JOB_ID

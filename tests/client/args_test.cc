@@ -189,6 +189,13 @@ TEST(ArgsTest, SweepsAreRepeatableFieldValueLists) {
   EXPECT_NE(ParseError({"submit", "c.json", "--sweep", "timeScale="}).find("empty value"), std::string::npos);
 }
 
+TEST(ArgsTest, ValidateTakesSweepsToo) {
+  const auto v = std::get<ValidateArgs>(ParseOk({"validate", "c.json", "--sweep", "numerics.seed=1,2"}).args);
+  ASSERT_EQ(v.sweeps.size(), 1u);
+  EXPECT_EQ(v.sweeps[0].values, (std::vector<std::string>{"1", "2"}));
+  EXPECT_TRUE(std::get<ValidateArgs>(ParseOk({"validate", "c.json"}).args).sweeps.empty());
+}
+
 TEST(ArgsTest, GroupFormsOfListWatchCancelCompare) {
   EXPECT_EQ(std::get<ListArgs>(ParseOk({"list", "--group", "g-1"}).args).group, "g-1");
   const auto w = std::get<WatchArgs>(ParseOk({"watch", "--group", "g-1"}).args);

@@ -411,6 +411,14 @@ TEST_F(ClientE2eTest, SweepSubmitWatchListCompare) {
   EXPECT_NE(cmp.out.find("comparing 2 results (numerics.seed=1, numerics.seed=2)"), std::string::npos) << cmp.out;
   EXPECT_GT(fs::file_size(out / "compare.html"), 1000u);
 
+  // Offline, the same checks: every variant of the sweep.
+  const ProcessResult offline = Hxdem({"validate", CasePath(false), "--sweep", "timeScale=1500,0.5"});
+  EXPECT_EQ(offline.exit_code, 2) << offline.err;
+  EXPECT_NE(offline.err.find("variant 2 of 2 (timeScale=0.5)"), std::string::npos) << offline.err;
+  const ProcessResult fine = Hxdem({"validate", CasePath(false), "--sweep", "numerics.seed=1,2"});
+  EXPECT_EQ(fine.exit_code, 0) << fine.err;
+  EXPECT_NE(fine.out.find("every one of its 2 sweep variants"), std::string::npos) << fine.out;
+
   // One invalid variant (K = 0.5): exit 2 naming it, and nothing queued.
   const ProcessResult bad = Hxdem({"submit", CasePath(false), "--sweep", "timeScale=1500,0.5"});
   EXPECT_EQ(bad.exit_code, 2) << bad.err;
