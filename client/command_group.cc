@@ -101,12 +101,6 @@ constexpr std::chrono::seconds kReconnectFor(300);
 
 }  // namespace
 
-std::string SweptValues(const hxdem::v1::GroupMember& m) {
-  std::string s;
-  for (const hxdem::v1::SweepValue& v : m.values()) s += (s.empty() ? "" : ", ") + v.field() + "=" + v.value();
-  return s;
-}
-
 grpc::Status LookUpGroupForCli(Session& session, const std::string& group_id, hxdem::v1::JobGroup* group) {
   return LookUpGroup(session, group_id, group);
 }
@@ -162,7 +156,7 @@ CommandStatus WatchGroupUntilDone(const std::string& group_id, Session& session,
         const std::string state = MemberState(m);
         if (printed[m.job_id()] == state) continue;
         printed[m.job_id()] = state;
-        io.out << m.job_id() << "  " << SweptValues(m) << "  " << state;
+        io.out << m.job_id() << "  " << SweptValues(m.values()) << "  " << state;
         if (m.has_job() && m.job().state() == hxdem::v1::JOB_STATE_FAILED) io.out << ": " << m.job().error();
         io.out << '\n';
       }

@@ -207,7 +207,7 @@ CommandStatus CompareGroup(const CompareArgs& args, Session& session, const Io& 
     const CliResult<std::string> path = ResolveSource(m.job_id(), fetched, session, io);
     if (!path.ok()) return path.error();
     module_args.push_back(*path);
-    labels.push_back(SweptValues(m));
+    labels.push_back(SweptValues(m.values()));
   }
   std::string others;
   for (const std::string& s : left_out) others += (others.empty() ? "" : ", ") + s;

@@ -52,8 +52,6 @@ CommandStatus WatchUntilDone(const std::string& job_id, Session& session, const 
 CommandStatus RunListGroup(const std::string& group_id, Session& session, const Io& io);
 CommandStatus WatchGroupUntilDone(const std::string& group_id, Session& session, const Io& io);
 CommandStatus RunCancelGroup(const std::string& group_id, Session& session, const Io& io);
-// "timeScale=1000, tubeGrid.diameter=0.10": a member named by its swept values.
-std::string SweptValues(const hxdem::v1::GroupMember& m);
 // GetGroup as one unary call.
 grpc::Status LookUpGroupForCli(Session& session, const std::string& group_id, hxdem::v1::JobGroup* group);
 

@@ -81,7 +81,8 @@ its swept values, state and progress.
 constexpr char kStatus[] = R"(usage: hxdem status ID
 
 Shows the job: state, failure reason, progress (phase, percent, ETA, tracers),
-labels, case hash and times. Exit 0 whatever the job's state; 6 for an unknown id.
+labels, the sweep it belongs to (group id and the variant's values), case hash
+and times. Exit 0 whatever the job's state; 6 for an unknown id.
 )";
 
 constexpr char kWatch[] = R"(usage: hxdem watch ID

@@ -100,6 +100,12 @@ std::string FormatLabels(const google::protobuf::Map<std::string, std::string>& 
   return s;
 }
 
+std::string SweptValues(const google::protobuf::RepeatedPtrField<hxdem::v1::SweepValue>& values) {
+  std::string s;
+  for (const hxdem::v1::SweepValue& v : values) s += (s.empty() ? "" : ", ") + v.field() + "=" + v.value();
+  return s;
+}
+
 std::string FormatJobDetail(const Job& job) {
   std::string s;
   auto line = [&s](const std::string& key, const std::string& value) {
@@ -129,6 +135,9 @@ std::string FormatJobDetail(const Job& job) {
   if (!job.owner().empty()) line("owner", job.owner());
   line("priority", std::to_string(job.priority()));
   if (!job.labels().empty()) line("labels", FormatLabels(job.labels()));
+  if (!job.group_id().empty()) {
+    line("group", job.group_id() + (job.group_values().empty() ? "" : " (" + SweptValues(job.group_values()) + ")"));
+  }
   if (!job.case_().name().empty()) line("case", job.case_().name());
   line("case hash", job.case_hash());
   if (!job.request_id().empty()) line("request id", job.request_id());

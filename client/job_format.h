@@ -32,6 +32,10 @@ std::string FormatUnixMs(int64_t unix_ms);
 // "a=1,b=2" in key order (labels are a map; sorted for stable output).
 std::string FormatLabels(const google::protobuf::Map<std::string, std::string>& labels);
 
+// "timeScale=1000, tubeGrid.diameter=0.10": a sweep member named by its
+// swept values (GroupMember.values, Job.group_values).
+std::string SweptValues(const google::protobuf::RepeatedPtrField<hxdem::v1::SweepValue>& values);
+
 // Key/value lines for `hxdem status`: id, state, error, progress, times, ...
 std::string FormatJobDetail(const hxdem::v1::Job& job);
 

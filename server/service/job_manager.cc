@@ -127,6 +127,10 @@ Result<std::optional<GroupRecord>> JobManager::FindGroupByRequestId(const std::s
 
 Result<GroupPage> JobManager::ListGroups(const GroupListFilter& filter) { return store_->ListGroups(filter); }
 
+Result<std::optional<JobGroupMembership>> JobManager::GroupOfJob(const std::string& job_id) {
+  return store_->GroupOfJob(job_id);
+}
+
 Result<int64_t> JobManager::CountQueued() { return store_->CountQueued(); }
 
 Result<std::optional<JobRecord>> JobManager::FindByRequestId(const std::string& request_id) {

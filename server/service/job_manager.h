@@ -140,6 +140,8 @@ class JobManager {
   Result<GroupRecord> GetGroup(const std::string& id);
   Result<std::optional<GroupRecord>> FindGroupByRequestId(const std::string& request_id);
   Result<GroupPage> ListGroups(const GroupListFilter& filter);
+  // See JobStore::GroupOfJob.
+  Result<std::optional<JobGroupMembership>> GroupOfJob(const std::string& job_id);
   Result<int64_t> CountQueued();
   // See JobStore::FindByRequestId.
   Result<std::optional<JobRecord>> FindByRequestId(const std::string& request_id);

@@ -128,6 +128,18 @@ grpc::Status SimulationsService::DoGetJob(const Caller& caller, const v1::GetJob
   if (!caller.admin && job->owner() != caller.name) {
     return ToGrpcStatus(JobNotFound(request.job_id()));
   }
+  // A sweep member: its group and its variant's values.
+  Result<std::optional<JobGroupMembership>> group = manager_->GroupOfJob(request.job_id());
+  if (!group.ok()) return ToGrpcStatus(group.status());
+  if (group->has_value()) {
+    v1::GroupMember member;
+    if (!MessageFromStoreJson(group.value()->values_json, &member)) {
+      return ToGrpcStatus(Status::Internal("the stored values of group " + group.value()->group_id + "'s job " +
+                                           request.job_id() + " cannot be read"));
+    }
+    job->set_group_id(group.value()->group_id);
+    *job->mutable_group_values() = std::move(*member.mutable_values());
+  }
   *response = std::move(job.value());
   return grpc::Status::OK;
 }

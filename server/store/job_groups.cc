@@ -153,6 +153,18 @@ Result<std::optional<GroupRecord>> JobStore::FindGroupByRequestId(const std::str
   return FindGroupBy(db_.get(), "request_id", request_id);
 }
 
+Result<std::optional<JobGroupMembership>> JobStore::GroupOfJob(const std::string& job_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  // job_group_members_by_job; a job is a member of one group at most.
+  Result<Statement> stmt = db_->Prepare("SELECT group_id, values_json FROM job_group_members WHERE job_id = ?");
+  if (!stmt.ok()) return stmt.status();
+  stmt->Bind(1, job_id);
+  Result<bool> row = stmt->Step();
+  if (!row.ok()) return row.status();
+  if (!row.value()) return std::optional<JobGroupMembership>();
+  return std::optional<JobGroupMembership>(JobGroupMembership{stmt->ColumnText(0), stmt->ColumnText(1)});
+}
+
 Result<GroupPage> JobStore::ListGroups(const GroupListFilter& filter) {
   const uint64_t fingerprint = FilterFingerprint(filter);
   Result<PageRequest> request = ResolvePageRequest(filter.page_size, filter.page_token, fingerprint);

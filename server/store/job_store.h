@@ -136,6 +136,12 @@ struct GroupRecord {
   std::vector<GroupMemberRecord> members;  // in the caller's order
 };
 
+// The group a job belongs to, from its member row.
+struct JobGroupMembership {
+  std::string group_id;
+  std::string values_json;  // GroupMemberRecord::values_json
+};
+
 struct GroupListFilter {
   std::optional<std::string> owner;  // only this owner's groups; nullopt = anyone's
   int32_t page_size = 50;            // as ListFilter::page_size
@@ -283,6 +289,9 @@ class JobStore {
   Result<std::optional<GroupRecord>> FindGroupByRequestId(const std::string& request_id);
   // One page of groups, newest first (keyset pagination, as List).
   Result<GroupPage> ListGroups(const GroupListFilter& filter);
+  // The group whose member `job_id` is, or std::nullopt for a job submitted
+  // alone (and an unknown id).
+  Result<std::optional<JobGroupMembership>> GroupOfJob(const std::string& job_id);
 
  private:
   JobStore(std::unique_ptr<SqliteDb> db, JobStoreOptions options);

@@ -405,6 +405,14 @@ TEST_F(ClientE2eTest, SweepSubmitWatchListCompare) {
   EXPECT_NE(list.err.find("2 jobs: 2 SUCCEEDED"), std::string::npos) << list.err;
   EXPECT_EQ(Hxdem({"watch", "--group", group}).exit_code, 0);  // finished: at once
 
+  // A member's status names its group and its variant.
+  std::smatch member;
+  ASSERT_TRUE(std::regex_search(submit.out, member, std::regex("(j-[0-9a-f]{16})  numerics.seed=2  SUCCEEDED")))
+      << submit.out;
+  const ProcessResult status = Hxdem({"status", member[1].str()});
+  ASSERT_EQ(status.exit_code, 0) << status.err;
+  EXPECT_NE(status.out.find("group:       " + group + " (numerics.seed=2)\n"), std::string::npos) << status.out;
+
   const fs::path out = scratch_.path() / "cmp";
   const ProcessResult cmp = Hxdem({"compare", "--group", group, "--out", out.string()}, 300);
   ASSERT_EQ(cmp.exit_code, 0) << cmp.out << cmp.err;

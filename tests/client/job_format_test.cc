@@ -73,6 +73,20 @@ TEST(JobFormatTest, Detail) {
   EXPECT_EQ(FormatJobDetail(done).find("progress"), std::string::npos) << "stale progress of a finished job";
 }
 
+TEST(JobFormatTest, DetailOfASweepMemberNamesItsGroupAndValues) {
+  EXPECT_EQ(FormatJobDetail(RunningJob()).find("group:"), std::string::npos) << "a job submitted alone";
+  Job member = RunningJob();
+  member.set_group_id("g-00000000000000cd");
+  hxdem::v1::SweepValue* k = member.add_group_values();
+  k->set_field("timeScale");
+  k->set_value("1500");
+  hxdem::v1::SweepValue* seed = member.add_group_values();
+  seed->set_field("numerics.seed");
+  seed->set_value("2");
+  const std::string d = FormatJobDetail(member);
+  EXPECT_NE(d.find("group:       g-00000000000000cd (timeScale=1500, numerics.seed=2)\n"), std::string::npos) << d;
+}
+
 TEST(JobFormatTest, Table) {
   Job queued;
   queued.set_id("j-2");

@@ -91,9 +91,15 @@ TEST_F(GroupServiceTest, ASweepQueuesTheProductAsOneGroup) {
     EXPECT_EQ(m.values(1).value(), (std::vector<std::string>{"0.06", "0.05"}[i % 2]));
     EXPECT_EQ(m.job().id(), m.job_id());
     EXPECT_EQ(m.job().labels().at("study"), "sweep");
-    // The member's case is the base case with its values set.
+    // The member's case is the base case with its values set; GetJob names
+    // its group and values.
     v1::Job job;
     ASSERT_TRUE(Get(m.job_id(), &job).ok());
+    EXPECT_EQ(job.group_id(), group.id());
+    ASSERT_EQ(job.group_values_size(), 2);
+    EXPECT_EQ(job.group_values(0).field(), "timeScale");
+    EXPECT_EQ(job.group_values(0).value(), m.values(0).value());
+    EXPECT_EQ(job.group_values(1).value(), m.values(1).value());
     EXPECT_EQ(job.case_().time_scale(), std::stod(m.values(0).value()));
     EXPECT_EQ(job.case_().tubes(0).diameter(), std::stod(m.values(1).value()));
     EXPECT_EQ(job.case_().exchanger().width(), 0.3);
@@ -105,6 +111,12 @@ TEST_F(GroupServiceTest, ASweepQueuesTheProductAsOneGroup) {
   ASSERT_TRUE(WaitAllFinished(group.id(), &group));
   for (const v1::GroupMember& m : group.members()) EXPECT_EQ(m.job().state(), v1::JOB_STATE_SUCCEEDED);
   EXPECT_EQ(fake_.runs().size(), 6u);
+
+  v1::Job alone;
+  ASSERT_TRUE(Submit(TinyCase(), &alone).ok());
+  ASSERT_TRUE(Get(alone.id(), &alone).ok());
+  EXPECT_EQ(alone.group_id(), "") << "a job submitted alone is in no group";
+  EXPECT_EQ(alone.group_values_size(), 0);
 }
 
 TEST_F(GroupServiceTest, OneBadVariantRejectsTheWholeSweepAndIsNamed) {

@@ -73,6 +73,21 @@ TEST_F(JobStoreTest, GroupAndItsJobsAreCreatedTogetherAndSurviveReopening) {
     EXPECT_EQ(job->owner, "alice");
   }
   EXPECT_EQ(store->GetGroup("g-0000000000000000").status().code(), Status::Code::kNotFound);
+
+  // Each member job leads back to its group and its values; a job submitted
+  // alone to none.
+  for (int i = 0; i < 3; ++i) {
+    Result<std::optional<JobGroupMembership>> of = store->GroupOfJob(job_ids[i]);
+    ASSERT_OK(of);
+    ASSERT_TRUE(of->has_value()) << job_ids[i];
+    EXPECT_EQ(of.value()->group_id, group_id);
+    EXPECT_EQ(of.value()->values_json, Values(3)[i]);
+  }
+  Result<JobRecord> alone = store->Create(NewJob("{\"alone\":1}"), nullptr);
+  ASSERT_OK(alone);
+  Result<std::optional<JobGroupMembership>> none = store->GroupOfJob(alone->id);
+  ASSERT_OK(none);
+  EXPECT_FALSE(none->has_value());
 }
 
 TEST_F(JobStoreTest, GroupRetryWithTheSameRequestIdCreatesNothing) {
