@@ -1,5 +1,6 @@
 #include "server/service/job_manager.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -58,6 +59,7 @@ Result<std::unique_ptr<JobManager>> JobManager::Start(std::unique_ptr<JobStore> 
       manager->retention_ = std::thread([m = manager.get()] { m->RetentionLoop(); });
     }
   }
+  manager->committer_ = std::thread([m = manager.get()] { m->CommitLoop(); });
   return manager;
 }
 
@@ -75,10 +77,9 @@ void JobManager::Log(const std::string& message) const {
   }
 }
 
-Result<JobRecord> JobManager::Submit(const v1::Case& c,
-                                     const std::map<std::string, std::string>& labels,
-                                     int32_t priority, const std::string& request_id,
-                                     const std::string& owner, bool* created) {
+void JobManager::Submit(const v1::Case& c, const std::map<std::string, std::string>& labels,
+                        int32_t priority, const std::string& request_id, const std::string& owner,
+                        SubmitDone done) {
   JobRecord record;
   record.case_json = casefile::CaseToJson(c);
   record.case_hash = casefile::CaseHash(c);
@@ -86,13 +87,45 @@ Result<JobRecord> JobManager::Submit(const v1::Case& c,
   record.priority = priority;
   record.request_id = request_id;
   record.owner = owner;
-  Result<JobRecord> stored = store_->Create(std::move(record), created);
-  if (stored.ok()) {
-    std::lock_guard<std::mutex> lock(mu_);
-    ++wake_seq_;
-    wake_cv_.notify_one();
+  {
+    std::lock_guard<std::mutex> lock(submit_mu_);
+    if (!committer_stopping_) {
+      pending_.push_back({std::move(record), std::move(done)});
+      submit_cv_.notify_one();
+      return;
+    }
   }
-  return stored;
+  done(Status::FailedPrecondition("the server has stopped taking jobs; submit the job again after the restart"));
+}
+
+void JobManager::CommitLoop() {
+  // A bound on one transaction; a burst beyond it takes a few.
+  constexpr size_t kMaxBatch = 256;
+  std::unique_lock<std::mutex> lock(submit_mu_);
+  for (;;) {
+    submit_cv_.wait(lock, [&] { return committer_stopping_ || !pending_.empty(); });
+    if (pending_.empty()) return;  // stopping, and everything submitted is written
+    std::vector<PendingSubmit> batch;
+    while (!pending_.empty() && batch.size() < kMaxBatch) {
+      batch.push_back(std::move(pending_.front()));
+      pending_.pop_front();
+    }
+    lock.unlock();
+    std::vector<JobRecord> jobs;
+    jobs.reserve(batch.size());
+    for (PendingSubmit& p : batch) jobs.push_back(std::move(p.record));
+    std::vector<Result<NewJobOutcome>> outcomes = store_->CreateBatch(std::move(jobs), options_.max_queued);
+    const bool created = std::any_of(outcomes.begin(), outcomes.end(), [](const Result<NewJobOutcome>& o) {
+      return o.ok() && o->kind == NewJobOutcome::Kind::kCreated;
+    });
+    if (created) {
+      std::lock_guard<std::mutex> wake(mu_);
+      ++wake_seq_;
+      wake_cv_.notify_all();
+    }
+    for (size_t i = 0; i < batch.size(); ++i) batch[i].done(std::move(outcomes[i]));
+    lock.lock();
+  }
 }
 
 Result<GroupRecord> JobManager::SubmitGroup(GroupRecord group, const std::vector<v1::Case>& cases,
@@ -504,6 +537,12 @@ void JobManager::Shutdown() {
   }
   for (std::thread& t : workers) t.join();
   if (retention_.joinable()) retention_.join();
+  {
+    std::lock_guard<std::mutex> lock(submit_mu_);
+    committer_stopping_ = true;
+  }
+  submit_cv_.notify_all();
+  if (committer_.joinable()) committer_.join();
   Result<std::vector<std::string>> requeued = store_->RequeueInterrupted();
   if (!requeued.ok()) {
     Log("cannot re-queue the interrupted jobs (they are re-queued at the next start): " +

@@ -4,6 +4,12 @@
 // and run them (the simulation never runs on a gRPC thread), the stop flag of
 // every running job, and one JobChannel per watched or running job.
 //
+// Submissions are group-committed: Submit hands the job to one committer
+// thread and returns; the committer writes everything that arrived meanwhile
+// in one store transaction (JobStore::CreateBatch), so a burst of Submits
+// shares one fsync instead of queueing one each behind the store's lock, and
+// no gRPC thread waits for the disk.
+//
 // Workers wake on Submit (condition variable) and poll the store every
 // poll_interval, so jobs queued by another process or re-queued at start are
 // picked up too. While a job runs, its progress goes to the job's channel at
@@ -28,6 +34,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <deque>
 #include <functional>
 #include <map>
 #include <memory>
@@ -121,13 +128,19 @@ class JobManager {
   Result<DiskUse> Disk() const;
   Result<std::map<JobState, int64_t>> CountByState();
 
-  // Queues a job for `c` and wakes a worker. REQUIRES: `c` passed
-  // casefile::ValidateCase. Idempotent per non-empty request_id (see
-  // JobStore::Create); *created tells whether a new job was made.
-  // `owner` is stored with the job (JobRecord::owner).
-  Result<JobRecord> Submit(const v1::Case& c, const std::map<std::string, std::string>& labels,
-                           int32_t priority, const std::string& request_id,
-                           const std::string& owner, bool* created);
+  // What became of a Submit: JobStore::CreateBatch's outcome of the job.
+  using SubmitDone = std::function<void(Result<NewJobOutcome>)>;
+  // Hands a job for `c` to the committer and returns at once. The committer
+  // writes it with whatever else was submitted meanwhile (one transaction),
+  // wakes a worker, and calls `done` on its own thread: kCreated, kExisting
+  // for a request_id already used (idempotent retry, or a reuse the caller
+  // refuses), kQueueFull beyond options().max_queued QUEUED jobs, or the
+  // store's error. `owner` is stored with the job (JobRecord::owner).
+  // REQUIRES: `c` passed casefile::ValidateCase. Submissions made before
+  // Shutdown() joins the committer are all written; later ones get
+  // kFailedPrecondition.
+  void Submit(const v1::Case& c, const std::map<std::string, std::string>& labels, int32_t priority,
+              const std::string& request_id, const std::string& owner, SubmitDone done);
   // Queues one job per case of `cases` as the members of `group` (request_id,
   // owner, spec_json and spec_hash read from it; member i gets
   // member_values_json[i]) in one store transaction, and wakes the workers.
@@ -188,6 +201,8 @@ class JobManager {
   std::shared_ptr<JobChannel> ChannelFor(const v1::Job& job);
   void Log(const std::string& message) const;
   void RetentionLoop();
+  // The committer thread: writes pending submissions in batches.
+  void CommitLoop();
 
   const std::unique_ptr<JobStore> store_;
   const JobRunner runner_;
@@ -211,6 +226,17 @@ class JobManager {
   // error): the terminal Job watchers and GetJob see. The store still says
   // RUNNING, so the job runs again after a restart. Guarded by channels_mu_.
   std::map<std::string, v1::Job> unrecorded_;
+
+  // Submissions waiting for the committer.
+  struct PendingSubmit {
+    JobRecord record;
+    SubmitDone done;
+  };
+  std::mutex submit_mu_;  // guards pending_, committer_stopping_; never held across the store
+  std::condition_variable submit_cv_;
+  std::deque<PendingSubmit> pending_;
+  bool committer_stopping_ = false;  // set by Shutdown(): drain, then exit
+  std::thread committer_;
 };
 
 }  // namespace hxdem::server

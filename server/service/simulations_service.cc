@@ -66,12 +66,20 @@ grpc::ServerUnaryReactor* SimulationsService::SubmitJob(grpc::CallbackServerCont
                                                         v1::Job* response) {
   Caller caller;
   grpc::Status who = auth_->Identify(*context, &caller);
-  return Reply(context, who.ok() ? DoSubmitJob(caller, *request, response) : who);
+  if (!who.ok()) return Reply(context, who);
+  if (grpc::Status refused = CheckSubmitJob(*request); !refused.ok()) return Reply(context, refused);
+  // Answered from the committer thread once the job is written; the request
+  // and response live until Finish.
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  const std::map<std::string, std::string> labels(request->labels().begin(), request->labels().end());
+  manager_->Submit(request->case_(), labels, request->priority(), request->request_id(), caller.name,
+                   [this, reactor, caller, request, response](Result<NewJobOutcome> outcome) {
+                     reactor->Finish(SubmitJobReply(caller, *request, std::move(outcome), response));
+                   });
+  return reactor;
 }
 
-grpc::Status SimulationsService::DoSubmitJob(const Caller& caller,
-                                             const v1::SubmitJobRequest& request,
-                                             v1::Job* response) {
+grpc::Status SimulationsService::CheckSubmitJob(const v1::SubmitJobRequest& request) {
   if (manager_->shutting_down()) return ShuttingDownStatus("submit the job again after the restart");
   std::vector<casefile::Violation> violations =
       casefile::ValidateCase(request.case_(), manager_->options().limits);
@@ -81,34 +89,29 @@ grpc::Status SimulationsService::DoSubmitJob(const Caller& caller,
   }
   AddLabelViolations(request.labels(), &violations);
   if (!violations.empty()) return InvalidCaseStatus(violations);
+  return grpc::Status::OK;
+}
 
-  // The queue limit applies to requests that would add a job. A retry of an
-  // accepted request (same request_id) gets its job back even when the queue
-  // is full; a request_id reused for another case is still refused by Submit.
-  Result<std::optional<JobRecord>> existing = manager_->FindByRequestId(request.request_id());
-  if (!existing.ok()) return ToGrpcStatus(existing.status());
-  // request_ids are unique across the server; another user's must not lead
-  // to (or reveal) their job.
-  auto others = [&](const JobRecord& r) { return !caller.admin && r.owner != caller.name; };
-  const grpc::Status taken(grpc::StatusCode::ALREADY_EXISTS,
-                           "request_id \"" + request.request_id() +
-                               "\" is already in use on this server; use a new request_id");
-  if (existing->has_value() && others(**existing)) return taken;
-  if (!existing->has_value()) {
-    Result<int64_t> queued = manager_->CountQueued();
-    if (!queued.ok()) return ToGrpcStatus(queued.status());
-    if (queued.value() >= manager_->options().max_queued) {
-      return QueueFullStatus(queued.value(), manager_->options().max_queued);
-    }
+grpc::Status SimulationsService::SubmitJobReply(const Caller& caller, const v1::SubmitJobRequest& request,
+                                                Result<NewJobOutcome> outcome, v1::Job* response) {
+  if (!outcome.ok()) return ToGrpcStatus(outcome.status());
+  switch (outcome->kind) {
+    case NewJobOutcome::Kind::kQueueFull:
+      return QueueFullStatus(outcome->queued, manager_->options().max_queued);
+    case NewJobOutcome::Kind::kExisting:
+      // request_ids are unique across the server; another user's must not
+      // lead to (or reveal) their job. A retry of an accepted request gets
+      // its job back, even when the queue is full.
+      if (!caller.admin && outcome->job.owner != caller.name) {
+        return {grpc::StatusCode::ALREADY_EXISTS, "request_id \"" + request.request_id() +
+                                                      "\" is already in use on this server; use a new request_id"};
+      }
+      if (!outcome->same_case) return ToGrpcStatus(RequestIdReused(request.request_id(), outcome->job.id));
+      break;
+    case NewJobOutcome::Kind::kCreated:
+      break;
   }
-  const std::map<std::string, std::string> labels(request.labels().begin(),
-                                                  request.labels().end());
-  bool created = false;
-  Result<JobRecord> record = manager_->Submit(request.case_(), labels, request.priority(),
-                                              request.request_id(), caller.name, &created);
-  if (!record.ok()) return ToGrpcStatus(record.status());
-  if (others(record.value())) return taken;  // lost a race for the request_id
-  *response = JobToProto(record.value(), /*with_case=*/true);
+  *response = JobToProto(outcome->job, /*with_case=*/true);
   return grpc::Status::OK;
 }
 

@@ -4,7 +4,10 @@
 // and manager calls and back, and maps errors through ToGrpcStatus. It runs
 // no simulation and holds no job state of its own (that is the JobManager).
 // Unary methods answer inline on the callback thread (a store read or write,
-// milliseconds); the two streams are reactors with one write in flight.
+// milliseconds), except SubmitJob: it validates inline and is answered by
+// the JobManager's committer once the job is written (group commit), so a
+// burst of submissions never holds gRPC's few callback threads while the
+// disk syncs. The two streams are reactors with one write in flight.
 #pragma once
 
 #include "hxdem/v1/service.grpc.pb.h"
@@ -58,8 +61,11 @@ class SimulationsService final : public v1::Simulations::CallbackService {
 
  private:
   // The body of each unary method: fills the response or returns the error.
-  grpc::Status DoSubmitJob(const Caller& caller, const v1::SubmitJobRequest& request,
-                           v1::Job* response);
+  // SubmitJob's in two: the checks before the store, and the reply to the
+  // store's outcome.
+  grpc::Status CheckSubmitJob(const v1::SubmitJobRequest& request);
+  grpc::Status SubmitJobReply(const Caller& caller, const v1::SubmitJobRequest& request,
+                              Result<NewJobOutcome> outcome, v1::Job* response);
   grpc::Status DoGetJob(const Caller& caller, const v1::GetJobRequest& request, v1::Job* response);
   grpc::Status DoListJobs(const Caller& caller, const v1::ListJobsRequest& request,
                           v1::ListJobsResponse* response);

@@ -133,38 +133,76 @@ Result<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path, JobSto
   return std::unique_ptr<JobStore>(new JobStore(std::move(db), std::move(options)));
 }
 
+Status RequestIdReused(const std::string& request_id, const std::string& job_id) {
+  return Status::AlreadyExists("request_id \"" + request_id + "\" was already used for a different case (job " +
+                               job_id + "); use a new request_id for a new case");
+}
+
 Result<JobRecord> JobStore::Create(JobRecord job, bool* created) {
   if (created != nullptr) *created = false;
-  Status valid = ValidateNewJob(job);
-  if (!valid.ok()) return valid;
+  const std::string request_id = job.request_id;
+  std::vector<JobRecord> one;
+  one.push_back(std::move(job));
+  Result<NewJobOutcome> outcome = std::move(CreateBatch(std::move(one)).front());
+  if (!outcome.ok()) return outcome.status();
+  if (outcome->kind == NewJobOutcome::Kind::kExisting) {
+    if (!outcome->same_case) return RequestIdReused(request_id, outcome->job.id);
+    return std::move(outcome->job);  // an idempotent retry; nothing written
+  }
+  if (created != nullptr) *created = true;
+  return std::move(outcome->job);
+}
+
+std::vector<Result<NewJobOutcome>> JobStore::CreateBatch(std::vector<JobRecord> jobs, int64_t max_queued) {
+  std::vector<Result<NewJobOutcome>> out;
+  out.reserve(jobs.size());
+  const auto all_failed = [&jobs](const Status& s) {
+    return std::vector<Result<NewJobOutcome>>(jobs.size(), Result<NewJobOutcome>(s));
+  };
 
   std::lock_guard<std::mutex> lock(mu_);
   SqliteDb* db = db_.get();
   Result<Transaction> txn = Transaction::Begin(db, Transaction::Kind::kWrite);
-  if (!txn.ok()) return txn.status();
-
-  if (!job.request_id.empty()) {
-    Result<std::optional<StoredJob>> existing = FindJobByRequestId(db, job.request_id);
-    if (!existing.ok()) return existing.status();
-    if (existing->has_value()) {
-      JobRecord& stored = existing.value()->job;
-      if (!SameCase(stored, job)) {
-        return Status::AlreadyExists("request_id \"" + job.request_id +
-                                     "\" was already used for a different case (job " + stored.id +
-                                     "); use a new request_id for a new case");
-      }
-      return std::move(stored);  // an idempotent retry; nothing written
+  if (!txn.ok()) return all_failed(txn.status());
+  const int64_t now = Now();
+  std::optional<int64_t> queued;  // counted once, when a new job first needs it
+  for (const JobRecord& job : jobs) {
+    if (Status valid = ValidateNewJob(job); !valid.ok()) {
+      out.emplace_back(valid);
+      continue;
     }
+    if (!job.request_id.empty()) {
+      Result<std::optional<StoredJob>> existing = FindJobByRequestId(db, job.request_id);
+      if (!existing.ok()) return all_failed(existing.status());
+      if (existing->has_value()) {
+        NewJobOutcome o{NewJobOutcome::Kind::kExisting, std::move(existing.value()->job)};
+        o.same_case = SameCase(o.job, job);
+        out.emplace_back(std::move(o));
+        continue;
+      }
+    }
+    if (!queued) {
+      Result<int64_t> n = db->QueryInt("SELECT COUNT(*) FROM jobs WHERE state = 'QUEUED'");
+      if (!n.ok()) return all_failed(n.status());
+      queued = n.value();
+    }
+    if (*queued >= max_queued) {
+      NewJobOutcome o;
+      o.kind = NewJobOutcome::Kind::kQueueFull;
+      o.queued = *queued;
+      out.emplace_back(std::move(o));
+      continue;
+    }
+    Result<std::string> id = InsertQueuedJob(db, job, now);
+    if (!id.ok()) return all_failed(id.status());  // the transaction rolls back: nothing written
+    Result<StoredJob> stored = FindJobOrNotFound(db, id.value());
+    if (!stored.ok()) return all_failed(stored.status());
+    ++*queued;
+    out.emplace_back(NewJobOutcome{NewJobOutcome::Kind::kCreated, std::move(stored->job)});
   }
-
-  Result<std::string> id = InsertQueuedJob(db, job, Now());
-  if (!id.ok()) return id.status();
-  Result<StoredJob> stored = FindJobOrNotFound(db, id.value());
-  if (!stored.ok()) return stored.status();
   Status s = txn->Commit();
-  if (!s.ok()) return s;
-  if (created != nullptr) *created = true;
-  return std::move(stored->job);
+  if (!s.ok()) return all_failed(s);
+  return out;
 }
 
 Result<JobRecord> JobStore::Get(const std::string& id) {

@@ -32,6 +32,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -86,6 +87,22 @@ struct JobRecord {
   int32_t interruptions = 0;
   std::string last_interruption;  // what the last of them was, in words
 };
+
+// What became of one job given to CreateBatch.
+struct NewJobOutcome {
+  enum class Kind {
+    kCreated,    // `job` is the new QUEUED job
+    kExisting,   // a job with the same request_id exists: `job` is it, nothing was written
+    kQueueFull,  // not created: `queued` jobs are QUEUED, the limit given
+  };
+  Kind kind = Kind::kCreated;
+  JobRecord job;           // kCreated, kExisting
+  bool same_case = false;  // kExisting: it holds the same case (an idempotent retry)
+  int64_t queued = 0;      // kQueueFull
+};
+
+// The kAlreadyExists of a request_id that job `job_id` already holds for another case.
+Status RequestIdReused(const std::string& request_id, const std::string& job_id);
 
 // What RecoverCrashed did with the jobs a dead server left RUNNING.
 struct Recovery {
@@ -197,6 +214,18 @@ class JobStore {
   // job's case differs (case_hash, or case_json where either hash is empty) the
   // result is kAlreadyExists. Otherwise *created = true. `created` may be null.
   Result<JobRecord> Create(JobRecord job, bool* created);
+
+  // Creates the new ones of `jobs` in ONE write transaction, so that a burst
+  // of submissions shares one commit (one fsync with fsync_every_commit)
+  // instead of one each. Each job is read as Create reads it and gets its own
+  // outcome, in order: a request_id already used (by an earlier job, or by one
+  // earlier in `jobs`) gives kExisting; a new job when `max_queued` jobs are
+  // QUEUED (counted in the transaction, this batch's included) gives
+  // kQueueFull; otherwise it is inserted (kCreated). An invalid job gets its
+  // own kInvalidArgument. A failed statement or commit writes nothing and is
+  // every job's error.
+  std::vector<Result<NewJobOutcome>> CreateBatch(std::vector<JobRecord> jobs,
+                                                 int64_t max_queued = std::numeric_limits<int64_t>::max());
 
   // The job `id`; kNotFound if there is none.
   Result<JobRecord> Get(const std::string& id);

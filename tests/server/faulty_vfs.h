@@ -1,6 +1,7 @@
 // An SQLite VFS named "faulty" that forwards to the default one but can be
 // told to fail writes with SQLITE_FULL: disk full, injected exactly where
-// the test wants it (JobStoreOptions::vfs = "faulty").
+// the test wants it (JobStoreOptions::vfs = "faulty"); it also counts and
+// can slow down the syncs.
 //
 // Header-only for the one test executable that uses it; RegisterFaultyVfs
 // is idempotent.
@@ -9,7 +10,9 @@
 #include <sqlite3.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstring>
+#include <thread>
 
 namespace hxdem::server::faulty_vfs {
 
@@ -17,6 +20,9 @@ namespace hxdem::server::faulty_vfs {
 // fails; 0: none do.
 inline std::atomic<int> fail_writes{0};
 inline std::atomic<int> failed_writes{0};  // writes refused so far
+// Every xSync (fsync) is counted, and takes at least sync_delay_ms: a slow disk.
+inline std::atomic<int> syncs{0};
+inline std::atomic<int> sync_delay_ms{0};
 
 struct File {
   sqlite3_file base;  // pMethods: our forwarding methods
@@ -46,7 +52,11 @@ inline int Write(sqlite3_file* f, const void* b, int n, sqlite3_int64 o) {
   return Real(f)->pMethods->xWrite(Real(f), b, n, o);
 }
 inline int Truncate(sqlite3_file* f, sqlite3_int64 s) { return Real(f)->pMethods->xTruncate(Real(f), s); }
-inline int Sync(sqlite3_file* f, int flags) { return Real(f)->pMethods->xSync(Real(f), flags); }
+inline int Sync(sqlite3_file* f, int flags) {
+  ++syncs;
+  if (const int ms = sync_delay_ms.load(); ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+  return Real(f)->pMethods->xSync(Real(f), flags);
+}
 inline int FileSize(sqlite3_file* f, sqlite3_int64* s) { return Real(f)->pMethods->xFileSize(Real(f), s); }
 inline int Lock(sqlite3_file* f, int l) { return Real(f)->pMethods->xLock(Real(f), l); }
 inline int Unlock(sqlite3_file* f, int l) { return Real(f)->pMethods->xUnlock(Real(f), l); }

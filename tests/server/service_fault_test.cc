@@ -1,7 +1,13 @@
 // Faults and housekeeping in the service: a store write that fails at the
 // end of a job (disk full, injected through an SQLite VFS) still ends every
-// watch with a terminal state; DeleteJob, retention and GetServerInfo.
+// watch with a terminal state; a burst of submissions on a slow disk shares
+// commits; DeleteJob, retention and GetServerInfo.
 #include <gtest/gtest.h>
+
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include "tests/server/faulty_vfs.h"
 #include "tests/server/service_fixture.h"
@@ -98,6 +104,39 @@ TEST_F(FaultTest, NoWriteAtAllStillEndsTheWatchAndGetJobWithFailed) {
   ASSERT_TRUE(Watch(id, &late, 5s).ok());  // a watch started afterwards ends at once too
   ASSERT_EQ(late.size(), 1u);
   EXPECT_EQ(late[0].job().state(), v1::JOB_STATE_FAILED);
+}
+
+// A burst of submissions on a slow disk is group-committed: the jobs that
+// arrive while one commit syncs share the next one, instead of queueing one
+// sync each behind the store (docs/operations.md, "Load").
+TEST_F(FaultTest, ABurstOfSubmitsSharesCommits) {
+  constexpr int kClients = 16;
+  faulty_vfs::sync_delay_ms = 50;
+  const int syncs_before = faulty_vfs::syncs.load();
+  std::vector<std::string> ids(kClients);
+  std::vector<std::thread> clients;
+  for (int i = 0; i < kClients; ++i) {
+    clients.emplace_back([&, i] {
+      v1::Job job;
+      grpc::Status s = Submit(TinyCase(), &job, "burst-" + std::to_string(i));
+      EXPECT_TRUE(s.ok()) << s.error_message();
+      ids[i] = job.id();
+    });
+  }
+  for (std::thread& t : clients) t.join();
+  const int syncs = faulty_vfs::syncs.load() - syncs_before;
+  faulty_vfs::sync_delay_ms = 0;
+  EXPECT_EQ(std::set<std::string>(ids.begin(), ids.end()).size(), static_cast<size_t>(kClients));
+  // One commit per job would sync at least kClients times (the worker's claim
+  // of the first job adds one); a 50 ms sync leaves time for all to arrive.
+  EXPECT_GE(syncs, 1);
+  EXPECT_LE(syncs, kClients / 2) << "the burst was not batched";
+  // Each got its own job, written: an idempotent retry returns it.
+  for (int i = 0; i < kClients; ++i) {
+    v1::Job again;
+    ASSERT_TRUE(Submit(TinyCase(), &again, "burst-" + std::to_string(i)).ok());
+    EXPECT_EQ(again.id(), ids[i]);
+  }
 }
 
 class HousekeepingTest : public ServiceFixture {

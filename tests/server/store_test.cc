@@ -98,6 +98,53 @@ TEST_F(JobStoreTest, RequestIdMakesCreateIdempotent) {
   EXPECT_EQ(store->CountQueued().value(), 3);
 }
 
+// CreateBatch: every job its own outcome, in order, from one transaction.
+TEST_F(JobStoreTest, CreateBatchGivesEachJobItsOutcome) {
+  std::unique_ptr<JobStore> store = OpenStore();
+  JobRecord before = NewJob(R"({"case":1})");
+  before.request_id = "req-old";
+  const JobRecord old = MustCreate(store.get(), before);  // 1 queued
+
+  std::vector<JobRecord> batch;
+  batch.push_back(NewJob(R"({"case":2})"));  // new: created (2 queued)
+  batch.back().request_id = "req-a";
+  batch.push_back(NewJob(R"({"case":2})"));  // the same request_id earlier in the batch
+  batch.back().request_id = "req-a";
+  batch.push_back(before);                   // an earlier job's retry
+  batch.push_back(NewJob(R"({"case":3})"));  // the same request_id, another case
+  batch.back().request_id = "req-old";
+  batch.push_back(NewJob(""));               // invalid: its own error
+  batch.push_back(NewJob(R"({"case":4})"));  // new: created (3 queued, the limit)
+  batch.push_back(NewJob(R"({"case":5})"));  // new, beyond the limit
+  std::vector<Result<NewJobOutcome>> out = store->CreateBatch(batch, /*max_queued=*/3);
+  ASSERT_EQ(out.size(), batch.size());
+  using Kind = NewJobOutcome::Kind;
+  ASSERT_OK(out[0]);
+  EXPECT_EQ(out[0]->kind, Kind::kCreated);
+  ASSERT_OK(out[1]);
+  EXPECT_EQ(out[1]->kind, Kind::kExisting);
+  EXPECT_EQ(out[1]->job.id, out[0]->job.id);
+  EXPECT_TRUE(out[1]->same_case);
+  ASSERT_OK(out[2]);
+  EXPECT_EQ(out[2]->kind, Kind::kExisting);
+  EXPECT_EQ(out[2]->job.id, old.id);
+  EXPECT_TRUE(out[2]->same_case);
+  ASSERT_OK(out[3]);
+  EXPECT_EQ(out[3]->kind, Kind::kExisting);
+  EXPECT_FALSE(out[3]->same_case);
+  ASSERT_FALSE(out[4].ok());
+  EXPECT_EQ(out[4].status().code(), Status::Code::kInvalidArgument);
+  ASSERT_OK(out[5]);
+  EXPECT_EQ(out[5]->kind, Kind::kCreated);
+  ASSERT_OK(out[6]);
+  EXPECT_EQ(out[6]->kind, Kind::kQueueFull);
+  EXPECT_EQ(out[6]->queued, 3);
+  EXPECT_EQ(store->CountQueued().value(), 3);
+  Result<JobRecord> stored = store->Get(out[5]->job.id);
+  ASSERT_OK(stored);
+  EXPECT_EQ(stored->case_json, R"({"case":4})");
+}
+
 TEST_F(JobStoreTest, FindByRequestIdReturnsTheJobCreatedWithIt) {
   std::unique_ptr<JobStore> store = OpenStore();
   JobRecord job = NewJob(R"({"case":1})");
