@@ -4,7 +4,7 @@
     resolved_config(CASE, HXDEM_RUN)   `hxdem-run CASE --resolved-config` (defaults applied)
     run_config(RUN_DIR, HXDEM_RUN)     the resolved config of the case.json beside summary.json
 
-summary.json is the same document as `hxdem results --json` (proto/hxdem/v1/
+summary.json is the same document as `hxdem results --format json` (proto/hxdem/v1/
 service.proto, message JobResults): lowerCamelCase keys, int64 fields as JSON
 strings and NaN as "NaN" (protobuf's JSON mapping). load() turns those back
 into Python ints and floats; the keys stay as written (stats.caseHash,
