@@ -31,6 +31,10 @@ variants=(
   'cdt-clip-s1    numerics.rollingModel="ROLLING_MODEL_CDT" numerics.restitutionMode="RESTITUTION_MODE_CLIPPED"'
   'cdt-settle-s1  numerics.rollingModel="ROLLING_MODEL_CDT" settle.speedFraction=0.05'
   'cdt-depth02-s1 numerics.rollingModel="ROLLING_MODEL_CDT" exchanger.depth=0.2'
+  # The fill: poured from above (cases/README.md "Fill") against the lattice of cdt-s1..s3.
+  'poured-s1  numerics.rollingModel="ROLLING_MODEL_CDT" fill.mode="FILL_MODE_POURED"'
+  'poured-s2  numerics.rollingModel="ROLLING_MODEL_CDT" fill.mode="FILL_MODE_POURED" numerics.seed="2"'
+  'poured-s3  numerics.rollingModel="ROLLING_MODEL_CDT" fill.mode="FILL_MODE_POURED" numerics.seed="3"'
 )
 want=("$@")
 for v in "${variants[@]}"; do

@@ -9,9 +9,11 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <sstream>
 
+#include "hxdem/common/bed_formulas.h"
 #include "hxdem/discharge_recorder.h"
 #include "hxdem/progress_estimate.h"
 #include "hxdem/simulation.h"
@@ -91,6 +93,38 @@ void AddWalls(const StudyConfig& c, double wall_top, Simulation& sim) {
   }
 }
 
+// The fill's count (FillCount), refused above max_particles or below 1.
+Result<int64_t> CheckedFillCount(const StudyConfig& c) {
+  const int64_t target = FillCount(c);
+  if (target > c.max_particles) {
+    return Status::InvalidArgument("the fill would make " + std::to_string(target) +
+                                   " particles; the limit (max_particles) is " +
+                                   std::to_string(c.max_particles) +
+                                   ": reduce width, depth or fill height, or raise the limit");
+  }
+  if (target < 1) return Status::InvalidArgument("the bed is too small for one particle");
+  return target;
+}
+
+// Draws a size class by number fraction: one uniform number a sphere.
+class SizePicker {
+ public:
+  explicit SizePicker(const std::vector<SizeClass>& sizes) : sizes_(sizes) {
+    for (const SizeClass& k : sizes) cdf_.push_back(acc_ += k.number_fraction);
+  }
+  double Radius(internal::Rng& rng) const {
+    const double u = rng.Uniform() * acc_;
+    size_t k = 0;
+    while (k + 1 < cdf_.size() && u >= cdf_[k]) ++k;
+    return 0.5 * sizes_[k].diameter;
+  }
+
+ private:
+  const std::vector<SizeClass>& sizes_;
+  std::vector<double> cdf_;  // cumulative number fractions
+  double acc_ = 0.0;
+};
+
 // Jittered lattice fill of the storage area, reproducible from the seed: as
 // many particles as FillCount says.
 // Returns the top of the lattice.
@@ -104,18 +138,10 @@ Result<double> FillLattice(const StudyConfig& c, internal::Rng& rng, Simulation&
                                    std::to_string(c.depth) + " m) is too small for one particle");
   }
   const double sx = c.width / nx, sy = c.depth / ny;
-  const int64_t target = FillCount(c);
-  if (target > c.max_particles) {
-    return Status::InvalidArgument("the fill would make " + std::to_string(target) +
-                                   " particles; the limit (max_particles) is " +
-                                   std::to_string(c.max_particles) +
-                                   ": reduce width, depth or fill height, or raise the limit");
-  }
-  if (target < 1) return Status::InvalidArgument("the bed is too small for one particle");
-  // Cumulative size distribution.
-  std::vector<double> cdf;
-  double acc = 0.0;
-  for (const SizeClass& k : c.sizes) cdf.push_back(acc += k.number_fraction);
+  Result<int64_t> count = CheckedFillCount(c);
+  if (!count.ok()) return count.status();
+  const int64_t target = count.value();
+  const SizePicker sizes(c.sizes);
   const double jitter = 0.02 * dmax;
   const Material& mat = c.materials.material(c.particle_material);
   int64_t placed = 0;
@@ -124,10 +150,7 @@ Result<double> FillLattice(const StudyConfig& c, internal::Rng& rng, Simulation&
     if (layer > 100000) return Status::Internal("fill did not converge");
     for (int j = 0; j < ny && placed < target; ++j) {
       for (int i = 0; i < nx && placed < target; ++i) {
-        const double u = rng.Uniform() * acc;
-        size_t k = 0;
-        while (k + 1 < cdf.size() && u >= cdf[k]) ++k;
-        const double r = 0.5 * c.sizes[k].diameter;
+        const double r = sizes.Radius(rng);
         const Vec3 p((i + 0.5) * sx + jitter * (2 * rng.Uniform() - 1),
                      (j + 0.5) * sy + jitter * (2 * rng.Uniform() - 1), z);
         bool clear = true;
@@ -143,6 +166,72 @@ Result<double> FillLattice(const StudyConfig& c, internal::Rng& rng, Simulation&
   return z + s;
 }
 
+// Area [m^2] of a circle of radius R whose part below z = zc + h lies
+// there (h clipped to [-R, R]): R^2 (pi - acos(h/R)) + h sqrt(R^2 - h^2).
+double CircleAreaBelow(double radius, double h) {
+  const double u = std::clamp(h, -radius, radius);
+  return radius * radius * (std::numbers::pi - std::acos(u / radius)) + u * std::sqrt(radius * radius - u * u);
+}
+
+// One batch of a pour: spheres at random, non-overlapping positions in the
+// layer z in [z0, z1] (random sequential addition: each sphere takes the
+// first of up to kAttempts uniform draws that overlaps neither a tube, a
+// side wall nor a sphere of the batch; the bed lies below z0). Stops early
+// when a sphere finds no place. Positions and radii are appended to *x, *r.
+void PourLayer(const StudyConfig& c, double z0, double z1, int64_t want, const SizePicker& sizes,
+               internal::Rng& rng, std::vector<Vec3>* x, std::vector<double>* r) {
+  constexpr int kAttempts = 200;
+  const double d = internal::MaxDiameter(c);
+  // A grid of cells at least d wide: a sphere meets only the 3 x 3 x 3 cells around its own.
+  const int nx = std::max(1, static_cast<int>(std::floor(c.width / d)));
+  const int ny = std::max(1, static_cast<int>(std::floor(c.depth / d)));
+  const int nz = std::max(1, static_cast<int>(std::floor((z1 - z0) / d)));
+  const double cx = c.width / nx, cy = c.depth / ny, cz = (z1 - z0) / nz;
+  std::vector<std::vector<int32_t>> cells(static_cast<size_t>(nx) * ny * nz);
+  auto cell_of = [&](const Vec3& p, int* i, int* j, int* k) {
+    *i = std::clamp(static_cast<int>(p[0] / cx), 0, nx - 1);
+    *j = std::clamp(static_cast<int>(p[1] / cy), 0, ny - 1);
+    *k = std::clamp(static_cast<int>((p[2] - z0) / cz), 0, nz - 1);
+  };
+  const size_t first = x->size();
+  for (int64_t m = 0; m < want; ++m) {
+    bool placed = false;
+    for (int a = 0; a < kAttempts && !placed; ++a) {
+      const double ri = sizes.Radius(rng);
+      const double y_lo = c.periodic_depth ? 0.0 : ri, y_span = c.periodic_depth ? c.depth : c.depth - 2 * ri;
+      const Vec3 p(ri + (c.width - 2 * ri) * rng.Uniform(), y_lo + y_span * rng.Uniform(),
+                   z0 + ri + (z1 - z0 - 2 * ri) * rng.Uniform());
+      bool clear = true;
+      for (const TubeSpec& t : c.tubes) clear &= std::hypot(p[0] - t.x, p[2] - t.z) >= t.radius + ri;
+      int i, j, k;
+      cell_of(p, &i, &j, &k);
+      // Along a periodic depth of fewer than 3 cells every cell is a neighbour (once).
+      const bool all_y = c.periodic_depth && ny < 3;
+      for (int dk = -1; dk <= 1 && clear; ++dk) {
+        for (int dj = all_y ? 0 : -1; dj <= (all_y ? ny - 1 : 1) && clear; ++dj) {
+          int jj = all_y ? dj : j + dj;
+          if (c.periodic_depth) jj = (jj + ny) % ny;
+          for (int di = -1; di <= 1 && clear; ++di) {
+            const int ii = i + di, kk = k + dk;
+            if (ii < 0 || ii >= nx || jj < 0 || jj >= ny || kk < 0 || kk >= nz) continue;
+            for (int32_t q : cells[(static_cast<size_t>(kk) * ny + jj) * nx + ii]) {
+              Vec3 dx = p - (*x)[first + q];
+              if (c.periodic_depth) dx[1] -= c.depth * std::round(dx[1] / c.depth);
+              clear &= dx.norm() >= ri + (*r)[first + q];
+            }
+          }
+        }
+      }
+      if (!clear) continue;
+      cells[(static_cast<size_t>(k) * ny + j) * nx + i].push_back(static_cast<int32_t>(x->size() - first));
+      x->push_back(p);
+      r->push_back(ri);
+      placed = true;
+    }
+    if (!placed) return;
+  }
+}
+
 SimulationOptions OptionsFor(const StudyConfig& c) {
   SimulationOptions opt;
   opt.dt = c.dt;
@@ -150,6 +239,20 @@ SimulationOptions OptionsFor(const StudyConfig& c) {
   opt.force_dt = c.force_dt;
   opt.threads = c.threads;
   opt.contact = c.contact;
+  if (c.fill_mode == FillMode::kPoured && c.dt == 0.0) {
+    // A pour's first batches need not hold every size class: the step and
+    // the skin come from the smallest class of the case, not of the
+    // particles present, so they stay the same from batch to batch.
+    const Material& m = c.materials.material(c.particle_material);
+    double r_min = 0.0;
+    for (const SizeClass& k : c.sizes) {
+      if (k.number_fraction > 0 && (r_min == 0.0 || 0.5 * k.diameter < r_min)) r_min = 0.5 * k.diameter;
+    }
+    if (r_min > 0.0) {
+      opt.dt = c.dt_fraction * RayleighTime(m, r_min);
+      opt.skin = 0.2 * r_min;  // Simulation's default skin for that radius
+    }
+  }
   if (c.periodic_depth) {
     opt.box.periodic[1] = true;
     opt.box.lo = Vec3(0, 0, 0);
@@ -178,10 +281,21 @@ class StudyRun {
         t_ref_physical_(c.height / c.baffle_speed),
         end_(c.max_physical_time) {
     prog_.time_scale = k_;
+    if (c.fill_mode == FillMode::kPoured) {
+      wall_top_ = c.wall_top > 0 ? c.wall_top : bed::PourWallTop(c.baffle_z0, c.fill_height, d_);
+      bed::MeanSphereVolume mean;
+      for (const SizeClass& k : c.sizes) mean.Add(k.diameter, k.number_fraction);
+      mean_volume_ = mean.value();
+      pour_estimate_ = bed::PourTimeEstimate(FillCount(c), c.width, c.depth, d_, mean_volume_, c.pour_speed);
+    }
   }
 
-  // The jittered lattice fill below fill_height, the walls, the neighbour grid.
+  // The jittered lattice fill below fill_height, or a pour's first batch;
+  // the walls, the neighbour grid.
   Status Fill();
+  // A poured fill: the batches after the first, until FillCount particles
+  // are in (from a checkpoint: from where it stopped). Nothing for a lattice.
+  Status Pour();
   // Instead of Fill: the state of checkpoint `s`; its phase is then resumed.
   Status Resume(const StudyCheckpoint& s);
   // Steps with the baffle fixed until the bed is at rest (settle criterion).
@@ -202,13 +316,23 @@ class StudyRun {
   // predicted end holds the fraction still while the ETA grows. Also tells
   // the reporter how many steps are left, for the ETA.
   double Fraction(double physical_t, bool discharging) {
-    const double settle_guess = std::min(1.0, c_.settle_max_time);
+    const double settle_guess = std::min(1.0, c_.settle_max_time) + pour_estimate_;
     const double settle_steps = (discharging ? settle_t_ : std::max(settle_t_, settle_guess)) / sim_.dt();
     const double discharge_steps = end_.EndTime() / k_ / sim_.dt();
     const double done = settle_t_ / sim_.dt() + physical_t / k_ / sim_.dt();
     report_.SetStepsLeft(std::max(0.0, settle_steps + discharge_steps - done));
     fraction_ = std::max(fraction_, std::min(0.99, done / (settle_steps + discharge_steps)));
     return fraction_;
+  }
+  // A pour's next batch (PourLayer above the highest particle), in the
+  // simulation: before the first Prepare directly, later through the
+  // simulation's state (SaveState, the new spheres appended, RestoreState),
+  // which keeps every contact history, force and list of the bed exactly.
+  Status InsertBatch();
+  // After Prepare: a pour's batch period in steps.
+  void SetPourPeriod() {
+    pour_period_steps_ = std::max<int64_t>(
+        1, static_cast<int64_t>(std::ceil(bed::PourBatchPeriod(d_, c_.pour_speed) / sim_.dt())));
   }
   // Hands a checkpoint of phase `phase` to cp_.save if cp_.due says so.
   void MaybeCheckpoint(Phase phase);
@@ -231,7 +355,13 @@ class StudyRun {
   double fraction_ = 0.0;        // the largest fraction reported so far
   Progress prog_;
   int64_t n_ = 0;
-  double settle_t_ = 0.0;
+  double settle_t_ = 0.0;               // simulated time so far, until the bed is at rest
+  double fill_t_ = 0.0;                 // simulated time the pour ended (lattice: 0)
+  int64_t target_ = 0;                  // FillCount
+  double wall_top_ = 0.0;               // poured: the lid
+  double mean_volume_ = 0.0;            // poured: mean sphere volume [m^3]
+  double pour_estimate_ = 0.0;          // poured: bed::PourTimeEstimate [s]
+  int64_t pour_period_steps_ = 1;       // poured: steps between two batches
   int64_t settle_steps_ = 0;
   int64_t settle_interval_steps_ = 0;  // steps into the current settle check interval
   double discharge_t0_ = -1.0;         // simulation time the discharge began; < 0: not yet
@@ -243,6 +373,17 @@ class StudyRun {
 Status StudyRun::Fill() {
   prog_.phase = Phase::kFilling;
   report_.Maybe(prog_, true);
+  if (c_.fill_mode == FillMode::kPoured) {
+    Result<int64_t> count = CheckedFillCount(c_);
+    if (!count.ok()) return count.status();
+    target_ = count.value();
+    if (Status s = InsertBatch(); !s.ok()) return s;
+    AddWalls(c_, wall_top_, sim_);
+    if (Status s = sim_.Prepare(); !s.ok()) return s;
+    SetPourPeriod();
+    MaybeCheckpoint(Phase::kFilling);
+    return Status::Ok();
+  }
   Result<double> top = FillLattice(c_, rng_, sim_);
   if (!top.ok()) return top.status();
   const double wall_top = std::max(c_.wall_top > 0 ? c_.wall_top : 0.0, top.value() + 2.0 * d_);
@@ -254,6 +395,83 @@ Status StudyRun::Fill() {
   return Status::Ok();
 }
 
+Status StudyRun::InsertBatch() {
+  const ParticleStore& p = sim_.particles();
+  double top = c_.baffle_z0;
+  for (size_t i = 0; i < p.size(); ++i) top = std::max(top, p.x[i][2] + p.radius[i]);
+  const double z0 = top + bed::kPourGapDiameters * d_;
+  const double z1 = z0 + bed::kPourLayerDiameters * d_;
+  if (z1 > wall_top_) {
+    std::ostringstream o;
+    o << "the pour's insertion layer (z " << z0 << " to " << z1 << " m, above the highest particle at " << top
+      << " m) reached the lid at z = " << wall_top_ << " m with " << n_ << " of " << target_
+      << " particles in: the bed is looser than the walls leave room for; raise wall_top (0: automatic) "
+         "or lower fill_height";
+    return Status::FailedPrecondition(o.str());
+  }
+  // The layer's cross-section less the tubes' part of it, per unit height.
+  double tube_area = 0.0;
+  for (const TubeSpec& t : c_.tubes) {
+    tube_area += CircleAreaBelow(t.radius, z1 - t.z) - CircleAreaBelow(t.radius, z0 - t.z);
+  }
+  const double layer_area = c_.depth * (c_.width - tube_area / (z1 - z0));
+  const int64_t want = std::min(target_ - n_, bed::PourBatchSize(layer_area, d_, mean_volume_));
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  PourLayer(c_, z0, z1, want, SizePicker(c_.sizes), rng_, &x, &r);
+  if (x.empty()) {
+    std::ostringstream o;
+    o << "the pour's insertion layer (z " << z0 << " to " << z1 << " m) has no room for a particle with "
+      << n_ << " of " << target_ << " in: the tubes or walls block it; the count cannot be poured";
+    return Status::FailedPrecondition(o.str());
+  }
+  const Material& mat = c_.materials.material(c_.particle_material);
+  const Vec3 v0(0.0, 0.0, -c_.pour_speed);
+  auto add = [&](ParticleStore& store) {
+    for (size_t k = 0; k < x.size(); ++k) {
+      store.Add(n_ + static_cast<int64_t>(k), x[k], r[k], mat.density, c_.particle_material);
+      store.v.back() = v0;
+    }
+  };
+  if (n_ == 0) {
+    add(sim_.particles());  // not prepared yet
+  } else {
+    SimulationState state = sim_.SaveState(rng_.state);
+    add(state.particles);
+    state.x_at_build.insert(state.x_at_build.end(), x.begin(), x.end());
+    sim_.particles() = state.particles;
+    if (Status s = sim_.Prepare(); !s.ok()) return s;
+    if (Status s = sim_.RestoreState(state); !s.ok()) return s;
+  }
+  n_ += static_cast<int64_t>(x.size());
+  prog_.particles = n_;
+  return Status::Ok();
+}
+
+Status StudyRun::Pour() {
+  if (c_.fill_mode != FillMode::kPoured) return Status::Ok();
+  // Batch b enters at step b x period: a checkpoint at a multiple of the
+  // period is taken after that step's batch.
+  while (n_ < target_) {
+    const int64_t next = (sim_.step_count() / pour_period_steps_ + 1) * pour_period_steps_;
+    while (sim_.step_count() < next) {
+      sim_.Step(std::min<int64_t>(kCheckEvery, next - sim_.step_count()));
+      if (sim_.step_count() == next) {
+        if (Status s = InsertBatch(); !s.ok()) return s;
+      }
+      settle_t_ = sim_.time();
+      prog_.sim_time = settle_t_;
+      prog_.step = sim_.step_count();
+      prog_.fraction = Fraction(0.0, false);
+      report_.Maybe(prog_);
+      MaybeCheckpoint(Phase::kFilling);
+      if (report_.Stopped()) return Status::Cancelled("cancelled while filling");
+    }
+  }
+  fill_t_ = sim_.time();
+  return Status::Ok();
+}
+
 void StudyRun::MaybeCheckpoint(Phase phase) {
   if (!cp_.due || !cp_.save || !cp_.due(sim_.step_count())) return;
   StudyCheckpoint s;
@@ -261,6 +479,7 @@ void StudyRun::MaybeCheckpoint(Phase phase) {
   s.sim = sim_.SaveState(rng_.state);
   s.walls = sim_.walls();
   s.settle_time = settle_t_;
+  s.fill_time = fill_t_;
   s.settle_steps = settle_steps_;
   s.settle_interval_steps = settle_interval_steps_;
   s.discharge_t0 = discharge_t0_;
@@ -294,7 +513,10 @@ Status StudyRun::Resume(const StudyCheckpoint& s) {
   rng_.state = s.sim.rng_state;
   n_ = static_cast<int64_t>(sim_.particles().size());
   prog_.particles = n_;
+  target_ = FillCount(c_);
+  SetPourPeriod();
   settle_t_ = s.settle_time;
+  fill_t_ = s.fill_time;
   settle_steps_ = s.settle_steps;
   settle_interval_steps_ = s.settle_interval_steps;
   discharge_t0_ = s.discharge_t0;
@@ -344,10 +566,10 @@ Status StudyRun::Settle() {
     const double ke = sim_.KineticEnergy() / n_;
     const double vmax = sim_.MaxSpeed();
     if (ke < c_.settle_ke_per_particle && vmax < speed_limit) break;
-    if (settle_t_ >= c_.settle_max_time) {
+    if (settle_t_ - fill_t_ >= c_.settle_max_time) {
       std::ostringstream o;
       o << "the bed did not come to rest within settle_max_time = " << c_.settle_max_time
-        << " s (kinetic energy " << ke << " J per particle, limit " << c_.settle_ke_per_particle
+        << " s" << (fill_t_ > 0 ? " after the pour" : "") << " (kinetic energy " << ke << " J per particle, limit " << c_.settle_ke_per_particle
         << "; largest speed " << vmax << " m/s, limit " << speed_limit
         << "): raise settle_max_time or relax the settling thresholds";
       return Status::FailedPrecondition(o.str());
@@ -469,6 +691,9 @@ Result<StudyResult> RunStudy(const StudyConfig& c, const ProgressObserver& obser
   const StudyCheckpoint* resume = checkpoints.resume;
   const Phase from = resume ? resume->phase : Phase::kQueued;
   if (Status s = resume ? run.Resume(*resume) : run.Fill(); !s.ok()) return s;
+  if (from == Phase::kQueued || from == Phase::kFilling) {
+    if (Status s = run.Pour(); !s.ok()) return s;
+  }
   if (from != Phase::kDischarging) {
     if (Status s = run.Settle(); !s.ok()) return s;
     if (Status s = run.TagTracers(); !s.ok()) return s;

@@ -75,6 +75,9 @@ Status CheckStudyConfig(const StudyConfig& c) {
   if (!(c.fill_height > c.baffle_z0 + d)) e.push_back("fill_height must exceed baffle_z0 + one diameter");
   if (!(c.time_scale > 0)) e.push_back("time_scale must be > 0");
   if (!(c.baffle_speed > 0)) e.push_back("baffle_speed must be > 0");
+  if (c.fill_mode == FillMode::kPoured && !(c.pour_speed >= 0 && std::isfinite(c.pour_speed))) {
+    e.push_back("pour_speed must be finite and >= 0");
+  }
   if (!(c.field_dx > 0 && c.field_dz > 0)) e.push_back("field_dx and field_dz must be > 0");
   for (size_t i = 0; i < c.tubes.size(); ++i) {
     if (!(c.tubes[i].radius > 0)) e.push_back("tubes[" + std::to_string(i) + "].radius must be > 0");

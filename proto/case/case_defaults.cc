@@ -102,6 +102,10 @@ Case WithDefaults(const Case& in) {
 
   if (!c.has_time_scale()) c.set_time_scale(1.0);
 
+  auto* fill = c.mutable_fill();
+  if (fill->mode() == hxdem::v1::FILL_MODE_UNSPECIFIED) fill->set_mode(hxdem::v1::FILL_MODE_LATTICE);
+  if (!fill->has_insertion_speed()) fill->set_insertion_speed(0.5);
+
   auto* num = c.mutable_numerics();
   if (!num->has_dt()) num->set_dt(0.0);
   if (!num->has_dt_fraction()) num->set_dt_fraction(0.2);

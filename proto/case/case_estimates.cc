@@ -14,6 +14,20 @@
 #include "hxdem/case/tube_layout.h"
 
 namespace hxdem::casefile {
+namespace {
+
+// Number-weighted mean sphere volume [m^3]. REQUIRES: defaults applied.
+double MeanSphereVolumeOfCase(const hxdem::v1::Case& d) {
+  bed::MeanSphereVolume mean;
+  if (d.particles().size_case() == hxdem::v1::Particles::kDistribution) {
+    for (const auto& k : d.particles().distribution().classes()) mean.Add(k.diameter(), k.number_fraction());
+  } else {
+    mean.Add(d.particles().diameter(), 1.0);
+  }
+  return mean.value();
+}
+
+}  // namespace
 
 double RayleighTimeOfCase(const hxdem::v1::Case& c) {
   const hxdem::v1::Case d = WithDefaults(c);
@@ -75,19 +89,21 @@ int64_t EstimateParticleCount(const hxdem::v1::Case& c) {
   const hxdem::v1::Case d = WithDefaults(c);
   const auto& ex = d.exchanger();
   if (ex.width() <= 0 || ex.depth() <= 0 || ex.fill_height() - d.baffle().z0() <= 0) return 0;
-  bed::MeanSphereVolume mean;
-  if (d.particles().size_case() == hxdem::v1::Particles::kDistribution) {
-    for (const auto& k : d.particles().distribution().classes()) mean.Add(k.diameter(), k.number_fraction());
-  } else {
-    mean.Add(d.particles().diameter(), 1.0);
-  }
   return bed::FillCount(ex.width(), ex.depth(), d.baffle().z0(), ex.fill_height(),
-                        bed::TubeAreaBelow(PlaceTubes(d), ex.fill_height()), mean.value());
+                        bed::TubeAreaBelow(PlaceTubes(d), ex.fill_height()), MeanSphereVolumeOfCase(d));
+}
+
+double ExpectedFillTime(const hxdem::v1::Case& c) {
+  const hxdem::v1::Case d = WithDefaults(c);
+  if (d.fill().mode() != hxdem::v1::FILL_MODE_POURED) return 0.0;
+  return bed::PourTimeEstimate(EstimateParticleCount(d), d.exchanger().width(), d.exchanger().depth(),
+                               MaxDiameter(d), MeanSphereVolumeOfCase(d), d.fill().insertion_speed());
 }
 
 int64_t EstimateStepCount(const hxdem::v1::Case& c) {
   const hxdem::v1::Case d = WithDefaults(c);
-  return bed::StepEstimate(std::max(d.settle().max_time(), 0.0) + ExpectedDischargeTime(d), TimeStepOfCase(d));
+  return bed::StepEstimate(ExpectedFillTime(d) + std::max(d.settle().max_time(), 0.0) + ExpectedDischargeTime(d),
+                           TimeStepOfCase(d));
 }
 
 }  // namespace hxdem::casefile

@@ -12,5 +12,8 @@ double RayleighTimeOfCase(const hxdem::v1::Case& c);
 double TimeStepOfCase(const hxdem::v1::Case& c);
 // Expected simulated discharge time [s] (see EstimateStepCount).
 double ExpectedDischargeTime(const hxdem::v1::Case& c);
+// Expected simulated time of a poured fill (bed::PourTimeEstimate) [s]; 0
+// for the lattice.
+double ExpectedFillTime(const hxdem::v1::Case& c);
 
 }  // namespace hxdem::casefile

@@ -379,7 +379,9 @@ void CheckLimits(const Case& d, const Limits& limits, ViolationList* out) {
   }
   const int64_t steps = EstimateStepCount(d);
   if (steps > limits.max_steps) {
-    out->Add("timeScale", "would take about " + Count(steps) + " time steps (settle up to " +
+    const double fill = ExpectedFillTime(d);
+    out->Add("timeScale", "would take about " + Count(steps) + " time steps (" +
+                              (fill > 0 ? "pour about " + Num(fill) + " s + " : std::string()) + "settle up to " +
                               Num(d.settle().max_time()) + " s + discharge about " +
                               Num(ExpectedDischargeTime(d)) + " s simulated, dt " +
                               Num(TimeStepOfCase(d)) + " s); the limit is " + Count(limits.max_steps) +
@@ -413,7 +415,7 @@ std::vector<Violation> ValidateCase(const hxdem::v1::Case& c, const Limits& limi
   if (c.stop().has_max_physical_time() && std::isfinite(d.stop().max_physical_time()) &&
       d.time_scale() >= 1) {
     const int64_t worst = bed::StepEstimate(
-        std::max(d.settle().max_time(), 0.0) + d.stop().max_physical_time() / d.time_scale(),
+        ExpectedFillTime(d) + std::max(d.settle().max_time(), 0.0) + d.stop().max_physical_time() / d.time_scale(),
         TimeStepOfCase(d));
     if (worst > limits.max_steps || worst == 0) {
       out.Add("stop.maxPhysicalTime",

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "proto/case/case_validation_internal.h"
+#include "hxdem/common/bed_formulas.h"
 #include "hxdem/case/case_defaults.h"
 #include "hxdem/case/tube_layout.h"
 
@@ -77,6 +78,29 @@ void CheckExchanger(const Case& d, ViolationList* out) {
   if (ex.outlet_extension() < 0) {
     out->Add("exchanger.outletExtension", "must be >= 0 m, got " + Num(ex.outlet_extension()) +
                                               " m; it is how far the side walls continue below z=0");
+  }
+}
+
+// The fill: a poured bed needs an insertion speed that is a pour, and side
+// walls tall enough for its insertion layer above a loosely settled bed.
+void CheckFill(const Case& d, ViolationList* out) {
+  const auto& f = d.fill();
+  if (f.insertion_speed() < 0 || f.insertion_speed() > kMaxInsertionSpeed) {
+    out->Add("fill.insertionSpeed", "the insertion speed must lie in [0, " + Num(kMaxInsertionSpeed) +
+                                        "] m/s (downward; 0.5 is the default), got " +
+                                        Num(f.insertion_speed()) + " m/s");
+  }
+  if (f.mode() != hxdem::v1::FILL_MODE_POURED) return;
+  const auto& ex = d.exchanger();
+  const double d_max = MaxDiameter(d);
+  const double need = bed::PourWallTop(d.baffle().z0(), ex.fill_height(), d_max);
+  if (ex.wall_top() > 0 && ex.fill_height() > 0 && d_max > 0 && ex.wall_top() < need) {
+    out->Add("exchanger.wallTop",
+             "a poured fill needs side walls up to z=" + Num(need) + " m (the bed to fillHeight " +
+                 Num(ex.fill_height()) + " m settled as loosely as " + Num(bed::kPourLoosestPacking) +
+                 ", then the insertion layer " + Num(bed::kPourLayerDiameters + bed::kPourGapDiameters) +
+                 " diameters high above it), but wallTop is " + Num(ex.wall_top()) +
+                 " m: raise wallTop to at least " + Num(need) + " m or set it to 0 (automatic)");
   }
 }
 
@@ -207,6 +231,7 @@ void CheckBaffleAndTracer(const Case& d, ViolationList* out) {
 
 void CheckGeometry(const Case& d, ViolationList* out) {
   CheckExchanger(d, out);
+  CheckFill(d, out);
   CheckTubes(d, out);
   CheckBaffleAndTracer(d, out);
 }

@@ -224,9 +224,9 @@ void Io(A& a, DischargeRecorder::State& v) {
 
 template <class A>
 void Io(A& a, StudyCheckpoint& v) {
-  auto& [phase, sim, walls, settle_time, settle_steps, settle_interval_steps, discharge_t0, tracers, recorder,
-         fraction, end_samples, wall_seconds] = v;
-  Fields(a, phase, sim, walls, settle_time, settle_steps, settle_interval_steps, discharge_t0, tracers,
+  auto& [phase, sim, walls, settle_time, fill_time, settle_steps, settle_interval_steps, discharge_t0, tracers,
+         recorder, fraction, end_samples, wall_seconds] = v;
+  Fields(a, phase, sim, walls, settle_time, fill_time, settle_steps, settle_interval_steps, discharge_t0, tracers,
          recorder, fraction, end_samples, wall_seconds);
 }
 

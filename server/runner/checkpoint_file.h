@@ -35,7 +35,8 @@ namespace hxdem::server {
 // 2: the recorder keeps the bed surface per sample and when it fell below the
 // inlet + margin (the averaging window's end).
 // 3: the area accumulators keep m, m vx, m vz per sample (for their errors).
-inline constexpr uint32_t kCheckpointFormatVersion = 3;
+// 4: StudyCheckpoint::fill_time (a poured fill's end).
+inline constexpr uint32_t kCheckpointFormatVersion = 4;
 
 // The checkpoint as bytes, stamped with `case_hash` and EngineVersion().
 std::string EncodeCheckpoint(const StudyCheckpoint& s, const std::string& case_hash);

@@ -104,6 +104,10 @@ std::string ResolvedConfigJson(const StudyConfig& c) {
   j.NumberField("tracer_z0", c.tracer_z0);
   j.NumberField("tracer_z1", c.tracer_z1);
   j.EndObject();
+  j.Key("fill").BeginObject();
+  j.StringField("mode", c.fill_mode == FillMode::kPoured ? "poured" : "lattice");
+  j.NumberField("insertion_speed", c.pour_speed);
+  j.EndObject();
   j.Key("numerics").BeginObject();
   j.NumberField("dt", dt);
   j.NumberField("rayleigh_time", rayleigh);

@@ -112,6 +112,9 @@ StudyConfig StudyConfigFromCase(const Case& input) {
     s.tracer_z1 = ex.height();
   }
 
+  s.fill_mode = c.fill().mode() == hxdem::v1::FILL_MODE_POURED ? FillMode::kPoured : FillMode::kLattice;
+  s.pour_speed = c.fill().insertion_speed();
+
   const auto& num = c.numerics();
   s.dt = num.dt();
   s.dt_fraction = num.dt_fraction();

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "hxdem/case/case_file.h"
+#include "hxdem/common/bed_formulas.h"
 #include "tests/case/small_case.h"
 
 namespace hxdem::casefile {
@@ -215,6 +216,53 @@ TEST(ValidateCase, TooManyStepsAtNoTimeScale) {
   EXPECT_VIOLATION(vs, "timeScale", "time steps");
   EXPECT_VIOLATION(vs, "timeScale", "--max-steps");
   EXPECT_GT(EstimateStepCount(c), 50'000'000);
+}
+
+// A poured fill (fill.mode): its side walls must hold the insertion layer
+// above a loosely poured bed, its insertion speed must be a pour, and its
+// pour time counts in the step estimate.
+TEST(ValidateCase, PouredFillNeedsWallsAboveItsInsertionLayer) {
+  auto c = SmallCase();
+  c.mutable_fill()->set_mode(hxdem::v1::FILL_MODE_POURED);
+  EXPECT_TRUE(Validate(c).empty()) << FormatViolations(Validate(c));  // wallTop 0: automatic
+  // Fill to 1.3 m at 0.6, room for 0.4: 1.95 m, and 4.5 d = 0.18 m above it.
+  c.mutable_exchanger()->set_wall_top(2.0);
+  auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "exchanger.wallTop", "a poured fill needs side walls up to z=2.13 m");
+  EXPECT_VIOLATION(vs, "exchanger.wallTop", "raise wallTop to at least 2.13 m or set it to 0");
+  c.mutable_exchanger()->set_wall_top(2.13);
+  EXPECT_TRUE(Validate(c).empty()) << FormatViolations(Validate(c));
+  c.mutable_fill()->set_mode(hxdem::v1::FILL_MODE_LATTICE);
+  c.mutable_exchanger()->set_wall_top(1.5);  // a lattice fill raises the walls itself
+  EXPECT_TRUE(Validate(c).empty()) << FormatViolations(Validate(c));
+}
+
+TEST(ValidateCase, InsertionSpeedMustBeAPour) {
+  auto c = SmallCase();
+  c.mutable_fill()->set_mode(hxdem::v1::FILL_MODE_POURED);
+  for (double v : {-0.1, 5.5}) {
+    c.mutable_fill()->set_insertion_speed(v);
+    EXPECT_VIOLATION(Validate(c), "fill.insertionSpeed", "must lie in [0, 5.0] m/s");
+  }
+  c.mutable_fill()->set_insertion_speed(0.0);
+  EXPECT_TRUE(Validate(c).empty()) << FormatViolations(Validate(c));
+  const CaseOrViolations parsed = ParseCaseJson(R"({"fill": {"mode": 7}})");
+  ASSERT_TRUE(parsed.ok()) << FormatViolations(parsed.error());
+  EXPECT_VIOLATION(Validate(*parsed), "fill.mode", "7 is not a FillMode");
+}
+
+TEST(EstimateStepCount, APourAddsItsBatchesTimesTheBatchPeriod) {
+  auto c = SmallCase();
+  const int64_t lattice = EstimateStepCount(c);
+  c.mutable_fill()->set_mode(hxdem::v1::FILL_MODE_POURED);
+  const int64_t poured = EstimateStepCount(c);
+  // 1,603 spheres of 40 mm in batches of 0.25 x 0.6 x 0.12 x 0.16 m^3 / (pi/6 d^3)
+  // = 85; 19 batches, one every (sqrt(0.5^2 + 2 g 0.18) - 0.5) / g = 0.1474 s: 2.80 s
+  // of dt = 0.2 x the Rayleigh time (4.29e-5 s): about 65,000 steps.
+  const double dt = 0.2 * bed::RayleighTime(0.02, 1000.0, 1e8, 0.3);
+  const double period = (std::sqrt(0.25 + 2 * 9.81 * 0.18) - 0.5) / 9.81;
+  EXPECT_NEAR(static_cast<double>(poured - lattice), 19 * period / dt, 2.0);
+  EXPECT_GT(poured - lattice, 60000);
 }
 
 TEST(ValidateCase, NonFiniteNumbersAreReported) {

@@ -35,7 +35,7 @@ target_compile_definitions(engine_purity_test PRIVATE HXDEM_SOURCE_DIR="${HXDEM_
 # against hand-built configurations with known answers (milliseconds each),
 # and its phases end to end (study.cc).
 foreach(name analysis_test discharge_recorder_test study_geometry_test study_phases_test
-             study_checkpoint_test)
+             study_checkpoint_test poured_fill_test)
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE hxdem_engine GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${HXDEM_WARNINGS})
@@ -59,4 +59,13 @@ set_tests_properties(StudyPhasesTest.SharedRun PROPERTIES
 # by the suite, so the suite is one ctest test (as StudyPhasesTest).
 add_test(NAME StudyCheckpointTest.SharedRun COMMAND study_checkpoint_test)
 set_tests_properties(StudyCheckpointTest.SharedRun PROPERTIES
+                     ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" LABELS engine TIMEOUT 300)
+
+# The poured fill: one poured and settled bed (a few seconds) shared by the
+# suite, so the suite is one ctest test; its error and formula tests are
+# discovered one by one.
+gtest_discover_tests(poured_fill_test TEST_FILTER "-PouredFillTest.*" DISCOVERY_TIMEOUT 30
+                     PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" LABELS engine)
+add_test(NAME PouredFillTest.SharedRun COMMAND poured_fill_test --gtest_filter=PouredFillTest.*)
+set_tests_properties(PouredFillTest.SharedRun PROPERTIES
                      ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE" LABELS engine TIMEOUT 300)

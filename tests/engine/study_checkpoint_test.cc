@@ -1,7 +1,8 @@
 // RunStudy with checkpoints (hxdem/study_checkpoint.h): a run resumed from a
 // checkpoint of each phase (after the fill, while settling, while
-// discharging) gives bitwise the results of the uninterrupted run, and
-// taking checkpoints changes nothing.
+// discharging; for a poured fill also in the middle of the pour) gives
+// bitwise the results of the uninterrupted run, and taking checkpoints
+// changes nothing.
 //
 // The case: a 0.3 m wide, 0.2 m high exchanger with one tube, 40 mm
 // particles (about 150), K = 1000 (baffle 0.6 m/s simulated), stopped at
@@ -187,6 +188,44 @@ TEST_F(StudyCheckpointTest, ResumedWhileDischargingMatchesBitwiseOnTwoThreads) {
   ASSERT_TRUE(r.ok()) << r.status().message();
   ExpectSameResults(r.value(), *reference_);
   EXPECT_GE(r->stats.wall_seconds, s.wall_seconds);  // counts the earlier attempt's time
+}
+
+// A poured fill (FillMode::kPoured) of the same exchanger: killed in the
+// middle of the pour (some batches in, more to come) or while its bed
+// settles, the run resumes bitwise.
+TEST(PouredStudyCheckpointTest, ResumedMidPourAndWhileSettlingMatchesBitwise) {
+  StudyConfig c = SmallExchanger();
+  c.fill_mode = FillMode::kPoured;
+  std::vector<StudyCheckpoint> saved;
+  StudyCheckpointing cp;
+  int64_t next = 0;
+  cp.due = [&next](int64_t step) {
+    if (step < next) return false;
+    next = step + kEvery;
+    return true;
+  };
+  cp.save = [&saved](const StudyCheckpoint& s) { saved.push_back(s); };
+  Result<StudyResult> reference = RunStudy(c, nullptr, nullptr, cp);
+  ASSERT_TRUE(reference.ok()) << reference.status().message();
+  EXPECT_EQ(reference->stats.particles, FillCount(c));
+
+  std::vector<const StudyCheckpoint*> mid_pour, settling;
+  for (const StudyCheckpoint& s : saved) {
+    const auto n = static_cast<int64_t>(s.sim.particles.size());
+    if (s.phase == Phase::kFilling && s.sim.step > 0 && n > 0 && n < FillCount(c)) mid_pour.push_back(&s);
+    if (s.phase == Phase::kSettling) settling.push_back(&s);
+  }
+  ASSERT_FALSE(mid_pour.empty()) << "no checkpoint in the middle of the pour";
+  ASSERT_FALSE(settling.empty());
+  EXPECT_GT(settling.front()->fill_time, 0.0) << "settling began after the pour";
+  for (const StudyCheckpoint* s : {mid_pour[mid_pour.size() / 2], settling[settling.size() / 2]}) {
+    SCOPED_TRACE(s->phase == Phase::kFilling ? "resumed mid-pour" : "resumed while settling");
+    StudyCheckpointing resume;
+    resume.resume = s;
+    Result<StudyResult> r = RunStudy(c, nullptr, nullptr, resume);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    ExpectSameResults(r.value(), reference.value());
+  }
 }
 
 TEST_F(StudyCheckpointTest, ACheckpointThatDoesNotFitIsRefused) {

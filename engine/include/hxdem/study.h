@@ -49,6 +49,19 @@ struct SizeClass {
   bool operator==(const SizeClass&) const = default;
 };
 
+// How the bed is made before it settles (cases/README.md "Fill").
+enum class FillMode {
+  // A jittered lattice over the whole storage area at once (1.05 d spacing,
+  // +-0.02 d jitter), which then settles.
+  kLattice,
+  // Poured from above in batches (bed::kPourLayerDiameters and the other
+  // kPour constants of hxdem/common/bed_formulas.h): random non-overlapping
+  // positions in a layer just above the highest particle, a downward
+  // insertion speed, one batch every bed::PourBatchPeriod until FillCount
+  // particles are in; then the settle phase.
+  kPoured,
+};
+
 // Defaults: the paper's reference case, the same as the case library's
 // (proto/case/case_defaults.cc); study_from_case_test checks that
 // StudyConfigFromCase(Case{}) equals StudyConfig{}.
@@ -67,7 +80,10 @@ struct StudyConfig {
   double depth = 0.20;
   bool periodic_depth = true;  // if false, flat walls at y = 0 and y = depth
   double fill_height = 1.81;   // bed filled up to this z (storage above the inlet)
-  double wall_top = 0.0;       // side walls reach at least this z, and 2 d above the fill lattice
+  // Side walls and lid reach at least this z, and 2 d above the fill lattice.
+  // A poured fill: this z (0: bed::PourWallTop), and its insertion layer
+  // must stay below it.
+  double wall_top = 0.0;
   double outlet_extension = 0.0;  // side walls continue this far below z = 0; 0: without end
   std::vector<TubeSpec> tubes;
 
@@ -81,6 +97,10 @@ struct StudyConfig {
   double tracer_z0 = 0.77;
   double tracer_z1 = 0.81;
   int tracked_particles = 8;  // trajectories recorded for this many tracers
+
+  // The fill: FillCount particles either way.
+  FillMode fill_mode = FillMode::kLattice;
+  double pour_speed = 0.5;  // poured: downward speed of a created sphere [m/s], >= 0
 
   // Numerics.
   double dt = 0.0;            // [s]; 0: dt_fraction x Rayleigh time
@@ -100,7 +120,7 @@ struct StudyConfig {
   // > 0: the speed limit is this [m/s] instead, independent of K (one
   // settled bed for every K of a case). 0: the fraction rule.
   double settle_max_speed = 0.0;
-  double settle_max_time = 10.0;  // simulated seconds
+  double settle_max_time = 10.0;  // simulated seconds of settling (after a pour's last batch)
   double settle_check_interval = 0.02;  // simulated seconds between checks
 
   // Discharge ends when every tracer has crossed z = 0, or after this physical
@@ -265,12 +285,12 @@ struct Trajectory {
 struct RunStatistics {
   int64_t particles = 0;
   int64_t steps = 0;
-  int64_t settle_steps = 0;
+  int64_t settle_steps = 0;     // steps from the start until the bed was at rest (a pour included)
   int64_t discharge_steps = 0;
   double dt = 0;
   double rayleigh_time = 0;
   double time_scale = 1;
-  double settle_time = 0;             // simulated [s]
+  double settle_time = 0;             // simulated, from the start until at rest (a pour included) [s]
   double discharge_physical_time = 0; // [s]
   double wall_seconds = 0;
   double particle_steps_per_second = 0;
@@ -313,7 +333,7 @@ struct StudyResult {
 // caller's bug; kInvalidArgument lists every broken precondition.
 Status CheckStudyConfig(const StudyConfig& c);
 
-// Particles the fill makes (exactly: the fill places this many):
+// Particles the fill makes (exactly: either fill places this many):
 // bed::FillCount of the bed from the baffle to fill_height, less the tubes
 // below the fill height, at bed::kFillPacking. The case library's
 // EstimateParticleCount gives the same number for the same case.

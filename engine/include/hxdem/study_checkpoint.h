@@ -26,12 +26,15 @@
 namespace hxdem {
 
 struct StudyCheckpoint {
-  // The phase the run was in: kFilling (the fill is done, settling has not
-  // begun), kSettling or kDischarging.
+  // The phase the run was in: kFilling (the lattice fill is done, or a pour
+  // is between two chunks of steps: its batches so far are the particles,
+  // the next batch follows at the next multiple of its period in steps),
+  // kSettling or kDischarging.
   Phase phase = Phase::kFilling;
   SimulationState sim;      // particles (tags included), list reference state, contacts, time, steps, RNG
   std::vector<Wall> walls;  // as the fill built them (their extent depends on the fill)
-  double settle_time = 0.0;      // simulated settling time so far [s]
+  double settle_time = 0.0;      // simulated time so far, a pour included [s]
+  double fill_time = 0.0;        // simulated time when the pour ended and settling began (lattice: 0) [s]
   int64_t settle_steps = 0;      // steps when settling ended (kDischarging)
   int64_t settle_interval_steps = 0;  // steps into the current settle check interval
   double discharge_t0 = 0.0;     // simulation time when the discharge began [s]

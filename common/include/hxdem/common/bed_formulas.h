@@ -78,6 +78,66 @@ inline int64_t FillCount(double width, double depth, double bed_bottom, double f
   return static_cast<int64_t>(std::min(count, 9.0e18));
 }
 
+// The poured fill (StudyConfig::fill_mode = kPoured, case "fill.mode":
+// "FILL_MODE_POURED"): spheres are created in batches, each in a layer of
+// kPourLayerDiameters largest diameters whose bottom lies kPourGapDiameters
+// above the highest particle top present (the bed, or the stream still
+// falling onto it), at random non-overlapping positions filling
+// kPourLayerSolidFraction of the layer, moving down at the insertion speed.
+// A batch follows every PourBatchPeriod: the time a sphere created at the top
+// of the layer needs to fall the layer and the gap freely, so the previous
+// batch has left the layer. The drop height onto the bed is thus at most
+// (kPourLayerDiameters + kPourGapDiameters) d.
+inline constexpr double kPourLayerDiameters = 4.0;
+inline constexpr double kPourGapDiameters = 0.5;
+inline constexpr double kPourLayerSolidFraction = 0.25;
+// The loosest bed, over its whole height during the pour, that the side
+// walls and lid of a poured fill leave room for [-]: well below random loose
+// packing (0.555 for monodisperse spheres, Onoda & Liniger, Phys. Rev. Lett.
+// 64, 2727 (1990)), because a bed a few diameters wide packs looser along
+// its walls and its surface is heaped while it is poured (a 7.5 d wide,
+// 2.5 d deep slab reached 0.55 m with 232 of the 236 spheres of a 0.45 m
+// fill, 0.48 on average: tests/engine/study_checkpoint_test.cc).
+inline constexpr double kPourLoosestPacking = 0.4;
+inline constexpr double kPourGravity = 9.81;  // [m/s^2], the simulation's |g|
+
+// Seconds between two batches of a pour: free fall over the layer and the gap,
+//   T = (sqrt(v0^2 + 2 g h) - v0) / g,  h = (kPourLayerDiameters + kPourGapDiameters) d_max,
+// from the insertion speed v0 [m/s] (downward, >= 0).
+inline double PourBatchPeriod(double max_diameter, double insertion_speed) {
+  const double h = (kPourLayerDiameters + kPourGapDiameters) * max_diameter;
+  const double v0 = std::max(insertion_speed, 0.0);
+  return (std::sqrt(v0 * v0 + 2.0 * kPourGravity * h) - v0) / kPourGravity;
+}
+
+// Height [m] the side walls and the lid of a poured fill must reach: the bed
+// from `bed_bottom` to `fill_height`, settled as loosely as
+// kPourLoosestPacking instead of kFillPacking, plus the gap and the
+// insertion layer above it.
+inline double PourWallTop(double bed_bottom, double fill_height, double max_diameter) {
+  return bed_bottom + (fill_height - bed_bottom) * kFillPacking / kPourLoosestPacking +
+         (kPourLayerDiameters + kPourGapDiameters) * max_diameter;
+}
+
+// Particles one batch of a pour creates in a layer of `layer_area` [m^2]
+// (width x depth, less what tubes take) at most: kPourLayerSolidFraction of
+// the layer's volume in spheres of the mean volume; at least 1.
+inline int64_t PourBatchSize(double layer_area, double max_diameter, double mean_sphere_volume) {
+  if (!(mean_sphere_volume > 0)) return 1;
+  const double n = kPourLayerSolidFraction * layer_area * kPourLayerDiameters * max_diameter / mean_sphere_volume;
+  return n >= 1.0 ? static_cast<int64_t>(std::min(n, 9.0e18)) : 1;
+}
+
+// Simulated time [s] a pour of `count` particles takes, estimated with full
+// batches over the whole cross-section `width` x `depth` (tubes in the layer
+// make smaller batches, so the pour takes somewhat longer).
+inline double PourTimeEstimate(int64_t count, double width, double depth, double max_diameter,
+                               double mean_sphere_volume, double insertion_speed) {
+  if (count <= 0) return 0.0;
+  const double batch = static_cast<double>(PourBatchSize(width * depth, max_diameter, mean_sphere_volume));
+  return std::ceil(static_cast<double>(count) / batch) * PourBatchPeriod(max_diameter, insertion_speed);
+}
+
 // The slowest tracers take about 1.1-1.2 x the mean residence time (paper
 // Fig. 4); the discharge estimate allows 25 %.
 inline constexpr double kSlowTracerMargin = 1.25;

@@ -36,6 +36,11 @@ struct Violation {
 // 1.2 m/s). Time scaling is only valid while the flow stays dense.
 inline constexpr double kMaxScaledBaffleSpeed = 1.0;
 
+// The fastest insertion speed of a poured fill [m/s]: a sphere thrown down
+// faster than this hits the bed harder than a free fall of 1.3 m, which is
+// no longer a pour (a sphere reaches 2 m/s in a fall of 0.2 m).
+inline constexpr double kMaxInsertionSpeed = 5.0;
+
 struct Limits {
   int64_t max_particles = bed::kDefaultMaxParticles;
   int64_t max_steps = 50'000'000;
@@ -100,8 +105,10 @@ std::string CaseHash(const hxdem::v1::Case& c);
 // fields; 0 for a degenerate geometry.
 int64_t EstimateParticleCount(const hxdem::v1::Case& c);
 
-// Time steps the study would take: (settle max time + expected discharge
-// time) / dt, all simulated. The expected discharge lasts until the top of
+// Time steps the study would take: (a poured fill's expected time +
+// settle max time + expected discharge time) / dt, all simulated. A pour
+// takes bed::PourTimeEstimate: one batch period per batch of
+// bed::PourBatchSize over the whole cross-section. The expected discharge lasts until the top of
 // the tracer band has passed the outlet, with 25 % margin for the slowest
 // tracers, capped at the stop time. dt is the explicit dt or dt_fraction x
 // the Rayleigh time of the smallest particle. 0 for a degenerate case.
