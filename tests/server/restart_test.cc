@@ -163,17 +163,26 @@ bool WaitForLog(const std::filesystem::path& path, const std::string& text, std:
 // the phase, so the kill lands there); the restarted server resumes from it
 // and the results are bitwise those of an uninterrupted run. A truncated
 // checkpoint is detected and the job runs from zero, with the reason logged.
+// The last scenario pours its bed (fill.mode FILL_MODE_POURED): killed while
+// that bed settles, its checkpoint carries the pour's end time.
 TEST_F(RestartTest, KilledInEachPhaseResumesFromItsCheckpointBitwise) {
   struct Scenario {
     std::string phase;
     bool truncate;
+    bool poured;
   };
-  const std::vector<Scenario> scenarios = {
-      {"filling", false}, {"settling", false}, {"discharging", false}, {"settling", true}};
+  const std::vector<Scenario> scenarios = {{"filling", false, false},
+                                           {"settling", false, false},
+                                           {"discharging", false, false},
+                                           {"settling", true, false},
+                                           {"settling", false, true}};
+  v1::Case poured = case_;
+  poured.mutable_fill()->set_mode(v1::FILL_MODE_POURED);
   std::vector<std::string> resumed_results;
   for (size_t k = 0; k < scenarios.size(); ++k) {
     const Scenario& sc = scenarios[k];
-    SCOPED_TRACE("killed while " + sc.phase + (sc.truncate ? ", checkpoint truncated" : ""));
+    SCOPED_TRACE("killed while " + sc.phase + (sc.truncate ? ", checkpoint truncated" : "") +
+                 (sc.poured ? ", poured fill" : ""));
     const std::filesystem::path dir = dir_ / ("scenario" + std::to_string(k));
     std::filesystem::create_directories(dir);
     std::string error, id;
@@ -183,7 +192,7 @@ TEST_F(RestartTest, KilledInEachPhaseResumesFromItsCheckpointBitwise) {
                               {"--test-checkpoint-steps", "500", "--test-hold-after-checkpoint", sc.phase},
                               (dir / "first.err").string()))
           << error;
-      id = Submit(first.Connect().get(), case_, "");
+      id = Submit(first.Connect().get(), sc.poured ? poured : case_, "");
       ASSERT_TRUE(WaitForLog(dir / "first.err", "holding after the checkpoint of phase " + sc.phase, 120s))
           << ReadText(dir / "first.err");
       const int status = first.Stop(SIGKILL, 10s);
@@ -218,15 +227,20 @@ TEST_F(RestartTest, KilledInEachPhaseResumesFromItsCheckpointBitwise) {
     resumed_results.push_back(ComparableResults(Results(stub.get(), id)));
     if (k + 1 < scenarios.size()) continue;
 
-    // The same case, never interrupted, on the last server.
-    const std::string fresh_id = Submit(stub.get(), case_, "uninterrupted");
-    v1::Job fresh;
-    ASSERT_TRUE(WaitForJob(stub.get(), fresh_id, IsFinished, 120s, &fresh));
-    ASSERT_EQ(fresh.state(), v1::JOB_STATE_SUCCEEDED) << fresh.error();
-    const v1::JobResults reference = Results(stub.get(), fresh_id);
-    ASSERT_GT(reference.tracers_out(), 0);
+    // The same cases, never interrupted, on the last server.
+    std::string reference[2];
+    for (const bool pour : {false, true}) {
+      const std::string fresh_id = Submit(stub.get(), pour ? poured : case_, pour ? "poured" : "uninterrupted");
+      v1::Job fresh;
+      ASSERT_TRUE(WaitForJob(stub.get(), fresh_id, IsFinished, 120s, &fresh));
+      ASSERT_EQ(fresh.state(), v1::JOB_STATE_SUCCEEDED) << fresh.error();
+      const v1::JobResults r = Results(stub.get(), fresh_id);
+      ASSERT_GT(r.tracers_out(), 0);
+      reference[pour] = ComparableResults(r);
+    }
+    EXPECT_NE(reference[0], reference[1]) << "the poured bed is another bed";
     for (size_t j = 0; j < resumed_results.size(); ++j) {
-      EXPECT_EQ(resumed_results[j], ComparableResults(reference))
+      EXPECT_EQ(resumed_results[j], reference[scenarios[j].poured])
           << "scenario " << j << " (" << scenarios[j].phase << ") differs from the uninterrupted run";
     }
   }
