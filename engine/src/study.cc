@@ -569,8 +569,8 @@ Status StudyRun::Settle() {
     if (settle_t_ - fill_t_ >= c_.settle_max_time) {
       std::ostringstream o;
       o << "the bed did not come to rest within settle_max_time = " << c_.settle_max_time
-        << " s" << (fill_t_ > 0 ? " after the pour" : "") << " (kinetic energy " << ke << " J per particle, limit " << c_.settle_ke_per_particle
-        << "; largest speed " << vmax << " m/s, limit " << speed_limit
+        << " s" << (fill_t_ > 0 ? " after the pour" : "") << " (kinetic energy " << ke
+        << " J per particle, limit " << c_.settle_ke_per_particle << "; largest speed " << vmax << " m/s, limit " << speed_limit
         << "): raise settle_max_time or relax the settling thresholds";
       return Status::FailedPrecondition(o.str());
     }

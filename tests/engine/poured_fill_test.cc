@@ -128,7 +128,8 @@ TEST_F(PouredFillTest, SettledWithoutOverlapsBeyondTheWeightsHertzOverlap) {
       worst = std::max(worst, f.radius[i] + f.radius[j] - Separation(c, f.position[i], f.position[j]).norm());
     }
     const TubeSpec& t = c.tubes[0];
-    worst = std::max(worst, t.radius + f.radius[i] - std::hypot(f.position[i][0] - t.x, f.position[i][2] - t.z));
+    worst =
+        std::max(worst, t.radius + f.radius[i] - std::hypot(f.position[i][0] - t.x, f.position[i][2] - t.z));
     worst = std::max(worst, f.radius[i] - f.position[i][0]);
     worst = std::max(worst, f.position[i][0] + f.radius[i] - c.width);
     worst = std::max(worst, c.baffle_z0 + f.radius[i] - f.position[i][2]);
@@ -179,8 +180,10 @@ TEST(PouredFillErrorsTest, ALidBelowTheInsertionLayerIsRefusedWithTheCount) {
   Result<StudyResult> r = RunStudy(c, nullptr, nullptr);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), Status::Code::kFailedPrecondition);
-  EXPECT_NE(r.status().message().find("reached the lid at z = 0.3 m"), std::string::npos) << r.status().message();
-  EXPECT_NE(r.status().message().find("of " + std::to_string(FillCount(c)) + " particles in"), std::string::npos)
+  EXPECT_NE(r.status().message().find("reached the lid at z = 0.3 m"), std::string::npos)
+      << r.status().message();
+  EXPECT_NE(r.status().message().find("of " + std::to_string(FillCount(c)) + " particles in"),
+            std::string::npos)
       << r.status().message();
 }
 

@@ -124,7 +124,8 @@ inline double PourWallTop(double bed_bottom, double fill_height, double max_diam
 // the layer's volume in spheres of the mean volume; at least 1.
 inline int64_t PourBatchSize(double layer_area, double max_diameter, double mean_sphere_volume) {
   if (!(mean_sphere_volume > 0)) return 1;
-  const double n = kPourLayerSolidFraction * layer_area * kPourLayerDiameters * max_diameter / mean_sphere_volume;
+  const double layer_volume = layer_area * kPourLayerDiameters * max_diameter;
+  const double n = kPourLayerSolidFraction * layer_volume / mean_sphere_volume;
   return n >= 1.0 ? static_cast<int64_t>(std::min(n, 9.0e18)) : 1;
 }
 
