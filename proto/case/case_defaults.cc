@@ -119,6 +119,7 @@ Case WithDefaults(const Case& in) {
   if (!num->has_epsd_damping_ratio()) num->set_epsd_damping_ratio(0.3);
   if (!num->has_seed()) num->set_seed(1);
   if (!num->has_threads()) num->set_threads(0);
+  if (!num->has_replicas()) num->set_replicas(1);
 
   auto* settle = c.mutable_settle();
   if (!settle->has_ke_per_particle()) settle->set_ke_per_particle(1e-7);

@@ -50,6 +50,9 @@ double ExpectedDischargeTime(const hxdem::v1::Case& c) {
   return bed::DischargeTimeEstimate(top, d.baffle().speed(), d.time_scale(), d.stop().max_physical_time());
 }
 
+// The peak of one run: replicas run one after another, so it does not grow
+// with numerics.replicas (of a finished replica the runner keeps its tables
+// and field grid, not its particle snapshots: server/runner/run_job.cc).
 MemoryEstimate EstimatePeakMemory(const hxdem::v1::Case& c) {
   const hxdem::v1::Case d = WithDefaults(c);
   // [bytes] per particle: state, contact history and a neighbour list of
@@ -100,10 +103,16 @@ double ExpectedFillTime(const hxdem::v1::Case& c) {
                                MaxDiameter(d), MeanSphereVolumeOfCase(d), d.fill().insertion_speed());
 }
 
+int64_t AllReplicas(const hxdem::v1::Case& d, int64_t steps_per_run) {
+  const int n = std::max(d.numerics().replicas(), 1);
+  return static_cast<int64_t>(std::min(static_cast<double>(steps_per_run) * n, 9.0e18));
+}
+
 int64_t EstimateStepCount(const hxdem::v1::Case& c) {
   const hxdem::v1::Case d = WithDefaults(c);
-  return bed::StepEstimate(ExpectedFillTime(d) + std::max(d.settle().max_time(), 0.0) + ExpectedDischargeTime(d),
-                           TimeStepOfCase(d));
+  return AllReplicas(d, bed::StepEstimate(ExpectedFillTime(d) + std::max(d.settle().max_time(), 0.0) +
+                                              ExpectedDischargeTime(d),
+                                          TimeStepOfCase(d)));
 }
 
 }  // namespace hxdem::casefile

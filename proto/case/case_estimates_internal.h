@@ -15,5 +15,9 @@ double ExpectedDischargeTime(const hxdem::v1::Case& c);
 // Expected simulated time of a poured fill (bed::PourTimeEstimate) [s]; 0
 // for the lattice.
 double ExpectedFillTime(const hxdem::v1::Case& c);
+// Time steps of the whole job from those of one run: x numerics.replicas
+// (the replicas run one after another). 0 stays 0 (bed::StepEstimate's
+// "degenerate or not finite"); at most 9e18.
+int64_t AllReplicas(const hxdem::v1::Case& d, int64_t steps_per_run);
 
 }  // namespace hxdem::casefile

@@ -210,6 +210,14 @@ void CheckNumerics(const Case& d, ViolationList* out) {
   if (n.threads() < 0) {
     out->Add("numerics.threads", "must be >= 0 (0: all cores), got " + std::to_string(n.threads()));
   }
+  if (n.replicas() < 1 || n.replicas() > kMaxReplicas) {
+    out->Add("numerics.replicas", "must lie in [1, " + std::to_string(kMaxReplicas) + "] (1: one run), got " +
+                                      std::to_string(n.replicas()) +
+                                      "; for more runs, submit several jobs or a sweep over numerics.seed");
+  } else if (n.seed() > UINT64_MAX - static_cast<uint64_t>(n.replicas() - 1)) {
+    out->Add("numerics.seed", "seed " + std::to_string(n.seed()) + " + " + std::to_string(n.replicas() - 1) +
+                                  " (the last replica's seed) does not fit in 64 bits: choose a smaller seed");
+  }
 
   const auto& s = d.settle();
   if (s.ke_per_particle() <= 0) {
@@ -363,6 +371,12 @@ int64_t DefaultMaxJobMemory() {
 
 namespace {
 
+// "3 replicas of: " for a case of 3 replicas, "" for one run.
+std::string ReplicaWords(const Case& d) {
+  const int n = d.numerics().replicas();
+  return n > 1 ? std::to_string(n) + " replicas of: " : "";
+}
+
 void CheckLimits(const Case& d, const Limits& limits, ViolationList* out) {
   const int64_t memory_limit = limits.max_job_memory > 0 ? limits.max_job_memory : DefaultMaxJobMemory();
   const MemoryEstimate memory = EstimatePeakMemory(d);
@@ -380,12 +394,13 @@ void CheckLimits(const Case& d, const Limits& limits, ViolationList* out) {
   const int64_t steps = EstimateStepCount(d);
   if (steps > limits.max_steps) {
     const double fill = ExpectedFillTime(d);
-    out->Add("timeScale", "would take about " + Count(steps) + " time steps (" +
+    out->Add("timeScale", "would take about " + Count(steps) + " time steps (" + ReplicaWords(d) +
                               (fill > 0 ? "pour about " + Num(fill) + " s + " : std::string()) + "settle up to " +
                               Num(d.settle().max_time()) + " s + discharge about " +
                               Num(ExpectedDischargeTime(d)) + " s simulated, dt " +
                               Num(TimeStepOfCase(d)) + " s); the limit is " + Count(limits.max_steps) +
-                              ": raise timeScale, shorten settle.maxTime or stop.maxPhysicalTime, "
+                              ": raise timeScale, shorten settle.maxTime or stop.maxPhysicalTime, " +
+                              (d.numerics().replicas() > 1 ? "run fewer numerics.replicas, " : "") +
                               "or raise --max-steps");
   }
 }
@@ -414,14 +429,17 @@ std::vector<Violation> ValidateCase(const hxdem::v1::Case& c, const Limits& limi
   // estimate above), or a case with maxPhysicalTime = 1e15 would pass.
   if (c.stop().has_max_physical_time() && std::isfinite(d.stop().max_physical_time()) &&
       d.time_scale() >= 1) {
-    const int64_t worst = bed::StepEstimate(
-        ExpectedFillTime(d) + std::max(d.settle().max_time(), 0.0) + d.stop().max_physical_time() / d.time_scale(),
-        TimeStepOfCase(d));
+    const int64_t worst = AllReplicas(
+        d, bed::StepEstimate(ExpectedFillTime(d) + std::max(d.settle().max_time(), 0.0) +
+                                 d.stop().max_physical_time() / d.time_scale(),
+                             TimeStepOfCase(d)));
     if (worst > limits.max_steps || worst == 0) {
       out.Add("stop.maxPhysicalTime",
               "a discharge that runs to " + Num(d.stop().max_physical_time()) + " s physical would take about " +
                   (worst == 0 ? std::string("more than 9e18") : Count(worst)) + " time steps at timeScale " +
-                  Num(d.time_scale()) + " (dt " + Num(TimeStepOfCase(d)) + " s); the limit is " +
+                  Num(d.time_scale()) + " (dt " + Num(TimeStepOfCase(d)) + " s" +
+                  (d.numerics().replicas() > 1 ? ", " + std::to_string(d.numerics().replicas()) + " replicas" : "") +
+                  "); the limit is " +
                   Count(limits.max_steps) + ": lower stop.maxPhysicalTime, raise timeScale, or raise --max-steps");
     }
   }

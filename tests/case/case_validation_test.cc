@@ -265,6 +265,41 @@ TEST(EstimateStepCount, APourAddsItsBatchesTimesTheBatchPeriod) {
   EXPECT_GT(poured - lattice, 60000);
 }
 
+// numerics.replicas: at least one run, at most kMaxReplicas; the last
+// replica's seed must fit; and the step estimate and limit count every
+// replica (they run one after another), the memory estimate one run.
+TEST(ValidateCase, ReplicasAreBoundedAndTheirStepsCount) {
+  hxdem::v1::Case c = SmallCase();
+  for (int bad : {0, -1, kMaxReplicas + 1}) {
+    c.mutable_numerics()->set_replicas(bad);
+    const auto vs = Validate(c);
+    EXPECT_VIOLATION(vs, "numerics.replicas", "must lie in [1, 100]");
+    EXPECT_VIOLATION(vs, "numerics.replicas", "got " + std::to_string(bad));
+  }
+  for (int good : {1, 3, kMaxReplicas}) {
+    c.mutable_numerics()->set_replicas(good);
+    EXPECT_TRUE(For(Validate(c), "numerics.replicas").empty()) << good;
+  }
+  c.mutable_numerics()->set_replicas(3);
+  c.mutable_numerics()->set_seed(UINT64_MAX - 1);
+  EXPECT_VIOLATION(Validate(c), "numerics.seed", "does not fit in 64 bits");
+  c.mutable_numerics()->set_seed(UINT64_MAX - 2);
+  EXPECT_TRUE(For(Validate(c), "numerics.seed").empty());
+
+  hxdem::v1::Case one = SmallCase();
+  hxdem::v1::Case three = SmallCase();
+  three.mutable_numerics()->set_replicas(3);
+  EXPECT_EQ(EstimateStepCount(three), 3 * EstimateStepCount(one));
+  EXPECT_EQ(EstimatePeakMemory(three).bytes, EstimatePeakMemory(one).bytes);
+  // A step limit that two runs fit: three replicas are refused.
+  Limits limits;
+  limits.max_steps = 2 * EstimateStepCount(one);
+  EXPECT_TRUE(For(ValidateCase(one, limits), "timeScale").empty());
+  const auto vs = ValidateCase(three, limits);
+  EXPECT_VIOLATION(vs, "timeScale", "3 replicas of");
+  EXPECT_VIOLATION(vs, "timeScale", "run fewer numerics.replicas");
+}
+
 TEST(ValidateCase, NonFiniteNumbersAreReported) {
   const CaseOrViolations c = ParseCaseJson(R"({"exchanger": {"width": "NaN"}, "timeScale": 300})");
   ASSERT_TRUE(c.ok()) << FormatViolations(c.error());

@@ -41,6 +41,11 @@ inline constexpr double kMaxScaledBaffleSpeed = 1.0;
 // no longer a pour (a sphere reaches 2 m/s in a fall of 0.2 m).
 inline constexpr double kMaxInsertionSpeed = 5.0;
 
+// The most replicas (numerics.replicas) one job may run: as many as a sweep
+// has variants (kMaxSweepVariants), since a job of N replicas is the work of
+// N jobs run one after another.
+inline constexpr int kMaxReplicas = 100;
+
 struct Limits {
   int64_t max_particles = bed::kDefaultMaxParticles;
   int64_t max_steps = 50'000'000;
@@ -105,8 +110,9 @@ std::string CaseHash(const hxdem::v1::Case& c);
 // fields; 0 for a degenerate geometry.
 int64_t EstimateParticleCount(const hxdem::v1::Case& c);
 
-// Time steps the study would take: (a poured fill's expected time +
-// settle max time + expected discharge time) / dt, all simulated. A pour
+// Time steps the job would take: (a poured fill's expected time + settle
+// max time + expected discharge time) / dt, all simulated, for each of
+// numerics.replicas runs (each replica pours its own fill). A pour
 // takes bed::PourTimeEstimate: one batch period per batch of
 // bed::PourBatchSize over the whole cross-section. The expected discharge lasts until the top of
 // the tracer band has passed the outlet, with 25 % margin for the slowest
