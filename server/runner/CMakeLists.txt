@@ -18,6 +18,7 @@ add_library(hxdem_results
   h5_writer.cc
   job_outputs.cc
   json_writer.cc
+  replica_pool.cc
   results_h5.cc
   tracer_frames.cc
   xdmf.cc

@@ -98,6 +98,8 @@ template <class A>
 void Io(A& a, DischargeRecorder::State& v);
 template <class A>
 void Io(A& a, StudyCheckpoint& v);
+template <class A>
+void Io(A& a, StudyResult& v);
 
 template <class A, class... T>
 void Fields(A& a, T&... fields) {
@@ -230,6 +232,65 @@ void Io(A& a, StudyCheckpoint& v) {
          recorder, fraction, end_samples, wall_seconds);
 }
 
+// A finished replica's results (WriteReplicaResultFile).
+template <class A>
+void Io(A& a, RunStatistics& v) {
+  auto& [particles, steps, settle_steps, discharge_steps, dt, rayleigh_time, time_scale, settle_time,
+         discharge_physical_time, wall_seconds, particle_steps_per_second, threads, engine_version] = v;
+  Fields(a, particles, steps, settle_steps, discharge_steps, dt, rayleigh_time, time_scale, settle_time,
+         discharge_physical_time, wall_seconds, particle_steps_per_second, threads, engine_version);
+}
+
+template <class A>
+void Io(A& a, TracerResidence& v) {
+  auto& [id, x0, time, rt] = v;
+  Fields(a, id, x0, time, rt);
+}
+
+template <class A>
+void Io(A& a, RtBin& v) {
+  auto& [label, x0, x1, count, mean, min, max, ci_lo, ci_hi, censored, mean_censored_at_stop] = v;
+  Fields(a, label, x0, x1, count, mean, min, max, ci_lo, ci_hi, censored, mean_censored_at_stop);
+}
+
+template <class A>
+void Io(A& a, FieldGrid& v) {
+  auto& [nx, nz, x0, z0, dx, dz, vx, vz, solid_fraction, slow_cell, samples] = v;
+  Fields(a, nx, nz, x0, z0, dx, dz, vx, vz, solid_fraction, slow_cell, samples);
+}
+
+template <class A>
+void Io(A& a, RegionVelocity& v) {
+  auto& [name, vx, vz, area, solid_fraction, vx_std_error, vz_std_error, solid_fraction_std_error, samples] = v;
+  Fields(a, name, vx, vz, area, solid_fraction, vx_std_error, vz_std_error, solid_fraction_std_error, samples);
+}
+
+template <class A>
+void Io(A& a, VoidageResult& v) {
+  auto& [name, voidage, std_error, samples] = v;
+  Fields(a, name, voidage, std_error, samples);
+}
+
+template <class A>
+void Io(A& a, FluxCheck& v) {
+  auto& [z, measured, expected, relative_error] = v;
+  Fields(a, z, measured, expected, relative_error);
+}
+
+template <class A>
+void Io(A& a, FinalParticles& v) {
+  auto& [id, position, velocity, radius, tags] = v;
+  Fields(a, id, position, velocity, radius, tags);
+}
+
+template <class A>
+void Io(A& a, StudyResult& v) {
+  auto& [stats, tracers_total, tracers_out, mean_residence_time, tracers, rt_profile, field, regions, voidages,
+         flux, flux_series, patterns, trajectories, final_state] = v;
+  Fields(a, stats, tracers_total, tracers_out, mean_residence_time, tracers, rt_profile, field, regions, voidages,
+         flux, flux_series, patterns, trajectories, final_state);
+}
+
 template <class T>
 void PutScalar(std::string& out, T v) {
   out.append(reinterpret_cast<const char*>(&v), sizeof v);
@@ -242,14 +303,14 @@ T GetScalar(const std::string& in, size_t at) {
   return v;
 }
 
-}  // namespace
-
-std::string EncodeCheckpoint(const StudyCheckpoint& s, const std::string& case_hash) {
+// The file of any payload: header, checksum, stamp, engine version, value.
+template <class T>
+std::string Encode(const T& value, const std::string& stamp) {
   Writer w;
-  std::string hash = case_hash, engine = EngineVersion();
+  std::string hash = stamp, engine = EngineVersion();
   Fields(w, hash, engine);
   // The writer only reads the value.
-  Io(w, const_cast<StudyCheckpoint&>(s));
+  Io(w, const_cast<T&>(value));
   common::Sha256 sha;
   sha.Update(w.out);
   const common::Sha256::Digest digest = sha.Final();
@@ -262,7 +323,8 @@ std::string EncodeCheckpoint(const StudyCheckpoint& s, const std::string& case_h
   return out;
 }
 
-Result<StudyCheckpoint> DecodeCheckpoint(const std::string& bytes, const std::string& case_hash) {
+template <class T>
+Result<T> Decode(const std::string& bytes, const std::string& stamp) {
   if (bytes.size() < kHeaderBytes) {
     return Status::InvalidArgument("the checkpoint is truncated: " + std::to_string(bytes.size()) +
                                    " bytes, less than its " + std::to_string(kHeaderBytes) + "-byte header");
@@ -296,25 +358,50 @@ Result<StudyCheckpoint> DecodeCheckpoint(const std::string& bytes, const std::st
   std::string hash, engine;
   Fields(r, hash, engine);
   if (!r.ok) return Status::InvalidArgument("the checkpoint's header fields do not decode");
-  if (hash != case_hash) {
-    return Status::InvalidArgument("the checkpoint is of another case (hash " + hash.substr(0, 16) +
-                                   ", this case " + case_hash.substr(0, 16) + ")");
+  if (hash != stamp) {
+    return Status::InvalidArgument("the checkpoint is of another case or replica (" + hash.substr(0, 32) +
+                                   ", this one " + stamp.substr(0, 32) + ")");
   }
   if (engine != EngineVersion()) {
     return Status::InvalidArgument("the checkpoint was written by engine " + engine + ", this is engine " +
                                    EngineVersion() + ": its state might not continue bitwise");
   }
-  StudyCheckpoint s;
-  Io(r, s);
+  T value;
+  Io(r, value);
   if (!r.ok || r.p != r.end) {
     return Status::InvalidArgument("the checkpoint's state does not decode (" +
                                    std::string(r.ok ? "bytes left over" : "it ends early") + ")");
   }
+  return value;
+}
+
+Result<std::string> ReadWholeFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    if (errno == ENOENT) return Status::NotFound("no checkpoint at " + path);
+    return Status::Internal("cannot open the checkpoint " + path + ": " + std::strerror(errno));
+  }
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) return Status::Internal("cannot read the checkpoint " + path);
+  return buffer.str();
+}
+
+}  // namespace
+
+std::string EncodeCheckpoint(const StudyCheckpoint& s, const std::string& case_hash) {
+  return Encode(s, case_hash);
+}
+
+Result<StudyCheckpoint> DecodeCheckpoint(const std::string& bytes, const std::string& case_hash) {
+  Result<StudyCheckpoint> decoded = Decode<StudyCheckpoint>(bytes, case_hash);
+  if (!decoded.ok()) return decoded.status();
+  const StudyCheckpoint& s = decoded.value();
   if (s.phase != Phase::kFilling && s.phase != Phase::kSettling && s.phase != Phase::kDischarging) {
     return Status::InvalidArgument("the checkpoint names phase " + std::to_string(static_cast<int>(s.phase)) +
                                    ", which is not one a run resumes in");
   }
-  return s;
+  return decoded;
 }
 
 Result<int64_t> WriteCheckpointFile(const std::string& path, const StudyCheckpoint& s,
@@ -325,17 +412,31 @@ Result<int64_t> WriteCheckpointFile(const std::string& path, const StudyCheckpoi
 }
 
 Result<StudyCheckpoint> ReadCheckpointFile(const std::string& path, const std::string& case_hash) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (errno == ENOENT) return Status::NotFound("no checkpoint at " + path);
-    return Status::Internal("cannot open the checkpoint " + path + ": " + std::strerror(errno));
-  }
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) return Status::Internal("cannot read the checkpoint " + path);
-  Result<StudyCheckpoint> s = DecodeCheckpoint(buffer.str(), case_hash);
+  Result<std::string> bytes = ReadWholeFile(path);
+  if (!bytes.ok()) return bytes.status();
+  Result<StudyCheckpoint> s = DecodeCheckpoint(bytes.value(), case_hash);
   if (!s.ok()) return Status::InvalidArgument(path + ": " + s.status().message());
   return s;
+}
+
+std::string EncodeReplicaResult(const StudyResult& r, const std::string& stamp) { return Encode(r, stamp); }
+
+Result<StudyResult> DecodeReplicaResult(const std::string& bytes, const std::string& stamp) {
+  return Decode<StudyResult>(bytes, stamp);
+}
+
+Result<int64_t> WriteReplicaResultFile(const std::string& path, const StudyResult& r, const std::string& stamp) {
+  const std::string bytes = EncodeReplicaResult(r, stamp);
+  if (Status st = WriteFileAtomically(path, bytes); !st.ok()) return st;
+  return static_cast<int64_t>(bytes.size());
+}
+
+Result<StudyResult> ReadReplicaResultFile(const std::string& path, const std::string& stamp) {
+  Result<std::string> bytes = ReadWholeFile(path);
+  if (!bytes.ok()) return bytes.status();
+  Result<StudyResult> r = DecodeReplicaResult(bytes.value(), stamp);
+  if (!r.ok()) return Status::InvalidArgument(path + ": " + r.status().message());
+  return r;
 }
 
 }  // namespace hxdem::server

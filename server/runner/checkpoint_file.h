@@ -55,4 +55,14 @@ Result<int64_t> WriteCheckpointFile(const std::string& path, const StudyCheckpoi
 // kInternal if it cannot be read (message names the path).
 Result<StudyCheckpoint> ReadCheckpointFile(const std::string& path, const std::string& case_hash);
 
+// A finished replica's results (a job of several replicas keeps each beside
+// its checkpoint, so a resumed job runs only the replicas not yet done): the
+// same file format with a StudyResult as the payload, every double exact.
+// `stamp` names the case and the replica (run_job.cc), and decoding checks
+// it as DecodeCheckpoint checks the case hash; the errors are the same.
+std::string EncodeReplicaResult(const StudyResult& r, const std::string& stamp);
+Result<StudyResult> DecodeReplicaResult(const std::string& bytes, const std::string& stamp);
+Result<int64_t> WriteReplicaResultFile(const std::string& path, const StudyResult& r, const std::string& stamp);
+Result<StudyResult> ReadReplicaResultFile(const std::string& path, const std::string& stamp);
+
 }  // namespace hxdem::server

@@ -203,10 +203,10 @@ int Run(const Args& args) {
 
   // The progress line of `hxdem watch`, from the same proto: one format.
   hxdem::cli::ProgressBar display(std::cerr, isatty(STDERR_FILENO) == 1, kPlainProgressInterval);
-  hxdem::ProgressObserver observer;
+  hxdem::server::JobProgressObserver observer;
   if (!args.quiet) {
-    observer = [&display](const hxdem::Progress& p) {
-      display.Update(hxdem::cli::ToSnapshot(hxdem::server::ProgressToProto(p)), NowSeconds());
+    observer = [&display](const hxdem::v1::Progress& p) {
+      display.Update(hxdem::cli::ToSnapshot(p), NowSeconds());
     };
   }
   hxdem::server::RunJobOptions options;
@@ -223,7 +223,7 @@ int Run(const Args& args) {
   if (args.resume) options.resume_from = checkpoint;
   options.log = [](const std::string& m) { std::fprintf(stderr, "hxdem-run: %s\n", m.c_str()); };
 
-  hxdem::Result<hxdem::server::JobOutputs> out =
+  hxdem::Result<hxdem::server::JobRun> out =
       hxdem::server::RunJob(c, args.out_dir, options, observer, &g_stop);
   display.Finish("");
   if (!out.ok()) {
@@ -241,9 +241,7 @@ int Run(const Args& args) {
     return s.code() == hxdem::Status::Code::kInvalidArgument ? kExitUsage : kExitFailed;
   }
   // The table of `hxdem results`, from the same proto: one format.
-  const hxdem::v1::JobResults results =
-      hxdem::server::ResultsToProto(out->result, /*job_id=*/"", hxdem::casefile::CaseHash(c));
-  std::printf("\n%s\n", hxdem::cli::FormatResultsTable(results).c_str());
+  std::printf("\n%s\n", hxdem::cli::FormatResultsTable(out->results).c_str());
   std::printf("Files:\n  %s\n  %s  (open in ParaView)\n  %s\n", out->h5_path.c_str(),
               out->xmf_path.c_str(), out->summary_json_path.c_str());
   return kExitOk;

@@ -1,6 +1,7 @@
 #include "server/runner/job_outputs.h"
 
 #include <filesystem>
+#include <functional>
 #include <system_error>
 #include <utility>
 
@@ -9,10 +10,13 @@
 #include "server/runner/xdmf.h"
 
 namespace hxdem::server {
+namespace {
 
-Result<JobOutputs> WriteJobOutputs(StudyResult result, const StudyConfig& config,
-                                   const std::string& case_json, const std::string& case_hash,
-                                   const std::string& summary_json, const std::string& out_dir) {
+// The file set, with the HDF5 file written by `write_h5(path)` and the XDMF
+// sidecar of `particles` (the run whose particle data the file holds).
+Result<JobOutputs> WriteFileSet(const std::function<Status(const std::string&)>& write_h5,
+                                const StudyResult& particles, const StudyConfig& config,
+                                const std::string& summary_json, const std::string& out_dir) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) {
@@ -25,15 +29,36 @@ Result<JobOutputs> WriteJobOutputs(StudyResult result, const StudyConfig& config
   out.xmf_path = (dir / kResultsXmfName).string();
   out.summary_json_path = (dir / kSummaryJsonName).string();
 
-  Status s = WriteResultsH5(result, config, case_json, case_hash, out.h5_path);
+  Status s = write_h5(out.h5_path);
   if (!s.ok()) return s;
-  s = WriteXdmf(result, config, kResultsH5Name, out.xmf_path);
+  s = WriteXdmf(particles, config, kResultsH5Name, out.xmf_path);
   if (!s.ok()) return s;
   out.summary_json = summary_json;
   s = WriteFileAtomically(out.summary_json_path, out.summary_json);
   if (!s.ok()) return s;
-  out.result = std::move(result);
   return out;
+}
+
+}  // namespace
+
+Result<JobOutputs> WriteJobOutputs(const StudyResult& result, const StudyConfig& config,
+                                   const std::string& case_json, const std::string& case_hash,
+                                   const std::string& summary_json, const std::string& out_dir) {
+  return WriteFileSet(
+      [&](const std::string& path) { return WriteResultsH5(result, config, case_json, case_hash, path); },
+      result, config, summary_json, out_dir);
+}
+
+Result<JobOutputs> WriteJobOutputs(const std::vector<StudyResult>& replicas, const PooledResults& pooled,
+                                   const StudyConfig& config, const std::string& case_json,
+                                   const std::string& case_hash, const std::string& summary_json,
+                                   const std::string& out_dir) {
+  if (replicas.empty()) return Status::InvalidArgument("no replica results to write (runner bug: report it)");
+  return WriteFileSet(
+      [&](const std::string& path) {
+        return WriteReplicaResultsH5(replicas, pooled, config, case_json, case_hash, path);
+      },
+      replicas.front(), config, summary_json, out_dir);
 }
 
 }  // namespace hxdem::server

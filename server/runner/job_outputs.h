@@ -8,9 +8,11 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "hxdem/common/status.h"
 #include "hxdem/study.h"
+#include "server/runner/replica_pool.h"
 
 namespace hxdem::server {
 
@@ -21,7 +23,6 @@ inline constexpr const char* kSummaryJsonName = "summary.json";
 struct JobOutputs {
   std::string h5_path, xmf_path, summary_json_path;
   std::string summary_json;  // the text of summary.json
-  StudyResult result;
 };
 
 // Writes the three output files of a finished study into `out_dir`
@@ -29,8 +30,16 @@ struct JobOutputs {
 // the file set can be tested and regenerated without the engine.
 // `summary_json` is the text of summary.json (casefile::JobResultsToJson of
 // the result, made by RunJob: this library knows no protos).
-Result<JobOutputs> WriteJobOutputs(StudyResult result, const StudyConfig& config,
+Result<JobOutputs> WriteJobOutputs(const StudyResult& result, const StudyConfig& config,
                                    const std::string& case_json, const std::string& case_hash,
                                    const std::string& summary_json, const std::string& out_dir);
+
+// The same for a job of several replicas: results.h5 by WriteReplicaResultsH5
+// (results_h5.h), results.xmf of replica 0. REQUIRES: `pooled` =
+// PoolReplicas(replicas), `config` replica 0's.
+Result<JobOutputs> WriteJobOutputs(const std::vector<StudyResult>& replicas, const PooledResults& pooled,
+                                   const StudyConfig& config, const std::string& case_json,
+                                   const std::string& case_hash, const std::string& summary_json,
+                                   const std::string& out_dir);
 
 }  // namespace hxdem::server

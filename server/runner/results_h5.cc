@@ -11,6 +11,7 @@
 
 #include "server/runner/atomic_file.h"
 #include "server/runner/h5_writer.h"
+#include "server/runner/replica_pool.h"
 #include "server/runner/tracer_frames.h"
 
 namespace hxdem::server {
@@ -225,21 +226,24 @@ void WriteFinal(H5Writer& w, const StudyResult& r, const StudyConfig& c) {
   w.UInt32s(g + "/tags", {n}, tags.data(), kOne);
 }
 
-void WriteObservables(H5Writer& w, const StudyResult& r) {
-  w.Group("/observables");
-  w.Attr("/observables", "time_scale", r.stats.time_scale);
-  w.Attr("/observables", "mean_residence_time", r.mean_residence_time);
-  w.Attr("/observables", "tracers_total", r.tracers_total);
-  w.Attr("/observables", "tracers_out", r.tracers_out);
+// The result tables go under `at` ("" for the file's root, "/replicas/2"
+// for a replica's own).
+void WriteObservables(H5Writer& w, const StudyResult& r, const std::string& at = "") {
+  const std::string g = at + "/observables";
+  w.Group(g);
+  w.Attr(g, "time_scale", r.stats.time_scale);
+  w.Attr(g, "mean_residence_time", r.mean_residence_time);
+  w.Attr(g, "tracers_total", r.tracers_total);
+  w.Attr(g, "tracers_out", r.tracers_out);
 
-  const std::string res = "/observables/residence";
+  const std::string res = g + "/residence";
   w.Int64s(res + "/id", Column(r.tracers, &TracerResidence::id), kOne);
   w.Doubles(res + "/x0", Column(r.tracers, &TracerResidence::x0), kMetre);
   w.Doubles(res + "/time", Column(r.tracers, &TracerResidence::time), kSecond);
   w.Attr(res + "/time", "missing", "NaN for a tracer that did not leave");
   w.Doubles(res + "/rt", Column(r.tracers, &TracerResidence::rt), kOne);
 
-  const std::string prof = "/observables/rt_profile";
+  const std::string prof = g + "/rt_profile";
   w.Strings(prof + "/label", Column(r.rt_profile, &RtBin::label), kText);
   w.Doubles(prof + "/x0", Column(r.rt_profile, &RtBin::x0), kMetre);
   w.Doubles(prof + "/x1", Column(r.rt_profile, &RtBin::x1), kMetre);
@@ -280,34 +284,34 @@ void WriteObservables(H5Writer& w, const StudyResult& r) {
          "the lowest column; -inf where a column held no particle");
 }
 
-void WriteFields(H5Writer& w, const StudyResult& r) {
+void WriteFields(H5Writer& w, const StudyResult& r, const std::string& at = "") {
   const FieldGrid& g = r.field;
   const hsize_t nx = std::max(g.nx, 0), nz = std::max(g.nz, 0);
-  w.Group("/fields");
-  w.Attr("/fields", "time_scale", r.stats.time_scale);
-  w.Attr("/fields", "nx", static_cast<int64_t>(nx));
-  w.Attr("/fields", "nz", static_cast<int64_t>(nz));
-  w.Attr("/fields", "x0", g.x0);
-  w.Attr("/fields", "z0", g.z0);
-  w.Attr("/fields", "dx", g.dx);
-  w.Attr("/fields", "dz", g.dz);
-  w.Attr("/fields", "samples", g.samples);
-  w.Attr("/fields", "layout", "[nz][nx], cell (i, k) at k * nx + i, z up");
+  const std::string f = at + "/fields";
+  w.Group(f);
+  w.Attr(f, "time_scale", r.stats.time_scale);
+  w.Attr(f, "nx", static_cast<int64_t>(nx));
+  w.Attr(f, "nz", static_cast<int64_t>(nz));
+  w.Attr(f, "x0", g.x0);
+  w.Attr(f, "z0", g.z0);
+  w.Attr(f, "dx", g.dx);
+  w.Attr(f, "dz", g.dz);
+  w.Attr(f, "samples", g.samples);
+  w.Attr(f, "layout", "[nz][nx], cell (i, k) at k * nx + i, z up");
   // An empty vector means the engine did not compute that field: write an
   // empty dataset so the path exists but no fake zeros do.
   auto grid = [&](size_t n) -> std::vector<hsize_t> {
     return n == 0 ? std::vector<hsize_t>{0, nx} : std::vector<hsize_t>{nz, nx};
   };
-  w.Doubles("/fields/vx", grid(g.vx.size()), g.vx.data(), kSpeed);
-  w.Doubles("/fields/vz", grid(g.vz.size()), g.vz.data(), kSpeed);
-  w.Doubles("/fields/solid_fraction", grid(g.solid_fraction.size()), g.solid_fraction.data(),
-            kOne);
-  w.Int32s("/fields/slow_cell", grid(g.slow_cell.size()), g.slow_cell.data(), kOne);
+  w.Doubles(f + "/vx", grid(g.vx.size()), g.vx.data(), kSpeed);
+  w.Doubles(f + "/vz", grid(g.vz.size()), g.vz.data(), kSpeed);
+  w.Doubles(f + "/solid_fraction", grid(g.solid_fraction.size()), g.solid_fraction.data(), kOne);
+  w.Int32s(f + "/slow_cell", grid(g.slow_cell.size()), g.slow_cell.data(), kOne);
   std::vector<double> x(nx), z(nz);
   for (hsize_t i = 0; i < nx; ++i) x[i] = g.x0 + (static_cast<double>(i) + 0.5) * g.dx;
   for (hsize_t k = 0; k < nz; ++k) z[k] = g.z0 + (static_cast<double>(k) + 0.5) * g.dz;
-  w.Doubles("/fields/x", x, kMetre);
-  w.Doubles("/fields/z", z, kMetre);
+  w.Doubles(f + "/x", x, kMetre);
+  w.Doubles(f + "/z", z, kMetre);
 }
 
 void WriteTrajectories(H5Writer& w, const StudyResult& r) {
@@ -322,42 +326,44 @@ void WriteTrajectories(H5Writer& w, const StudyResult& r) {
   }
 }
 
-void WriteTables(H5Writer& w, const StudyResult& r) {
-  w.Group("/regions");
-  w.Attr("/regions", "time_scale", r.stats.time_scale);
-  w.Strings("/regions/name", Column(r.regions, &RegionVelocity::name), kText);
-  w.Doubles("/regions/vx", Column(r.regions, &RegionVelocity::vx), kSpeed);
-  w.Doubles("/regions/vz", Column(r.regions, &RegionVelocity::vz), kSpeed);
-  w.Doubles("/regions/area", Column(r.regions, &RegionVelocity::area), "m^2");
-  w.Doubles("/regions/solid_fraction", Column(r.regions, &RegionVelocity::solid_fraction), kOne);
-  w.Doubles("/regions/vx_std_error", Column(r.regions, &RegionVelocity::vx_std_error), kSpeed);
-  w.Doubles("/regions/vz_std_error", Column(r.regions, &RegionVelocity::vz_std_error), kSpeed);
-  w.Doubles("/regions/solid_fraction_std_error", Column(r.regions, &RegionVelocity::solid_fraction_std_error),
+// `series`: the run whose flux series goes under mass_balance/series (the
+// pooled tables have none of their own).
+void WriteTables(H5Writer& w, const StudyResult& r, const StudyResult& series, const std::string& at = "") {
+  const std::string reg = at + "/regions", vo = at + "/voidage", mb = at + "/mass_balance";
+  w.Group(reg);
+  w.Attr(reg, "time_scale", r.stats.time_scale);
+  w.Strings(reg + "/name", Column(r.regions, &RegionVelocity::name), kText);
+  w.Doubles(reg + "/vx", Column(r.regions, &RegionVelocity::vx), kSpeed);
+  w.Doubles(reg + "/vz", Column(r.regions, &RegionVelocity::vz), kSpeed);
+  w.Doubles(reg + "/area", Column(r.regions, &RegionVelocity::area), "m^2");
+  w.Doubles(reg + "/solid_fraction", Column(r.regions, &RegionVelocity::solid_fraction), kOne);
+  w.Doubles(reg + "/vx_std_error", Column(r.regions, &RegionVelocity::vx_std_error), kSpeed);
+  w.Doubles(reg + "/vz_std_error", Column(r.regions, &RegionVelocity::vz_std_error), kSpeed);
+  w.Doubles(reg + "/solid_fraction_std_error", Column(r.regions, &RegionVelocity::solid_fraction_std_error),
             kOne);
-  w.Int64s("/regions/samples", Column(r.regions, &RegionVelocity::samples), kOne);
+  w.Int64s(reg + "/samples", Column(r.regions, &RegionVelocity::samples), kOne);
 
-  w.Group("/voidage");
-  w.Strings("/voidage/name", Column(r.voidages, &VoidageResult::name), kText);
-  w.Doubles("/voidage/voidage", Column(r.voidages, &VoidageResult::voidage), kOne);
-  w.Doubles("/voidage/std_error", Column(r.voidages, &VoidageResult::std_error), kOne);
-  w.Int64s("/voidage/samples", Column(r.voidages, &VoidageResult::samples), kOne);
+  w.Group(vo);
+  w.Strings(vo + "/name", Column(r.voidages, &VoidageResult::name), kText);
+  w.Doubles(vo + "/voidage", Column(r.voidages, &VoidageResult::voidage), kOne);
+  w.Doubles(vo + "/std_error", Column(r.voidages, &VoidageResult::std_error), kOne);
+  w.Int64s(vo + "/samples", Column(r.voidages, &VoidageResult::samples), kOne);
 
-  w.Group("/mass_balance");
-  w.Attr("/mass_balance", "time_scale", r.stats.time_scale);
-  w.Doubles("/mass_balance/z", Column(r.flux, &FluxCheck::z), kMetre);
-  w.Doubles("/mass_balance/measured", Column(r.flux, &FluxCheck::measured), "m^3/s");
-  w.Doubles("/mass_balance/expected", Column(r.flux, &FluxCheck::expected), "m^3/s");
-  w.Doubles("/mass_balance/relative_error", Column(r.flux, &FluxCheck::relative_error), kOne);
-  const FluxSeries& fs = r.flux_series;
-  w.Doubles("/mass_balance/series/time", fs.time, kSecond);
-  w.Doubles("/mass_balance/series/measured", {fs.time.size(), r.flux.size()}, fs.measured.data(),
-            "m^3/s");
-  w.Doubles("/mass_balance/series/expected", fs.expected, "m^3/s");
+  w.Group(mb);
+  w.Attr(mb, "time_scale", r.stats.time_scale);
+  w.Doubles(mb + "/z", Column(r.flux, &FluxCheck::z), kMetre);
+  w.Doubles(mb + "/measured", Column(r.flux, &FluxCheck::measured), "m^3/s");
+  w.Doubles(mb + "/expected", Column(r.flux, &FluxCheck::expected), "m^3/s");
+  w.Doubles(mb + "/relative_error", Column(r.flux, &FluxCheck::relative_error), kOne);
+  const FluxSeries& fs = series.flux_series;
+  w.Doubles(mb + "/series/time", fs.time, kSecond);
+  w.Doubles(mb + "/series/measured", {fs.time.size(), series.flux.size()}, fs.measured.data(), "m^3/s");
+  w.Doubles(mb + "/series/expected", fs.expected, "m^3/s");
 }
 
-void WriteRun(H5Writer& w, const StudyResult& r, const StudyConfig& c) {
+void WriteRun(H5Writer& w, const StudyResult& r, const StudyConfig& c, const std::string& at = "") {
   const RunStatistics& s = r.stats;
-  const std::string g = "/run";
+  const std::string g = at + "/run";
   w.Group(g);
   // Attributes cannot carry a "unit" attribute themselves; this one lists them.
   w.Attr(g, "units",
@@ -385,29 +391,69 @@ void WriteRun(H5Writer& w, const StudyResult& r, const StudyConfig& c) {
   w.Attr(g, "seed", static_cast<int64_t>(c.seed));
 }
 
-}  // namespace
+// The pooled layout's additions at the root: the replica count, which
+// replica the particle data and fields are of, how the root's tables pool
+// (their *_std_error are the between-replica errors) and each tracer's replica.
+void WritePooled(H5Writer& w, const PooledResults& pooled) {
+  w.Attr("/", "replicas", static_cast<int64_t>(pooled.replicas));
+  for (const char* g : {"/particles/tracers", "/particles/bed", "/particles/final", "/fields", "/trajectories"}) {
+    w.Attr(g, "replica", static_cast<int64_t>(0));
+  }
+  w.Attr("/mass_balance/series", "replica", static_cast<int64_t>(0));
+  w.Attr("/regions", "pooled",
+         "mean over the replicas; *_std_error the between-replica standard error s / sqrt(N); samples summed");
+  w.Attr("/voidage", "pooled", "mean over the replicas; std_error the between-replica standard error s / sqrt(N)");
+  w.Attr("/mass_balance", "pooled", "mean over the replicas");
+  w.Int32s("/observables/residence/replica", {pooled.tracer_replica.size()}, pooled.tracer_replica.data(), kOne);
+  w.Attr("/observables/residence/replica", "meaning", "the replica (0-based, seed = run/seed + replica) of each tracer");
+}
 
-Status WriteResultsH5(const StudyResult& r, const StudyConfig& c, const std::string& case_json,
-                      const std::string& case_hash, const std::string& path) {
-  Status shapes = CheckShapes(r);
+// Writes the whole file: `tables` at the root and, with `replicas`, each of
+// them under /replicas/<i>; particle data and the grid are `heavy`'s.
+Status WriteFile(const StudyResult& tables, const StudyResult& heavy, const PooledResults* pooled,
+                 const std::vector<StudyResult>* replicas, const StudyConfig& c, const std::string& case_json,
+                 const std::string& case_hash, const std::string& path) {
+  Status shapes = CheckShapes(heavy);
   if (!shapes.ok()) return shapes;
+  if (replicas != nullptr) {
+    for (const StudyResult& r : *replicas) {
+      if (Status s = CheckShapes(r); !s.ok()) return s;
+    }
+  }
   const std::string tmp = TempPathFor(path);
   Status written;
   {
     Result<std::unique_ptr<H5Writer>> created = H5Writer::Create(tmp);
     if (!created.ok()) return created.status();
     H5Writer& w = *created.value();
-    WriteRoot(w, r, case_json, case_hash);
-    WriteH5md(w, r);
-    WriteTracers(w, r, c);
-    WriteBed(w, r, c);
-    WriteFinal(w, r, c);
-    WriteObservables(w, r);
-    WriteFields(w, r);
-    WriteTrajectories(w, r);
-    WriteTables(w, r);
-    WriteRun(w, r, c);
+    WriteRoot(w, tables, case_json, case_hash);
+    WriteH5md(w, heavy);
+    WriteTracers(w, heavy, c);
+    WriteBed(w, heavy, c);
+    WriteFinal(w, heavy, c);
+    WriteObservables(w, tables);
+    WriteFields(w, heavy);
+    WriteTrajectories(w, heavy);
+    WriteTables(w, tables, heavy);
+    WriteRun(w, tables, c);
     WriteGeometry(w, c);
+    if (pooled != nullptr && replicas != nullptr) {
+      WritePooled(w, *pooled);
+      w.Group("/replicas");
+      w.Attr("/replicas", "contents",
+             "each replica's own tables, fields and run statistics; particle data only at the root (replica 0)");
+      StudyConfig replica_config = c;
+      for (size_t i = 0; i < replicas->size(); ++i) {
+        const StudyResult& r = (*replicas)[i];
+        const std::string at = "/replicas/" + std::to_string(i);
+        w.Group(at);
+        replica_config.seed = c.seed + i;
+        WriteObservables(w, r, at);
+        WriteFields(w, r, at);
+        WriteTables(w, r, r, at);
+        WriteRun(w, r, replica_config, at);
+      }
+    }
     written = w.Close();
   }
   if (!written.ok()) {
@@ -415,6 +461,20 @@ Status WriteResultsH5(const StudyResult& r, const StudyConfig& c, const std::str
     return written;
   }
   return CommitTempFile(tmp, path);
+}
+
+}  // namespace
+
+Status WriteReplicaResultsH5(const std::vector<StudyResult>& replicas, const PooledResults& pooled,
+                             const StudyConfig& c, const std::string& case_json, const std::string& case_hash,
+                             const std::string& path) {
+  if (replicas.empty()) return Status::InvalidArgument("no replica results to write (runner bug: report it)");
+  return WriteFile(pooled.tables, replicas.front(), &pooled, &replicas, c, case_json, case_hash, path);
+}
+
+Status WriteResultsH5(const StudyResult& r, const StudyConfig& c, const std::string& case_json,
+                      const std::string& case_hash, const std::string& path) {
+  return WriteFile(r, r, nullptr, nullptr, c, case_json, case_hash, path);
 }
 
 }  // namespace hxdem::server

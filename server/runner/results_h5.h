@@ -45,12 +45,33 @@
 //   /run                    attrs: run statistics and key configuration
 // Times are physical (simulated x K) and velocities physical (simulated / K);
 // the groups holding them carry the attribute time_scale = K.
+//
+// A job of N > 1 replicas (numerics.replicas; WriteReplicaResultsH5) has the
+// same layout, so every reader of a one-run file reads it, and:
+//   /                       attr replicas = N
+//   /observables, /regions, /voidage, /mass_balance, /run
+//                           the pooled tables (replica_pool.h), with
+//                           /observables/residence/replica [tracer] and
+//                           /regions/{vx,vz,solid_fraction}_std_error (the
+//                           between-replica errors); attr "pooled" says how
+//   /particles/..., /fields, /trajectories, /mass_balance/series
+//                           replica 0's (attr replica = 0); results.xmf
+//                           shows them
+//   /replicas/<i>/{observables,fields,regions,voidage,mass_balance,run}
+//                           replica i's own tables, field grid, flux series
+//                           and run statistics (seed = seed + i)
+// Why replica 0's particle data and not every replica's: the snapshots are
+// the bulk of the file (every particle at every pattern time), a reader
+// looks at one bed's flow pattern, and the statistics the replicas exist for
+// are all in the tables; the XDMF sidecar then stays one valid collection.
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "hxdem/common/status.h"
 #include "hxdem/study.h"
+#include "server/runner/replica_pool.h"
 
 namespace hxdem::server {
 
@@ -65,5 +86,12 @@ inline constexpr int kResultsFormatVersion = 2;
 // its hash; both are stored as root attributes for provenance.
 Status WriteResultsH5(const StudyResult& r, const StudyConfig& c, const std::string& case_json,
                       const std::string& case_hash, const std::string& path);
+
+// The file of a job of several replicas (layout above), as WriteResultsH5
+// writes: `replicas` in seed order (replica 0 with its particle data),
+// `pooled` = PoolReplicas(replicas), `c` the configuration of replica 0.
+Status WriteReplicaResultsH5(const std::vector<StudyResult>& replicas, const PooledResults& pooled,
+                             const StudyConfig& c, const std::string& case_json, const std::string& case_hash,
+                             const std::string& path);
 
 }  // namespace hxdem::server

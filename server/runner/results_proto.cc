@@ -31,9 +31,11 @@ v1::Progress ProgressToProto(const Progress& p) {
   return out;
 }
 
-v1::JobResults ResultsToProto(const StudyResult& r, const std::string& job_id, const std::string& case_hash) {
-  v1::JobResults out;
-  out.set_job_id(job_id);
+namespace {
+
+// Every table of `r` into `out` (one run's or the pooled ones).
+void TablesToProto(const StudyResult& r, const std::string& case_hash, uint64_t seed, v1::JobResults* out_ptr) {
+  v1::JobResults& out = *out_ptr;
 
   v1::RunStatistics* s = out.mutable_stats();
   s->set_particles(r.stats.particles);
@@ -50,6 +52,7 @@ v1::JobResults ResultsToProto(const StudyResult& r, const std::string& job_id, c
   s->set_threads(r.stats.threads);
   s->set_engine_version(r.stats.engine_version);
   s->set_case_hash(case_hash);
+  s->set_seed(seed);
 
   out.set_tracers_total(r.tracers_total);
   out.set_tracers_out(r.tracers_out);
@@ -115,6 +118,34 @@ v1::JobResults ResultsToProto(const StudyResult& r, const std::string& job_id, c
     pf->set_measured(f.measured);
     pf->set_expected(f.expected);
     pf->set_relative_error(f.relative_error);
+  }
+}
+
+}  // namespace
+
+v1::JobResults ResultsToProto(const StudyResult& r, const std::string& job_id, const std::string& case_hash,
+                              uint64_t seed) {
+  v1::JobResults out;
+  out.set_job_id(job_id);
+  TablesToProto(r, case_hash, seed, &out);
+  out.set_replica_count(1);
+  return out;
+}
+
+v1::JobResults PooledResultsToProto(const std::vector<StudyResult>& replicas, const PooledResults& pooled,
+                                    const std::string& job_id, const std::string& case_hash,
+                                    uint64_t first_seed) {
+  v1::JobResults out;
+  out.set_job_id(job_id);
+  TablesToProto(pooled.tables, case_hash, first_seed, &out);
+  for (int i = 0; i < out.tracers_size() && i < static_cast<int>(pooled.tracer_replica.size()); ++i) {
+    out.mutable_tracers(i)->set_replica(pooled.tracer_replica[static_cast<size_t>(i)]);
+  }
+  out.set_replica_count(static_cast<int32_t>(replicas.size()));
+  for (size_t i = 0; i < replicas.size(); ++i) {
+    v1::JobResults* own = out.add_replicas();
+    *own = ResultsToProto(replicas[i], "", case_hash, first_seed + i);
+    for (v1::TracerResidence& t : *own->mutable_tracers()) t.set_replica(static_cast<int32_t>(i));
   }
   return out;
 }

@@ -12,6 +12,7 @@
 #include "hxdem/common/status.h"
 #include "hxdem/study.h"
 #include "hxdem/v1/case.pb.h"
+#include "hxdem/v1/service.pb.h"
 #include "server/runner/job_outputs.h"
 
 namespace hxdem::server {
@@ -39,26 +40,49 @@ struct RunJobOptions {
   std::function<void(const std::string& message)> log;  // operational messages; empty: none
   // Tests only: after the first checkpoint of this phase ("filling",
   // "settling", "discharging"), take no more and wait until `stop` (a test
-  // can then kill the process in that phase, a checkpoint on disk).
+  // can then kill the process in that phase, a checkpoint on disk). In a job
+  // of several replicas: in the last replica, the others being finished.
   std::string hold_after_checkpoint;
 };
 
+// What a finished job leaves: its files, and the results summary.json holds.
+struct JobRun {
+  std::string h5_path, xmf_path, summary_json_path;
+  // One run's results, or, for numerics.replicas > 1, the pooled results
+  // with each replica's own (hxdem.v1.JobResults); no job id, no artifact.
+  v1::JobResults results;
+};
+
+// Progress of the whole job as the wire gives it (ProgressToProto, with
+// replica / replicas and a fraction and ETA over all replicas).
+using JobProgressObserver = std::function<void(const v1::Progress&)>;
+
 // Converts the validated case (StudyConfigFromCase), runs hxdem::RunStudy
-// with `observer` and `stop`, then writes DIR/results.h5, DIR/results.xmf and
-// DIR/summary.json, creating DIR if needed. Progress phase kWriting is
-// reported while writing and kDone once the files are in place.
+// with `observer` and `stop` once per replica (numerics.replicas, seeds
+// seed, seed + 1, ..., one after another), then writes DIR/results.h5,
+// DIR/results.xmf and DIR/summary.json, creating DIR if needed. Progress
+// phase kWriting is reported while writing and kDone once the files are in
+// place.
+//
+// Replicas and checkpoints: with a checkpoint path, each finished replica's
+// results are written beside it (checkpoint path + ".replica-<i>", i from
+// 0) and on_checkpoint is called; a run resumed from that path keeps every
+// finished replica found there, in order, and resumes the next one from the
+// checkpoint if it is that replica's. The replica files go with the
+// checkpoint when the job ends other than stopped. One replica: no replica
+// file, the checkpoint as without replicas.
+//
 // REQUIRES: `c` passed casefile::ValidateCase.
 // Errors: kInvalidArgument if the converted configuration breaks a
 // precondition of the engine (CheckStudyConfig; a bug, as the case passed
-// ValidateCase), kCancelled when `stop` became true
-// during the study, the engine's status if the study failed, kInternal if a
-// file cannot be written (message names the path).
+// ValidateCase), kCancelled when `stop` became true during the job (the
+// replicas left do not run), the engine's status if a study failed,
+// kInternal if a file cannot be written (message names the path).
 // Thread safety: may run on several threads at once for different out_dirs
 // (HDF5 writes are serialized inside).
-Result<JobOutputs> RunJob(const hxdem::v1::Case& c, const std::string& out_dir,
-                          const ProgressObserver& observer, const std::atomic<bool>* stop);
-Result<JobOutputs> RunJob(const hxdem::v1::Case& c, const std::string& out_dir,
-                          const RunJobOptions& options, const ProgressObserver& observer,
-                          const std::atomic<bool>* stop);
+Result<JobRun> RunJob(const hxdem::v1::Case& c, const std::string& out_dir, const JobProgressObserver& observer,
+                      const std::atomic<bool>* stop);
+Result<JobRun> RunJob(const hxdem::v1::Case& c, const std::string& out_dir, const RunJobOptions& options,
+                      const JobProgressObserver& observer, const std::atomic<bool>* stop);
 
 }  // namespace hxdem::server

@@ -3,16 +3,12 @@
 #include <filesystem>
 #include <utility>
 
-#include "hxdem/case/case_file.h"
-#include "server/runner/results_proto.h"  // server/runner/
-
 namespace hxdem::server {
 
 JobRunner EngineJobRunner(RunJobOptions options) {
   return [options](const v1::Case& c, const std::string& out_dir, const ProgressCallback& progress,
                    const std::atomic<bool>* stop,
                    const JobCheckpoints& checkpoints) -> Result<JobRunOutput> {
-    const ProgressObserver observer = [&progress](const Progress& p) { progress(ProgressToProto(p)); };
     RunJobOptions run = options;
     if (run.checkpoint_minutes > 0 || run.checkpoint_every_steps > 0) {
       run.checkpoint_path = (std::filesystem::path(out_dir) / kCheckpointFileName).string();
@@ -24,10 +20,9 @@ JobRunner EngineJobRunner(RunJobOptions options) {
       if (checkpoints.saved) checkpoints.saved(path);
     };
     run.log = checkpoints.log;
-    Result<JobOutputs> outputs = RunJob(c, out_dir, run, observer, stop);
+    Result<JobRun> outputs = RunJob(c, out_dir, run, progress, stop);
     if (!outputs.ok()) return outputs.status();
-    return JobRunOutput{std::move(outputs->h5_path),
-                        ResultsToProto(outputs->result, "", casefile::CaseHash(c))};
+    return JobRunOutput{std::move(outputs->h5_path), std::move(outputs->results)};
   };
 }
 

@@ -13,9 +13,9 @@ namespace hxdem::server {
 // The job's checkpoint file in its directory.
 inline constexpr const char* kCheckpointFileName = "checkpoint.hxck";
 
-// Calls RunJob(case, out_dir, options, observer, stop) and hands its HDF5
-// path and results, translated to protos by the runner (results_proto.h), to
-// the JobManager. `options` carries the server's overrides (hxdemd
+// Calls RunJob(case, out_dir, options, progress, stop) and hands its HDF5
+// path and results (one run's or pooled over the case's replicas,
+// translated to protos by the runner: results_proto.h) to the JobManager. `options` carries the server's overrides (hxdemd
 // --threads, --max-particles) and the checkpoint interval (hxdemd
 // --checkpoint-minutes); checkpoints go to OUT_DIR/checkpoint.hxck, and the
 // run resumes from the one the JobCheckpoints name.

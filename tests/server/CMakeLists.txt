@@ -15,7 +15,7 @@ gtest_discover_tests(store_test)
 
 # Result files (server/runner/): built from hand-made StudyResults, no
 # simulation; and checkpoint files, from a second of a small study.
-add_executable(results_test results_test.cc checkpoint_file_test.cc)
+add_executable(results_test results_test.cc checkpoint_file_test.cc replica_pool_test.cc)
 target_link_libraries(results_test PRIVATE hxdem_results hxdem_engine GTest::gtest_main)
 target_compile_options(results_test PRIVATE ${HXDEM_WARNINGS})
 gtest_discover_tests(results_test)

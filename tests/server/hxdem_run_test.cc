@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include <google/protobuf/util/json_util.h>
 
 #include "hxdem/case/case_file.h"
+#include "hxdem/v1/service.pb.h"
 
 #ifndef HXDEM_RUN_PATH
 #error "HXDEM_RUN_PATH must name the hxdem-run binary (set by tests/server/CMakeLists.txt)"
@@ -124,6 +126,85 @@ TEST_F(HxdemRunTest, ResolvedConfigPrintsDerivedGeometryAndRunsNothing) {
   const auto& analysis = f.at("analysis").struct_value().fields();
   EXPECT_EQ(analysis.at("regions").list_value().values_size(), 4);
   EXPECT_GE(analysis.at("voidage_areas").list_value().values_size(), 3);
+}
+
+// The tiny case of the restart test with a seed and a replica count.
+std::string TinyCaseJson(int seed, int replicas) {
+  return R"({
+  "name": "tiny",
+  "particles": {"diameter": 0.04},
+  "exchanger": {"width": 0.3, "height": 0.2, "depth": 0.1, "periodicDepth": true, "fillHeight": 0.45},
+  "tubes": [{"x": 0.15, "z": 0.1, "diameter": 0.06}],
+  "timeScale": 1500,
+  "numerics": {"seed": ")" +
+         std::to_string(seed) + R"(", "replicas": )" + std::to_string(replicas) + "}\n}";
+}
+
+// summary.json of a run of `json` in dir/name; a failed run is a test failure.
+v1::JobResults RunAndRead(const fs::path& dir, const std::string& name, const std::string& json) {
+  const fs::path case_path = dir / (name + ".json");
+  std::ofstream(case_path) << json;
+  const fs::path out = dir / name;
+  const std::string command = std::string("'") + HXDEM_RUN_PATH + "' '" + case_path.string() + "' --out '" +
+                              out.string() + "' --quiet > /dev/null 2> '" + (dir / (name + ".err")).string() + "'";
+  const int status = std::system(command.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << command;
+  std::ifstream in(out / "summary.json");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  v1::JobResults r;
+  EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(text, &r).ok()) << text;
+  return r;
+}
+
+// What is equal between two runs of one seed: everything but wall-clock
+// figures and the replica index (equal bytes: bitwise, NaN included).
+std::string Comparable(v1::JobResults r) {
+  r.mutable_stats()->clear_wall_time();
+  r.mutable_stats()->clear_particle_steps_per_second();
+  for (v1::TracerResidence& t : *r.mutable_tracers()) t.clear_replica();
+  return r.SerializeAsString();
+}
+
+// numerics.replicas = 2 with seed 5 runs seeds 5 and 6 as one job: replica 0
+// is bitwise the one-run job of seed 5, replica 1 that of seed 6, and the
+// pooled counts are theirs together.
+TEST_F(HxdemRunTest, TwoReplicasAreTheRunsOfTheirSeedsPooled) {
+  const v1::JobResults pooled = RunAndRead(dir_, "pair", TinyCaseJson(5, 2));
+  const v1::JobResults five = RunAndRead(dir_, "five", TinyCaseJson(5, 1));
+  const v1::JobResults six = RunAndRead(dir_, "six", TinyCaseJson(6, 1));
+  ASSERT_EQ(pooled.replica_count(), 2);
+  ASSERT_EQ(pooled.replicas_size(), 2);
+  EXPECT_EQ(five.replica_count(), 1);
+  EXPECT_EQ(five.replicas_size(), 0);
+  EXPECT_EQ(pooled.replicas(0).stats().seed(), 5u);
+  EXPECT_EQ(pooled.replicas(1).stats().seed(), 6u);
+  ASSERT_GT(five.tracers_out(), 0);
+  EXPECT_NE(Comparable(five), Comparable(six)) << "another seed, another fill";
+  // The case hash is the job's (one case, replicas included) in both.
+  v1::JobResults first = pooled.replicas(0), second = pooled.replicas(1);
+  first.mutable_stats()->set_case_hash(five.stats().case_hash());
+  second.mutable_stats()->set_case_hash(six.stats().case_hash());
+  EXPECT_EQ(Comparable(first), Comparable(five));
+  EXPECT_EQ(Comparable(second), Comparable(six));
+
+  EXPECT_EQ(pooled.tracers_total(), five.tracers_total() + six.tracers_total());
+  EXPECT_EQ(pooled.tracers_out(), five.tracers_out() + six.tracers_out());
+  EXPECT_EQ(pooled.tracers_size(), five.tracers_size() + six.tracers_size());
+  EXPECT_EQ(pooled.tracers(five.tracers_size()).replica(), 1);
+  EXPECT_EQ(pooled.stats().steps(), five.stats().steps() + six.stats().steps());
+  ASSERT_EQ(pooled.rt_profile_size(), five.rt_profile_size());
+  for (int b = 0; b < pooled.rt_profile_size(); ++b) {
+    EXPECT_EQ(pooled.rt_profile(b).count(), five.rt_profile(b).count() + six.rt_profile(b).count()) << b;
+    EXPECT_EQ(pooled.rt_profile(b).censored(), five.rt_profile(b).censored() + six.rt_profile(b).censored())
+        << b;
+  }
+  ASSERT_EQ(pooled.regions_size(), five.regions_size());
+  for (int g = 0; g < pooled.regions_size(); ++g) {
+    const double a = five.regions(g).vz(), b = six.regions(g).vz();
+    EXPECT_DOUBLE_EQ(pooled.regions(g).vz(), 0.5 * (a + b)) << pooled.regions(g).name();
+    // Two values: s / sqrt(2) = |a - b| / 2.
+    EXPECT_NEAR(pooled.regions(g).vz_std_error(), 0.5 * std::abs(a - b), 1e-12 * std::abs(a) + 1e-18);
+  }
 }
 
 }  // namespace

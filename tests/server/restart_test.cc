@@ -140,6 +140,10 @@ std::string ComparableResults(v1::JobResults r) {
   r.clear_artifact();
   r.mutable_stats()->clear_wall_time();
   r.mutable_stats()->clear_particle_steps_per_second();
+  for (v1::JobResults& replica : *r.mutable_replicas()) {
+    replica.mutable_stats()->clear_wall_time();
+    replica.mutable_stats()->clear_particle_steps_per_second();
+  }
   return r.SerializeAsString();
 }
 
@@ -244,6 +248,57 @@ TEST_F(RestartTest, KilledInEachPhaseResumesFromItsCheckpointBitwise) {
           << "scenario " << j << " (" << scenarios[j].phase << ") differs from the uninterrupted run";
     }
   }
+}
+
+// A job of two replicas killed -9 in the second one's discharge, a
+// checkpoint on disk: the restarted server keeps the first replica's results
+// (not run again), resumes the second from its checkpoint, and the pooled
+// results are bitwise those of an uninterrupted run.
+TEST_F(RestartTest, KilledInTheSecondReplicaKeepsTheFirstAndResumesBitwise) {
+  v1::Case two = case_;
+  two.mutable_numerics()->set_replicas(2);
+  // Seeds 5 and 6: beds that settle within the default 10 s (the tiny bed of
+  // seed 2 does not, on the cdt rolling model).
+  two.mutable_numerics()->set_seed(5);
+  const std::filesystem::path dir = dir_ / "replicas";
+  std::filesystem::create_directories(dir);
+  std::string error, id;
+  {
+    Daemon first;
+    ASSERT_TRUE(first.Start(dir.string(), &error,
+                            {"--test-checkpoint-steps", "500", "--test-hold-after-checkpoint", "discharging"},
+                            (dir / "first.err").string()))
+        << error;
+    id = Submit(first.Connect().get(), two, "");
+    ASSERT_TRUE(WaitForLog(dir / "first.err", "holding after the checkpoint of phase discharging", 120s))
+        << ReadText(dir / "first.err");
+    const int status = first.Stop(SIGKILL, 10s);
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+  }
+  const std::filesystem::path checkpoint = dir / "jobs" / id / "checkpoint.hxck";
+  ASSERT_TRUE(std::filesystem::exists(checkpoint));
+  ASSERT_TRUE(std::filesystem::exists(checkpoint.string() + ".replica-0"));
+
+  Daemon second;
+  ASSERT_TRUE(second.Start(dir.string(), &error, {}, (dir / "second.err").string())) << error;
+  auto stub = second.Connect();
+  v1::Job job;
+  ASSERT_TRUE(WaitForJob(stub.get(), id, IsFinished, 120s, &job));
+  ASSERT_EQ(job.state(), v1::JOB_STATE_SUCCEEDED) << job.error();
+  const std::string log = ReadText(dir / "second.err");
+  EXPECT_NE(log.find("replica 1/2: finished before; its results are kept"), std::string::npos) << log;
+  EXPECT_NE(log.find("replica 2/2: resuming from checkpoint " + checkpoint.string() + " (discharging"),
+            std::string::npos)
+      << log;
+  EXPECT_FALSE(std::filesystem::exists(checkpoint.string() + ".replica-0")) << "a finished job keeps none";
+  const v1::JobResults resumed = Results(stub.get(), id);
+  ASSERT_EQ(resumed.replica_count(), 2);
+
+  const std::string fresh_id = Submit(stub.get(), two, "uninterrupted");
+  v1::Job fresh;
+  ASSERT_TRUE(WaitForJob(stub.get(), fresh_id, IsFinished, 120s, &fresh));
+  ASSERT_EQ(fresh.state(), v1::JOB_STATE_SUCCEEDED) << fresh.error();
+  EXPECT_EQ(ComparableResults(resumed), ComparableResults(Results(stub.get(), fresh_id)));
 }
 
 TEST_F(RestartTest, SigtermRequeuesTheRunningJobAndExitsZero) {

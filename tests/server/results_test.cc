@@ -552,7 +552,6 @@ TEST_F(ResultsTest, WriteJobOutputsLeavesExactlyTheThreeFiles) {
   EXPECT_EQ(out->summary_json_path, out_dir + "/summary.json");
   EXPECT_EQ(ReadText(out->summary_json_path), out->summary_json);
   EXPECT_EQ(out->summary_json, "{\"tracersTotal\": \"5\"}\n");  // written as given
-  EXPECT_EQ(out->result.tracers_total, 5);
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(out_dir)) names.push_back(e.path().filename());
   std::sort(names.begin(), names.end());
