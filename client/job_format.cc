@@ -181,6 +181,8 @@ ProgressSnapshot ToSnapshot(const hxdem::v1::Progress& p) {
   s.tracers_total = p.tracers_total();
   s.physical_time = p.physical_time();
   s.time_scale = p.time_scale();
+  s.replica = p.replica();
+  s.replicas = p.replicas();
   return s;
 }
 

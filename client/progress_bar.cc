@@ -27,11 +27,15 @@ std::string FormatDuration(double seconds) {
 
 std::string FormatProgressLine(const ProgressSnapshot& p, int bar_width) {
   const double f = std::clamp(std::isfinite(p.fraction) ? p.fraction : 0.0, 0.0, 1.0);
-  std::string line = p.phase.empty() ? "?" : p.phase;
+  // "replica 2/3 " first in a job of several replicas: the fraction and
+  // ETA that follow are the whole job's, the rest the running replica's.
+  std::string line =
+      p.replicas > 1 ? "replica " + std::to_string(p.replica) + "/" + std::to_string(p.replicas) + " " : "";
   // Pad the phase so the bar does not jump when the phase name changes;
   // "discharging" is the longest.
-  if (line.size() < 11) line.resize(11, ' ');
-  line += ' ';
+  std::string phase = p.phase.empty() ? "?" : p.phase;
+  if (phase.size() < 11) phase.resize(11, ' ');
+  line += phase + ' ';
   if (bar_width > 0) {
     const int filled = static_cast<int>(std::floor(f * bar_width + 1e-9));
     line += '[';

@@ -25,6 +25,8 @@ struct ProgressSnapshot {
   int64_t tracers_total = 0; // 0: not known yet (before discharge)
   double physical_time = 0;  // discharge time so far, simulated x K [s]
   double time_scale = 0;     // K; 0: not known (then no physical time is shown)
+  int replica = 0;           // of a job of replicas > 1: the one running, 1..replicas
+  int replicas = 0;          // 0 or 1: a plain run (nothing shown)
 };
 
 // "42s", "3m07s", "2h05m"; "--" for unknown (< 0 or not finite).

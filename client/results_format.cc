@@ -1,5 +1,6 @@
 #include "client/results_format.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -22,7 +23,9 @@ std::string BinLabel(const hxdem::v1::RtBin& b, int index) {
 }
 
 // "5.82 ± 0.21": a mean and its standard error at the same precision; the
-// mean alone where the error is unknown (NaN: too few samples for batches).
+// mean alone where the error is unknown (NaN: too few samples for batches,
+// or a single replica's spread). Pooled results carry the between-replica
+// error in the same fields.
 std::string WithError(double value, double error, int digits) {
   if (!std::isfinite(value)) return "n/a";
   return std::isfinite(error) ? FormatFixed(value, digits) + " ± " + FormatFixed(error, digits)
@@ -33,12 +36,43 @@ std::string RelativePercent(double fraction) {
   return std::isfinite(fraction) ? FormatFixed(100.0 * fraction, 2) + "%" : "n/a";
 }
 
+bool Pooled(const JobResults& r) { return r.replica_count() > 1; }
+
+// One row per replica: its seed and the numbers whose scatter the pooled
+// errors summarise.
+std::string ReplicaTable(const JobResults& r) {
+  std::vector<std::string> head = {"replica", "seed", "tracers out", "mean time [s]"};
+  const JobResults& first = r.replicas(0);
+  for (const auto& g : first.regions()) head.push_back(g.name() + " vz");
+  for (const auto& v : first.voidages()) head.push_back(v.name() + " voidage");
+  head.push_back("wall [s]");
+  TextTable t(head);
+  for (int i = 0; i < r.replicas_size(); ++i) {
+    const JobResults& x = r.replicas(i);
+    std::vector<std::string> row = {std::to_string(i), std::to_string(x.stats().seed()),
+                                    std::to_string(x.tracers_out()) + "/" + std::to_string(x.tracers_total()),
+                                    FormatFixed(x.mean_residence_time(), 1)};
+    for (const auto& g : x.regions()) row.push_back(FormatFixed(g.vz() / kVelocityUnit, 2));
+    for (const auto& v : x.voidages()) row.push_back(FormatFixed(100.0 * v.voidage(), 1) + "%");
+    row.push_back(FormatFixed(x.stats().wall_time(), 1));
+    row.resize(head.size());
+    t.AddRow(row);
+  }
+  return t.Render();
+}
+
 }  // namespace
 
 std::string FormatResultsTable(const JobResults& r) {
   std::string out;
   out += r.job_id().empty() ? std::string("Results") : "Results of job " + r.job_id();
   if (!r.stats().case_hash().empty()) out += " (case " + r.stats().case_hash() + ")";
+  const bool pooled = Pooled(r);
+  if (pooled) {
+    out += "\npooled over " + std::to_string(r.replica_count()) + " replicas (seeds " +
+           std::to_string(r.stats().seed()) + " to " + std::to_string(r.stats().seed() + r.replica_count() - 1) +
+           "): tracers together; regions and voidages the replicas' mean ± between-replica standard error";
+  }
   out += "\n\n";
 
   out += Title("Residence time: mean " + FormatFixed(r.mean_residence_time(), 1) + " s physical (K = " +
@@ -69,7 +103,11 @@ std::string FormatResultsTable(const JobResults& r) {
                                FormatFixed(w.requested_end(), 1) + "] s\n"
                          : " (as requested)\n";
     if (w.shortened() && !w.note().empty()) out += w.note() + "\n";
-    if (w.has_error_batches()) {
+    if (pooled) {
+      // One run's batch rule does not apply to the pooled errors.
+      out += "Errors (±): between-replica standard errors s / sqrt(" + std::to_string(r.replica_count()) +
+             "), each replica's batch-means errors in its own results\n";
+    } else if (w.has_error_batches()) {
       out += w.error_batches() >= 2
                ? "Errors (±): standard errors from " + std::to_string(w.error_batches()) +
                      " batch means, batches at least " + FormatFixed(w.correlation_time(), 1) +
@@ -94,7 +132,7 @@ std::string FormatResultsTable(const JobResults& r) {
   out += reg.empty() ? "(no regions)\n" : reg.Render();
   out += '\n';
 
-  out += Title("Voidage (time-averaged, %)");
+  out += Title(pooled ? "Voidage (time-averaged, %; std error between replicas)" : "Voidage (time-averaged, %)");
   TextTable vo({"area", "voidage", "std error", "samples"});
   for (const auto& v : r.voidages()) {
     vo.AddRow({v.name(), FormatFixed(100.0 * v.voidage(), 1) + "%", FormatFixed(100.0 * v.std_error(), 2) + "%",
@@ -114,8 +152,14 @@ std::string FormatResultsTable(const JobResults& r) {
   out += mb.empty() ? "(no flux planes)\n" : mb.Render();
   out += '\n';
 
+  if (pooled && r.replicas_size() > 0) {
+    out += Title("Replicas (each run on its own; vz 1e-4 m/s)");
+    out += ReplicaTable(r);
+    out += '\n';
+  }
+
   const auto& s = r.stats();
-  out += Title("Run statistics");
+  out += Title(pooled ? "Run statistics (steps and wall time summed over the replicas)" : "Run statistics");
   TextTable st({"quantity", "value"});
   st.AddRow({"particles", std::to_string(s.particles())});
   st.AddRow({"time scale K [-]", FormatSignificant(s.time_scale(), 6)});
@@ -130,6 +174,7 @@ std::string FormatResultsTable(const JobResults& r) {
   std::snprintf(rate, sizeof rate, "%.3e", s.particle_steps_per_second());
   st.AddRow({"particle-steps per second", rate});
   st.AddRow({"threads", std::to_string(s.threads())});
+  st.AddRow({"replicas", std::to_string(std::max(r.replica_count(), 1))});
   if (!s.engine_version().empty()) st.AddRow({"engine", s.engine_version()});
   if (r.has_artifact()) {
     st.AddRow({"artifact", r.artifact().filename() + " (" + std::to_string(r.artifact().size()) + " bytes)"});
@@ -150,6 +195,7 @@ std::string FormatResultsCsv(const JobResults& r) {
   row("summary", "", "mean_residence_time", num(r.mean_residence_time()), "s");
   row("summary", "", "tracers_total", integer(r.tracers_total()), "");
   row("summary", "", "tracers_out", integer(r.tracers_out()), "");
+  row("summary", "", "replica_count", integer(std::max(r.replica_count(), 1)), "");
   for (int i = 0; i < r.rt_profile_size(); ++i) {
     const auto& b = r.rt_profile(i);
     const std::string item = BinLabel(b, i);
@@ -214,6 +260,21 @@ std::string FormatResultsCsv(const JobResults& r) {
   row("stats", "", "wall_time", num(s.wall_time()), "s");
   row("stats", "", "particle_steps_per_second", num(s.particle_steps_per_second()), "1/s");
   row("stats", "", "threads", integer(s.threads()), "");
+  row("stats", "", "seed", std::to_string(s.seed()), "");
+  for (int i = 0; Pooled(r) && i < r.replicas_size(); ++i) {
+    const JobResults& x = r.replicas(i);
+    const std::string item = std::to_string(i);
+    row("replica", item, "seed", std::to_string(x.stats().seed()), "");
+    row("replica", item, "tracers_out", integer(x.tracers_out()), "");
+    row("replica", item, "mean_residence_time", num(x.mean_residence_time()), "s");
+    for (const auto& g : x.regions()) {
+      row("replica", item, g.name() + ".vx", num(g.vx()), "m/s");
+      row("replica", item, g.name() + ".vz", num(g.vz()), "m/s");
+      row("replica", item, g.name() + ".solid_fraction", num(g.solid_fraction()), "");
+    }
+    for (const auto& v : x.voidages()) row("replica", item, v.name() + ".voidage", num(v.voidage()), "");
+    row("replica", item, "wall_time", num(x.stats().wall_time()), "s");
+  }
   return out;
 }
 

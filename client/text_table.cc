@@ -15,11 +15,23 @@ void TextTable::AddRow(std::vector<std::string> cells) {
   rows_.push_back(std::move(cells));
 }
 
+namespace {
+
+// Columns a cell takes on a terminal: its UTF-8 characters, not its bytes
+// ("±" is two bytes, one column).
+size_t Columns(const std::string& s) {
+  size_t n = 0;
+  for (unsigned char ch : s) n += (ch & 0xC0) != 0x80;
+  return n;
+}
+
+}  // namespace
+
 std::string TextTable::Render() const {
   std::vector<size_t> width(headers_.size(), 0);
-  for (size_t c = 0; c < headers_.size(); ++c) width[c] = headers_[c].size();
+  for (size_t c = 0; c < headers_.size(); ++c) width[c] = Columns(headers_[c]);
   for (const auto& row : rows_) {
-    for (size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], row[c].size());
+    for (size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], Columns(row[c]));
   }
   // A column is right-aligned when it holds at least one number and nothing
   // but numbers and placeholders ("-", "n/a", empty).
@@ -41,7 +53,7 @@ std::string TextTable::Render() const {
     std::string line;
     for (size_t c = 0; c < cells.size(); ++c) {
       if (c > 0) line += "  ";
-      const size_t pad = width[c] - cells[c].size();
+      const size_t pad = width[c] - Columns(cells[c]);
       if (right[c]) line.append(pad, ' ');
       line += cells[c];
       if (!right[c]) line.append(pad, ' ');

@@ -85,6 +85,8 @@ def summary_rows(r: Results) -> List[Dict]:
     add("run", "wall time", "s", run.get("wall_seconds"))
     add("run", "throughput", "particle-steps/s", run.get("particle_steps_per_second"))
     add("run", "threads", "", int(run.get("threads", 0)))
+    if r.replicas > 1:
+        add("run", "replicas pooled (seeds from run/seed on)", "", r.replicas)
     add("run", "engine version", "", None, text=r.engine_version)
     add("run", "case hash", "", None, text=r.case_hash)
 

@@ -152,6 +152,9 @@ class Results:
     trajectories: List[Trajectory]
     geometry: Geometry
     units: Dict[str, str] = field(default_factory=dict)  # HDF5 path -> unit of every dataset read
+    # numerics.replicas: > 1 when the tables above pool several runs (seeds seed, seed + 1, ...;
+    # each run's own under /replicas/<i>) and the particle data are replica 0's.
+    replicas: int = 1
 
     @property
     def name(self) -> str:
@@ -277,7 +280,8 @@ class _Reader:
             tracers=self.snapshots("/particles/tracers"),
             bed=self.snapshots("/particles/bed") if self.has("/particles/bed/position/value") else None,
             final=self.table("/particles/final", ["id", "position", "velocity", "radius", "tags"]),
-            trajectories=trajectories, geometry=self.geometry(run, case), units=self.units)
+            trajectories=trajectories, geometry=self.geometry(run, case), units=self.units,
+            replicas=int(_attr(f, "replicas", 1)))
 
     def areas(self, group) -> Dict[str, List[tuple]]:
         names = list(self.array(f"{group}/name"))

@@ -36,6 +36,17 @@ TEST(FormatProgressLineTest, DischargeShowsPhysicalTimeAndK) {
   EXPECT_EQ(FormatProgressLine(p, 0).find("phys"), std::string::npos);
 }
 
+// A job of several replicas names the running one first; a plain run (0 or
+// 1 replicas) shows nothing of it.
+TEST(FormatProgressLineTest, ReplicasShowWhichOneRuns) {
+  ProgressSnapshot p = Snap("settling", 0.5, 60);
+  p.replica = 2;
+  p.replicas = 3;
+  EXPECT_EQ(FormatProgressLine(p, 0), "replica 2/3 settling     50.0%  ETA 1m00s");
+  p.replicas = 1;
+  EXPECT_EQ(FormatProgressLine(p, 0), "settling     50.0%  ETA 1m00s");
+}
+
 TEST(FormatProgressLineTest, PlainAndBar) {
   EXPECT_EQ(FormatProgressLine(Snap("discharging", 0.42, 187, 120, 480), 0),
             "discharging  42.0%  ETA 3m07s  tracers in 360 of 480");

@@ -164,6 +164,54 @@ TEST(ResultsFormatTest, CsvIsLongFormatInSiUnits) {
   }
 }
 
+// Pooled results of two replicas: the heading names them and their seeds,
+// region numbers carry their between-replica error, and a table shows each
+// replica's own numbers (csv: replica rows).
+TEST(ResultsFormatTest, PooledReplicasShowErrorsAndEachReplica) {
+  hxdem::v1::JobResults r = Sample();
+  r.set_replica_count(2);
+  r.mutable_stats()->set_seed(5);
+  auto* g = r.mutable_regions(0);
+  g->set_vz(-6.0e-4);
+  g->set_vz_std_error(0.5e-4);
+  g->set_solid_fraction_std_error(0.004);
+  r.mutable_averaging_window()->set_error_batches(6);  // replica 0's batch rule
+  r.mutable_averaging_window()->set_correlation_time(66.7);
+  for (int i = 0; i < 2; ++i) {
+    hxdem::v1::JobResults x = Sample();
+    x.clear_job_id();
+    x.mutable_stats()->set_seed(5 + i);
+    x.mutable_stats()->set_wall_time(10.0 + i);
+    x.mutable_regions(0)->set_vz(i == 0 ? -5.5e-4 : -6.5e-4);
+    x.mutable_voidages(0)->set_voidage(i == 0 ? 0.59 : 0.598);
+    *r.add_replicas() = x;
+  }
+  const std::string t = FormatResultsTable(r);
+  EXPECT_NE(t.find("pooled over 2 replicas (seeds 5 to 6)"), std::string::npos) << t;
+  EXPECT_NE(t.find("-6.00 ± 0.50"), std::string::npos) << t;
+  EXPECT_NE(t.find("0.564 ± 0.004"), std::string::npos) << t;
+  EXPECT_NE(t.find("std error between replicas"), std::string::npos) << t;
+  // The errors are between replicas, not replica 0's batch means.
+  EXPECT_NE(t.find("Errors (±): between-replica standard errors s / sqrt(2)"), std::string::npos) << t;
+  EXPECT_EQ(t.find("batch means, batches at least"), std::string::npos) << t;
+  EXPECT_NE(t.find("Replicas (each run on its own"), std::string::npos) << t;
+  EXPECT_NE(t.find("MFRC vz"), std::string::npos) << t;
+  EXPECT_NE(t.find("-5.50"), std::string::npos) << t;
+  EXPECT_NE(t.find("59.8%"), std::string::npos) << t;
+  EXPECT_NE(t.find("summed over the replicas"), std::string::npos) << t;
+
+  const std::string csv = FormatResultsCsv(r);
+  EXPECT_NE(csv.find("summary,,replica_count,2,\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("region,MFRC,vz_std_error,5e-05,m/s\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("replica,1,seed,6,\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("replica,0,MFRC.vz,-0.00055,m/s\n"), std::string::npos) << csv;
+
+  // One run (without errors in Sample): no ± and no replica table.
+  const std::string one = FormatResultsTable(Sample());
+  EXPECT_EQ(one.find("±"), std::string::npos) << one;
+  EXPECT_EQ(one.find("Replicas ("), std::string::npos) << one;
+}
+
 TEST(ResultsFormatTest, JsonParsesBackToTheSameMessage) {
   const hxdem::v1::JobResults r = Sample();
   const std::string json = FormatResultsJson(r);

@@ -19,6 +19,18 @@ TEST(TextTableTest, AlignsNumbersRightAndTextLeft) {
             "BL      -12.25\n");
 }
 
+// "±" is two bytes and one column: widths count characters.
+TEST(TextTableTest, WidthsCountCharactersNotBytes) {
+  TextTable t({"region", "vz"});
+  t.AddRow({"MFRC", "-6.00 ± 0.50"});
+  t.AddRow({"BL", "-5.6"});
+  EXPECT_EQ(t.Render(),
+            "region  vz\n"
+            "--------------------\n"
+            "MFRC    -6.00 ± 0.50\n"
+            "BL      -5.6\n");
+}
+
 TEST(TextTableTest, ShortRowsArePadded) {
   TextTable t({"a", "b", "c"});
   t.AddRow({"x"});
