@@ -45,6 +45,7 @@ std::string ReplicaTable(const JobResults& r) {
   const JobResults& first = r.replicas(0);
   for (const auto& g : first.regions()) head.push_back(g.name() + " vz");
   for (const auto& v : first.voidages()) head.push_back(v.name() + " voidage");
+  head.push_back("window [s]");
   head.push_back("wall [s]");
   TextTable t(head);
   for (int i = 0; i < r.replicas_size(); ++i) {
@@ -54,6 +55,9 @@ std::string ReplicaTable(const JobResults& r) {
                                     FormatFixed(x.mean_residence_time(), 1)};
     for (const auto& g : x.regions()) row.push_back(FormatFixed(g.vz() / kVelocityUnit, 2));
     for (const auto& v : x.voidages()) row.push_back(FormatFixed(100.0 * v.voidage(), 1) + "%");
+    row.push_back(x.has_averaging_window() ? FormatFixed(x.averaging_window().start(), 0) + "-" +
+                                                 FormatFixed(x.averaging_window().end(), 0)
+                                           : "");
     row.push_back(FormatFixed(x.stats().wall_time(), 1));
     row.resize(head.size());
     t.AddRow(row);
@@ -97,8 +101,10 @@ std::string FormatResultsTable(const JobResults& r) {
     // The window the four tables below average over; a reader must see when
     // it is shorter than asked (the bed surface fell into the exchanger).
     const auto& w = r.averaging_window();
-    out += "Averaging window (regions, voidage, fields, mass balance): [" + FormatFixed(w.start(), 1) + ", " +
-           FormatFixed(w.end(), 1) + "] s physical, " + std::to_string(w.samples()) + " samples";
+    out += "Averaging window (regions, voidage, fields, mass balance" +
+           std::string(pooled ? "; replica 0's, each replica's in the Replicas table" : "") + "): [" +
+           FormatFixed(w.start(), 1) + ", " + FormatFixed(w.end(), 1) + "] s physical, " +
+           std::to_string(w.samples()) + " samples";
     out += w.shortened() ? "; requested [" + FormatFixed(w.requested_start(), 1) + ", " +
                                FormatFixed(w.requested_end(), 1) + "] s\n"
                          : " (as requested)\n";

@@ -272,6 +272,14 @@ void Io(A& a, VoidageResult& v) {
 }
 
 template <class A>
+void Io(A& a, AveragingWindow& v) {
+  auto& [requested_start, requested_end, start, end, shortened, inlet_z, margin, surface_below_at, surface_at_end,
+         samples, error_batches, correlation_time, note, surface_time, surface_z] = v;
+  Fields(a, requested_start, requested_end, start, end, shortened, inlet_z, margin, surface_below_at,
+         surface_at_end, samples, error_batches, correlation_time, note, surface_time, surface_z);
+}
+
+template <class A>
 void Io(A& a, FluxCheck& v) {
   auto& [z, measured, expected, relative_error] = v;
   Fields(a, z, measured, expected, relative_error);
@@ -286,9 +294,9 @@ void Io(A& a, FinalParticles& v) {
 template <class A>
 void Io(A& a, StudyResult& v) {
   auto& [stats, tracers_total, tracers_out, mean_residence_time, tracers, rt_profile, field, regions, voidages,
-         flux, flux_series, patterns, trajectories, final_state] = v;
+         window, flux, flux_series, patterns, trajectories, final_state] = v;
   Fields(a, stats, tracers_total, tracers_out, mean_residence_time, tracers, rt_profile, field, regions, voidages,
-         flux, flux_series, patterns, trajectories, final_state);
+         window, flux, flux_series, patterns, trajectories, final_state);
 }
 
 template <class T>

@@ -133,6 +133,7 @@ PooledResults PoolReplicas(const std::vector<StudyResult>& runs) {
     for (const StudyResult& r : runs) v.samples += r.voidages[i].samples;
     t.voidages.push_back(v);
   }
+  t.window = first.window;
   for (size_t i = 0; i < first.flux.size(); ++i) {
     FluxCheck f = first.flux[i];
     f.measured = MeanOverReplicas(Across(runs, &StudyResult::flux, i, &FluxCheck::measured)).mean;

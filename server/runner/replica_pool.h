@@ -26,7 +26,9 @@
 //   - stats: steps (settle, discharge, total) and wall time summed;
 //     settle_time and discharge_physical_time the mean; particle-steps per
 //     second over the whole job; the rest (particles, dt, K, threads,
-//     engine) replica 0's, equal in all.
+//     engine) replica 0's, equal in all;
+//   - the averaging window: replica 0's (each replica averaged over its own
+//     window, which its own results give).
 // The field grid, flux series, snapshots, trajectories and final state are
 // not pooled (PooledResults leaves them empty): the result file keeps
 // replica 0's (results_h5.h says why).

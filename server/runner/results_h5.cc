@@ -259,7 +259,7 @@ void WriteObservables(H5Writer& w, const StudyResult& r, const std::string& at =
   // The time the field, region, voidage and mass-balance averages cover
   // (hxdem::AveragingWindow), and the bed surface it was cut by.
   const AveragingWindow& aw = r.window;
-  const std::string win = "/observables/averaging_window";
+  const std::string win = g + "/averaging_window";
   w.Group(win);
   w.Attr(win, "units",
          "requested_start, requested_end, start, end, surface_below_at s (physical); inlet_z, margin, "
@@ -404,6 +404,7 @@ void WritePooled(H5Writer& w, const PooledResults& pooled) {
          "mean over the replicas; *_std_error the between-replica standard error s / sqrt(N); samples summed");
   w.Attr("/voidage", "pooled", "mean over the replicas; std_error the between-replica standard error s / sqrt(N)");
   w.Attr("/mass_balance", "pooled", "mean over the replicas");
+  w.Attr("/observables/averaging_window", "replica", static_cast<int64_t>(0));
   w.Int32s("/observables/residence/replica", {pooled.tracer_replica.size()}, pooled.tracer_replica.data(), kOne);
   w.Attr("/observables/residence/replica", "meaning", "the replica (0-based, seed = run/seed + replica) of each tracer");
 }

@@ -54,7 +54,8 @@
 //                           /observables/residence/replica [tracer] and
 //                           /regions/{vx,vz,solid_fraction}_std_error (the
 //                           between-replica errors); attr "pooled" says how
-//   /particles/..., /fields, /trajectories, /mass_balance/series
+//   /particles/..., /fields, /trajectories, /mass_balance/series,
+//   /observables/averaging_window
 //                           replica 0's (attr replica = 0); results.xmf
 //                           shows them
 //   /replicas/<i>/{observables,fields,regions,voidage,mass_balance,run}
