@@ -395,6 +395,22 @@ Result<std::string> ReadWholeFile(const std::string& path) {
   return buffer.str();
 }
 
+// The file layer shared by checkpoints and finished replicas' results: the
+// encoded bytes written atomically, and read back with the path in any error.
+Result<int64_t> WriteBytes(const std::string& path, const std::string& bytes) {
+  if (Status st = WriteFileAtomically(path, bytes); !st.ok()) return st;
+  return static_cast<int64_t>(bytes.size());
+}
+
+template <class T, class DecodeFn>
+Result<T> ReadAndDecode(const std::string& path, DecodeFn decode) {
+  Result<std::string> bytes = ReadWholeFile(path);
+  if (!bytes.ok()) return bytes.status();
+  Result<T> value = decode(bytes.value());
+  if (!value.ok()) return Status::InvalidArgument(path + ": " + value.status().message());
+  return value;
+}
+
 }  // namespace
 
 std::string EncodeCheckpoint(const StudyCheckpoint& s, const std::string& case_hash) {
@@ -414,17 +430,11 @@ Result<StudyCheckpoint> DecodeCheckpoint(const std::string& bytes, const std::st
 
 Result<int64_t> WriteCheckpointFile(const std::string& path, const StudyCheckpoint& s,
                                     const std::string& case_hash) {
-  const std::string bytes = EncodeCheckpoint(s, case_hash);
-  if (Status st = WriteFileAtomically(path, bytes); !st.ok()) return st;
-  return static_cast<int64_t>(bytes.size());
+  return WriteBytes(path, EncodeCheckpoint(s, case_hash));
 }
 
 Result<StudyCheckpoint> ReadCheckpointFile(const std::string& path, const std::string& case_hash) {
-  Result<std::string> bytes = ReadWholeFile(path);
-  if (!bytes.ok()) return bytes.status();
-  Result<StudyCheckpoint> s = DecodeCheckpoint(bytes.value(), case_hash);
-  if (!s.ok()) return Status::InvalidArgument(path + ": " + s.status().message());
-  return s;
+  return ReadAndDecode<StudyCheckpoint>(path, [&](const std::string& b) { return DecodeCheckpoint(b, case_hash); });
 }
 
 std::string EncodeReplicaResult(const StudyResult& r, const std::string& stamp) { return Encode(r, stamp); }
@@ -434,17 +444,11 @@ Result<StudyResult> DecodeReplicaResult(const std::string& bytes, const std::str
 }
 
 Result<int64_t> WriteReplicaResultFile(const std::string& path, const StudyResult& r, const std::string& stamp) {
-  const std::string bytes = EncodeReplicaResult(r, stamp);
-  if (Status st = WriteFileAtomically(path, bytes); !st.ok()) return st;
-  return static_cast<int64_t>(bytes.size());
+  return WriteBytes(path, EncodeReplicaResult(r, stamp));
 }
 
 Result<StudyResult> ReadReplicaResultFile(const std::string& path, const std::string& stamp) {
-  Result<std::string> bytes = ReadWholeFile(path);
-  if (!bytes.ok()) return bytes.status();
-  Result<StudyResult> r = DecodeReplicaResult(bytes.value(), stamp);
-  if (!r.ok()) return Status::InvalidArgument(path + ": " + r.status().message());
-  return r;
+  return ReadAndDecode<StudyResult>(path, [&](const std::string& b) { return DecodeReplicaResult(b, stamp); });
 }
 
 }  // namespace hxdem::server
