@@ -38,6 +38,25 @@ std::string RelativePercent(double fraction) {
 
 bool Pooled(const JobResults& r) { return r.replica_count() > 1; }
 
+// Why a window is shorter than asked, from its fields (its `note` says the
+// same, but repeats the window the line above already gives): the bed
+// surface fell below the inlet + margin, or the discharge stopped first.
+std::string WindowShortenedBy(const hxdem::v1::AveragingWindow& w) {
+  const std::string requested =
+      "[" + FormatFixed(w.requested_start(), 1) + ", " + FormatFixed(w.requested_end(), 1) + "] s";
+  const std::string level = FormatFixed(w.inlet_z() + w.margin(), 3);
+  const bool by_surface = std::isfinite(w.surface_below_at()) && w.surface_below_at() <= w.end();
+  if (by_surface && w.samples() == 0) {
+    return "empty (requested " + requested + "): the bed surface lay below inlet + margin (" + level + " m) at " +
+           FormatFixed(w.surface_below_at(), 1) + " s, before the requested start";
+  }
+  if (by_surface) {
+    return "shortened from the requested " + requested + ": the bed surface fell below inlet + margin (" + level +
+           " m) at " + FormatFixed(w.surface_below_at(), 1) + " s";
+  }
+  return "shortened from the requested " + requested + ": the discharge ended at " + FormatFixed(w.end(), 1) + " s";
+}
+
 // One row per replica: its seed and the numbers whose scatter the pooled
 // errors summarise.
 std::string ReplicaTable(const JobResults& r) {
@@ -105,10 +124,7 @@ std::string FormatResultsTable(const JobResults& r) {
            std::string(pooled ? "; replica 0's, each replica's in the Replicas table" : "") + "): [" +
            FormatFixed(w.start(), 1) + ", " + FormatFixed(w.end(), 1) + "] s physical, " +
            std::to_string(w.samples()) + " samples";
-    out += w.shortened() ? "; requested [" + FormatFixed(w.requested_start(), 1) + ", " +
-                               FormatFixed(w.requested_end(), 1) + "] s\n"
-                         : " (as requested)\n";
-    if (w.shortened() && !w.note().empty()) out += w.note() + "\n";
+    out += w.shortened() ? "\n  " + WindowShortenedBy(w) + "\n" : " (as requested)\n";
     if (pooled) {
       // One run's batch rule does not apply to the pooled errors.
       out += "Errors (±): between-replica standard errors s / sqrt(" + std::to_string(r.replica_count()) +

@@ -77,29 +77,57 @@ TEST(ResultsFormatTest, LocalRunWithTracersLeftBehind) {
 }
 
 // The averaging window used is shown above the tables it covers; when the
-// bed surface cut it short, the reason is shown too.
+// bed surface cut it short, the reason is shown too, once: the window and the
+// requested one each appear a single time (the engine's note, which repeats
+// the window, stays in the JSON and CSV).
 TEST(ResultsFormatTest, AveragingWindowAndWhyItWasShortened) {
   hxdem::v1::JobResults r = Sample();
   auto* w = r.mutable_averaging_window();
   w->set_requested_start(135), w->set_requested_end(1215), w->set_start(135), w->set_end(600);
   w->set_samples(47);
   w->set_shortened(true);
+  w->set_inlet_z(0.81), w->set_margin(0.08), w->set_surface_below_at(600);
   w->set_note("averaging window shortened to [135.0, 600.0] s: the bed surface fell below inlet + margin "
               "(0.890 m) at 600.0 s (requested [135.0, 1215.0] s)");
   std::string t = FormatResultsTable(r);
   EXPECT_NE(t.find("Averaging window (regions, voidage, fields, mass balance): [135.0, 600.0] s physical, 47 "
-                   "samples; requested [135.0, 1215.0] s\n"
-                   "averaging window shortened to [135.0, 600.0] s: the bed surface fell below inlet + margin "
-                   "(0.890 m) at 600.0 s"),
+                   "samples\n"
+                   "  shortened from the requested [135.0, 1215.0] s: the bed surface fell below inlet + margin "
+                   "(0.890 m) at 600.0 s\n"),
             std::string::npos)
       << t;
+  auto count = [&t](const std::string& what) {
+    int n = 0;
+    for (size_t at = t.find(what); at != std::string::npos; at = t.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("[135.0, 600.0]"), 1) << t;
+  EXPECT_EQ(count("[135.0, 1215.0]"), 1) << t;
+  EXPECT_EQ(count("shortened"), 1) << t;
   EXPECT_LT(t.find("Averaging window"), t.find("Region velocities")) << t;
   const std::string csv = FormatResultsCsv(r);
   EXPECT_NE(csv.find("averaging_window,,end,600,s"), std::string::npos) << csv;
   EXPECT_NE(csv.find("averaging_window,,shortened,1,"), std::string::npos) << csv;
 
+  // Cut by the end of the discharge (the surface never fell below).
+  w->set_surface_below_at(std::nan(""));
+  w->set_end(900);
+  t = FormatResultsTable(r);
+  EXPECT_NE(t.find("[135.0, 900.0] s physical, 47 samples\n  shortened from the requested [135.0, 1215.0] s: the "
+                   "discharge ended at 900.0 s\n"),
+            std::string::npos)
+      << t;
+
+  // Empty: the surface lay below before the requested start.
+  w->set_surface_below_at(20), w->set_start(20), w->set_end(20), w->set_samples(0);
+  t = FormatResultsTable(r);
+  EXPECT_NE(t.find("[20.0, 20.0] s physical, 0 samples\n  empty (requested [135.0, 1215.0] s): the bed surface "
+                   "lay below inlet + margin (0.890 m) at 20.0 s, before the requested start\n"),
+            std::string::npos)
+      << t;
+
   w->set_shortened(false);
-  w->set_end(1215);
+  w->set_start(135), w->set_end(1215), w->set_samples(47);
   t = FormatResultsTable(r);
   EXPECT_NE(t.find("[135.0, 1215.0] s physical, 47 samples (as requested)"), std::string::npos) << t;
   EXPECT_EQ(t.find("shortened"), std::string::npos) << t;
