@@ -7,7 +7,9 @@ Each RUN_DIR holds hxdem-run's summary.json (the JobResults JSON) and the
 case.json it ran (validation/sensitivity.sh writes both); the column is named
 after the folder. The solid fraction above the baffle needs the run's
 geometry, which hxdem-run --resolved-config gives from that case.json ("—"
-without one). --mean adds a column with the mean of the named runs and,
+without one). Region velocities and solid fractions carry their standard
+error ("mean ± error": batch means, or between replicas for a pooled run),
+voidages theirs. --mean adds a column with the mean of the named runs and,
 below each mean, the sample standard deviation across them (e.g. seeds).
 Only the standard library and hxdem-run.
 """
@@ -35,8 +37,14 @@ def load(d, hxdem_run):
                                             if cfg else None)
     for v in s["voidages"]:
         q[f"voidage {v['name']} [%]"] = (100 * v["voidage"], 100 * v["stdError"])
+    # Region numbers with their standard errors (batch means, or between
+    # replicas for a pooled run); None where the results have none.
     for r in s["regions"]:
-        q[f"v_z {r['name']} [1e-4 m/s]"] = 1e4 * r["vz"]
+        q[f"v_z {r['name']} [1e-4 m/s]"] = (1e4 * r.get("vz", 0.0), scaled(r.get("vzStdError"), 1e4))
+    for r in s["regions"]:
+        q[f"v_x {r['name']} [1e-4 m/s]"] = (1e4 * r.get("vx", 0.0), scaled(r.get("vxStdError"), 1e4))
+    for r in s["regions"]:
+        q[f"solid fraction {r['name']}"] = (r.get("solidFraction", 0.0), scaled(r.get("solidFractionStdError"), 1))
     for b in s["rtProfile"]:
         q[f"RT {b['label']}"] = (b["mean"] if math.isfinite(b["mean"]) else None, b["count"])
     rts = [t["rt"] for t in s["tracers"] if math.isfinite(t["rt"])]
@@ -45,10 +53,15 @@ def load(d, hxdem_run):
     q["tracers with RT > 1.5"] = sum(1 for r in rts if r > 1.5)
     q["tracers left at the stop"] = s["tracersTotal"] - s["tracersOut"]
     q["discharge end [s physical]"] = st["dischargePhysicalTime"]
-    q["mass balance range [%]"] = (100 * min(m["relativeError"] for m in mb),
-                                   100 * max(m["relativeError"] for m in mb))
+    errors = [m["relativeError"] for m in mb if math.isfinite(m.get("relativeError", math.nan))]
+    q["mass balance range [%]"] = (100 * min(errors), 100 * max(errors)) if errors else None
     q["wall time [s]"] = st["wallTime"]
     return q
+
+
+def scaled(error, factor):
+    """A standard error in the table's unit; None where absent or NaN (too few batches)."""
+    return factor * error if isinstance(error, (int, float)) and math.isfinite(error) else None
 
 
 def cell(v, key):
@@ -57,7 +70,8 @@ def cell(v, key):
             return f"{v[0]:.3f} ({v[1]})" if v[0] is not None else f"— ({v[1]})"
         if key.startswith("mass balance"):
             return f"{v[0]:+.1f} … {v[1]:+.1f}"
-        return f"{v[0]:.1f} ± {v[1]:.1f}"
+        digits = 2 if key.startswith("v_") else 3 if key.startswith("solid") else 1
+        return f"{v[0]:.{digits}f}" + (f" ± {v[1]:.{digits}f}" if v[1] is not None else "")
     if isinstance(v, int):
         return str(v)
     if v is None or (isinstance(v, float) and not math.isfinite(v)):

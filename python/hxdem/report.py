@@ -105,12 +105,23 @@ def summary_rows(r: Results) -> List[Dict]:
         add("residence", f"RT, largest bin mean ({labels[i_hi]})", "-", float(means[i_hi]), paper.RT_MAX,
             key="RT, largest bin mean")
 
-    for name, vx, vz in zip(r.regions.name, r.regions.vx, r.regions.vz):
+    def region_error(column, i, scale=1.0):
+        # The stored standard error (batch means, or between replicas when
+        # pooled); None where the file has none or it is NaN (too few batches).
+        if column not in r.regions:
+            return None
+        e = float(r.regions[column][i])
+        return e / scale if math.isfinite(e) else None
+
+    for i, (name, vz) in enumerate(zip(r.regions.name, r.regions.vz)):
         add("regions", f"{name}: downward speed -v_z", "1e-4 m/s", -float(vz) / 1e-4,
             paper.REGION_DOWNWARD_SPEED.get(name, math.nan) / 1e-4 if name in paper.REGION_DOWNWARD_SPEED
-            else None)
-    for name, vx in zip(r.regions.name, r.regions.vx):
-        add("regions", f"{name}: horizontal v_x", "1e-4 m/s", float(vx) / 1e-4)
+            else None, error=region_error("vz_std_error", i, 1e-4))
+    for i, (name, vx) in enumerate(zip(r.regions.name, r.regions.vx)):
+        add("regions", f"{name}: horizontal v_x", "1e-4 m/s", float(vx) / 1e-4,
+            error=region_error("vx_std_error", i, 1e-4))
+    for i, (name, phi) in enumerate(zip(r.regions.name, r.regions.solid_fraction)):
+        add("regions", f"{name}: solid fraction", "-", float(phi), error=region_error("solid_fraction_std_error", i))
     c, l = _region(r, "MFRC"), _region(r, "MFRL")
     if c is not None and l is not None and r.regions.area[l] > 0:
         add("regions", "flow area ratio MFRC : MFRL", "-", float(r.regions.area[c] / r.regions.area[l]),
@@ -122,6 +133,7 @@ def summary_rows(r: Results) -> List[Dict]:
             error=100 * float(e))
 
     rel = np.asarray(r.mass_balance.relative_error, dtype=float)
+    rel = rel[np.isfinite(rel)]  # NaN: no window to average over
     if rel.size:
         add("mass balance", "flux through the planes vs the baffle flux", "%", None,
             text=f"{100 * rel.min():+.1f} … {100 * rel.max():+.1f} % over {rel.size} planes")

@@ -142,7 +142,9 @@ class Results:
     # count or mean) and mean_censored_at_stop (a lower bound of the true mean).
     rt_profile: Table
     fields: Fields
-    regions: Table                  # name, vx, vz [m/s], area [m^2], solid_fraction
+    # name, vx, vz [m/s], area [m^2], solid_fraction; and, where stored,
+    # vx_std_error, vz_std_error [m/s], solid_fraction_std_error, samples.
+    regions: Table
     voidage: Table                  # name, voidage, std_error, samples
     mass_balance: Table             # z [m], measured, expected [m^3/s], relative_error
     mass_balance_series: Optional[Table]  # time [s], measured [window][plane], expected [m^3/s]
@@ -210,6 +212,9 @@ def load(path: str) -> Results:
 
 # RT-bin columns a file may lack (written by engines before they were stored).
 RT_BIN_STORED = ("ci95_low", "ci95_high", "censored", "mean_censored_at_stop")
+# The regions' batch-means (or, pooled, between-replica) standard errors and
+# sample counts, in files from engines that store them (NaN: too few batches).
+REGION_STORED = ("vx_std_error", "vz_std_error", "solid_fraction_std_error", "samples")
 
 
 class _Reader:
@@ -273,7 +278,8 @@ class _Reader:
             rt_profile=self.table("/observables/rt_profile", ["label", "x0", "x1", "count", "mean", "min", "max"]
                                   + [c for c in RT_BIN_STORED if self.has(f"/observables/rt_profile/{c}")]),
             fields=fields,
-            regions=self.table("/regions", ["name", "vx", "vz", "area", "solid_fraction"]),
+            regions=self.table("/regions", ["name", "vx", "vz", "area", "solid_fraction"]
+                               + [c for c in REGION_STORED if self.has(f"/regions/{c}")]),
             voidage=self.table("/voidage", ["name", "voidage", "std_error", "samples"]),
             mass_balance=self.table("/mass_balance", ["z", "measured", "expected", "relative_error"]),
             mass_balance_series=series,

@@ -51,9 +51,18 @@ CENSORED = [0, 0, 2, 0, 0]
 MEAN_CENSORED_AT_STOP = [1.0, 1.0, 1.3, 1.5, 1.0]
 
 
-def write(path, name="synthetic", format_version=2, time_scale=K, slow_rt=SLOW_RT, stored_intervals=True):
+# The regions' standard errors (results_h5.cc /regions/*_std_error): MFRR's
+# v_z has none (NaN, too few batches).
+REGION_VX_ERR = [0.5e-5, 1.0e-6, 0.0, 2.0e-6]
+REGION_VZ_ERR = [1.0e-5, 2.1e-5, 1.5e-5, float("nan")]
+REGION_PHI_ERR = [0.001, 0.004, 0.002, 0.003]
+
+
+def write(path, name="synthetic", format_version=2, time_scale=K, slow_rt=SLOW_RT, stored_intervals=True,
+          region_errors=True):
     """`time_scale` goes into the case (timeScale) and the attributes, `slow_rt` is the RT of bin SLOW_BIN;
-    `stored_intervals` False writes a file as engines did before they stored CIs and censored counts."""
+    `stored_intervals` False writes a file as engines did before they stored CIs and censored counts,
+    `region_errors` False one from before the regions' standard errors."""
     with h5py.File(path, "w") as f:
         f.attrs["format"] = "hxdem-results"
         f.attrs["format_version"] = np.int64(format_version)
@@ -151,6 +160,11 @@ def write(path, name="synthetic", format_version=2, time_scale=K, slow_rt=SLOW_R
         _ds(f, "/regions/vz", np.array([-5.0e-4, -6.5e-4, -5.5e-4, -6.5e-4]), "m/s")
         _ds(f, "/regions/area", np.array([0.128, 0.28, 0.16, 0.28]), "m^2")
         _ds(f, "/regions/solid_fraction", np.full(4, PHI), "1")
+        if region_errors:
+            _ds(f, "/regions/vx_std_error", np.array(REGION_VX_ERR), "m/s")
+            _ds(f, "/regions/vz_std_error", np.array(REGION_VZ_ERR), "m/s")
+            _ds(f, "/regions/solid_fraction_std_error", np.array(REGION_PHI_ERR), "1")
+            _ds(f, "/regions/samples", np.full(4, 40, dtype=np.int64), "1")
         _strings(f, "/voidage/name", ["below lower tubes", "major flow regions"])
         _ds(f, "/voidage/voidage", np.array([0.7, 0.42]), "1")
         _ds(f, "/voidage/std_error", np.array([0.02, 0.005]), "1")

@@ -143,6 +143,27 @@ def test_summary_table_has_run_and_physics_rows(r):
     assert all(row["paper"] is None for row in rows.values())
 
 
+def test_region_rows_carry_their_standard_errors(r, tmp_path):
+    # The stored batch-means errors, in the rows' units (1e-4 m/s); NaN (too
+    # few batches) gives no error, and the page prints "mean ± error".
+    rows = {row["quantity"]: row for row in report.summary_rows(r)}
+    assert rows["MFRL: downward speed -v_z"]["error"] == pytest.approx(0.21)
+    assert report._cell(rows["MFRL: downward speed -v_z"]) == "6.5 ± 0.21"
+    assert rows["BL: horizontal v_x"]["error"] == pytest.approx(0.05)
+    assert rows["FAR: solid fraction"]["value"] == pytest.approx(synthetic.PHI)
+    assert report._cell(rows["FAR: solid fraction"]) == "0.6 ± 0.002"
+    assert rows["MFRR: downward speed -v_z"]["error"] is None
+    assert report._cell(rows["MFRR: downward speed -v_z"]) == "6.5"
+    html = report.summary_html(report.summary_rows(r), with_paper=False)
+    assert "6.5 ± 0.21" in html and "0.6 ± 0.004" in html
+    # A file from before the errors: the means alone, never a made-up ± 0.
+    old = hxdem.load(synthetic.write(str(tmp_path / "old.h5"), region_errors=False))
+    assert "vz_std_error" not in old.regions
+    rows = {row["quantity"]: row for row in report.summary_rows(old)}
+    assert rows["MFRL: downward speed -v_z"]["error"] is None
+    assert report._cell(rows["MFRL: downward speed -v_z"]) == "6.5"
+
+
 def test_paper_case_shows_the_papers_numbers(tmp_path):
     r = hxdem.load(synthetic.write(str(tmp_path / "p.h5"), name="paper"))
     rows = {row["quantity"]: row for row in report.summary_rows(r)}

@@ -76,7 +76,15 @@ def test_sensitivity_table_reads_the_results_json(run_dir, summary):
     for v in summary["voidages"]:
         assert rows[f"voidage {v['name']} [%]"][0] == f"{100 * v['voidage']:.1f} ± {100 * v['stdError']:.1f}"
     for r in summary["regions"]:
-        assert rows[f"v_z {r['name']} [1e-4 m/s]"][0] == f"{1e4 * r['vz']:.2f}"
+        # Every region number with its batch-means error (the tiny run has enough batches).
+        assert math.isfinite(float(r["vzStdError"])), r
+        assert rows[f"v_z {r['name']} [1e-4 m/s]"][0] == f"{1e4 * r['vz']:.2f} ± {1e4 * float(r['vzStdError']):.2f}"
+        assert rows[f"v_x {r['name']} [1e-4 m/s]"][0] == (f"{1e4 * r.get('vx', 0.0):.2f} ± "
+                                                         f"{1e4 * float(r['vxStdError']):.2f}")
+        assert rows[f"solid fraction {r['name']}"][0] == (f"{r['solidFraction']:.3f} ± "
+                                                          f"{float(r['solidFractionStdError']):.3f}")
+        # The mean column of two identical runs: the value alone, its s.d. zero.
+        assert rows[f"v_z {r['name']} [1e-4 m/s]"][2] == f"{1e4 * r['vz']:.2f}"
     rts = [float(t["rt"]) for t in summary["tracers"] if math.isfinite(float(t["rt"]))]
     assert rows["RT max"][0] == f"{max(rts):.3f}"
     # The solid fraction above the baffle: expected flux / (v_b W D), with the geometry of
