@@ -10,7 +10,7 @@ PairBatchView PairBatch::View() {
           static_cast<long>(size), uniform};
 }
 
-void PairKernel(PairBatch& batch, bool clipped, double dt, int width) {
+void PairKernel(PairBatch& batch, bool clipped, bool cdt, double dt, int width) {
   if (batch.size == 0) return;
   // Pad the tail to a whole vector with copies of pair 0 (finite, touching),
   // so the padding lanes compute harmless values.
@@ -29,11 +29,12 @@ void PairKernel(PairBatch& batch, bool clipped, double dt, int width) {
   view.size = static_cast<long>(padded);
 #if defined(HXDEM_PAIR_KERNEL_X86)
   if (width == 4) {
-    PairKernelAvx2(view, clipped, dt);
+    PairKernelAvx2(view, clipped, cdt, dt);
     return;
   }
 #endif
   (void)clipped;
+  (void)cdt;
   (void)dt;
 }
 

@@ -10,10 +10,11 @@
 // two paths agree bitwise (tests/engine/determinism_test.cc checks it), and
 // results do not depend on the CPU's vector width.
 //
-// It covers the rolling models whose pair term is the constant-torque
-// magnitude (or none): constant torque with and without the stick limit,
-// none. EPSD (per-pair history) and cdt (a per-pair torque) run on the scalar
-// path.
+// It covers every rolling model but EPSD: those whose pair term is the
+// constant-torque magnitude (constant torque with and without the stick
+// limit), none, and cdt (a per-pair torque from the pair's relative spin and
+// elastic normal force, added to both sides' torques in the kernel). EPSD
+// (per-pair torque history) runs on the scalar path.
 //
 // The vector code lives in its own translation unit (pair_kernel_avx2.cc),
 // compiled with that instruction set only, and uses no inline functions
@@ -59,8 +60,9 @@ struct PairBatch {
   Lane e_star, g_star, damp, friction, rolling;
   // In and out: tangential spring (oriented for the owner) [m].
   Lane xix, xiy, xiz;
-  // Outputs: force on the owner [N], torques on owner and partner [N m], the
-  // constant-torque magnitudes mu_r |F_n| r_c of both sides [N m].
+  // Outputs: force on the owner [N], torques on owner and partner [N m] (cdt
+  // rolling included), the constant-torque magnitudes mu_r |F_n| r_c of both
+  // sides [N m] (not written for cdt).
   Lane fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz, roll_i, roll_j;
   int32_t pair[kPairBatchCapacity];    // pair index k
   int32_t owner[kPairBatchCapacity];   // its owner i
@@ -72,8 +74,11 @@ struct PairBatch {
 
 // Computes pairs [0, batch.size) of the batch; the padding lanes beyond it
 // are computed from copies of pair 0 and ignored. `clipped`: F_n >= 0
-// (RestitutionMode::kClipped). `width` is PairKernelWidth() (4).
-void PairKernel(PairBatch& batch, bool clipped, double dt, int width);
+// (RestitutionMode::kClipped). `cdt`: RollingModel::kCdt, whose per-pair
+// torque is added to tix..tjz (roll_i, roll_j are then not written);
+// otherwise roll_i, roll_j get the constant-torque magnitudes. `width` is
+// PairKernelWidth() (4).
+void PairKernel(PairBatch& batch, bool clipped, bool cdt, double dt, int width);
 
 // The lanes of the kernel this CPU runs: 4 (AVX2), or 0 (none: use the
 // scalar path).

@@ -18,6 +18,12 @@ inline bool Any(VL mask) { return _mm256_movemask_pd((__m256d)mask) != 0; }
 
 }  // namespace
 
-void PairKernelAvx2(const PairBatchView& b, bool clipped, double dt) { Kernel(b, clipped, dt); }
+void PairKernelAvx2(const PairBatchView& b, bool clipped, bool cdt, double dt) {
+  if (cdt) {
+    Kernel<true>(b, clipped, dt);
+  } else {
+    Kernel<false>(b, clipped, dt);
+  }
+}
 
 }  // namespace hxdem::internal

@@ -23,6 +23,10 @@ inline V Dot(V ax, V ay, V az, V bx, V by, V bz) { return (ax * bx + ay * by) + 
 // A pair coefficient: per pair, or the one pair type's in element 0 (b.uniform).
 inline V Coeff(const double* p, long s, bool uniform) { return uniform ? Broadcast(p[0]) : Load(p + s); }
 
+// kCdtRolling: add the cdt rolling torque (rolling_friction.h, Cdt) to both
+// sides' torques, as the scalar pair loop does after HertzMindlin; otherwise
+// the pair's rolling term is the constant-torque magnitude in roll_i, roll_j.
+template <bool kCdtRolling>
 void Kernel(const PairBatchView& b, bool clipped, double dt) {
   const V zero = V{};
   for (long s = 0; s < b.size; s += kW) {
@@ -99,14 +103,39 @@ void Kernel(const PairBatchView& b, bool clipped, double dt) {
     const V tx = fx - fn * nx, ty = fy - fn * ny, tz = fz - fn * nz;
     const V nxftx = ny * tz - nz * ty, nxfty = nz * tx - nx * tz, nxftz = nx * ty - ny * tx;
     const V mci = -ci, mcj = -cj;
-    Store(b.tix + s, mci * nxftx);
-    Store(b.tiy + s, mci * nxfty);
-    Store(b.tiz + s, mci * nxftz);
-    Store(b.tjx + s, mcj * nxftx);
-    Store(b.tjy + s, mcj * nxfty);
-    Store(b.tjz + s, mcj * nxftz);
     const V rolling = Coeff(b.rolling, s, b.uniform);
-    Store(b.roll_i + s, rolling * fabs_n * ci);
-    Store(b.roll_j + s, rolling * fabs_n * cj);
+    if constexpr (kCdtRolling) {
+      // Cdt(mu_r, (2/3) S_n delta, R*, n, w_i - w_j): t = (mu_r F_n,el R* /
+      // |w_r|) w_r, t -= (t . n) n; zero where w_r = 0 (the scalar returns
+      // early there; the select drops this lane's inf/NaN). t_i -= t, t_j += t.
+      const V wrx = wix - wjx, wry = wiy - wjy, wrz = wiz - wjz;
+      const V wr2 = Dot(wrx, wry, wrz, wrx, wry, wrz);
+      const V fn_el = (2.0 / 3.0) * sn * delta;
+      const V mag = rolling * fn_el * r_eff / Sqrt(wr2);
+      V trx = mag * wrx, try_ = mag * wry, trz = mag * wrz;
+      const V tn = Dot(trx, try_, trz, nx, ny, nz);
+      trx = trx - tn * nx;
+      try_ = try_ - tn * ny;
+      trz = trz - tn * nz;
+      const auto spins = wr2 > zero;
+      trx = spins ? trx : zero;
+      try_ = spins ? try_ : zero;
+      trz = spins ? trz : zero;
+      Store(b.tix + s, mci * nxftx - trx);
+      Store(b.tiy + s, mci * nxfty - try_);
+      Store(b.tiz + s, mci * nxftz - trz);
+      Store(b.tjx + s, mcj * nxftx + trx);
+      Store(b.tjy + s, mcj * nxfty + try_);
+      Store(b.tjz + s, mcj * nxftz + trz);
+    } else {
+      Store(b.tix + s, mci * nxftx);
+      Store(b.tiy + s, mci * nxfty);
+      Store(b.tiz + s, mci * nxftz);
+      Store(b.tjx + s, mcj * nxftx);
+      Store(b.tjy + s, mcj * nxfty);
+      Store(b.tjz + s, mcj * nxftz);
+      Store(b.roll_i + s, rolling * fabs_n * ci);
+      Store(b.roll_j + s, rolling * fabs_n * cj);
+    }
   }
 }

@@ -17,7 +17,8 @@ struct PairBatchView {
   bool uniform;  // one pair type: e_star ... rolling hold it in element 0 only
 };
 
-// The vector kernel. REQUIRES: the CPU has AVX2.
-void PairKernelAvx2(const PairBatchView& b, bool clipped, double dt);
+// The vector kernel; `cdt`: RollingModel::kCdt (see PairKernel). REQUIRES:
+// the CPU has AVX2.
+void PairKernelAvx2(const PairBatchView& b, bool clipped, bool cdt, double dt);
 
 }  // namespace hxdem::internal

@@ -126,11 +126,9 @@ Status Simulation::Prepare() {
     impl_->barrier = std::make_unique<internal::TeamBarrier>(threads_);
     impl_->queue = std::make_unique<internal::BlockQueue>(threads_);
     impl_->per_thread.assign(threads_, Impl::PerThread{});
-    // The vectorised kernel covers the rolling models whose pair term is the
-    // constant-torque magnitude (or none); EPSD (per-pair history) and cdt
-    // (a per-pair torque) run on the scalar path.
-    const RollingModel rm = options_.contact.rolling_model;
-    const bool vector_model = SphereSpinTorque(rm) || rm == RollingModel::kNone;
+    // The vectorised kernel covers every rolling model but EPSD (per-pair
+    // torque history), which runs on the scalar path.
+    const bool vector_model = options_.contact.rolling_model != RollingModel::kEpsd;
     impl_->kernel_width = options_.scalar_pair_kernel || !vector_model ? 0 : internal::PairKernelWidth();
   }
   for (size_t i = 0; i < n; ++i) {
@@ -489,9 +487,10 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
   }
   int64_t c = 0;
   const bool clipped = options_.contact.restitution_mode == RestitutionMode::kClipped;
+  const bool cdt = options_.contact.rolling_model == RollingModel::kCdt;
   auto flush = [&] {
     b.size = c;
-    internal::PairKernel(b, clipped, dt_, m.kernel_width);
+    internal::PairKernel(b, clipped, cdt, dt_, m.kernel_width);
     for (int64_t q = 0; q < c; ++q) {
       const int32_t k = b.pair[q];
       pair_xi[k] = Vec3(b.xix[q], b.xiy[q], b.xiz[q]);

@@ -145,7 +145,8 @@ TEST_F(DeterminismTest, TwoThreadsMatchOneThreadBitwise) {
 }
 
 // The other rolling models have their own code paths (per-pair cdt and EPSD
-// torques, the literal torque in the gather): each is thread-count
+// torques, the literal torque in the gather; cdt on the vectorised kernel
+// where the CPU has AVX2, EPSD on the scalar one): each is thread-count
 // independent too. Shorter runs: the colliding lattice is busiest early.
 TEST(DeterminismRollingModelsTest, EveryRollingModelTwoThreadsMatchOneThreadBitwise) {
   for (RollingModel model : {RollingModel::kConstantTorqueLiteral, RollingModel::kCdt, RollingModel::kEpsd,
@@ -171,7 +172,8 @@ TEST(DeterminismRollingModelsTest, EveryRollingModelTwoThreadsMatchOneThreadBitw
 TEST(DeterminismKernelTest, VectorisedPairKernelMatchesScalarPathBitwise) {
   for (RestitutionMode mode : {RestitutionMode::kAttractiveTail, RestitutionMode::kClipped}) {
     for (RollingModel model :
-         {RollingModel::kConstantTorque, RollingModel::kConstantTorqueLiteral, RollingModel::kNone}) {
+         {RollingModel::kConstantTorque, RollingModel::kConstantTorqueLiteral, RollingModel::kCdt,
+          RollingModel::kNone}) {
       std::unique_ptr<Simulation> scalar = BuildBed(1, model, /*scalar_kernel=*/true, mode);
       std::unique_ptr<Simulation> vector = BuildBed(2, model, /*scalar_kernel=*/false, mode);
       ASSERT_TRUE(scalar->Prepare().ok());
@@ -197,24 +199,28 @@ TEST(DeterminismKernelTest, VectorisedPairKernelMatchesScalarPathBitwise) {
 }
 
 // The same with three particle pair types in the bed: the kernel then reads
-// each pair's coefficients instead of broadcasting the one pair type's.
+// each pair's coefficients (rolling friction 0.02-0.1 among them, which cdt's
+// per-pair torque uses) instead of broadcasting the one pair type's.
 TEST(DeterminismKernelTest, VectorisedPairKernelMatchesScalarPathWithMixedMaterials) {
-  std::unique_ptr<Simulation> scalar =
-      BuildBed(1, RollingModel::kConstantTorque, /*scalar_kernel=*/true, RestitutionMode::kAttractiveTail, true);
-  std::unique_ptr<Simulation> vector =
-      BuildBed(2, RollingModel::kConstantTorque, /*scalar_kernel=*/false, RestitutionMode::kAttractiveTail, true);
-  ASSERT_TRUE(scalar->Prepare().ok());
-  ASSERT_TRUE(vector->Prepare().ok());
-  scalar->Step(kSettleSteps);
-  vector->Step(kSettleSteps);
-  ExpectBitwiseEqual(vector->particles(), scalar->particles());
-  EXPECT_GT(scalar->stats().active_contacts, 200);
-  // A bed of one material differs: the second material's coefficients act.
-  std::unique_ptr<Simulation> plain = BuildBed(1, RollingModel::kConstantTorque, /*scalar_kernel=*/true);
-  ASSERT_TRUE(plain->Prepare().ok());
-  plain->Step(kSettleSteps);
-  EXPECT_NE(0, std::memcmp(plain->particles().v.data(), scalar->particles().v.data(),
-                           scalar->particles().size() * sizeof(Vec3)));
+  for (RollingModel model : {RollingModel::kConstantTorque, RollingModel::kCdt}) {
+    SCOPED_TRACE("rolling model " + std::to_string(static_cast<int>(model)));
+    std::unique_ptr<Simulation> scalar =
+        BuildBed(1, model, /*scalar_kernel=*/true, RestitutionMode::kAttractiveTail, true);
+    std::unique_ptr<Simulation> vector =
+        BuildBed(2, model, /*scalar_kernel=*/false, RestitutionMode::kAttractiveTail, true);
+    ASSERT_TRUE(scalar->Prepare().ok());
+    ASSERT_TRUE(vector->Prepare().ok());
+    scalar->Step(kSettleSteps);
+    vector->Step(kSettleSteps);
+    ExpectBitwiseEqual(vector->particles(), scalar->particles());
+    EXPECT_GT(scalar->stats().active_contacts, 200);
+    // A bed of one material differs: the second material's coefficients act.
+    std::unique_ptr<Simulation> plain = BuildBed(1, model, /*scalar_kernel=*/true);
+    ASSERT_TRUE(plain->Prepare().ok());
+    plain->Step(kSettleSteps);
+    EXPECT_NE(0, std::memcmp(plain->particles().v.data(), scalar->particles().v.data(),
+                             scalar->particles().size() * sizeof(Vec3)));
+  }
 }
 
 TEST_F(DeterminismTest, SaveRestoreIntoFreshSimulationResumesBitwise) {
