@@ -50,7 +50,7 @@ std::string BenchUsage() {
   return "usage: hxdem-bench [--quick] [--steps N] [--sizes N1,N2,...] [--tile N] [--threads N]\n"
          "                   [--repeats N] [--base N] [--settle-max S] [--rest-speed V] [--rest-ke J]\n"
          "                   [--dt S] [--bed FILE]\n"
-         "                   [--scalar-kernel]\n"
+         "                   [--scalar-kernel] [--rolling cdt|constant|epsd|none]\n"
          "  --steps N         timed steps per repetition (default 2000)\n"
          "  --sizes list      particle counts of the scaling sweep, multiples of --tile\n"
          "                    (default 5000,20000,80000,320000; empty to skip)\n"
@@ -71,6 +71,10 @@ std::string BenchUsage() {
          "                    with each one's cost per particle-step relative to one copy\n"
          "  --scalar-kernel   use the scalar pair kernel (the vectorised one gives bitwise the\n"
          "                    same results; this measures what it gains)\n"
+         "  --rolling MODEL   rolling friction of the timed runs: cdt (LIGGGHTS's, per pair;\n"
+         "                    the default with --bed), constant (own-spin constant torque with\n"
+         "                    stick limit; the default without --bed), epsd or none. Settling\n"
+         "                    always uses constant\n"
          "  --quick           smoke run: 3000 particles, tile 1500, sizes 1500,6000, 200 steps,\n"
          "                    1 repeat\n";
 }
@@ -132,6 +136,20 @@ Result<BenchFlags> ParseBenchFlags(int argc, const char* const* argv) {
       for (int64_t c : f.bed_copies) {
         if (c < 1 || c > 1000) s = Status::InvalidArgument("--bed-copies: each count must lie in [1, 1000]");
       }
+    } else if (a == "--rolling") {
+      f.rolling_set = true;
+      if (v == "cdt") {
+        f.rolling = RollingModel::kCdt;
+      } else if (v == "constant") {
+        f.rolling = RollingModel::kConstantTorque;
+      } else if (v == "epsd") {
+        f.rolling = RollingModel::kEpsd;
+      } else if (v == "none") {
+        f.rolling = RollingModel::kNone;
+      } else {
+        s = Status::InvalidArgument("--rolling: expected cdt, constant, epsd or none, got '" + std::string(v) +
+                                    "'");
+      }
     } else if (a == "--bed") {
       f.bed = std::string(v);
       if (f.bed.empty()) s = Status::InvalidArgument("--bed: expected a file name");
@@ -147,6 +165,27 @@ Result<BenchFlags> ParseBenchFlags(int argc, const char* const* argv) {
     }
   }
   return f;
+}
+
+RollingModel TimedRollingModel(const BenchFlags& flags) {
+  if (flags.rolling_set) return flags.rolling;
+  return flags.bed.empty() ? RollingModel::kConstantTorque : RollingModel::kCdt;
+}
+
+const char* RollingName(RollingModel m) {
+  switch (m) {
+    case RollingModel::kConstantTorque:
+      return "constant";
+    case RollingModel::kConstantTorqueLiteral:
+      return "literal";
+    case RollingModel::kCdt:
+      return "cdt";
+    case RollingModel::kEpsd:
+      return "epsd";
+    case RollingModel::kNone:
+      return "none";
+  }
+  return "?";
 }
 
 }  // namespace hxdem::bench

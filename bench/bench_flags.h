@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "hxdem/common/status.h"
+#include "hxdem/contact_options.h"
 
 namespace hxdem::bench {
 
@@ -23,6 +24,12 @@ struct BenchFlags {
   double dt = 2e-5;                // timing time step [s]
   std::string bed;                 // --bed: time this bed file instead
   bool scalar_kernel = false;      // SimulationOptions::scalar_pair_kernel
+  // --rolling: the timed runs' rolling model. Unset: cdt with --bed (the
+  // model bench/liggghts/ runs, so vs_liggghts.sh compares like for like),
+  // constant torque otherwise. Settling always uses constant torque (its
+  // stick limit brings a bed to rest; cdt has none).
+  bool rolling_set = false;
+  RollingModel rolling = RollingModel::kConstantTorque;
   std::vector<int64_t> bed_copies; // --bed-copies: scaling with copies of the --bed bed
   bool quick = false;
   bool help = false;
@@ -30,10 +37,18 @@ struct BenchFlags {
 
 // Parses --steps N, --sizes a,b,c, --tile N, --threads N, --repeats N,
 // --base N, --settle-max S, --rest-speed V, --rest-ke J, --dt S, --bed FILE,
-// --scalar-kernel, --bed-copies a,b,c, --quick, --help. --quick replaces the defaults by a small smoke run (under
+// --scalar-kernel, --rolling MODEL, --bed-copies a,b,c, --quick, --help. --quick replaces the defaults by a small smoke run (under
 // a minute); explicit flags still apply after it.
 Result<BenchFlags> ParseBenchFlags(int argc, const char* const* argv);
 
 std::string BenchUsage();
+
+// The timed runs' rolling model: flags.rolling if --rolling was given, else
+// cdt with --bed and constant torque without.
+RollingModel TimedRollingModel(const BenchFlags& flags);
+
+// "cdt", "constant", "epsd", "none" (as --rolling spells them; "literal" for
+// the constant torque without stick limit).
+const char* RollingName(RollingModel m);
 
 }  // namespace hxdem::bench

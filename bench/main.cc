@@ -59,7 +59,8 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
 
 Result<Timing> TimeBed(const SlabSpec& spec, const SimulationState& settled, const BenchFlags& flags,
                        int threads) {
-  Result<std::unique_ptr<Simulation>> made = RestoredSlab(spec, settled, flags.dt, threads);
+  Result<std::unique_ptr<Simulation>> made =
+      RestoredSlab(spec, settled, flags.dt, threads, TimedRollingModel(flags));
   if (!made.ok()) return made.status();
   Simulation& sim = *made.value();
   std::vector<double> runs;
@@ -123,7 +124,8 @@ int RunBed(const BenchFlags& flags) {
     return 1;
   }
   const int threads = flags.threads > 0 ? flags.threads : omp_get_num_procs();
-  Result<std::unique_ptr<Simulation>> made = RestoredSlab(spec, state.value(), flags.dt, threads);
+  const RollingModel rolling = TimedRollingModel(flags);
+  Result<std::unique_ptr<Simulation>> made = RestoredSlab(spec, state.value(), flags.dt, threads, rolling);
   if (!made.ok()) {
     std::fprintf(stderr, "hxdem-bench: %s: %s\n", flags.bed.c_str(), made.status().message().c_str());
     return 1;
@@ -145,9 +147,11 @@ int RunBed(const BenchFlags& flags) {
   const double median = Median(runs);
   const SimulationStats st = sim.stats();
   const double base_ns = 1e9 * median / ps;
-  std::printf("bed: file=%s particles=%lld threads=%d steps=%lld dt=%.3g repeats=%d seconds=%.4f "
-              "particle_steps_per_s=%.6g builds=%lld contacts_per_particle=%.3f max_speed=%.3g\n",
-              flags.bed.c_str(), static_cast<long long>(spec.particles), sim.threads(),
+  std::printf("bed: file=%s particles=%lld threads=%d rolling=%s pair_kernel_lanes=%d steps=%lld dt=%.3g "
+              "repeats=%d seconds=%.4f particle_steps_per_s=%.6g builds=%lld contacts_per_particle=%.3f "
+              "max_speed=%.3g\n",
+              flags.bed.c_str(), static_cast<long long>(spec.particles), sim.threads(), RollingName(rolling),
+              st.pair_kernel_lanes,
               static_cast<long long>(flags.steps), sim.dt(), flags.repeats, median, ps / median,
               static_cast<long long>(builds),
               2.0 * static_cast<double>(st.active_contacts) / static_cast<double>(spec.particles), sim.MaxSpeed());
@@ -161,7 +165,7 @@ int RunBed(const BenchFlags& flags) {
       std::fprintf(stderr, "hxdem-bench: tiling: %s\n", big.status().message().c_str());
       return 1;
     }
-    Result<std::unique_ptr<Simulation>> tsim = RestoredSlab(tiled, big.value(), flags.dt, threads);
+    Result<std::unique_ptr<Simulation>> tsim = RestoredSlab(tiled, big.value(), flags.dt, threads, rolling);
     if (!tsim.ok()) {
       std::fprintf(stderr, "hxdem-bench: %s\n", tsim.status().message().c_str());
       return 1;
@@ -201,8 +205,9 @@ int Run(const BenchFlags& flags) {
   const auto start = std::chrono::steady_clock::now();
   const int all = flags.threads > 0 ? flags.threads : omp_get_num_procs();
   std::printf("hxdem-bench%s: paper-case bed, d = 40 mm, periodic depth 0.2 m, dt = %.3g s, "
-              "Hertz-Mindlin + history + constant-torque rolling; %d core(s), all = %d thread(s)\n",
-              flags.quick ? " (quick)" : "", flags.dt, omp_get_num_procs(), all);
+              "Hertz-Mindlin + history, rolling %s (settled with constant); %d core(s), all = %d thread(s)\n",
+              flags.quick ? " (quick)" : "", flags.dt, RollingName(TimedRollingModel(flags)), omp_get_num_procs(),
+              all);
 
   SlabSpec base;
   base.particles = flags.base_particles;

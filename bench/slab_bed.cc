@@ -209,8 +209,10 @@ Result<SimulationState> TileAlongDepth(const SlabSpec& tile, const SimulationSta
 }
 
 Result<std::unique_ptr<Simulation>> RestoredSlab(const SlabSpec& spec, const SimulationState& state,
-                                                 double dt, int threads) {
-  auto sim = std::make_unique<Simulation>(MaterialTable::PaperDefaults(), SlabOptions(spec, dt, 0.2, threads));
+                                                 double dt, int threads, RollingModel rolling) {
+  SimulationOptions o = SlabOptions(spec, dt, 0.2, threads);
+  o.contact.rolling_model = rolling;
+  auto sim = std::make_unique<Simulation>(MaterialTable::PaperDefaults(), o);
   if (Status s = FillSlab(spec, *sim); !s.ok()) return s;
   if (Status s = sim->Prepare(); !s.ok()) return s;
   if (Status s = sim->RestoreState(state); !s.ok()) return s;

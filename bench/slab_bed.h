@@ -83,8 +83,8 @@ Result<SimulationState> TileAlongDepth(const SlabSpec& tile, const SimulationSta
                                        SlabSpec* out);
 
 // A simulation of the same slab at time step `dt` [s] on `threads` threads,
-// restored to `state`.
+// with rolling model `rolling`, restored to `state`.
 Result<std::unique_ptr<Simulation>> RestoredSlab(const SlabSpec& spec, const SimulationState& state,
-                                                 double dt, int threads);
+                                                 double dt, int threads, RollingModel rolling);
 
 }  // namespace hxdem::bench

@@ -9,7 +9,8 @@
 #    An existing bed is reused (--resettle makes a new one).
 # 3. Steps that identical bed (zero velocities, no contact history, in both
 #    codes) for --steps steps at dt = 2e-5 s, skin 4 mm, Hertz with tangential
-#    history and constant-torque rolling friction: LIGGGHTS on 1 and 2 MPI ranks,
+#    history and cdt rolling friction (LIGGGHTS's rolling_friction cdt; hxdem
+#    --rolling cdt, the same law: like for like): LIGGGHTS on 1 and 2 MPI ranks,
 #    hxdem (build/bench/hxdem-bench --bed) on 1 and 2 threads, interleaved in
 #    --rounds rounds (the order rotates each round). Prints each run, the load
 #    average before and after each round, then medians, spreads (min-max) and
@@ -22,7 +23,8 @@
 #                             [--baseline PATH] [--stress N]
 # --baseline PATH: also time another hxdem-bench binary (e.g. one built from an
 # earlier commit) in the same rounds, as "baseline"; its rows and its ratio to
-# hxdem are printed too.
+# hxdem are printed too. A baseline built before hxdem-bench had --rolling
+# steps its constant-torque rolling: the script says so.
 # --stress N: run `stress --cpu N` (N busy processes) beside every timed run:
 # the loaded-core figures (a core taken by another program, as on a shared
 # machine).
@@ -165,8 +167,16 @@ run_liggghts() {  # $1: ranks; prints particle-steps/s
       -var deckdir "$here/liggghts" -var data bed.data -var dt "$dt" -var steps "$steps")
   awk '/^Loop time of/ { printf "%.6g\n", $12 * $9 / $4 }' "$log"
 }
-run_hxdem() {  # $1: threads, $2: the hxdem-bench binary; prints particle-steps/s
-  "$2" --bed "$bed" --threads "$1" --steps "$steps" --dt "$dt" |
+# The rolling law of both codes: LIGGGHTS's decks run rolling_friction cdt.
+rolling=cdt
+rolling_flags() {  # $1: an hxdem-bench binary; its flags for the cdt law (none if it predates --rolling)
+  if "$1" --help | grep -q -- '--rolling'; then echo "--rolling $rolling"; fi
+}
+bench_rolling=$(rolling_flags "$bench")
+[[ -n "$bench_rolling" ]] || { echo "vs_liggghts.sh: $bench has no --rolling: rebuild it" >&2; exit 1; }
+run_hxdem() {  # $1: threads, $2: the hxdem-bench binary, $3: its rolling flags; prints particle-steps/s
+  # shellcheck disable=SC2086  # $3 is empty or two words
+  "$2" --bed "$bed" --threads "$1" --steps "$steps" --dt "$dt" $3 |
     awk '/^bed:/ { for (i = 1; i <= NF; ++i) if ($i ~ /^particle_steps_per_s=/) { sub(/.*=/, "", $i); print $i } }'
 }
 
@@ -182,9 +192,14 @@ if [[ $stress_cpus -gt 0 ]]; then
   echo "stress --cpu $stress_cpus running beside every timed run (pid $stress_pid)"
 fi
 configs=("liggghts 1" "hxdem 1" "liggghts 2" "hxdem 2")
+echo "contact laws: Hertz + tangential history + rolling friction $rolling (mu_r 0.05), both codes"
 if [[ -n "$baseline" ]]; then
   [[ -x "$baseline" ]] || { echo "vs_liggghts.sh: --baseline $baseline is not an executable" >&2; exit 2; }
   configs+=("baseline 1" "baseline 2")
+  baseline_rolling=$(rolling_flags "$baseline")
+  if [[ -z "$baseline_rolling" ]]; then
+    echo "note: the baseline predates hxdem-bench --rolling: it steps constant-torque rolling, not $rolling"
+  fi
 fi
 declare -A results
 for ((r = 0; r < rounds; ++r)); do
@@ -193,8 +208,8 @@ for ((r = 0; r < rounds; ++r)); do
     read -r code n <<<"${configs[(c + r) % ${#configs[@]}]}"
     case $code in
       liggghts) v=$(run_liggghts "$n") ;;
-      hxdem) v=$(run_hxdem "$n" "$bench") ;;
-      baseline) v=$(run_hxdem "$n" "$baseline") ;;
+      hxdem) v=$(run_hxdem "$n" "$bench" "$bench_rolling") ;;
+      baseline) v=$(run_hxdem "$n" "$baseline" "$baseline_rolling") ;;
     esac
     if [[ -z "$v" ]]; then
       echo "vs_liggghts.sh: $code on $n failed to report a time (see $work)" >&2
@@ -212,7 +227,7 @@ stats() { tr ' ' '\n' | grep . | sort -g | awk '{ v[NR] = $1 } END {
 ratios() { paste -d' ' <(tr ' ' '\n' <<<"$1" | grep .) <(tr ' ' '\n' <<<"$2" | grep .) | awk '{ print $1 / $2 }' | tr '\n' ' '; }
 
 echo
-echo "$particles spheres, $steps steps of $dt s, $rounds interleaved rounds$([[ $stress_cpus -gt 0 ]] && echo ", stress --cpu $stress_cpus beside"); particle-steps/s, median (min-max)"
+echo "$particles spheres, $steps steps of $dt s, rolling friction $rolling in both codes, $rounds interleaved rounds$([[ $stress_cpus -gt 0 ]] && echo ", stress --cpu $stress_cpus beside"); particle-steps/s, median (min-max)"
 echo "load at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
 printf '| %-7s | %-26s | %-26s | %-16s | %-22s |\n' threads "LIGGGHTS" "hxdem" "ratio of medians" "per-round ratio"
 printf '| %-7s | %-26s | %-26s | %-16s | %-22s |\n' --- --- --- --- ---
