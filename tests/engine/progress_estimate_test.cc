@@ -1,9 +1,11 @@
 // DischargeEnd and StepRate (hxdem/progress_estimate.h): the discharge's
-// predicted end from the tracers' recent exit rate, capped by
-// max_physical_time, and a sliding-window step rate.
+// predicted end from the tracers still inside, emptying exponentially over the
+// recent window, capped by max_physical_time; and a sliding-window step rate.
 #include "hxdem/progress_estimate.h"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 namespace hxdem {
 namespace {
@@ -16,25 +18,33 @@ TEST(DischargeEndTest, BeforeAnyTracerLeavesOnlyTheTimeLimitIsKnown) {
   EXPECT_DOUBLE_EQ(end.Fraction(), 200.0 / 4000.0);
 }
 
-TEST(DischargeEndTest, ASteadyExitRateExtrapolatesToTheLastTracer) {
-  // One tracer a second from t = 100 s: the 100th leaves at t = 200 s.
-  DischargeEnd end(4000.0);
-  for (int t = 0; t <= 150; ++t) end.Add(t, t < 100 ? 0 : t - 100, 100);
-  EXPECT_NEAR(end.EndTime(), 200.0, 1e-9);
-  EXPECT_NEAR(end.Fraction(), 150.0 / 200.0, 1e-9);
+TEST(DischargeEndTest, AnExponentialTailPredictsTheLastTracer) {
+  // n(t) = 1000 exp(-(t - 100) / 200) tracers inside from t = 100 s. At t = 500 s
+  // the window's fit recovers tau = 200 s (within 0.5 %: the counts are whole
+  // tracers), and the last of the n(500) = 135 inside leaves on average
+  // tau * H(135) later: H(135) = ln 135 + 0.5772 + 1/270 = 5.486, so at
+  // 500 + 1097 = 1597 s.
+  DischargeEnd end(1e6);
+  for (int t = 0; t <= 500; ++t) {
+    const double inside = t < 100 ? 1000.0 : 1000.0 * std::exp(-(t - 100) / 200.0);
+    end.Add(t, 1000 - static_cast<int64_t>(std::llround(inside)), 1000);
+  }
+  EXPECT_NEAR(end.EndTime(), 500.0 + 200.0 * 5.486, 0.005 * 1097 + 1.0);
+  EXPECT_NEAR(end.Fraction(), 500.0 / end.EndTime(), 1e-12);
 }
 
-TEST(DischargeEndTest, ASlowingTailPushesTheEndBackFromTheRecentRateOnly) {
+TEST(DischargeEndTest, ABurstThenATrickleDoesNotPromiseAnEarlyEnd) {
   // 90 of 110 tracers leave quickly (t in [100, 190)), then one every 20 s.
-  // At t = 400 s, 100 are out. A rate over the whole discharge (100 / 300 s)
-  // would promise the end at t = 430 s; the last quarter's (0.05/s) gives
-  // t = 400 + 10 / 0.05 = 600 s.
+  // At t = 400 s, 100 are out, 10 inside. The window (t >= 300 s) saw 15 -> 10
+  // inside: tau = 100 / ln 1.5 = 246.6 s, end = 400 + 246.6 H(10) = 400 + 246.6 *
+  // 2.929 = 1122 s: later than the trickle's own 600 s (it errs late), never the
+  // 430 s that the whole discharge's mean rate (100 / 300 s) would promise.
   DischargeEnd end(4000.0);
   for (int t = 0; t <= 400; ++t) {
     int64_t out = t < 100 ? 0 : t < 190 ? t - 100 : 90 + (t - 190) / 20;
     end.Add(t, out, 110);
   }
-  EXPECT_NEAR(end.EndTime(), 600.0, 25.0);
+  EXPECT_NEAR(end.EndTime(), 400.0 + 100.0 / std::log(1.5) * (7381.0 / 2520.0), 1e-9);  // H(10) = 7381/2520
 }
 
 TEST(DischargeEndTest, TheTimeLimitCapsTheEstimateAndAllOutEndsIt) {

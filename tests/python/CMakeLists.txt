@@ -35,6 +35,12 @@ add_test(NAME python_validation_scripts_test
 set_tests_properties(python_validation_scripts_test PROPERTIES
   ENVIRONMENT "${hxdem_pyenv};HXDEM_RUN=$<TARGET_FILE:hxdem-run>" TIMEOUT 300)
 
+# validation/progress_replay.py on a synthetic run whose answer the engine's
+# progress test also asserts (no build needed).
+add_test(NAME python_progress_replay_test
+         COMMAND ${hxdem_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/test_progress_replay.py)
+set_tests_properties(python_progress_replay_test PROPERTIES ENVIRONMENT "${hxdem_pyenv}" TIMEOUT 60)
+
 # hxdem.Client against a real hxdemd on a loopback port (tiny case, seconds).
 if(TARGET hxdem_python_stubs)
   add_test(NAME python_client_test COMMAND ${hxdem_pytest} ${CMAKE_CURRENT_SOURCE_DIR}/test_client.py)
