@@ -111,7 +111,12 @@ grpc::Status SimulationsService::SubmitJobReply(const Caller& caller, const v1::
     case NewJobOutcome::Kind::kCreated:
       break;
   }
-  *response = JobToProto(outcome->job, /*with_case=*/true);
+  // The case is the request's: the stored case_json is its canonical JSON
+  // (kCreated), or has its hash (kExisting, same_case), so parsing it back
+  // would give the same message at the price of a JSON parse per reply on
+  // the committer thread, which every other submission waits for.
+  *response = JobToProto(outcome->job, /*with_case=*/false);
+  *response->mutable_case_() = request.case_();
   return grpc::Status::OK;
 }
 

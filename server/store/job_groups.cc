@@ -32,7 +32,7 @@ StoredGroup ReadGroupColumns(const Statement& stmt) {
 
 Status LoadMembers(SqliteDb* db, GroupRecord* group) {
   Result<Statement> stmt =
-      db->Prepare("SELECT job_id, values_json FROM job_group_members WHERE group_id = ? ORDER BY position");
+      db->PrepareCached("SELECT job_id, values_json FROM job_group_members WHERE group_id = ? ORDER BY position");
   if (!stmt.ok()) return stmt.status();
   stmt->Bind(1, group->id);
   group->members.clear();
@@ -47,7 +47,7 @@ Status LoadMembers(SqliteDb* db, GroupRecord* group) {
 // The group whose `column` ("id" or "request_id") is `value`, members included.
 Result<std::optional<GroupRecord>> FindGroupBy(SqliteDb* db, const char* column, const std::string& value) {
   Result<Statement> stmt =
-      db->Prepare(std::string("SELECT ") + kGroupColumns + " FROM job_groups WHERE " + column + " = ?");
+      db->PrepareCached(std::string("SELECT ") + kGroupColumns + " FROM job_groups WHERE " + column + " = ?");
   if (!stmt.ok()) return stmt.status();
   stmt->Bind(1, value);
   Result<bool> row = stmt->Step();
@@ -97,7 +97,7 @@ Result<GroupRecord> JobStore::CreateGroup(GroupRecord group, const std::vector<J
   }
 
   const int64_t now = Now();
-  Result<Statement> insert = db->Prepare(
+  Result<Statement> insert = db->PrepareCached(
       "INSERT INTO job_groups (id, request_id, owner, spec_json, spec_hash, created_ms) VALUES (?, ?, ?, ?, ?, ?)");
   if (!insert.ok()) return insert.status();
   for (int attempt = 0;; ++attempt) {
@@ -115,7 +115,7 @@ Result<GroupRecord> JobStore::CreateGroup(GroupRecord group, const std::vector<J
     if (!db->last_error_is_unique_violation() || attempt + 1 == kIdAttempts) return s;
   }
 
-  Result<Statement> member = db->Prepare(
+  Result<Statement> member = db->PrepareCached(
       "INSERT INTO job_group_members (group_id, position, job_id, values_json) VALUES (?, ?, ?, ?)");
   if (!member.ok()) return member.status();
   group.members.clear();
@@ -156,7 +156,7 @@ Result<std::optional<GroupRecord>> JobStore::FindGroupByRequestId(const std::str
 Result<std::optional<JobGroupMembership>> JobStore::GroupOfJob(const std::string& job_id) {
   std::lock_guard<std::mutex> lock(mu_);
   // job_group_members_by_job; a job is a member of one group at most.
-  Result<Statement> stmt = db_->Prepare("SELECT group_id, values_json FROM job_group_members WHERE job_id = ?");
+  Result<Statement> stmt = db_->PrepareCached("SELECT group_id, values_json FROM job_group_members WHERE job_id = ?");
   if (!stmt.ok()) return stmt.status();
   stmt->Bind(1, job_id);
   Result<bool> row = stmt->Step();

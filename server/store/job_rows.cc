@@ -52,7 +52,7 @@ Result<StoredJob> ReadJobColumns(const Statement& stmt, const std::string& db_pa
 }
 
 Status LoadLabels(SqliteDb* db, JobRecord* job) {
-  Result<Statement> stmt = db->Prepare("SELECT key, value FROM job_labels WHERE job_id = ?");
+  Result<Statement> stmt = db->PrepareCached("SELECT key, value FROM job_labels WHERE job_id = ?");
   if (!stmt.ok()) return stmt.status();
   stmt->Bind(1, job->id);
   job->labels.clear();
@@ -65,7 +65,8 @@ Status LoadLabels(SqliteDb* db, JobRecord* job) {
 }
 
 Result<std::optional<StoredJob>> FindJob(SqliteDb* db, const std::string& id) {
-  Result<Statement> stmt = db->Prepare(std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?");
+  static const std::string kSql = std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?";
+  Result<Statement> stmt = db->PrepareCached(kSql);
   if (!stmt.ok()) return stmt.status();
   stmt->Bind(1, id);
   Result<bool> row = stmt->Step();
@@ -87,7 +88,7 @@ Result<StoredJob> FindJobOrNotFound(SqliteDb* db, const std::string& id) {
 
 Status AppendEvent(SqliteDb* db, const std::string& id, int64_t time_ms, std::optional<JobState> from,
                    JobState to, const std::string& note) {
-  Result<Statement> stmt = db->Prepare(
+  Result<Statement> stmt = db->PrepareCached(
       "INSERT INTO job_events (job_id, time_ms, from_state, to_state, note) VALUES (?, ?, ?, ?, ?)");
   if (!stmt.ok()) return stmt.status();
   stmt->Bind(1, id).Bind(2, time_ms);
@@ -128,7 +129,7 @@ Status ValidateNewJob(const JobRecord& job) {
 }
 
 Result<std::string> InsertQueuedJob(SqliteDb* db, const JobRecord& job, int64_t now_ms) {
-  Result<Statement> insert = db->Prepare(
+  Result<Statement> insert = db->PrepareCached(
       "INSERT INTO jobs (id, state, case_json, case_hash, priority, request_id, created_ms, updated_ms, owner) "
       "VALUES (?, 'QUEUED', ?, ?, ?, ?, ?, ?, ?)");
   if (!insert.ok()) return insert.status();
@@ -150,7 +151,7 @@ Result<std::string> InsertQueuedJob(SqliteDb* db, const JobRecord& job, int64_t 
     if (!db->last_error_is_unique_violation() || attempt + 1 == kIdAttempts) return s;
   }
 
-  Result<Statement> label = db->Prepare("INSERT INTO job_labels (job_id, key, value) VALUES (?, ?, ?)");
+  Result<Statement> label = db->PrepareCached("INSERT INTO job_labels (job_id, key, value) VALUES (?, ?, ?)");
   if (!label.ok()) return label.status();
   for (const auto& [key, value] : job.labels) {
     label->Reset();

@@ -22,7 +22,7 @@ bool SameCase(const JobRecord& stored, const JobRecord& job) {
 // The job submitted with `request_id`, if any. REQUIRES: request_id non-empty;
 // the caller holds the store's mutex (and a transaction where it matters).
 Result<std::optional<StoredJob>> FindJobByRequestId(SqliteDb* db, const std::string& request_id) {
-  Result<Statement> find = db->Prepare("SELECT id FROM jobs WHERE request_id = ?");
+  Result<Statement> find = db->PrepareCached("SELECT id FROM jobs WHERE request_id = ?");
   if (!find.ok()) return find.status();
   find->Bind(1, request_id);
   Result<bool> row = find->Step();
@@ -37,7 +37,7 @@ Result<std::optional<StoredJob>> FindJobByRequestId(SqliteDb* db, const std::str
 Status UpdateRunningJob(SqliteDb* db, const std::string& id, const char* column, const std::string& value,
                         int64_t now_ms, const char* what, const char* also = "") {
   // Any write about a running job is a sign of life: it refreshes the heartbeat.
-  Result<Statement> stmt = db->Prepare(std::string("UPDATE jobs SET ") + also + column +
+  Result<Statement> stmt = db->PrepareCached(std::string("UPDATE jobs SET ") + also + column +
                                        " = ?, updated_ms = ?, heartbeat_ms = ? WHERE id = ? AND "
                                        "state = 'RUNNING'");
   if (!stmt.ok()) return stmt.status();
@@ -166,7 +166,7 @@ std::vector<Result<NewJobOutcome>> JobStore::CreateBatch(std::vector<JobRecord> 
   if (!txn.ok()) return all_failed(txn.status());
   const int64_t now = Now();
   std::optional<int64_t> queued;  // counted once, when a new job first needs it
-  for (const JobRecord& job : jobs) {
+  for (JobRecord& job : jobs) {
     if (Status valid = ValidateNewJob(job); !valid.ok()) {
       out.emplace_back(valid);
       continue;
@@ -195,10 +195,20 @@ std::vector<Result<NewJobOutcome>> JobStore::CreateBatch(std::vector<JobRecord> 
     }
     Result<std::string> id = InsertQueuedJob(db, job, now);
     if (!id.ok()) return all_failed(id.status());  // the transaction rolls back: nothing written
-    Result<StoredJob> stored = FindJobOrNotFound(db, id.value());
-    if (!stored.ok()) return all_failed(stored.status());
     ++*queued;
-    out.emplace_back(NewJobOutcome{NewJobOutcome::Kind::kCreated, std::move(stored->job)});
+    // The row as inserted, without reading it back: every column the INSERT
+    // leaves out has the schema's default, which is JobRecord's.
+    JobRecord stored;
+    stored.id = std::move(id).value();
+    stored.state = JobState::kQueued;
+    stored.case_json = std::move(job.case_json);
+    stored.case_hash = std::move(job.case_hash);
+    stored.labels = std::move(job.labels);
+    stored.priority = job.priority;
+    stored.request_id = std::move(job.request_id);
+    stored.owner = std::move(job.owner);
+    stored.created_ms = stored.updated_ms = now;
+    out.emplace_back(NewJobOutcome{NewJobOutcome::Kind::kCreated, std::move(stored)});
   }
   Status s = txn->Commit();
   if (!s.ok()) return all_failed(s);
@@ -290,7 +300,7 @@ Result<std::optional<JobRecord>> JobStore::ClaimNext() {
   // pick the same row between our SELECT and UPDATE.
   Result<Transaction> txn = Transaction::Begin(db, Transaction::Kind::kWrite);
   if (!txn.ok()) return txn.status();
-  Result<Statement> next = db->Prepare(
+  Result<Statement> next = db->PrepareCached(
       "SELECT id, attempts FROM jobs WHERE state = 'QUEUED' AND cancel_requested = 0 "
       "ORDER BY priority DESC, created_ms, seq LIMIT 1");
   if (!next.ok()) return next.status();
@@ -302,7 +312,7 @@ Result<std::optional<JobRecord>> JobStore::ClaimNext() {
   next->Reset();  // done reading: release the cursor before the UPDATE
 
   const int64_t now = Now();
-  Result<Statement> claim = db->Prepare(
+  Result<Statement> claim = db->PrepareCached(
       "UPDATE jobs SET state = 'RUNNING', started_ms = ?, updated_ms = ?, heartbeat_ms = ?, "
       "attempts = attempts + 1 WHERE id = ?");
   if (!claim.ok()) return claim.status();
@@ -329,7 +339,7 @@ Status JobStore::Heartbeat(const std::string& id) {
   std::lock_guard<std::mutex> lock(mu_);
   const int64_t now = Now();
   Result<Statement> beat =
-      db_->Prepare("UPDATE jobs SET heartbeat_ms = ? WHERE id = ? AND state = 'RUNNING'");
+      db_->PrepareCached("UPDATE jobs SET heartbeat_ms = ? WHERE id = ? AND state = 'RUNNING'");
   if (!beat.ok()) return beat.status();
   beat->Bind(1, now).Bind(2, id);
   return beat->Run();
@@ -372,7 +382,7 @@ Status JobStore::Finish(const std::string& id, JobState terminal, const std::str
                                       "may only be CANCELLED)");
   }
   const int64_t now = Now();
-  Result<Statement> update = db->Prepare(
+  Result<Statement> update = db->PrepareCached(
       "UPDATE jobs SET state = ?, finished_ms = ?, updated_ms = ?, error = ?, results_json = ?, "
       "artifact_path = ? WHERE id = ?");
   if (!update.ok()) return update.status();
@@ -399,13 +409,13 @@ Result<JobRecord> JobStore::RequestCancel(const std::string& id) {
   Status s;
   if (state == JobState::kQueued) {
     Result<Statement> cancel =
-        db->Prepare("UPDATE jobs SET state = 'CANCELLED', finished_ms = ?, updated_ms = ? WHERE id = ?");
+        db->PrepareCached("UPDATE jobs SET state = 'CANCELLED', finished_ms = ?, updated_ms = ? WHERE id = ?");
     if (!cancel.ok()) return cancel.status();
     cancel->Bind(1, now).Bind(2, now).Bind(3, id);
     s = cancel->Run();
     if (s.ok()) s = AppendEvent(db, id, now, state, JobState::kCancelled, "cancelled before it started");
   } else {  // RUNNING: the worker notices the flag and finishes the job itself.
-    Result<Statement> flag = db->Prepare("UPDATE jobs SET cancel_requested = 1, updated_ms = ? WHERE id = ?");
+    Result<Statement> flag = db->PrepareCached("UPDATE jobs SET cancel_requested = 1, updated_ms = ? WHERE id = ?");
     if (!flag.ok()) return flag.status();
     flag->Bind(1, now).Bind(2, id);
     s = flag->Run();
@@ -434,7 +444,7 @@ Result<Recovery> JobStore::Requeue(bool count_crash, int max_interruptions) {
   SqliteDb* db = db_.get();
   Result<Transaction> txn = Transaction::Begin(db, Transaction::Kind::kWrite);
   if (!txn.ok()) return txn.status();
-  Result<Statement> running = db->Prepare(
+  Result<Statement> running = db->PrepareCached(
       "SELECT id, cancel_requested, attempts, interruptions, heartbeat_ms FROM jobs "
       "WHERE state = 'RUNNING' ORDER BY seq");
   if (!running.ok()) return running.status();
@@ -456,10 +466,10 @@ Result<Recovery> JobStore::Requeue(bool count_crash, int max_interruptions) {
   const int64_t now = Now();
   // started_ms goes back to 0: a QUEUED job has not started; the claim history
   // stays in job_events. progress_json and checkpoint_path are kept for the resume.
-  Result<Statement> requeue = db->Prepare(
+  Result<Statement> requeue = db->PrepareCached(
       "UPDATE jobs SET state = 'QUEUED', started_ms = 0, updated_ms = ?, interruptions = ?, "
       "last_interruption = ? WHERE id = ?");
-  Result<Statement> end = db->Prepare(
+  Result<Statement> end = db->PrepareCached(
       "UPDATE jobs SET state = ?, finished_ms = ?, updated_ms = ?, error = ?, interruptions = ?, "
       "last_interruption = ? WHERE id = ?");
   if (!requeue.ok()) return requeue.status();
@@ -518,7 +528,7 @@ Result<JobRecord> JobStore::Delete(const std::string& id) {
     return Status::FailedPrecondition("job " + id + " is " + JobStateName(job->job.state) +
                                       ": only a finished job can be deleted; cancel it first");
   }
-  Result<Statement> del = db->Prepare("DELETE FROM jobs WHERE id = ?");  // labels, events cascade
+  Result<Statement> del = db->PrepareCached("DELETE FROM jobs WHERE id = ?");  // labels, events cascade
   if (!del.ok()) return del.status();
   del->Bind(1, id);
   Status s = del->Run();
@@ -529,7 +539,7 @@ Result<JobRecord> JobStore::Delete(const std::string& id) {
 
 Result<std::vector<std::string>> JobStore::FinishedBefore(int64_t cutoff_ms, int limit) {
   std::lock_guard<std::mutex> lock(mu_);
-  Result<Statement> stmt = db_->Prepare(
+  Result<Statement> stmt = db_->PrepareCached(
       "SELECT id FROM jobs WHERE finished_ms > 0 AND finished_ms < ? AND "
       "state IN ('SUCCEEDED','FAILED','CANCELLED') ORDER BY finished_ms LIMIT ?");
   if (!stmt.ok()) return stmt.status();
@@ -550,7 +560,7 @@ Result<std::map<JobState, int64_t>> JobStore::CountByState() {
                      JobState::kCancelled}) {
     counts[s] = 0;
   }
-  Result<Statement> stmt = db_->Prepare("SELECT state, COUNT(*) FROM jobs GROUP BY state");
+  Result<Statement> stmt = db_->PrepareCached("SELECT state, COUNT(*) FROM jobs GROUP BY state");
   if (!stmt.ok()) return stmt.status();
   for (;;) {
     Result<bool> row = stmt->Step();
@@ -576,7 +586,7 @@ Result<std::vector<JobEvent>> JobStore::Events(const std::string& id) {
   if (!job.ok()) return job.status();
   if (!job.value()) return JobNotFound(id);
   Result<Statement> stmt =
-      db->Prepare("SELECT time_ms, from_state, to_state, note FROM job_events WHERE job_id = ? ORDER BY seq");
+      db->PrepareCached("SELECT time_ms, from_state, to_state, note FROM job_events WHERE job_id = ? ORDER BY seq");
   if (!stmt.ok()) return stmt.status();
   stmt->Bind(1, id);
   std::vector<JobEvent> events;

@@ -8,15 +8,29 @@ namespace hxdem::server {
 
 // ---- Statement ---------------------------------------------------------------
 
-Statement::Statement(SqliteDb* db, sqlite3_stmt* stmt, std::string sql)
-    : db_(db), stmt_(stmt), sql_(std::move(sql)) {}
+Statement::Statement(SqliteDb* db, sqlite3_stmt* stmt, std::string sql, bool* cached_in_use)
+    : db_(db), stmt_(stmt), sql_(std::move(sql)), cached_in_use_(cached_in_use) {}
 
 Statement::Statement(Statement&& other) noexcept
-    : db_(other.db_), stmt_(other.stmt_), sql_(std::move(other.sql_)), bind_error_(other.bind_error_) {
+    : db_(other.db_),
+      stmt_(other.stmt_),
+      sql_(std::move(other.sql_)),
+      bind_error_(other.bind_error_),
+      cached_in_use_(other.cached_in_use_) {
   other.stmt_ = nullptr;
+  other.cached_in_use_ = nullptr;
 }
 
-Statement::~Statement() { sqlite3_finalize(stmt_); }  // a no-op for nullptr
+Statement::~Statement() {
+  if (cached_in_use_ == nullptr) {
+    sqlite3_finalize(stmt_);  // a no-op for nullptr
+    return;
+  }
+  // Back to the cache: reset, so it holds no read snapshot or lock meanwhile.
+  sqlite3_reset(stmt_);
+  sqlite3_clear_bindings(stmt_);
+  *cached_in_use_ = false;
+}
 
 Statement& Statement::Bind(int index, int64_t value) {
   int rc = sqlite3_bind_int64(stmt_, index, value);
@@ -90,6 +104,7 @@ Result<std::unique_ptr<SqliteDb>> SqliteDb::Open(const std::string& path, const 
 }
 
 SqliteDb::~SqliteDb() {
+  for (auto& [sql, cached] : cache_) sqlite3_finalize(cached.stmt);
   // close_v2 defers the close until any straggling statement is finalised, so a
   // leaked Statement cannot make the close fail silently.
   sqlite3_close_v2(db_);
@@ -111,8 +126,29 @@ Result<Statement> SqliteDb::Prepare(const std::string& sql) {
   return Statement(this, stmt, sql);
 }
 
+Result<Statement> SqliteDb::PrepareCached(const std::string& sql) {
+  auto it = cache_.find(sql);
+  if (it == cache_.end()) {
+    sqlite3_stmt* stmt = nullptr;
+    // PERSISTENT: SQLite's hint that the statement is kept and reused.
+    int rc = sqlite3_prepare_v3(db_, sql.c_str(), static_cast<int>(sql.size()), SQLITE_PREPARE_PERSISTENT, &stmt,
+                                nullptr);
+    if (rc != SQLITE_OK) return Error("preparing \"" + sql + "\"");
+    it = cache_.emplace(sql, CachedStatement{stmt, false}).first;
+  }
+  if (it->second.in_use) return Prepare(sql);
+  it->second.in_use = true;
+  return Statement(this, it->second.stmt, sql, &it->second.in_use);
+}
+
+Status SqliteDb::ExecCached(const std::string& sql) {
+  Result<Statement> stmt = PrepareCached(sql);
+  if (!stmt.ok()) return stmt.status();
+  return stmt->Run();
+}
+
 Result<int64_t> SqliteDb::QueryInt(const std::string& sql) {
-  Result<Statement> stmt = Prepare(sql);
+  Result<Statement> stmt = PrepareCached(sql);
   if (!stmt.ok()) return stmt.status();
   Result<bool> row = stmt->Step();
   if (!row.ok()) return row.status();
@@ -137,7 +173,7 @@ int64_t SqliteDb::changes() const { return sqlite3_changes64(db_); }
 // ---- Transaction -------------------------------------------------------------
 
 Result<Transaction> Transaction::Begin(SqliteDb* db, Kind kind) {
-  Status s = db->Exec(kind == Kind::kWrite ? "BEGIN IMMEDIATE" : "BEGIN");
+  Status s = db->ExecCached(kind == Kind::kWrite ? "BEGIN IMMEDIATE" : "BEGIN");
   if (!s.ok()) return s;
   return Transaction(db);
 }
@@ -145,11 +181,11 @@ Result<Transaction> Transaction::Begin(SqliteDb* db, Kind kind) {
 Transaction::~Transaction() {
   // A failed ROLLBACK leaves nothing better to do: SQLite has already rolled the
   // transaction back itself when the failure was an I/O error.
-  if (open_) (void)db_->Exec("ROLLBACK");
+  if (open_) (void)db_->ExecCached("ROLLBACK");
 }
 
 Status Transaction::Commit() {
-  Status s = db_->Exec("COMMIT");
+  Status s = db_->ExecCached("COMMIT");
   // After a failed COMMIT the transaction may still be open (e.g. SQLITE_BUSY);
   // the destructor then rolls it back so the connection is usable again.
   if (s.ok()) open_ = false;

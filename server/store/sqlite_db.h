@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 
 #include "hxdem/common/status.h"
 
@@ -21,6 +22,8 @@ namespace hxdem::server {
 class SqliteDb;
 
 // A prepared statement. Bind indices start at 1, column indices at 0 (as in SQLite).
+// One from SqliteDb::Prepare is finalised when it goes; one from PrepareCached
+// is only reset (bindings cleared) and returned to the connection's cache.
 class Statement {
  public:
   Statement(Statement&& other) noexcept;
@@ -46,12 +49,15 @@ class Statement {
 
  private:
   friend class SqliteDb;
-  Statement(SqliteDb* db, sqlite3_stmt* stmt, std::string sql);
+  Statement(SqliteDb* db, sqlite3_stmt* stmt, std::string sql, bool* cached_in_use = nullptr);
 
   SqliteDb* db_;
   sqlite3_stmt* stmt_;
   std::string sql_;     // for error messages
   int bind_error_ = 0;  // first failing sqlite3_bind_* result, reported by Step
+  // PrepareCached: the cache entry's "handed out" flag, cleared on destruction
+  // (the statement is then reset, not finalised); nullptr: owned.
+  bool* cached_in_use_ = nullptr;
 };
 
 class SqliteDb {
@@ -65,7 +71,19 @@ class SqliteDb {
 
   // Runs one or more statements that return no rows of interest.
   Status Exec(const std::string& sql);
+  // Runs one statement that returns no rows, prepared once per connection
+  // (PrepareCached); for the statements every transaction runs (BEGIN, COMMIT).
+  Status ExecCached(const std::string& sql);
   Result<Statement> Prepare(const std::string& sql);
+  // The statement for `sql`, prepared on first use and kept for the
+  // connection's lifetime: a statement run for every job (an INSERT, a
+  // lookup by id) costs its SQL compilation once, not per call. For fixed
+  // SQL text only (the cache is never pruned); SQL built from a request's
+  // filters goes through Prepare. A nested use of the same SQL while the
+  // cached one is handed out gets a fresh, owned statement.
+  Result<Statement> PrepareCached(const std::string& sql);
+  // Statements PrepareCached holds (tests).
+  size_t cached_statements() const { return cache_.size(); }
   // One integer from a query that returns one row (e.g. a PRAGMA).
   Result<int64_t> QueryInt(const std::string& sql);
 
@@ -81,8 +99,15 @@ class SqliteDb {
 
  private:
   SqliteDb(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
+  struct CachedStatement {
+    sqlite3_stmt* stmt = nullptr;
+    bool in_use = false;  // handed out as a Statement now
+  };
   sqlite3* db_;
   std::string path_;
+  // PrepareCached's statements by SQL text. Node-based, so an entry (and its
+  // in_use flag, which a handed-out Statement points to) never moves.
+  std::unordered_map<std::string, CachedStatement> cache_;
 };
 
 // A transaction, rolled back on destruction unless Commit() succeeded.

@@ -34,6 +34,51 @@ TEST_F(JobStoreTest, OpenCreatesLatestSchemaInWalMode) {
   EXPECT_EQ(mode->ColumnText(0), "wal");
 }
 
+// PrepareCached: one compiled statement per SQL text, reset when handed
+// back; a nested use of the same text gets its own; one put back in the
+// middle of its rows holds no read snapshot.
+TEST_F(JobStoreTest, PrepareCachedKeepsOneStatementPerSql) {
+  Result<std::unique_ptr<SqliteDb>> opened = SqliteDb::Open(path_);
+  ASSERT_OK(opened);
+  SqliteDb* db = opened.value().get();
+  ASSERT_OK(db->Exec("PRAGMA journal_mode = WAL; CREATE TABLE t (x INTEGER); INSERT INTO t VALUES (1), (2), (3)"));
+  const std::string sql = "SELECT x FROM t WHERE x >= ? ORDER BY x";
+  for (int64_t from = 1; from <= 3; ++from) {
+    Result<Statement> stmt = db->PrepareCached(sql);
+    ASSERT_OK(stmt);
+    stmt->Bind(1, from);
+    ASSERT_TRUE(stmt->Step().value());
+    EXPECT_EQ(stmt->ColumnInt(0), from) << "a reused statement kept an old binding or cursor";
+  }
+  EXPECT_EQ(db->cached_statements(), 1u);
+
+  Result<Statement> outer = db->PrepareCached(sql);
+  ASSERT_OK(outer);
+  outer->Bind(1, int64_t{1});
+  ASSERT_TRUE(outer->Step().value());
+  EXPECT_EQ(outer->ColumnInt(0), 1);
+  {
+    Result<Statement> inner = db->PrepareCached(sql);  // the cached one is out: a fresh one
+    ASSERT_OK(inner);
+    inner->Bind(1, int64_t{3});
+    ASSERT_TRUE(inner->Step().value());
+    EXPECT_EQ(inner->ColumnInt(0), 3);
+  }
+  ASSERT_TRUE(outer->Step().value());
+  EXPECT_EQ(outer->ColumnInt(0), 2) << "the nested use disturbed the outer cursor";
+  EXPECT_EQ(db->cached_statements(), 1u);
+  { Statement gone = std::move(outer).value(); }  // handed back after 2 of 3 rows
+
+  // Another connection writes; a read snapshot left open by the statement
+  // handed back would hide the new row.
+  Result<std::unique_ptr<SqliteDb>> other = SqliteDb::Open(path_);
+  ASSERT_OK(other);
+  ASSERT_OK(other.value()->Exec("INSERT INTO t VALUES (4)"));
+  Result<int64_t> count = db->QueryInt("SELECT COUNT(*) FROM t");
+  ASSERT_OK(count);
+  EXPECT_EQ(count.value(), 4);
+}
+
 // The v1 layout exactly as the first hxdemd wrote it; written here by hand so a
 // later edit of schema.cc cannot silently change what "v1" means to this test.
 constexpr const char* kV1Schema = R"sql(

@@ -145,6 +145,45 @@ TEST_F(JobStoreTest, CreateBatchGivesEachJobItsOutcome) {
   EXPECT_EQ(stored->case_json, R"({"case":4})");
 }
 
+// CreateBatch returns a created job without reading its row back: what it
+// returns must be exactly what Get then reads.
+TEST_F(JobStoreTest, CreateBatchReturnsTheJobAsStored) {
+  std::unique_ptr<JobStore> store = OpenStore();
+  JobRecord job = NewJob(R"({"case":9})", /*priority=*/4);
+  job.request_id = "req-9";
+  job.owner = "alice";
+  job.labels = {{"study", "k100"}, {"seed", "3"}};
+  std::vector<JobRecord> batch{job};
+  std::vector<Result<NewJobOutcome>> out = store->CreateBatch(batch);
+  ASSERT_EQ(out.size(), 1u);
+  ASSERT_OK(out[0]);
+  ASSERT_EQ(out[0]->kind, NewJobOutcome::Kind::kCreated);
+  const JobRecord& made = out[0]->job;
+  Result<JobRecord> stored = store->Get(made.id);
+  ASSERT_OK(stored);
+  const JobRecord& s = stored.value();
+  EXPECT_EQ(made.id, s.id);
+  EXPECT_EQ(made.state, s.state);
+  EXPECT_EQ(made.case_json, s.case_json);
+  EXPECT_EQ(made.case_hash, s.case_hash);
+  EXPECT_EQ(made.labels, s.labels);
+  EXPECT_EQ(made.priority, s.priority);
+  EXPECT_EQ(made.request_id, s.request_id);
+  EXPECT_EQ(made.owner, s.owner);
+  EXPECT_EQ(made.created_ms, s.created_ms);
+  EXPECT_EQ(made.updated_ms, s.updated_ms);
+  EXPECT_EQ(made.started_ms, s.started_ms);
+  EXPECT_EQ(made.finished_ms, s.finished_ms);
+  EXPECT_EQ(made.attempts, s.attempts);
+  EXPECT_EQ(made.cancel_requested, s.cancel_requested);
+  EXPECT_EQ(made.progress_json, s.progress_json);
+  EXPECT_EQ(made.error, s.error);
+  EXPECT_EQ(made.checkpoint_path, s.checkpoint_path);
+  EXPECT_EQ(made.heartbeat_ms, s.heartbeat_ms);
+  EXPECT_EQ(made.interruptions, s.interruptions);
+  EXPECT_EQ(made.created_ms, clock_.load());
+}
+
 TEST_F(JobStoreTest, FindByRequestIdReturnsTheJobCreatedWithIt) {
   std::unique_ptr<JobStore> store = OpenStore();
   JobRecord job = NewJob(R"({"case":1})");
