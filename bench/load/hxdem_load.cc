@@ -13,8 +13,10 @@
 //   - a canceller cancelling random jobs.
 // At the end it cancels whatever is left, lists every job it made and reports
 // p50/p99 latency of Submit, Get and List, the watchers' event lag (how much
-// later than the first watcher each watcher got the same event), jobs lost or
-// duplicated (must both be 0) and the server's RSS before and after. It stops
+// later than the first watcher each watcher got the same published event; a
+// stream's first event, the job as it stood at subscription, is reported
+// apart), jobs lost or duplicated (must both be 0), the server's RSS before
+// and after, how long the watched jobs ran, and the load average. It stops
 // by itself after `--seconds` (default 90) at most. Exit 0 when nothing was
 // lost or duplicated, 1 otherwise, 2 for bad flags or a server that would not
 // start.
@@ -64,6 +66,7 @@ struct Flags {
   int submitters = 50, jobs_each = 4, watchers = 200, watched = 10, pollers = 4;
   double seconds = 90;
   std::string store_sync = "full";  // hxdemd --store-sync
+  std::string job_nice;             // hxdemd --job-nice; "": the server's default
 };
 
 // Latency samples of one kind of call [ms].
@@ -89,6 +92,14 @@ class Samples {
   std::vector<double> v_;
 };
 
+// The 1-minute load average (/proc/loadavg); -1 if unreadable.
+double LoadAverage() {
+  std::ifstream in("/proc/loadavg");
+  double one = -1;
+  in >> one;
+  return one;
+}
+
 int64_t RssKiB(pid_t pid) {
   std::ifstream in("/proc/" + std::to_string(pid) + "/status");
   std::string line;
@@ -113,6 +124,8 @@ bool ParseFlags(int argc, char** argv, Flags* f) {
       f->hxdemd = argv[++i];
     } else if (a == "--store-sync" && i + 1 < argc) {
       f->store_sync = argv[++i];
+    } else if (a == "--job-nice" && next(&v) && v <= 19 && v == static_cast<int>(v)) {
+      f->job_nice = std::to_string(static_cast<int>(v));
     } else if (a == "--seconds" && next(&v) && v > 0 && v <= 600) {
       f->seconds = v;
     } else if (a == "--submitters" && next(&v) && v >= 1 && v <= 200) {
@@ -126,7 +139,8 @@ bool ParseFlags(int argc, char** argv, Flags* f) {
     } else {
       std::fprintf(stderr,
                    "usage: hxdem-load [--hxdemd PATH] [--seconds S<=600] [--submitters N<=200] "
-                   "[--jobs-each N<=100] [--watchers N<=1000] [--watched N<=100] [--store-sync full|normal]\n(bad or "
+                   "[--jobs-each N<=100] [--watchers N<=1000] [--watched N<=100] [--store-sync full|normal] "
+                   "[--job-nice N<=19]\n(bad or "
                    "out-of-range argument: %s)\n",
                    a.c_str());
       return false;
@@ -156,9 +170,16 @@ int main(int argc, char** argv) {
     const std::string log = dir + "/hxdemd.log";
     std::freopen(log.c_str(), "w", stderr);
     close(out_pipe[0]);
-    execl(flags.hxdemd.c_str(), "hxdemd", "--listen", "127.0.0.1:0", "--data-dir", (dir + "/data").c_str(),
-          "--workers", "1", "--threads", "1", "--store-sync", flags.store_sync.c_str(),
-          static_cast<char*>(nullptr));
+    const std::string data = dir + "/data";
+    std::vector<const char*> args = {"hxdemd",  "--listen", "127.0.0.1:0", "--data-dir",   data.c_str(),
+                                     "--workers", "1",      "--threads",   "1",            "--store-sync",
+                                     flags.store_sync.c_str()};
+    if (!flags.job_nice.empty()) {
+      args.push_back("--job-nice");
+      args.push_back(flags.job_nice.c_str());
+    }
+    args.push_back(nullptr);
+    execv(flags.hxdemd.c_str(), const_cast<char* const*>(args.data()));
     _exit(127);
   }
   close(out_pipe[1]);
@@ -175,6 +196,7 @@ int main(int argc, char** argv) {
   std::printf("hxdem-load: hxdemd pid %d on %s, data in %s\n", server, address.c_str(), dir.c_str());
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const int64_t rss_before = RssKiB(server);
+  const double load_before = LoadAverage();
 
   auto channel = grpc::CreateChannel(address, grpc::InsecureChannelCredentials());
   const std::string run = std::to_string(getpid());
@@ -182,7 +204,7 @@ int main(int argc, char** argv) {
   const auto deadline = start + std::chrono::duration<double>(flags.seconds);
   std::atomic<bool> stop{false};
 
-  Samples submit_ms, get_ms, list_ms, lag_ms;
+  Samples submit_ms, get_ms, list_ms, lag_ms, snapshot_skew_ms;
   std::mutex mu;
   std::map<std::string, std::string> job_of_request;  // request_id -> job id
   std::vector<std::string> job_ids;                   // in acceptance order
@@ -239,7 +261,7 @@ int main(int argc, char** argv) {
   // ---- watchers: each records when it saw (job, event key).
   std::mutex watch_mu;
   std::map<std::string, std::map<std::string, Clock::time_point>> first_seen;  // job -> key -> time
-  std::vector<std::pair<std::string, std::pair<std::string, Clock::time_point>>> sightings;
+  std::map<std::string, std::map<std::string, Clock::time_point>> first_snapshot;  // the same, first events
   std::atomic<int> watch_streams_ok{0}, watch_streams_failed{0};
   for (int w = 0; w < flags.watchers; ++w) {
     threads.emplace_back([&, w] {
@@ -263,6 +285,11 @@ int main(int argc, char** argv) {
       request.set_job_id(id);
       auto reader = stub->WatchJob(&ctx, request);
       hxdem::v1::JobEvent event;
+      // A stream's first event is the job as it stood when this watcher
+      // subscribed, not a published one: how much later than another
+      // watcher's it came says when each subscribed (the watchers start
+      // at different times), not how fast events go out. Kept apart.
+      bool snapshot = true;
       while (reader->Read(&event)) {
         const auto now = Clock::now();
         std::string key;
@@ -272,8 +299,10 @@ int main(int argc, char** argv) {
           key = "j" + std::to_string(event.job().state());
         }
         std::lock_guard<std::mutex> lock(watch_mu);
-        auto [it, inserted] = first_seen[id].emplace(key, now);
-        if (!inserted) lag_ms.Add(Ms(now - it->second));
+        auto& seen = (snapshot ? first_snapshot : first_seen)[id];
+        auto [it, inserted] = seen.emplace(key, now);
+        if (!inserted) (snapshot ? snapshot_skew_ms : lag_ms).Add(Ms(now - it->second));
+        snapshot = false;
       }
       (reader->Finish().ok() ? watch_streams_ok : watch_streams_failed)++;
     });
@@ -359,6 +388,26 @@ int main(int argc, char** argv) {
     if (done == static_cast<int>(watched.size())) break;
   }
   const double load_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  const double load_after = LoadAverage();
+  // How long the watched jobs ran (claim to end), from the server's record.
+  Samples run_ms;
+  {
+    std::vector<std::string> watched;
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      watched.assign(job_ids.begin(), job_ids.begin() + std::min<size_t>(flags.watched, job_ids.size()));
+    }
+    for (const std::string& id : watched) {
+      grpc::ClientContext ctx;
+      hxdem::v1::GetJobRequest request;
+      request.set_job_id(id);
+      hxdem::v1::Job job;
+      if (stub->GetJob(&ctx, request, &job).ok() && job.state() == hxdem::v1::JOB_STATE_SUCCEEDED &&
+          job.started_unix_ms() > 0) {
+        run_ms.Add(static_cast<double>(job.finished_unix_ms() - job.started_unix_ms()));
+      }
+    }
+  }
   stop = true;
   // Cancel what is left so the server goes idle; the watches end with their jobs.
   std::vector<std::string> all;
@@ -407,13 +456,16 @@ int main(int argc, char** argv) {
   const int64_t rss_after = RssKiB(server);
 
   std::printf("hxdem-load: %d submitters x %d jobs (+1 idempotent retry each), %d watchers on %d jobs, %d "
-              "pollers, random cancels; store-sync %s; %.1f s of load\n",
+              "pollers, random cancels; store-sync %s; job nice %s; %.1f s of load\n",
               flags.submitters, flags.jobs_each, flags.watchers, flags.watched, flags.pollers,
-              flags.store_sync.c_str(), load_seconds);
+              flags.store_sync.c_str(), flags.job_nice.empty() ? "the server's default" : flags.job_nice.c_str(),
+              load_seconds);
   std::printf("  Submit   %s\n", submit_ms.Summary().c_str());
   std::printf("  GetJob   %s\n", get_ms.Summary().c_str());
   std::printf("  ListJobs %s\n", list_ms.Summary().c_str());
   std::printf("  watcher lag behind the first watcher of the same event: %s\n", lag_ms.Summary().c_str());
+  std::printf("  (first event of each stream, the job at subscription, behind the first watcher's: %s)\n",
+              snapshot_skew_ms.Summary().c_str());
   std::printf("  watch streams ended OK %d, with an error %d\n", watch_streams_ok.load(),
               watch_streams_failed.load());
   std::printf("  jobs accepted %zu, listed %zu, lost %d, duplicated %d, submit errors %lld, cancels %d\n",
@@ -421,6 +473,8 @@ int main(int argc, char** argv) {
               cancels.load());
   std::printf("  server RSS before %lld KiB, after %lld KiB\n", static_cast<long long>(rss_before),
               static_cast<long long>(rss_after));
+  std::printf("  watched jobs' run time (claim to end, SUCCEEDED ones): %s\n", run_ms.Summary().c_str());
+  std::printf("  load average (1 min) at the start %.2f, at the end %.2f\n", load_before, load_after);
 
   kill(server, SIGTERM);
   int status = 0;
