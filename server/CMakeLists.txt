@@ -21,6 +21,7 @@ add_library(hxdem_service STATIC
   service/job_channel.cc
   service/job_manager.cc
   service/job_proto.cc
+  service/progress_handoff.cc
   service/simulations_service.cc
   service/tokens.cc
   service/watch_reactor.cc

@@ -199,6 +199,7 @@ int Run(const hxdem::server::DaemonFlags& flags, const sigset_t& stop_signals) {
   hxdem::server::JobManagerOptions options;
   options.data_dir = flags.data_dir;
   options.workers = flags.workers;
+  options.job_nice = flags.job_nice;
   options.max_queued = flags.max_queued;
   options.max_interruptions = flags.max_interruptions;
   options.retain_days = flags.retain_days;

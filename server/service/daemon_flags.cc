@@ -31,6 +31,9 @@ Usage: hxdemd [flags]
   --workers N          jobs run at the same time (default 1)
   --threads M          engine threads per job, 0: all cores (default: the case's
                        numerics.threads, which defaults to all cores)
+  --job-nice N         run each job's engine threads N nice levels below the server's
+                       other threads, 0 to 19 (default 10; 0: the same priority), so
+                       calls are answered promptly while jobs use the cores
   --max-queued N       refuse new jobs while N are queued (default 1000)
   --max-particles N    refuse cases estimated above N particles (default 200000)
   --max-steps N        refuse cases estimated above N time steps (default 50000000)
@@ -135,6 +138,8 @@ Result<DaemonFlags> ParseDaemonFlags(const std::vector<std::string>& args,
       continue;
     } else if (name == "--workers") {
       if ((s = integer(1, 1024, &n)).ok()) flags.workers = static_cast<int>(n);
+    } else if (name == "--job-nice") {
+      if ((s = integer(0, 19, &n)).ok()) flags.job_nice = static_cast<int>(n);
     } else if (name == "--threads") {
       if ((s = integer(0, kIntMax, &n)).ok()) flags.threads = static_cast<int>(n);
     } else if (name == "--max-queued") {

@@ -1,14 +1,21 @@
 #include "server/service/job_manager.h"
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <filesystem>
+#include <system_error>
 #include <utility>
 
 #include "server/service/file_digest.h"
 #include "server/service/grpc_status.h"
 #include "server/service/job_proto.h"
+#include "server/service/progress_handoff.h"
 
 namespace hxdem::server {
 namespace {
@@ -19,11 +26,30 @@ std::string JobDir(const std::string& data_dir, const std::string& id) {
 
 }  // namespace
 
+Result<int> LowerThreadPriority(int increment) {
+  const pid_t tid = gettid();
+  errno = 0;
+  const int current = getpriority(PRIO_PROCESS, static_cast<id_t>(tid));  // -1 is a valid nice value
+  if (current == -1 && errno != 0) {
+    return Status::Internal(std::string("cannot read the engine thread's nice value: ") + std::strerror(errno));
+  }
+  const int target = std::min(current + std::max(increment, 0), 19);
+  if (setpriority(PRIO_PROCESS, static_cast<id_t>(tid), target) != 0) {
+    return Status::Internal("cannot set the engine thread's nice value to " + std::to_string(target) + ": " +
+                            std::strerror(errno));
+  }
+  return target;
+}
+
 Result<std::unique_ptr<JobManager>> JobManager::Start(std::unique_ptr<JobStore> store,
                                                       JobRunner runner,
                                                       JobManagerOptions options) {
   if (!store) return Status::InvalidArgument("JobManager needs a job store; got none");
   if (!runner) return Status::InvalidArgument("JobManager needs a job runner; got none");
+  if (options.job_nice < 0 || options.job_nice > 19) {
+    return Status::InvalidArgument("job_nice is " + std::to_string(options.job_nice) +
+                                   "; give 0 (the server's priority) to 19 (--job-nice)");
+  }
   if (options.workers < 1) {
     return Status::InvalidArgument("workers is " + std::to_string(options.workers) +
                                    "; run at least 1 job at a time (--workers 1 or more)");
@@ -430,16 +456,14 @@ void JobManager::RunClaimed(const JobRecord& record) {
 
   // The job's checkpoints: each new one is recorded in the store, which
   // also stops counting the interruptions before it (the job made
-  // progress); the file goes when the job is finished.
+  // progress); the file goes when the job is finished. The engine thread
+  // hands each one over and waits (ProgressHandOff); this thread records it.
+  ProgressHandOff handoff;
   std::string checkpoint_path = record.checkpoint_path;
   JobCheckpoints checkpoints;
   checkpoints.resume_from = record.checkpoint_path;
-  checkpoints.saved = [&](const std::string& path) {
-    checkpoint_path = path;
-    Status s = store_->SaveCheckpoint(id, path);
-    if (!s.ok()) Log("cannot record the checkpoint of job " + id + ": " + s.message());
-  };
-  checkpoints.log = [&](const std::string& message) { Log("job " + id + ": " + message); };
+  checkpoints.saved = [&handoff](const std::string& path) { handoff.OfferCheckpoint(path); };
+  checkpoints.log = [this, &id](const std::string& message) { Log("job " + id + ": " + message); };
   const auto remove_checkpoint = [&] {
     std::error_code ec;
     if (!checkpoint_path.empty()) std::filesystem::remove(checkpoint_path, ec);
@@ -458,27 +482,58 @@ void JobManager::RunClaimed(const JobRecord& record) {
     return;
   }
 
-  auto last_persist = std::chrono::steady_clock::now();
-  const ProgressCallback observer = [&](const v1::Progress& proto) {
-    channel->PublishProgress(proto);
-    const auto now = std::chrono::steady_clock::now();
-    if (now - last_persist >= options_.persist_interval) {
-      last_persist = now;
-      Status s = store_->SaveProgress(id, MessageToStoreJson(proto));
-      if (!s.ok()) Log("cannot save the progress of job " + id + ": " + s.message());
-    }
-  };
-
+  // The engine runs on a thread of its own at the job's priority; it only
+  // swaps its reports into `handoff`. This thread (the server's priority)
+  // fans them out to the watchers, saves them every persist_interval and
+  // records the checkpoints, so no lock another thread waits for is ever
+  // held by a thread that may be kept off the cores.
+  const ProgressCallback observer = [&handoff](const v1::Progress& proto) { handoff.Offer(proto); };
   // The runner must not throw, but an exception escaping it here would take
   // every job of the server down with it: turn it into this job's failure.
   Result<JobRunOutput> output = Status::Internal("the job runner returned nothing");
+  const auto run = [&] {
+    if (options_.job_nice > 0) {
+      Result<int> nice = LowerThreadPriority(options_.job_nice);
+      if (!nice.ok()) Log("job " + id + ": " + nice.status().message() + "; it runs at the server's priority");
+    }
+    try {
+      output = runner_(c, JobDir(options_.data_dir, id), observer, &running->stop, checkpoints);
+    } catch (const std::exception& e) {
+      output = Status::Internal(std::string("internal error while running the job: ") + e.what());
+    } catch (...) {
+      output = Status::Internal("internal error while running the job (unknown exception)");
+    }
+    handoff.Close();
+  };
+  std::thread engine;
   try {
-    output = runner_(c, JobDir(options_.data_dir, id), observer, &running->stop, checkpoints);
-  } catch (const std::exception& e) {
-    output = Status::Internal(std::string("internal error while running the job: ") + e.what());
-  } catch (...) {
-    output = Status::Internal("internal error while running the job (unknown exception)");
+    engine = std::thread(run);
+  } catch (const std::system_error& e) {
+    output = Status::Internal(std::string("cannot start the job's engine thread: ") + e.what() +
+                              "; the server is out of threads or memory");
+    handoff.Close();
   }
+  auto last_persist = std::chrono::steady_clock::now();
+  for (;;) {
+    ProgressHandOff::Taken taken = handoff.Wait();
+    if (taken.progress) {
+      channel->PublishProgress(*taken.progress);
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_persist >= options_.persist_interval) {
+        last_persist = now;
+        Status s = store_->SaveProgress(id, MessageToStoreJson(*taken.progress));
+        if (!s.ok()) Log("cannot save the progress of job " + id + ": " + s.message());
+      }
+    }
+    if (taken.checkpoint) {
+      checkpoint_path = *taken.checkpoint;
+      Status s = store_->SaveCheckpoint(id, checkpoint_path);
+      if (!s.ok()) Log("cannot record the checkpoint of job " + id + ": " + s.message());
+      handoff.CheckpointRecorded();
+    }
+    if (taken.closed) break;
+  }
+  if (engine.joinable()) engine.join();
   unregister();
   // Stopped by the shutdown: the checkpoint stays for the restart.
   if (!(running->stop && !running->cancelled && !output.ok())) remove_checkpoint();

@@ -12,8 +12,10 @@
 //
 // Workers wake on Submit (condition variable) and poll the store every
 // poll_interval, so jobs queued by another process or re-queued at start are
-// picked up too. While a job runs, its progress goes to the job's channel at
-// most every watch_interval and to the store every persist_interval.
+// picked up too. A job's engine runs on a thread of its own, at a lower CPU
+// priority (job_nice), and hands its progress to the worker thread without
+// taking a lock (ProgressHandOff); the worker sends it to the job's channel
+// at most every watch_interval and to the store every persist_interval.
 //
 // Shutdown (SIGTERM): running jobs are stopped through their stop flag and
 // put back to QUEUED, not cancelled or failed; the next start runs them again
@@ -95,9 +97,21 @@ struct JobManagerOptions {
   // Finished jobs older than this are deleted (record and files); 0: kept.
   int retain_days = 0;
   std::chrono::milliseconds retention_interval{std::chrono::hours(1)};  // how often to look
+  // Each job's engine runs on a thread of its own (the worker thread waits
+  // for it and relays its progress, ProgressHandOff), whose nice value is
+  // this much above the server's (capped at 19); the threads the engine
+  // starts (OpenMP) inherit it. So a running job leaves the cores to the
+  // RPC and committer threads when both want them. 0: the server's priority.
+  int job_nice = 0;
   // Operational messages (job started/finished/failed); empty: stderr.
   std::function<void(const std::string&)> log;
 };
+
+// Raises the calling thread's nice value by `increment` (capped at 19), as
+// JobManagerOptions::job_nice does for a job's engine thread; the threads it
+// creates afterwards inherit it. The nice value now in force, or why it
+// could not be changed.
+Result<int> LowerThreadPriority(int increment);
 
 class JobManager {
  public:

@@ -30,6 +30,7 @@ add_executable(service_test
   service_test.cc
   service_stream_test.cc
   service_group_test.cc
+  job_handoff_test.cc
   daemon_flags_test.cc
   file_digest_test.cc
   grpc_status_test.cc

@@ -27,6 +27,24 @@ TEST(DaemonFlagsTest, FlagsOverrideEnvironmentOverrideDefaults) {
   EXPECT_EQ(flags->max_steps, 99);
 }
 
+TEST(DaemonFlagsTest, JobNice) {
+  auto no_env = [](const char*) -> const char* { return nullptr; };
+  auto defaults = ParseDaemonFlags({}, no_env);
+  ASSERT_TRUE(defaults.ok());
+  EXPECT_EQ(defaults->job_nice, DaemonFlags{}.job_nice);
+  EXPECT_GT(DaemonFlags{}.job_nice, 0) << "jobs run below the RPC threads by default";
+  auto zero = ParseDaemonFlags({"--job-nice", "0"}, no_env);
+  ASSERT_TRUE(zero.ok()) << zero.status().message();
+  EXPECT_EQ(zero->job_nice, 0);
+  EXPECT_EQ(ParseDaemonFlags({"--job-nice=19"}, no_env)->job_nice, 19);
+  for (const char* bad : {"20", "-1", "low"}) {
+    auto refused = ParseDaemonFlags({"--job-nice", bad}, no_env);
+    ASSERT_FALSE(refused.ok()) << bad;
+    EXPECT_NE(refused.status().message().find("--job-nice"), std::string::npos) << refused.status().message();
+    EXPECT_NE(refused.status().message().find("[0, 19]"), std::string::npos) << refused.status().message();
+  }
+}
+
 TEST(DaemonFlagsTest, TlsTokensAndExposure) {
   auto no_env = [](const char*) -> const char* { return nullptr; };
   auto flags = ParseDaemonFlags({"--data-dir", "d", "--tls-cert", "c.pem", "--tls-key", "k.pem",
