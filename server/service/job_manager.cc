@@ -464,9 +464,27 @@ void JobManager::RunClaimed(const JobRecord& record) {
   checkpoints.resume_from = record.checkpoint_path;
   checkpoints.saved = [&handoff](const std::string& path) { handoff.OfferCheckpoint(path); };
   checkpoints.log = [this, &id](const std::string& message) { Log("job " + id + ": " + message); };
+  // The checkpoint goes with what lies beside it: a job of several replicas
+  // keeps each finished replica's results in <checkpoint>.replica-<i>
+  // (RunJob). The runner cannot tell a cancel from a shutdown (both stop
+  // it) and keeps them for the restart; a job that ended does not need them.
   const auto remove_checkpoint = [&] {
+    if (checkpoint_path.empty()) return;
     std::error_code ec;
-    if (!checkpoint_path.empty()) std::filesystem::remove(checkpoint_path, ec);
+    std::filesystem::remove(checkpoint_path, ec);
+    const std::filesystem::path checkpoint(checkpoint_path);
+    const std::string prefix = checkpoint.filename().string() + ".replica-";
+    std::vector<std::filesystem::path> beside;
+    for (auto it = std::filesystem::directory_iterator(checkpoint.parent_path(), ec);
+         !ec && it != std::filesystem::directory_iterator(); it.increment(ec)) {
+      if (it->path().filename().string().rfind(prefix, 0) == 0) beside.push_back(it->path());
+    }
+    for (const std::filesystem::path& file : beside) {
+      std::error_code rm;
+      if (!std::filesystem::remove(file, rm) && rm) {
+        Log("job " + id + ": cannot remove " + file.string() + ": " + rm.message());
+      }
+    }
   };
 
   auto unregister = [&] {

@@ -24,7 +24,9 @@
 // results are those of an uninterrupted run). After a crash the same happens
 // in Start(), via JobStore::RecoverCrashed, which counts the interruption and
 // fails a job the server died under max_interruptions times since its last
-// checkpoint. A job's checkpoint file is removed once the job is finished.
+// checkpoint. A job's checkpoint file, and the finished replicas' result
+// files beside it, are removed once the job is finished (cancelled and
+// failed included).
 //
 // A failed write at the end of a job (disk full, I/O error) never leaves its
 // watchers hanging: the manager records FAILED with the reason instead, and

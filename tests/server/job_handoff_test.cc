@@ -1,8 +1,9 @@
 // The engine thread's hand-off (ProgressHandOff) and the job's own thread
 // at a lower priority (JobManagerOptions::job_nice): the last report gets
 // through, a checkpoint is in the store before the run goes on, watchers
-// see the terminal state, and the nice value lands on the job's threads
-// only. JobManager is driven directly, without gRPC.
+// see the terminal state, the nice value lands on the job's threads only,
+// and a job that ends leaves none of its checkpoint files. JobManager is
+// driven directly, without gRPC.
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -135,12 +136,16 @@ class JobHandOffTest : public ::testing::Test {
       std::filesystem::create_directories(out_dir);
       const std::string checkpoint = out_dir + "/checkpoint.hxck";
       std::ofstream(checkpoint) << "state";
+      // As a job of two replicas leaves them once the first is finished (RunJob).
+      std::ofstream(checkpoint + ".replica-0") << "replica 0";
+      std::ofstream(checkpoint + ".replica-1") << "replica 1";
       checkpoints.saved(checkpoint);
       Result<JobRecord> record = manager_->GetRecord(std::filesystem::path(out_dir).filename().string());
       if (record.ok()) seen_.checkpoint_in_store = record->checkpoint_path;
       ++gates_reached_;
       while (!gate_ && !stop->load()) std::this_thread::sleep_for(5ms);
       if (stop->load()) return Status::Cancelled("stopped");
+      if (fail_) return Status::Internal("the engine failed (scripted)");
       JobRunOutput out;
       out.artifact_path = out_dir + "/results.h5";
       std::ofstream(out.artifact_path) << "results";
@@ -197,6 +202,19 @@ class JobHandOffTest : public ::testing::Test {
   std::filesystem::path dir_;
   std::unique_ptr<JobManager> manager_;
   std::atomic<bool> gate_{false};
+  std::atomic<bool> fail_{false};  // the run fails after the gate
+
+  // The files a job's checkpoints left in its directory.
+  std::vector<std::string> CheckpointFiles(const std::string& id) {
+    std::vector<std::string> files;
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(dir_ / "jobs" / id, ec)) {
+      const std::string name = entry.path().filename().string();
+      if (name.rfind("checkpoint.hxck", 0) == 0) files.push_back(name);
+    }
+    std::sort(files.begin(), files.end());
+    return files;
+  }
   std::atomic<int> gates_reached_{0};  // runs that got to the gate
 
   // Waits until `n` runs got to the gate; false after 20 s.
@@ -241,7 +259,7 @@ TEST_F(JobHandOffTest, TheLastProgressAndTheTerminalStateReachGetJobAndWatchers)
       last_step = e.progress().step();
     }
   }
-  EXPECT_FALSE(std::filesystem::exists(dir_ / "jobs" / id / "checkpoint.hxck")) << "a finished job keeps none";
+  EXPECT_TRUE(CheckpointFiles(id).empty()) << "a finished job keeps no checkpoint or replica file";
 }
 
 TEST_F(JobHandOffTest, TheJobsThreadsRunAtJobNiceAndTheServersDoNot) {
@@ -266,6 +284,35 @@ TEST_F(JobHandOffTest, JobNiceZeroLeavesTheJobAtTheServersPriority) {
   v1::Job job;
   ASSERT_TRUE(WaitFor(id, [](const v1::Job& j) { return j.state() == v1::JOB_STATE_SUCCEEDED; }, &job));
   EXPECT_EQ(seen_.runner_nice.load(), base);
+}
+
+// A job of several replicas that is cancelled or fails leaves none of its
+// checkpoint files; one stopped by a shutdown keeps them all to resume.
+TEST_F(JobHandOffTest, ACancelledOrFailedJobLeavesNoReplicaFiles) {
+  Start(/*job_nice=*/0);
+  v1::Job job;
+
+  const std::string cancelled = SubmitOne();
+  ASSERT_TRUE(WaitForGate(1));
+  EXPECT_EQ(CheckpointFiles(cancelled),
+            (std::vector<std::string>{"checkpoint.hxck", "checkpoint.hxck.replica-0", "checkpoint.hxck.replica-1"}));
+  ASSERT_TRUE(manager_->Cancel(cancelled).ok());
+  ASSERT_TRUE(WaitFor(cancelled, [](const v1::Job& j) { return j.state() == v1::JOB_STATE_CANCELLED; }, &job));
+  EXPECT_TRUE(CheckpointFiles(cancelled).empty()) << "left: " << CheckpointFiles(cancelled).size() << " files";
+
+  fail_ = true;
+  const std::string failed = SubmitOne();
+  ASSERT_TRUE(WaitForGate(2));
+  gate_ = true;
+  ASSERT_TRUE(WaitFor(failed, [](const v1::Job& j) { return j.state() == v1::JOB_STATE_FAILED; }, &job));
+  EXPECT_TRUE(CheckpointFiles(failed).empty()) << "left: " << CheckpointFiles(failed).size() << " files";
+
+  gate_ = false;
+  fail_ = false;
+  const std::string stopped = SubmitOne();
+  ASSERT_TRUE(WaitForGate(3));
+  manager_->Shutdown();
+  EXPECT_EQ(CheckpointFiles(stopped).size(), 3u) << "a job stopped by a shutdown keeps its files to resume";
 }
 
 TEST(JobManagerOptionsTest, JobNiceOutOfRangeIsRefused) {
