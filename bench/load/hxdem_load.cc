@@ -204,7 +204,7 @@ int main(int argc, char** argv) {
   const auto deadline = start + std::chrono::duration<double>(flags.seconds);
   std::atomic<bool> stop{false};
 
-  Samples submit_ms, get_ms, list_ms, lag_ms, snapshot_skew_ms;
+  Samples submit_ms, get_ms, list_ms, lag_ms, snapshot_skew_ms, progress_lag_ms, job_lag_ms;
   std::mutex mu;
   std::map<std::string, std::string> job_of_request;  // request_id -> job id
   std::vector<std::string> job_ids;                   // in acceptance order
@@ -301,7 +301,15 @@ int main(int argc, char** argv) {
         std::lock_guard<std::mutex> lock(watch_mu);
         auto& seen = (snapshot ? first_snapshot : first_seen)[id];
         auto [it, inserted] = seen.emplace(key, now);
-        if (!inserted) (snapshot ? snapshot_skew_ms : lag_ms).Add(Ms(now - it->second));
+        if (!inserted) {
+          const double lag = Ms(now - it->second);
+          if (snapshot) {
+            snapshot_skew_ms.Add(lag);
+          } else {
+            lag_ms.Add(lag);
+            (event.has_progress() ? progress_lag_ms : job_lag_ms).Add(lag);
+          }
+        }
         snapshot = false;
       }
       (reader->Finish().ok() ? watch_streams_ok : watch_streams_failed)++;
@@ -464,6 +472,8 @@ int main(int argc, char** argv) {
   std::printf("  GetJob   %s\n", get_ms.Summary().c_str());
   std::printf("  ListJobs %s\n", list_ms.Summary().c_str());
   std::printf("  watcher lag behind the first watcher of the same event: %s\n", lag_ms.Summary().c_str());
+  std::printf("    of which Progress events: %s\n", progress_lag_ms.Summary().c_str());
+  std::printf("    of which Job events (state changes): %s\n", job_lag_ms.Summary().c_str());
   std::printf("  (first event of each stream, the job at subscription, behind the first watcher's: %s)\n",
               snapshot_skew_ms.Summary().c_str());
   std::printf("  watch streams ended OK %d, with an error %d\n", watch_streams_ok.load(),
