@@ -32,8 +32,8 @@ Usage: hxdemd [flags]
   --threads M          engine threads per job, 0: all cores (default: the case's
                        numerics.threads, which defaults to all cores)
   --job-nice N         run each job's engine threads N nice levels below the server's
-                       other threads, 0 to 19 (default 10; 0: the same priority), so
-                       calls are answered promptly while jobs use the cores
+                       other threads, 0 to 19 (default 0: the same priority); see
+                       docs/operations.md, Load, for what it gains and costs
   --max-queued N       refuse new jobs while N are queued (default 1000)
   --max-particles N    refuse cases estimated above N particles (default 200000)
   --max-steps N        refuse cases estimated above N time steps (default 50000000)

@@ -19,7 +19,7 @@ struct DaemonFlags {
   int workers = 1;                         // jobs run at once
   // A job's engine threads run this many nice levels below the server's
   // RPC and committer threads (JobManagerOptions::job_nice); 0: the same.
-  int job_nice = 10;
+  int job_nice = 0;
   int threads = -1;  // engine threads per job; 0: all cores; -1: the case's (default all cores)
   int64_t max_queued = 1000;               // QUEUED jobs accepted at most
   int64_t max_particles = 200000;          // largest estimated particle count of a case

@@ -31,8 +31,7 @@ TEST(DaemonFlagsTest, JobNice) {
   auto no_env = [](const char*) -> const char* { return nullptr; };
   auto defaults = ParseDaemonFlags({}, no_env);
   ASSERT_TRUE(defaults.ok());
-  EXPECT_EQ(defaults->job_nice, DaemonFlags{}.job_nice);
-  EXPECT_GT(DaemonFlags{}.job_nice, 0) << "jobs run below the RPC threads by default";
+  EXPECT_EQ(defaults->job_nice, 0) << "jobs run at the server's priority unless asked";
   auto zero = ParseDaemonFlags({"--job-nice", "0"}, no_env);
   ASSERT_TRUE(zero.ok()) << zero.status().message();
   EXPECT_EQ(zero->job_nice, 0);
