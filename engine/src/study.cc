@@ -12,6 +12,7 @@
 #include <numbers>
 #include <optional>
 #include <sstream>
+#include <string>
 
 #include "hxdem/common/bed_formulas.h"
 #include "hxdem/discharge_recorder.h"
@@ -336,6 +337,26 @@ class StudyRun {
   }
   // Hands a checkpoint of phase `phase` to cp_.save if cp_.due says so.
   void MaybeCheckpoint(Phase phase);
+  // After each chunk of steps of every loop: the progress reported, a
+  // checkpoint offered (the chunk and its observations are complete, so it
+  // holds a consistent state; cp_.due may ask for one because the run is
+  // being stopped), then the stop flag read: kCancelled "cancelled while
+  // <doing>" once it is raised.
+  Status EndOfChunk(Phase phase, const char* doing) {
+    report_.Maybe(prog_);
+    MaybeCheckpoint(phase);
+    if (report_.Stopped()) return Status::Cancelled(std::string("cancelled while ") + doing);
+    return Status::Ok();
+  }
+  // EndOfChunk for the pour and the settle, which share one clock: the
+  // simulated time so far is settle_t_, and the fraction counts no discharge.
+  Status EndOfSettleChunk(Phase phase, const char* doing) {
+    settle_t_ = sim_.time();
+    prog_.sim_time = settle_t_;
+    prog_.step = sim_.step_count();
+    prog_.fraction = Fraction(0.0, false);
+    return EndOfChunk(phase, doing);
+  }
   // index_of_[id]: the particle's index now (the simulation re-sorts them).
   void Reindex() {
     const ParticleStore& p = sim_.particles();
@@ -459,13 +480,7 @@ Status StudyRun::Pour() {
       if (sim_.step_count() == next) {
         if (Status s = InsertBatch(); !s.ok()) return s;
       }
-      settle_t_ = sim_.time();
-      prog_.sim_time = settle_t_;
-      prog_.step = sim_.step_count();
-      prog_.fraction = Fraction(0.0, false);
-      report_.Maybe(prog_);
-      MaybeCheckpoint(Phase::kFilling);
-      if (report_.Stopped()) return Status::Cancelled("cancelled while filling");
+      if (Status s = EndOfSettleChunk(Phase::kFilling, "filling"); !s.ok()) return s;
     }
   }
   fill_t_ = sim_.time();
@@ -552,15 +567,7 @@ Status StudyRun::Settle() {
       const int64_t chunk = std::min<int64_t>(kCheckEvery, check_steps - settle_interval_steps_);
       sim_.Step(chunk);
       settle_interval_steps_ += chunk;
-      settle_t_ = sim_.time();
-      prog_.sim_time = settle_t_;
-      prog_.step = sim_.step_count();
-      prog_.fraction = Fraction(0.0, false);
-      report_.Maybe(prog_);
-      // The chunk is complete: a checkpoint (cp_.due may ask for one
-      // because the run is being stopped) holds a consistent state.
-      MaybeCheckpoint(Phase::kSettling);
-      if (report_.Stopped()) return Status::Cancelled("cancelled while settling");
+      if (Status s = EndOfSettleChunk(Phase::kSettling, "settling"); !s.ok()) return s;
     }
     settle_interval_steps_ = 0;
     const double ke = sim_.KineticEnergy() / n_;
@@ -634,9 +641,7 @@ Status StudyRun::Discharge() {
     prog_.tracers_out = rec.tracers_out();
     end_.Add(rec.physical_time(), rec.tracers_out(), rec.tracers_total());
     prog_.fraction = Fraction(rec.physical_time(), true);
-    report_.Maybe(prog_);
-    MaybeCheckpoint(Phase::kDischarging);
-    if (report_.Stopped()) return Status::Cancelled("cancelled while discharging");
+    if (Status s = EndOfChunk(Phase::kDischarging, "discharging"); !s.ok()) return s;
   }
   rec.Finish(sim_.particles(), index_of_);
   return Status::Ok();
