@@ -42,8 +42,10 @@ bool Pooled(const JobResults& r) { return r.replica_count() > 1; }
 // same, but repeats the window the line above already gives): the bed
 // surface fell below the inlet + margin, or the discharge stopped first.
 std::string WindowShortenedBy(const hxdem::v1::AveragingWindow& w) {
+  // std::string("["), not "[" + a temporary: GCC 12 warns (-Wrestrict, a
+  // false positive) on const char* + std::string&&.
   const std::string requested =
-      "[" + FormatFixed(w.requested_start(), 1) + ", " + FormatFixed(w.requested_end(), 1) + "] s";
+      std::string("[") + FormatFixed(w.requested_start(), 1) + ", " + FormatFixed(w.requested_end(), 1) + "] s";
   const std::string level = FormatFixed(w.inlet_z() + w.margin(), 3);
   const bool by_surface = std::isfinite(w.surface_below_at()) && w.surface_below_at() <= w.end();
   if (by_surface && w.samples() == 0) {

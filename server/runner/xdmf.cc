@@ -83,8 +83,10 @@ std::string ExchangerGrid(const StudyConfig& c) {
   }
   const size_t nq = quads.size() / 4, np = points.size() / 3;
   std::string q, p;
-  for (size_t i = 0; i < quads.size(); ++i) q += (i ? (i % 4 ? " " : "\n") : "") + std::to_string(quads[i]);
-  for (size_t i = 0; i < points.size(); ++i) p += (i ? (i % 3 ? " " : "\n") : "") + Shortest(points[i]);
+  // Separator and number appended in turn (a const char* + std::string&&
+  // here drew GCC 12's false-positive -Wrestrict).
+  for (size_t i = 0; i < quads.size(); ++i) (q += i ? (i % 4 ? " " : "\n") : "") += std::to_string(quads[i]);
+  for (size_t i = 0; i < points.size(); ++i) (p += i ? (i % 3 ? " " : "\n") : "") += Shortest(points[i]);
   return "        <Grid Name=\"exchanger\" GridType=\"Uniform\">\n"
          "          <Topology TopologyType=\"Quadrilateral\" NumberOfElements=\"" + std::to_string(nq) +
          "\">\n            <DataItem Format=\"XML\" Dimensions=\"" + std::to_string(nq) +

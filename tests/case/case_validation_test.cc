@@ -424,7 +424,8 @@ TEST(ValidateCase, ListsAndTrackedTrajectoriesAreBounded) {
   for (int i = 0; i < 200000; ++i) {
     c.mutable_output()->add_pattern_times(std::nan(""));  // would also be 200,000 non-finite values
     auto* area = c.mutable_analysis()->add_voidage_areas();
-    area->set_name("a" + std::to_string(i));
+    area->set_name("a");  // then the number appended: "a" + a temporary draws GCC 12's -Wrestrict
+    area->mutable_name()->append(std::to_string(i));
   }
   c.mutable_analysis()->set_tracked_trajectories(2000000000);
   const auto vs = Validate(c);
