@@ -76,7 +76,8 @@ def run_config(run_dir, hxdem_run=DEFAULT_HXDEM_RUN):
 
 
 def baffle_solid_fraction(results, geometry):
-    """Solid fraction of the layer above the baffle: the mass balance's expected flux is
-    baffle speed x width x depth x that fraction (engine/src/discharge_recorder.cc)."""
+    """Solid fraction of the solids discharged during the averaging window (the bed on the baffle):
+    the mass balance's expected flux is baffle speed x width x depth x that fraction
+    (DischargedSolidFraction, engine/src/discharge_recorder.cc)."""
     return results["massBalance"][0]["expected"] / (
         geometry["baffle_speed"] * geometry["width"] * geometry["depth"])

@@ -26,6 +26,19 @@ std::vector<double> FluxPlanes(const StudyConfig& c) {
   return planes;
 }
 
+// Solid fraction of the slab z in [z0, z1] across the bed's width and depth
+// (spheres cut by its faces count with their part inside).
+double SlabSolidFraction(const ParticleStore& p, const StudyConfig& c, double z0, double z1) {
+  if (!(z1 > z0)) return std::numeric_limits<double>::quiet_NaN();
+  const Rect slab{0.0, c.width, z0, z1};
+  double v = 0.0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (p.x[i][2] + p.radius[i] <= z0 || p.x[i][2] - p.radius[i] >= z1) continue;
+    v += SphereRectVolume(p.x[i], p.radius[i], slab);
+  }
+  return v / (c.width * (z1 - z0) * c.depth);
+}
+
 std::vector<double> PatternTimes(const StudyConfig& c, double t_ref_physical) {
   std::vector<double> patterns = c.pattern_times_physical;
   if (patterns.empty()) {
@@ -126,6 +139,12 @@ void DischargeRecorder::Observe(ParticleStore& p, const std::vector<int32_t>& in
   if (averaging) {
     flux_.Crossings(s_.z_prev, z_now_, volume_);
     s_.flux_time += (t - s_.t_prev) * K;
+  } else if (s_.flux_time > 0 && std::isnan(s_.discharged_solid_fraction)) {
+    // The first observation after the window (it never reopens): the solids
+    // that crossed the outlet while the flux was counted have moved on with
+    // the baffle since the last counted observation, `since` ago.
+    const double since = (t - s_.t_prev) * K;
+    s_.discharged_solid_fraction = DischargedSolidFraction(p, since, baffle_z);
   }
   window_.Crossings(s_.z_prev, z_now_, volume_);
   s_.z_prev.swap(z_now_);
@@ -140,29 +159,40 @@ void DischargeRecorder::Observe(ParticleStore& p, const std::vector<int32_t>& in
       tr.physical_time.push_back(physical);
       tr.positions.push_back(p.x[index_of[tr.id]]);
     }
-    const Rect layer{0.0, c_.width, baffle_z + 2.0 * d_, baffle_z + 6.0 * d_};
-    double v = 0.0;
-    for (int64_t i = 0; i < n; ++i) v += SphereRectVolume(p.x[i], p.radius[i], layer);
-    const double phi_layer = v / (c_.width * 4.0 * d_ * c_.depth);
     if (averaging) {
       field_.Sample(p, 1.0 / K);
       regions_.Sample(p, 1.0 / K);
       voids_.Sample(p, 1.0 / K);
-      s_.baffle_layer.push_back(phi_layer);
     }
     const double window_physical = (t - s_.t_window) * K;
     if (window_physical > 0) {
+      // The baffle flux of this sample window: the solids that crossed the
+      // outlet in it lie in the slab the baffle drew below the outlet.
+      const double v_b = c_.baffle_speed;
+      const double phi = SlabSolidFraction(p, c_, std::max(baffle_z, -v_b * window_physical), 0.0);
       FluxSeries& fs = s_.flux_series;
       fs.time.push_back(physical);
       for (double vol : window_.volume()) fs.measured.push_back(vol / window_physical);
-      fs.expected.push_back(c_.baffle_speed * c_.width * c_.depth * phi_layer);
+      fs.expected.push_back(v_b * c_.width * c_.depth * phi);
     }
     window_.Reset();
     s_.t_window = t;
   }
 }
 
+double DischargeRecorder::DischargedSolidFraction(const ParticleStore& p, double since, double baffle_z) const {
+  // Below the outlet the bed rides on the baffle as a plug (side walls
+  // without end), so what crossed z = 0 during the counted flux_time, up to
+  // `since` ago, lies between v_b since and v_b (since + flux_time) below it.
+  const double v_b = c_.baffle_speed;
+  return SlabSolidFraction(p, c_, std::max(baffle_z, -v_b * (since + s_.flux_time)), -v_b * since);
+}
+
 void DischargeRecorder::Finish(const ParticleStore& p, const std::vector<int32_t>& index_of) {
+  // The discharge stopped inside the window: its solids end at the outlet.
+  if (s_.flux_time > 0 && std::isnan(s_.discharged_solid_fraction)) {
+    s_.discharged_solid_fraction = DischargedSolidFraction(p, 0.0, -std::numeric_limits<double>::infinity());
+  }
   if (s_.next_pattern < pattern_times_.size() || s_.patterns.empty() ||
       s_.patterns.back().physical_time < s_.physical) {
     RecordPattern(p, index_of);
@@ -191,16 +221,19 @@ void DischargeRecorder::Summarise(StudyResult* out) const {
   out->window = Window();
   out->regions = regions_.Velocities(out->window.error_batches);
   out->voidages = voids_.Voidages(out->window.error_batches);
-  double phi_b = 0.0;
-  for (double f : s_.baffle_layer) phi_b += f;
-  phi_b = s_.baffle_layer.empty() ? 0.0 : phi_b / s_.baffle_layer.size();
-  const double expected = c.baffle_speed * c.width * c.depth * phi_b;
+  // The baffle flux v_b W D phi, phi the solid fraction of the solids that
+  // left during the window (DischargedSolidFraction): the same solids the
+  // measured flux counted, so a plug below the outlet balances exactly and a
+  // plane inside the exchanger differs by the hold-up change above it. NaN
+  // without a window.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double expected = c.baffle_speed * c.width * c.depth * s_.discharged_solid_fraction;
   for (size_t k = 0; k < flux_.planes().size(); ++k) {
     FluxCheck fc;
     fc.z = flux_.planes()[k];
-    fc.measured = s_.flux_time > 0 ? flux_.volume()[k] / s_.flux_time : 0.0;
+    fc.measured = s_.flux_time > 0 ? flux_.volume()[k] / s_.flux_time : nan;
     fc.expected = expected;
-    fc.relative_error = expected > 0 ? fc.measured / expected - 1.0 : 0.0;
+    fc.relative_error = expected > 0 ? fc.measured / expected - 1.0 : nan;
     out->flux.push_back(fc);
   }
   out->flux_series = s_.flux_series;

@@ -471,9 +471,13 @@ def mass_balance_data(r) -> Dict:
         smooth = np.column_stack([np.convolve(m[:, k], kernel, mode="same") for k in range(m.shape[1])]) \
             if m.size else m
         norm = np.convolve(np.ones(len(s)), kernel, mode="same")  # edges: mean of the windows present
+        # The baffle flux per window is that of the thin slab the baffle drew
+        # below the outlet in it (as noisy as the crossings): smoothed alike.
+        expected = np.asarray(s.expected, dtype=float)
         data["series"] = {"time": np.asarray(s.time, dtype=float), "measured": m,
                           "smoothed": smooth / norm[:, None] if m.size else m, "span": span,
-                          "expected": np.asarray(s.expected, dtype=float)}
+                          "expected": expected,
+                          "expected_smoothed": np.convolve(expected, kernel, mode="same") / norm}
         values += [m, data["series"]["expected"]]
     data["exponent"] = ten_power(np.concatenate([np.ravel(v) for v in values])) if values else 0
     return data
@@ -491,7 +495,7 @@ def draw_mass_balance(data):
         for k, z in enumerate(data["z"]):
             ax.plot(t, data["series"]["measured"][:, k] / s, lw=0.5, alpha=0.25, color=f"C{k}")
             ax.plot(t, data["series"]["smoothed"][:, k] / s, lw=1.6, color=f"C{k}", label=f"plane z = {z:.3g} m")
-        ax.plot(t, data["series"]["expected"] / s, "k--", lw=1.5, label="baffle flux")
+        ax.plot(t, data["series"]["expected_smoothed"] / s, "k--", lw=1.5, label="baffle flux")
         span = data["series"]["span"]
         ax.set_xlabel("physical time [s]" + (f"   (thick: running mean of {span} sample windows; thin: each "
                                              "window)" if span > 1 else ""))

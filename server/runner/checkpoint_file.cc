@@ -217,10 +217,10 @@ void Io(A& a, AreaAccumulator::Sums& v) {
 template <class A>
 void Io(A& a, DischargeRecorder::State& v) {
   auto& [exit_time, tracers_out, z_prev, t_prev, physical, next_sample, flux_time, next_pattern,
-         baffle_layer, patterns, trajectories, field, regions, voidages, flux_volume, flux_series, t_window,
+         discharged_solid_fraction, patterns, trajectories, field, regions, voidages, flux_volume, flux_series, t_window,
          window_volume, surface_time, surface_z, emptied_at] = v;
   Fields(a, exit_time, tracers_out, z_prev, t_prev, physical, next_sample, flux_time, next_pattern,
-         baffle_layer, patterns, trajectories, field, regions, voidages, flux_volume, flux_series, t_window,
+         discharged_solid_fraction, patterns, trajectories, field, regions, voidages, flux_volume, flux_series, t_window,
          window_volume, surface_time, surface_z, emptied_at);
 }
 

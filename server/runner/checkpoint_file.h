@@ -36,7 +36,9 @@ namespace hxdem::server {
 // inlet + margin (the averaging window's end).
 // 3: the area accumulators keep m, m vx, m vz per sample (for their errors).
 // 4: StudyCheckpoint::fill_time (a poured fill's end).
-inline constexpr uint32_t kCheckpointFormatVersion = 4;
+// 5: the recorder keeps the solid fraction of the solids discharged during
+// the window (the baffle flux), not the layer above the baffle per sample.
+inline constexpr uint32_t kCheckpointFormatVersion = 5;
 
 // The checkpoint as bytes, stamped with `case_hash` and EngineVersion().
 std::string EncodeCheckpoint(const StudyCheckpoint& s, const std::string& case_hash);

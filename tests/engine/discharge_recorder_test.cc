@@ -241,11 +241,59 @@ void ExpectResumedBitwise(int save_at) {
   EXPECT_EQ(x.voidages[0].samples, y.voidages[0].samples);
   ASSERT_EQ(x.flux.size(), y.flux.size());
   for (size_t k = 0; k < x.flux.size(); ++k) EXPECT_EQ(x.flux[k].measured, y.flux[k].measured);
+  for (size_t k = 0; k < x.flux.size(); ++k) EXPECT_EQ(x.flux[k].expected, y.flux[k].expected);
   EXPECT_GT(x.flux[0].measured, 0.0);
+  EXPECT_GT(x.flux[0].expected, 0.0);
+  EXPECT_EQ(x.flux_series.expected, y.flux_series.expected);
   ASSERT_EQ(x.patterns.size(), y.patterns.size());
   EXPECT_EQ(x.patterns.back().physical_time, y.patterns.back().physical_time);
   EXPECT_EQ(x.trajectories[0].physical_time, y.trajectories[0].physical_time);
   EXPECT_EQ(a.p.tags, c.p.tags);
+}
+
+// A plug-flow bed whose flux is known exactly: six columns of spheres
+// (r = 0.02 m) 0.1 m apart in z fall at 2v inside the exchanger; each sphere
+// that crosses the outlet z = 0 rides on the baffle at v below it, so there
+// the columns are 0.05 m apart (twice as dense: the flux is the same). The
+// baffle flux is v_b W D phi with v_b = v / K and phi = 6 V / (W D 0.05),
+// the solid fraction of the bed on the baffle; every plane (z = 0, 0.2, 0.4,
+// 0.6 m) sees 16 crossings per column in the counted 802.5 s.
+// A layer at a fixed height above the baffle (2-6 d) would at first lie in
+// the looser bed above the outlet, then hold the first solids out for good:
+// the expected flux is that of the solids that crossed during the window.
+TEST(DischargeRecorderTest, MassBalanceOfAPlugIsExact) {
+  constexpr double v = 0.01, r = 0.02, kK = 10.0;
+  constexpr int kRows = 27;  // z0 = 0.05 ... 2.65 m: the surface stays above inlet + margin
+  FallingBed bed(kRows);
+  bed.c.surface_margin = 0.05;
+  bed.c.baffle_speed = v / kK;  // physical
+  auto z_at = [&](double z0, double t) { return z0 - 2 * v * t > 0 ? z0 - 2 * v * t : 0.5 * z0 - v * t; };
+  DischargeRecorder rec(bed.c, bed.layer, bed.p, bed.index_of, 1000.0, 1);
+  for (int k = 1; k * kDt <= 100.0 + 1e-12; ++k) {
+    const double t = k * kDt;
+    for (size_t i = 0; i < bed.p.size(); ++i) {
+      bed.p.x[i][2] = z_at(bed.z0[i], t);
+      bed.p.v[i] = Vec3(0, 0, bed.p.x[i][2] > 0 ? -2 * v : -v);
+    }
+    rec.Observe(bed.p, bed.index_of, t, -v * t);
+  }
+  rec.Finish(bed.p, bed.index_of);
+  StudyResult res;
+  rec.Summarise(&res);
+  EXPECT_FALSE(res.window.shortened);
+  const double sphere = 4.0 / 3.0 * std::acos(-1.0) * r * r * r;
+  const double phi = 6 * sphere / (0.5 * 0.1 * 0.05);
+  const double plug = v / kK * 0.5 * 0.1 * phi;  // [m^3/s] physical
+  // Counted from the observation before t = 10 s simulated to t = 90 s.
+  const double counted = 16 * 6 * sphere / ((90.0 - 10.0 + kDt) * kK);
+  ASSERT_EQ(res.flux.size(), 4u);
+  for (const FluxCheck& f : res.flux) {
+    SCOPED_TRACE("plane z = " + std::to_string(f.z));
+    EXPECT_NEAR(f.measured / counted, 1.0, 1e-12);
+    EXPECT_NEAR(f.measured / plug, 1.0, 0.004) << "16 crossings counted over 80.25 s, the plug's 80 s";
+    EXPECT_NEAR(f.expected / f.measured, 1.0, 1e-9) << "the same solids";
+    EXPECT_NEAR(f.relative_error, 0.0, 1e-9);
+  }
 }
 
 TEST(DischargeRecorderTest, RestoredStateContinuesBitwise) {

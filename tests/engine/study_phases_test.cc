@@ -345,10 +345,9 @@ TEST_F(StudyPhasesTest, MassBalanceThroughEveryPlane) {
   // Tolerances: the planes must agree with each other within 15 % (mass
   // conservation: the hold-up between planes changes little in the steady
   // part) and with the baffle flux within 25 %. The bed is 15 x 2.5 particles
-  // in cross-section, the expected flux uses the solid fraction of a layer
-  // 2-6 d above a flat moving wall (looser near the wall), and the bed's
-  // bottom dilates as the baffle retreats at 0.3 m/s simulated; a systematic
-  // +7..+14 % was seen. Sign or factor-K errors would be far outside.
+  // in cross-section; the expected flux uses the solid fraction of the solids
+  // discharged during the window, on a baffle retreating at 0.3 m/s
+  // simulated. Sign or factor-K errors would be far outside.
   const std::vector<FluxCheck>& flux = R().flux;
   ASSERT_EQ(flux.size(), 4u) << "automatic planes at 0, H/4, H/2, 3H/4";
   double lo = 1e300, hi = 0.0;

@@ -25,7 +25,10 @@ engine/src/analysis.cc), applied to the dumps:
     interval; the normalising mean held fixed).
   - mass balance: net solid volume crossing each plane between samples in
     the window over the window's time, against the baffle flux v_b W D phi_b,
-    phi_b the solid fraction of the layer 2 to 6 diameters above the baffle.
+    phi_b the solid fraction of the solids that crossed the outlet while the
+    flux was counted: below the outlet they ride on the baffle, so at the
+    window's last frame they fill the slab v_b x (counted time) deep under
+    z = 0 (hxdem's DischargedSolidFraction in engine/src/discharge_recorder.cc).
   - the window is [average_start_fraction, average_end_fraction] x H / v_b,
     and ends when the last tracer leaves (hxdem stops the run there), or at
     the first sample at which the bed surface lies below the inlet (z = H) +
@@ -261,22 +264,22 @@ def analyse(deck_dir, window=None):
     planes = an["flux_planes_z"]
     crossed = np.zeros(len(planes))
     flux_time = 0.0
-    phi_b = []
     for f_ in use:
-        zb = g["baffle_z0"] - g["baffle_speed"] * ts[f_]
-        x, zz, rr = al[f_, :, ca["x"]], al[f_, :, ca["z"]], al[f_, :, ca["radius"]]
-        layer = sphere_rect_volume(x, zz, rr, (0.0, g["width"], zb + 2 * d, zb + 6 * d)).sum()
-        phi_b.append(layer / (g["width"] * 4 * d * depth))
         if f_ == 0:
             continue
+        zz = al[f_, :, ca["z"]]
         zp = al[f_ - 1, :, ca["z"]]
         for k, zpl in enumerate(planes):
             crossed[k] += vol[(zp >= zpl) & (zz < zpl)].sum() - vol[(zp < zpl) & (zz >= zpl)].sum()
         flux_time += ts[f_] - ts[f_ - 1]
-    phi_b = float(np.mean(phi_b))
+    last = use[-1]
+    lo = max(g["baffle_z0"] - g["baffle_speed"] * ts[last], -g["baffle_speed"] * flux_time)
+    slab = sphere_rect_volume(al[last, :, ca["x"]], al[last, :, ca["z"]], al[last, :, ca["radius"]],
+                              (0.0, g["width"], lo, 0.0)).sum()
+    phi_b = float(slab / (g["width"] * -lo * depth)) if lo < 0 else float("nan")
     expected = g["baffle_speed"] * g["width"] * depth * phi_b
     flux = [dict(z=zpl, measured=crossed[k] / flux_time, expected=expected,
-                 relative_error=crossed[k] / flux_time / expected - 1.0) for k, zpl in enumerate(planes)]
+                 relative_error=crossed[k] / flux_time / expected - 1.0 if expected > 0 else float("nan")) for k, zpl in enumerate(planes)]
     return dict(code="LIGGGHTS 3.8.0", deck=os.path.abspath(deck_dir), window=[t0, t1], samples=int(len(use)),
                 requested_window=list(requested), window_note=note, surface_below_at=surface_below_at,
                 error_batches=nb, correlation_time=correlation_time,

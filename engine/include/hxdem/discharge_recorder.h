@@ -39,7 +39,9 @@ class DischargeRecorder {
     double next_sample = 0.0;          // simulated time of the next field / trajectory sample [s]
     double flux_time = 0.0;            // physical time the flux was counted over [s]
     size_t next_pattern = 0;           // index into the pattern times
-    std::vector<double> baffle_layer;  // solid fraction just above the baffle, per sample
+    // Solid fraction of the solids that left through the outlet while the
+    // flux was counted, taken when the window closed; NaN until then.
+    double discharged_solid_fraction = std::numeric_limits<double>::quiet_NaN();
     std::vector<PatternSnapshot> patterns;
     std::vector<Trajectory> trajectories;
     FieldAccumulator::Sums field;
@@ -92,6 +94,10 @@ class DischargeRecorder {
  private:
   void RecordPattern(const ParticleStore& p, const std::vector<int32_t>& index_of);
   AveragingWindow Window() const;  // the window used so far, and why it ends where it does
+  // Solid fraction of the slab that holds the solids that crossed the outlet
+  // during the counted flux time, the last of them `since` [s physical] ago
+  // (above the baffle at `baffle_z`).
+  double DischargedSolidFraction(const ParticleStore& p, double since, double baffle_z) const;
 
   const StudyConfig& c_;
   const TracerLayer layer_;

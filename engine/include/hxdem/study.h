@@ -255,7 +255,7 @@ struct AveragingWindow {
 struct FluxCheck {
   double z = 0;                // plane height [m]
   double measured = 0;         // solids volume flux through the plane, physical [m^3/s]
-  double expected = 0;         // baffle flux: speed x width x depth x solid fraction below
+  double expected = 0;         // baffle flux v_b W D x solid fraction of the window's discharged solids
   double relative_error = 0;
 };
 
@@ -273,7 +273,7 @@ struct PatternSnapshot {
 struct FluxSeries {
   std::vector<double> time;      // end of each window, physical [s]
   std::vector<double> measured;  // [windows][planes] row-major, physical [m^3/s]
-  std::vector<double> expected;  // baffle flux in each window, physical [m^3/s]
+  std::vector<double> expected;  // baffle flux in each window (its slab below the outlet), physical [m^3/s]
 };
 
 struct Trajectory {
