@@ -53,8 +53,9 @@ void JobChannel::PublishProgress(const v1::Progress& progress) {
   if (finished_ || closed_) return;
   progress_ = progress;
   const auto now = std::chrono::steady_clock::now();
-  if (now - last_progress_sent_ < min_interval_) return;
+  if (progress.phase() == last_phase_sent_ && now - last_progress_sent_ < min_interval_) return;
   last_progress_sent_ = now;
+  last_phase_sent_ = progress.phase();
   v1::JobEvent event;
   *event.mutable_progress() = progress;
   for (JobWatcher* w : watchers_) w->OnEvent(event);

@@ -4,7 +4,9 @@
 // WatchJob stream of that job is a JobWatcher subscribed to the channel. The
 // channel keeps the latest Job and Progress so a new watcher starts from the
 // current state, and throttles progress to one event per `min_interval`
-// (the engine reports ~5/s; watchers get at most ~4/s).
+// (the engine reports ~5/s; watchers get at most ~4/s), except that the first
+// report of a new phase always goes out: a watcher sees every phase, however
+// short (a tiny case's discharge can take less than min_interval).
 //
 // Thread safety: all methods may be called from any thread. Watcher callbacks
 // run with the channel's lock held, so they must not block and must not call
@@ -53,7 +55,8 @@ class JobChannel {
   // who are then dropped; later publishes are ignored.
   void PublishJob(const v1::Job& job);
   // A progress report; dropped if the previous one went out less than
-  // min_interval ago (the latest is still kept for new watchers and GetJob).
+  // min_interval ago and was of the same phase (the latest is still kept for
+  // new watchers and GetJob).
   void PublishProgress(const v1::Progress& progress);
   // Ends every watcher's stream with `status` (server shutdown).
   void Close(const grpc::Status& status);
@@ -67,6 +70,7 @@ class JobChannel {
   std::optional<v1::Progress> progress_;   // latest report
   std::chrono::milliseconds min_interval_;
   std::chrono::steady_clock::time_point last_progress_sent_{};
+  v1::Phase last_phase_sent_ = v1::PHASE_UNSPECIFIED;
   bool finished_ = false;                  // a terminal Job was published
   std::optional<grpc::Status> closed_;     // Close() was called
   std::vector<JobWatcher*> watchers_;      // not owned

@@ -534,6 +534,7 @@ void JobManager::RunClaimed(const JobRecord& record) {
   auto last_persist = std::chrono::steady_clock::now();
   for (;;) {
     ProgressHandOff::Taken taken = handoff.Wait();
+    for (const auto& start : taken.phase_starts) channel->PublishProgress(*start);
     if (taken.progress) {
       channel->PublishProgress(*taken.progress);
       const auto now = std::chrono::steady_clock::now();

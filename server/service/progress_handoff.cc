@@ -3,6 +3,7 @@
 namespace hxdem::server {
 
 ProgressHandOff::~ProgressHandOff() {
+  for (auto& slot : phase_start_) delete slot.exchange(nullptr);
   delete progress_.exchange(nullptr);
   delete checkpoint_.exchange(nullptr);
 }
@@ -13,7 +14,12 @@ void ProgressHandOff::Bump() {
 }
 
 void ProgressHandOff::Offer(const v1::Progress& progress) {
-  // The copy is made before the exchange: the slot only ever swaps pointers.
+  // The copies are made before the exchanges: the slots only ever swap pointers.
+  const int phase = progress.phase();
+  if (phase != last_phase_ && phase >= 0 && phase < kPhases) {
+    delete phase_start_[phase].exchange(new v1::Progress(progress), std::memory_order_acq_rel);
+  }
+  last_phase_ = phase;
   delete progress_.exchange(new v1::Progress(progress), std::memory_order_acq_rel);
   Bump();
 }
@@ -40,10 +46,14 @@ ProgressHandOff::Taken ProgressHandOff::Wait() {
     // the time closed_ reads true, so this take is the last one.
     const bool closed = closed_.load(std::memory_order_acquire);
     Taken taken;
+    // The phase starts before the newest: each was offered before it.
+    for (auto& slot : phase_start_) {
+      if (v1::Progress* p = slot.exchange(nullptr, std::memory_order_acq_rel)) taken.phase_starts.emplace_back(p);
+    }
     taken.progress.reset(progress_.exchange(nullptr, std::memory_order_acq_rel));
     taken.checkpoint.reset(checkpoint_.exchange(nullptr, std::memory_order_acq_rel));
     taken.closed = closed;
-    if (taken.progress || taken.checkpoint || taken.closed) return taken;
+    if (!taken.phase_starts.empty() || taken.progress || taken.checkpoint || taken.closed) return taken;
     offers_.wait(seen, std::memory_order_acquire);  // returns at once if an offer came since `seen`
   }
 }

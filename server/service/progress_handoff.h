@@ -7,8 +7,9 @@
 // stall every thread waiting for it: the job channel's (GetJob, the watchers'
 // fan-out) or the store's (every Submit). So it holds none. It only swaps its
 // latest Progress into a slot (an atomic pointer exchange, the previous
-// unread one dropped) and bumps a counter the worker thread waits on (a
-// futex); the worker, at the server's priority, fans the report out to the
+// unread one dropped; the first report of each phase is kept in a slot of its
+// own, so a phase shorter than the worker's wake-up still reaches the
+// watchers) and bumps a counter the worker thread waits on (a futex); the worker, at the server's priority, fans the report out to the
 // watchers and saves it to the store. A checkpoint is handed over the same
 // way, and the engine thread then waits (sleeping, holding nothing) until
 // the worker has recorded it, so a checkpoint on disk is in the store before
@@ -19,10 +20,12 @@
 // offered before it has been returned.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "hxdem/v1/service.pb.h"
 
@@ -46,7 +49,10 @@ class ProgressHandOff {
 
   // ---- consumer (the worker thread).
   struct Taken {
-    std::unique_ptr<v1::Progress> progress;  // the newest report, if one came
+    // The first report of each phase entered since the last take, in phase
+    // order (publish these first), then the newest report, if one came.
+    std::vector<std::unique_ptr<v1::Progress>> phase_starts;
+    std::unique_ptr<v1::Progress> progress;
     std::unique_ptr<std::string> checkpoint;  // a checkpoint to record, if one came
     bool closed = false;  // the producer is done, and this is the last of it
   };
@@ -59,6 +65,11 @@ class ProgressHandOff {
   void Bump();
 
   std::atomic<v1::Progress*> progress_{nullptr};
+  // The first report of a phase, by v1::Phase number (producer: exchange in;
+  // consumer: exchange out). Out-of-range phases are not kept here.
+  static constexpr int kPhases = 8;
+  std::array<std::atomic<v1::Progress*>, kPhases> phase_start_{};
+  int last_phase_ = -1;  // the phase of the last Offer (producer only)
   std::atomic<std::string*> checkpoint_{nullptr};
   std::atomic<bool> closed_{false};
   // Bumped after every offer: Wait() sleeps on it (std::atomic::wait, a

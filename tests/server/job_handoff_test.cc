@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "server/service/job_channel.h"
 #include "server/service/job_manager.h"
 #include "server/service/progress_handoff.h"
 #include "server/store/job_store.h"
@@ -37,6 +38,13 @@ v1::Progress Step(int64_t step) {
   p.set_step(step);
   return p;
 }
+
+// Records a channel's events (single-threaded use).
+struct RecordingWatcherForChannel : JobWatcher {
+  void OnEvent(const v1::JobEvent& event) override { events.push_back(event); }
+  void OnClose(const grpc::Status&) override {}
+  std::vector<v1::JobEvent> events;
+};
 
 // ---------------------------------------------------------------- ProgressHandOff
 
@@ -92,6 +100,54 @@ TEST(ProgressHandOffTest, CloseWithNothingOfferedWakesTheConsumer) {
   producer.join();
   EXPECT_TRUE(taken.closed);
   EXPECT_FALSE(taken.progress);
+}
+
+v1::Progress InPhase(v1::Phase phase, int64_t step) {
+  v1::Progress p = Step(step);
+  p.set_phase(phase);
+  return p;
+}
+
+TEST(ProgressHandOffTest, TheFirstReportOfEveryPhaseSurvivesASlowConsumer) {
+  // Four phases offered before the consumer wakes once: the newest alone
+  // would skip settling and discharging altogether.
+  ProgressHandOff handoff;
+  handoff.Offer(InPhase(v1::PHASE_FILLING, 1));
+  handoff.Offer(InPhase(v1::PHASE_FILLING, 2));
+  handoff.Offer(InPhase(v1::PHASE_SETTLING, 3));
+  handoff.Offer(InPhase(v1::PHASE_DISCHARGING, 4));
+  handoff.Offer(InPhase(v1::PHASE_DISCHARGING, 5));
+  handoff.Offer(InPhase(v1::PHASE_ANALYSING, 6));
+  ProgressHandOff::Taken taken = handoff.Wait();
+  std::vector<int64_t> starts;
+  for (const auto& p : taken.phase_starts) starts.push_back(p->step());
+  EXPECT_EQ(starts, (std::vector<int64_t>{1, 3, 4, 6}));
+  ASSERT_TRUE(taken.progress);
+  EXPECT_EQ(taken.progress->step(), 6);
+  // Taken once: a report of a phase already entered is no phase start.
+  handoff.Offer(InPhase(v1::PHASE_ANALYSING, 7));
+  taken = handoff.Wait();
+  EXPECT_TRUE(taken.phase_starts.empty());
+  ASSERT_TRUE(taken.progress);
+  EXPECT_EQ(taken.progress->step(), 7);
+}
+
+TEST(JobChannelTest, ANewPhaseGoesOutInsideTheThrottleInterval) {
+  JobChannel channel(v1::Job(), std::chrono::hours(1));
+  RecordingWatcherForChannel watcher;
+  channel.Subscribe(&watcher);
+  channel.PublishProgress(InPhase(v1::PHASE_SETTLING, 1));     // first report: out
+  channel.PublishProgress(InPhase(v1::PHASE_SETTLING, 2));     // same phase, inside the hour: dropped
+  channel.PublishProgress(InPhase(v1::PHASE_DISCHARGING, 3));  // new phase: out
+  channel.PublishProgress(InPhase(v1::PHASE_DISCHARGING, 4));  // dropped
+  std::vector<int64_t> steps;
+  for (const v1::JobEvent& e : watcher.events) {
+    if (e.has_progress()) steps.push_back(e.progress().step());
+  }
+  EXPECT_EQ(steps, (std::vector<int64_t>{1, 3}));
+  ASSERT_TRUE(channel.LatestProgress());
+  EXPECT_EQ(channel.LatestProgress()->step(), 4);  // the latest is kept for GetJob and new watchers
+  channel.Unsubscribe(&watcher);
 }
 
 // ---------------------------------------------------------------- JobManager
