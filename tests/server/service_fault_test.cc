@@ -4,6 +4,8 @@
 // commits; DeleteJob, retention and GetServerInfo.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <set>
 #include <string>
 #include <thread>
@@ -211,7 +213,13 @@ TEST_F(HousekeepingTest, ServerInfoReportsDiskUseCountsAndLimits) {
 
 TEST_F(HousekeepingTest, LabelsAreBoundedInNumberAndSize) {
   std::map<std::string, std::string> many;
-  for (int i = 0; i < 65; ++i) many["k" + std::to_string(i)] = "v";
+  // snprintf and emplace: GCC 12 warns (-Wrestrict, a false positive) on
+  // "k" + std::to_string(i) and on assigning "v" to the map's string.
+  for (int i = 0; i < 65; ++i) {
+    char key[16];
+    std::snprintf(key, sizeof key, "k%d", i);
+    many.emplace(key, "v");
+  }
   v1::Job job;
   grpc::Status s = Submit(TinyCase(), &job, "", many);
   EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
