@@ -25,6 +25,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <utility>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -377,43 +378,39 @@ int main(int argc, char** argv) {
   // ---- the end: every watched job finished (or the deadline), then stop.
   auto stub = Simulations::NewStub(channel);
   const int expected = flags.submitters * flags.jobs_each;
-  while (Clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(250));
-    if (accepted.load() + submit_failures < expected) continue;
-    int done = 0;
-    std::vector<std::string> watched;
+  // The watched jobs as the server has them now (those GetJob answers).
+  const auto watched_jobs = [&] {
+    std::vector<std::string> ids;
     {
       std::lock_guard<std::mutex> lock(mu);
-      watched.assign(job_ids.begin(), job_ids.begin() + std::min<size_t>(flags.watched, job_ids.size()));
+      ids.assign(job_ids.begin(), job_ids.begin() + std::min<size_t>(flags.watched, job_ids.size()));
     }
-    for (const std::string& id : watched) {
+    std::vector<hxdem::v1::Job> jobs;
+    for (const std::string& id : ids) {
       grpc::ClientContext ctx;
       hxdem::v1::GetJobRequest request;
       request.set_job_id(id);
       hxdem::v1::Job job;
-      if (stub->GetJob(&ctx, request, &job).ok() && job.state() >= hxdem::v1::JOB_STATE_SUCCEEDED) ++done;
+      if (stub->GetJob(&ctx, request, &job).ok()) jobs.push_back(std::move(job));
     }
-    if (done == static_cast<int>(watched.size())) break;
+    return std::make_pair(ids.size(), jobs);
+  };
+  while (Clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    if (accepted.load() + submit_failures < expected) continue;
+    const auto [count, jobs] = watched_jobs();
+    const auto done = std::count_if(jobs.begin(), jobs.end(), [](const hxdem::v1::Job& job) {
+      return job.state() >= hxdem::v1::JOB_STATE_SUCCEEDED;
+    });
+    if (static_cast<size_t>(done) == count) break;
   }
   const double load_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   const double load_after = LoadAverage();
   // How long the watched jobs ran (claim to end), from the server's record.
   Samples run_ms;
-  {
-    std::vector<std::string> watched;
-    {
-      std::lock_guard<std::mutex> lock(mu);
-      watched.assign(job_ids.begin(), job_ids.begin() + std::min<size_t>(flags.watched, job_ids.size()));
-    }
-    for (const std::string& id : watched) {
-      grpc::ClientContext ctx;
-      hxdem::v1::GetJobRequest request;
-      request.set_job_id(id);
-      hxdem::v1::Job job;
-      if (stub->GetJob(&ctx, request, &job).ok() && job.state() == hxdem::v1::JOB_STATE_SUCCEEDED &&
-          job.started_unix_ms() > 0) {
-        run_ms.Add(static_cast<double>(job.finished_unix_ms() - job.started_unix_ms()));
-      }
+  for (const hxdem::v1::Job& job : watched_jobs().second) {
+    if (job.state() == hxdem::v1::JOB_STATE_SUCCEEDED && job.started_unix_ms() > 0) {
+      run_ms.Add(static_cast<double>(job.finished_unix_ms() - job.started_unix_ms()));
     }
   }
   stop = true;
