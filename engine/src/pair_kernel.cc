@@ -1,30 +1,30 @@
 #include "engine/src/pair_kernel.h"
 
-#include <initializer_list>
-
 namespace hxdem::internal {
 
 PairBatchView PairBatch::View() {
-  return {dx,  dy,  dz,  r2,  ri,  rj,  dvx, dvy, dvz, wix, wiy,    wiz,    wjx, wjy, wjz, inv_mi, inv_mj, e_star,
-          g_star, damp, friction, rolling, xix, xiy, xiz, fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz, roll_i, roll_j,
-          static_cast<long>(size), uniform};
+  return {dx,     dy,     dz,      r2,      ri,       rj,      vix,     viy,  viz,      wix,
+          wiy,    wiz,    inv_mi,  e_star,  g_star,   damp,    friction, rolling, pair, partner,
+          v,      w,      inv_mass, pair_xi, xix,     xiy,     xiz,     fx,   fy,       fz,
+          tix,    tiy,    tiz,     tjx,     tjy,      tjz,     roll_i,  roll_j, static_cast<long>(size), uniform};
 }
 
+namespace {
+
+// Pads the index lanes [size, padded) with pair 0's (valid indices: the
+// kernel reads by them). The padding lanes' other inputs are the stager's
+// copies of a touching pair (its compress tables repeat the first selected
+// lane) or an earlier pair's values or zeros: their results are ignored.
+void Pad(PairBatch& batch, int64_t padded) {
+  for (int64_t k = batch.size; k < padded; ++k) batch.pair[k] = batch.pair[0], batch.partner[k] = batch.partner[0];
+}
+
+}  // namespace
+
 void PairKernel(PairBatch& batch, bool clipped, bool cdt, double dt, int width) {
-  if (batch.size == 0) return;
-  // Pad the tail to a whole vector with copies of pair 0 (finite, touching),
-  // so the padding lanes compute harmless values.
+  if (batch.size == 0 || width <= 0) return;
   const int64_t padded = (batch.size + width - 1) / width * width;
-  for (double* v : {batch.dx, batch.dy, batch.dz, batch.r2, batch.ri, batch.rj, batch.dvx, batch.dvy, batch.dvz,
-                    batch.wix, batch.wiy, batch.wiz, batch.wjx, batch.wjy, batch.wjz, batch.inv_mi, batch.inv_mj,
-                    batch.xix, batch.xiy, batch.xiz}) {
-    for (int64_t k = batch.size; k < padded; ++k) v[k] = v[0];
-  }
-  if (!batch.uniform) {
-    for (double* v : {batch.e_star, batch.g_star, batch.damp, batch.friction, batch.rolling}) {
-      for (int64_t k = batch.size; k < padded; ++k) v[k] = v[0];
-    }
-  }
+  if (padded > batch.size) Pad(batch, padded);  // a full batch needs none
   PairBatchView view = batch.View();
   view.size = static_cast<long>(padded);
 #if defined(HXDEM_PAIR_KERNEL_X86)
@@ -36,6 +36,15 @@ void PairKernel(PairBatch& batch, bool clipped, bool cdt, double dt, int width) 
   (void)clipped;
   (void)cdt;
   (void)dt;
+}
+
+void StagePairs(const PairStageView& s, PairBatch& batch, int64_t begin, int64_t end, PairFlush flush,
+                void* context) {
+#if defined(HXDEM_PAIR_KERNEL_X86)
+  StagePairsAvx2(s, batch, begin, end, flush, context);
+#else
+  (void)s, (void)batch, (void)begin, (void)end, (void)flush, (void)context;
+#endif
 }
 
 int PairKernelWidth() {

@@ -1,9 +1,10 @@
 // Vectorised Hertz-Mindlin pair kernel (internal).
 //
-// The pair loop (simulation.cc, PairForces) collects a block's touching pairs
-// into a structure-of-arrays batch (PairBatch), this kernel computes their
-// forces 4 pairs at a time (AVX2, where the CPU has it; chosen at run time),
-// and the loop writes the results back. It computes exactly what the scalar
+// The stager (StagePairs, called by simulation.cc's PairForcesBatched) tests
+// a block's listed pairs for touching 4 at a time and collects the touching
+// ones into a structure-of-arrays batch (PairBatch), this kernel computes
+// their forces 4 pairs at a time (AVX2, where the CPU has it; chosen at run
+// time), and the pair loop writes the results back. It computes exactly what the scalar
 // path (contact_hertz_mindlin.h, HertzMindlin, and the pair loop around it)
 // computes: the same IEEE operations in the same order on each lane, no fused
 // multiply-add, no reciprocal approximations; branches become selects. So the
@@ -35,14 +36,16 @@
 namespace hxdem::internal {
 
 // One block's touching pairs, structure of arrays, of fixed capacity: the
-// pair loop fills at most kPairBatch pairs, then the kernel runs and the loop
-// writes the results back. Fixed-size member arrays (not vectors): every field
-// sits at a constant offset from the batch's address, so the loop's ~25 stores
-// a pair are one instruction each, with no data pointer to reload after each
-// store (the scattered stores through vectors' pointers were 60 % of the
-// step's time before, more than the kernel saved). The whole batch (37 x 68 x
-// 8 B = 20 KB) stays in the L1 cache between gathering, computing and
-// scattering.
+// stager (StagePairs) appends at most kPairBatch pairs, then the kernel runs
+// and the loop writes the results back. Fixed-size member arrays (not
+// vectors): every field sits at a constant offset from the batch's address,
+// so no data pointer is reloaded after a store. The stager fills only what it
+// has in registers after the touching test (x_i - x_j, |d|^2, r_j, the pair
+// and partner index) and the owner's values (one broadcast store a field per
+// 4 listed pairs); the kernel reads the partner's v, w, 1/m and the pair's
+// stored spring by index (AVX2 gathers) from the arrays named below. The
+// whole batch (32 x 68 x 8 B = 17 KB) stays in the L1 cache between staging,
+// computing and writing back.
 inline constexpr int kPairBatch = 64;
 inline constexpr int kPairBatchCapacity = kPairBatch + 4;  // a whole vector of padding
 struct PairBatch {
@@ -51,26 +54,70 @@ struct PairBatch {
   alignas(64) Lane dx, dy, dz;         // x_i - x_j, minimum image [m]
   Lane r2;                             // |d|^2 [m^2]
   Lane ri, rj;                         // radii [m]
-  Lane dvx, dvy, dvz;                  // v_i - v_j [m/s]
-  Lane wix, wiy, wiz;                  // spins [rad/s]
-  Lane wjx, wjy, wjz;
-  Lane inv_mi, inv_mj;                 // [1/kg]
+  Lane vix, viy, viz;                  // the owner's velocity [m/s]
+  Lane wix, wiy, wiz;                  // the owner's spin [rad/s]
+  Lane inv_mi;                         // the owner's 1 / m [1/kg]
   // ContactCoeffs per pair; unless `uniform`, then lane 0 holds the one pair
   // type's coefficients for every pair.
   Lane e_star, g_star, damp, friction, rolling;
-  // In and out: tangential spring (oriented for the owner) [m].
+  // Outputs: the updated tangential spring (oriented for the owner) [m],
+  // force on the owner [N], torques on owner and partner [N m] (cdt rolling
+  // included), the constant-torque magnitudes mu_r |F_n| r_c of both sides
+  // [N m] (not written for cdt).
   Lane xix, xiy, xiz;
-  // Outputs: force on the owner [N], torques on owner and partner [N m] (cdt
-  // rolling included), the constant-torque magnitudes mu_r |F_n| r_c of both
-  // sides [N m] (not written for cdt).
   Lane fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz, roll_i, roll_j;
-  int32_t pair[kPairBatchCapacity];    // pair index k
-  int32_t owner[kPairBatchCapacity];   // its owner i
+  alignas(16) int32_t pair[kPairBatchCapacity];  // pair index k
+  alignas(16) int32_t partner[kPairBatchCapacity];  // its partner j
+  alignas(16) int32_t owner[kPairBatchCapacity];  // its owner i
   int64_t size = 0;
   bool uniform = false;                // one pair type: coefficients in lane 0 only
+  // Read by index by the kernel: v, w (3 doubles a particle, Vec3 arrays),
+  // 1 / m per particle, and the tangential spring of every listed pair (3
+  // doubles a pair) as it was before this step.
+  const double* v = nullptr;
+  const double* w = nullptr;
+  const double* inv_mass = nullptr;
+  const double* pair_xi = nullptr;
 
   PairBatchView View();
 };
+
+// What StagePairs reads and writes, as plain pointers.
+struct PairStageView {
+  const double* x;            // positions, 3 doubles a particle
+  const double* v;            // velocities, likewise
+  const double* w;            // spins, likewise
+  const double* radius;       // per particle
+  const double* inv_mass;     // per particle
+  const int32_t* start;       // PairList::start
+  const int32_t* partner;     // PairList::j
+  const int32_t* rev_pos;     // PairList::rev_pos
+  const uint8_t* image;       // PairList::image
+  int64_t pairs;              // listed pairs (the length of partner, image, touching)
+  double length[3];           // Periodicity::length (Shift's lengths)
+  uint8_t* touching;          // the pair loop's touching flags (see simulation.cc)
+  double* pair_xi;            // tangential springs, 3 doubles a listed pair
+  double* pair_partner;       // partner-side results, 7 doubles (one PairSide) a slot
+};
+
+// Called by StagePairs with the batch holding `size` staged pairs: computes
+// and writes them back; the batch is then reused.
+using PairFlush = void (*)(void* context, int64_t size);
+
+// The vector path's pair loop up to the kernel, for owners [begin, end): tests
+// every listed pair of theirs for touching, 4 listed pairs at a time (x_j and
+// r_j gathered by index), with the scalar pair loop's operations (minimum
+// image by the stored image code, |d|^2 as Eigen's squaredNorm, apart when
+// |d|^2 >= (r_i + r_j)^2); a pair found apart whose flag says touching gets
+// zero spring and partner-side results and flag 0, as on the scalar path;
+// the touching ones are appended to `batch` in pair order, and `flush` is
+// called whenever it may not hold 4 more, and at the end. REQUIRES:
+// PairKernelWidth() == 4.
+void StagePairs(const PairStageView& s, PairBatch& batch, int64_t begin, int64_t end, PairFlush flush,
+                void* context);
+// StagePairs' AVX2 body (pair_kernel_avx2.cc). REQUIRES: the CPU has AVX2.
+void StagePairsAvx2(const PairStageView& s, PairBatch& batch, int64_t begin, int64_t end, PairFlush flush,
+                    void* context);
 
 // Computes pairs [0, batch.size) of the batch; the padding lanes beyond it
 // are computed from copies of pair 0 and ignored. `clipped`: F_n >= 0

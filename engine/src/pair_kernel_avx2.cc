@@ -1,8 +1,11 @@
-// The pair kernel for AVX2 (4 lanes); this file is compiled with -mavx2 and
-// nothing else special (no FMA: see pair_kernel.h).
+// The pair kernel and the touching test for AVX2 (4 lanes); this file is
+// compiled with -mavx2 and nothing else special (no FMA: see pair_kernel.h).
+// It includes the intrinsics and pair_kernel.h's plain structs only (whose
+// implicit constructors it never uses), so no inline function compiled here
+// can be picked for code that runs on a CPU without AVX2.
 #include <immintrin.h>
 
-#include "engine/src/pair_kernel_view.h"
+#include "engine/src/pair_kernel.h"
 
 namespace hxdem::internal {
 namespace {
@@ -13,8 +16,71 @@ typedef long VL __attribute__((vector_size(kW * sizeof(long))));
 inline V Sqrt(V x) { return (V)_mm256_sqrt_pd((__m256d)x); }
 inline V Broadcast(double x) { return (V)_mm256_set1_pd(x); }
 inline bool Any(VL mask) { return _mm256_movemask_pd((__m256d)mask) != 0; }
+// 4 int32 indices, widened.
+inline VL Index(const int32_t* p) {
+  return (VL)_mm256_cvtepi32_epi64(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+}
+// base[idx[l]] in lane l.
+inline V Gather(const double* base, VL idx) { return (V)_mm256_i64gather_pd(base, (__m256i)idx, 8); }
 
 #include "engine/src/pair_kernel_body.h"
+
+// Compress tables: for a 4-bit mask of lanes, the selected lanes' indices
+// first (as 32-bit halves of doubles, for vpermd, and as lanes), computed at
+// compile time (no start-up code in this file).
+struct CompressTables {
+  int32_t halves[16][8];
+  int32_t lanes[16][4];
+  constexpr CompressTables() : halves{}, lanes{} {
+    for (int m = 0; m < 16; ++m) {
+      int n = 0;
+      for (int l = 0; l < 4; ++l) {
+        if (m & (1 << l)) lanes[m][n++] = l;
+      }
+      // The lanes after the selected ones repeat the first selected lane: a
+      // batch's padding lanes then hold a real touching pair's values.
+      for (int l = n; l < 4; ++l) lanes[m][l] = lanes[m][0];
+      for (int l = 0; l < 4; ++l) halves[m][2 * l] = 2 * lanes[m][l], halves[m][2 * l + 1] = 2 * lanes[m][l] + 1;
+    }
+  }
+};
+alignas(32) constexpr CompressTables kCompress{};
+
+// The bytes p[k..k+3] of pairs k..k+3 as one word, those of the lanes not in
+// use (`keep` clears them) zero; `size`: the array's length.
+__attribute__((noinline)) uint32_t LaneBytesAtEnd(const uint8_t* p, int64_t k, int64_t size) {
+  uint32_t u = 0;
+  for (int l = 0; k + l < size && l < 4; ++l) u |= uint32_t(p[k + l]) << (8 * l);
+  return u;
+}
+inline uint32_t LaneBytes(const uint8_t* p, int64_t k, uint32_t keep, int64_t size) {
+  uint32_t u;
+  if (__builtin_expect(k + 4 <= size, 1)) {
+    __builtin_memcpy(&u, p + k, 4);
+  } else {
+    u = LaneBytesAtEnd(p, k, size);
+  }
+  return u & keep;
+}
+
+// Flags changed for some of the lanes of pairs k..k+3: a pair now touching
+// gets flag 1; one now apart whose flag said touching gets zero spring and
+// partner-side results (as the scalar path) and flag 0.
+__attribute__((noinline)) void UpdateTouching(const PairStageView& s, int64_t k, int now, int changed) {
+  for (int l = 0; l < 4; ++l) {
+    if (!(changed & (1 << l))) continue;
+    const int64_t q = k + l;
+    if (now & (1 << l)) {
+      s.touching[q] = 1;
+      continue;
+    }
+    s.touching[q] = 0;
+    double* xi = s.pair_xi + 3 * q;
+    xi[0] = xi[1] = xi[2] = 0.0;
+    double* side = s.pair_partner + 7 * int64_t(s.rev_pos[q]);
+    for (int c = 0; c < 7; ++c) side[c] = 0.0;
+  }
+}
 
 }  // namespace
 
@@ -24,6 +90,104 @@ void PairKernelAvx2(const PairBatchView& b, bool clipped, bool cdt, double dt) {
   } else {
     Kernel<false>(b, clipped, dt);
   }
+}
+
+void StagePairsAvx2(const PairStageView& view, PairBatch& b, int64_t begin, int64_t end, PairFlush flush,
+                    void* context) {
+  // Locals, not the view's fields: the flush call may not change them.
+  const double* const x = view.x;
+  const double* const v = view.v;
+  const double* const w = view.w;
+  const double* const radius = view.radius;
+  const double* const inv_mass = view.inv_mass;
+  const int32_t* const start = view.start;
+  const int32_t* const partner = view.partner;
+  const uint8_t* const image = view.image;
+  const uint8_t* const touching = view.touching;
+  const int64_t pairs = view.pairs;
+  const __m256d zero = _mm256_setzero_pd();
+  const __m128i iota = _mm_setr_epi32(0, 1, 2, 3);
+  int64_t c = 0;
+  for (int64_t i = begin; i < end; ++i) {
+    const int64_t k_end = start[i + 1];
+    int64_t k = start[i];
+    if (k == k_end) continue;
+    const __m256d xi = _mm256_set1_pd(x[3 * i]), yi = _mm256_set1_pd(x[3 * i + 1]),
+                  zi = _mm256_set1_pd(x[3 * i + 2]);
+    const __m256d ri = _mm256_set1_pd(radius[i]);
+    for (; k < k_end; k += 4) {
+      const int n = k_end - k < 4 ? static_cast<int>(k_end - k) : 4;
+      if (c > kPairBatch - 4) {
+        flush(context, c);
+        c = 0;
+      }
+      // The lanes in use; the others load nothing (masked) and are dropped.
+      const __m128i use = _mm_cmpgt_epi32(_mm_set1_epi32(n), iota);
+      const __m128i j4 = _mm_maskload_epi32(partner + k, use);
+      const __m256d use64 = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(use));
+      const __m256i j1 = _mm256_cvtepi32_epi64(j4);
+      const __m256i j3 = _mm256_add_epi64(_mm256_add_epi64(j1, j1), j1);
+      const uint32_t keep = 0xffffffffu >> (32 - 8 * n);
+      // d = x_i - x_j, then the stored periodic image (Periodicity::Shift).
+      __m256d dx = _mm256_sub_pd(xi, _mm256_mask_i64gather_pd(zero, x, j3, use64, 8));
+      __m256d dy = _mm256_sub_pd(yi, _mm256_mask_i64gather_pd(zero, x + 1, j3, use64, 8));
+      __m256d dz = _mm256_sub_pd(zi, _mm256_mask_i64gather_pd(zero, x + 2, j3, use64, 8));
+      if (const uint32_t img = LaneBytes(image, k, keep, pairs); img != 0) {
+        const __m256i code = _mm256_cvtepu8_epi64(_mm_cvtsi32_si128(static_cast<int>(img)));
+        __m256d* d[3] = {&dx, &dy, &dz};
+        for (int a = 0; a < 3; ++a) {
+          const __m256i sub = _mm256_set1_epi64x(1 << (2 * a)), add = _mm256_set1_epi64x(2 << (2 * a));
+          const __m256d length = _mm256_set1_pd(view.length[a]);
+          const __m256d da = *d[a];
+          const __m256d minus = _mm256_castsi256_pd(_mm256_cmpeq_epi64(_mm256_and_si256(code, sub), sub));
+          const __m256d plus = _mm256_castsi256_pd(_mm256_cmpeq_epi64(_mm256_and_si256(code, add), add));
+          *d[a] = _mm256_blendv_pd(_mm256_blendv_pd(da, _mm256_add_pd(da, length), plus),
+                                   _mm256_sub_pd(da, length), minus);
+        }
+      }
+      // |d|^2 as Eigen's squaredNorm: (dx^2 + dy^2) + dz^2; apart when
+      // |d|^2 >= (r_i + r_j)^2, so touching is its negation (NaN included).
+      const __m256d r2 =
+          _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+      const __m256d rj = _mm256_mask_i64gather_pd(zero, radius, j1, use64, 8);
+      const __m256d rs = _mm256_add_pd(ri, rj);
+      const int now = _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(r2, _mm256_mul_pd(rs, rs), _CMP_NGE_UQ), use64));
+      const uint32_t flags = LaneBytes(touching, k, keep, pairs);
+      const int was = _mm_movemask_epi8(_mm_slli_epi16(_mm_cvtsi32_si128(static_cast<int>(flags)), 7)) & 0xF;
+      if (__builtin_expect(now != was, 0)) UpdateTouching(view, k, now, now ^ was);
+      if (now == 0) continue;
+      // Append the touching lanes, in pair order: each field's selected lanes
+      // moved to the front and stored as one vector (the rest is overwritten
+      // by the next append or ignored).
+      const __m256i perm = _mm256_load_si256(reinterpret_cast<const __m256i*>(kCompress.halves[now]));
+      const __m128i lane = _mm_load_si128(reinterpret_cast<const __m128i*>(kCompress.lanes[now]));
+      auto put = [&](double* field, __m256d value) {
+        _mm256_storeu_pd(field + c,
+                         _mm256_castsi256_pd(_mm256_permutevar8x32_epi32(_mm256_castpd_si256(value), perm)));
+      };
+      put(b.dx, dx);
+      put(b.dy, dy);
+      put(b.dz, dz);
+      put(b.r2, r2);
+      put(b.rj, rj);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(b.pair + c),
+                       _mm_add_epi32(_mm_set1_epi32(static_cast<int32_t>(k)), lane));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(b.partner + c),
+                       _mm_castps_si128(_mm_permutevar_ps(_mm_castsi128_ps(j4), lane)));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(b.owner + c), _mm_set1_epi32(static_cast<int32_t>(i)));
+      // The owner's values, the same in every lane.
+      _mm256_storeu_pd(b.ri + c, ri);
+      _mm256_storeu_pd(b.vix + c, _mm256_set1_pd(v[3 * i]));
+      _mm256_storeu_pd(b.viy + c, _mm256_set1_pd(v[3 * i + 1]));
+      _mm256_storeu_pd(b.viz + c, _mm256_set1_pd(v[3 * i + 2]));
+      _mm256_storeu_pd(b.wix + c, _mm256_set1_pd(w[3 * i]));
+      _mm256_storeu_pd(b.wiy + c, _mm256_set1_pd(w[3 * i + 1]));
+      _mm256_storeu_pd(b.wiz + c, _mm256_set1_pd(w[3 * i + 2]));
+      _mm256_storeu_pd(b.inv_mi + c, _mm256_set1_pd(inv_mass[i]));
+      c += __builtin_popcount(static_cast<unsigned>(now));
+    }
+  }
+  if (c > 0) flush(context, c);
 }
 
 }  // namespace hxdem::internal

@@ -1,7 +1,8 @@
 // The vector kernel's body (see pair_kernel.h). Included by
 // pair_kernel_avx2.cc inside an anonymous namespace, after they define the lane count kW, the vector types V
-// (kW doubles) and VL (kW int64), V Sqrt(V) (IEEE square root), V Broadcast(double) and bool Any(VL) (some
-// lane of a comparison's mask is set).
+// (kW doubles) and VL (kW int64), V Sqrt(V) (IEEE square root), V Broadcast(double), bool Any(VL) (some
+// lane of a comparison's mask is set), VL Index(const int32_t*) (kW indices, widened) and
+// V Gather(const double*, VL) (base[idx] in each lane).
 //
 // Each line mirrors the scalar code it replaces (the pair loop in
 // simulation.cc and HertzMindlin in contact_hertz_mindlin.h), with the same
@@ -39,13 +40,18 @@ void Kernel(const PairBatchView& b, bool clipped, double dt) {
     const V delta = rs - dist;
     const V ci = ri - 0.5 * delta, cj = rj - 0.5 * delta;
     // vrel = v_i - v_j - ci w_i x n - cj w_j x n
+    // The partner's values and the stored spring, read by index.
+    const VL j = Index(b.partner + s), j3 = j + j + j;
+    const VL k = Index(b.pair + s), k3 = k + k + k;
     const V wix = Load(b.wix + s), wiy = Load(b.wiy + s), wiz = Load(b.wiz + s);
-    const V wjx = Load(b.wjx + s), wjy = Load(b.wjy + s), wjz = Load(b.wjz + s);
-    const V vrx = (Load(b.dvx + s) - ci * (wiy * nz - wiz * ny)) - cj * (wjy * nz - wjz * ny);
-    const V vry = (Load(b.dvy + s) - ci * (wiz * nx - wix * nz)) - cj * (wjz * nx - wjx * nz);
-    const V vrz = (Load(b.dvz + s) - ci * (wix * ny - wiy * nx)) - cj * (wjx * ny - wjy * nx);
+    const V wjx = Gather(b.w, j3), wjy = Gather(b.w + 1, j3), wjz = Gather(b.w + 2, j3);
+    const V dvx = Load(b.vix + s) - Gather(b.v, j3), dvy = Load(b.viy + s) - Gather(b.v + 1, j3),
+            dvz = Load(b.viz + s) - Gather(b.v + 2, j3);
+    const V vrx = (dvx - ci * (wiy * nz - wiz * ny)) - cj * (wjy * nz - wjz * ny);
+    const V vry = (dvy - ci * (wiz * nx - wix * nz)) - cj * (wjz * nx - wjx * nz);
+    const V vrz = (dvz - ci * (wix * ny - wiy * nx)) - cj * (wjx * ny - wjy * nx);
     const V r_eff = ri * rj / rs;
-    const V m_eff = 1.0 / (Load(b.inv_mi + s) + Load(b.inv_mj + s));
+    const V m_eff = 1.0 / (Load(b.inv_mi + s) + Gather(b.inv_mass, j));
     const V e_star = Coeff(b.e_star, s, b.uniform), g_star = Coeff(b.g_star, s, b.uniform);
     const V damp = Coeff(b.damp, s, b.uniform);
 
@@ -58,7 +64,7 @@ void Kernel(const PairBatchView& b, bool clipped, double dt) {
     V fn = (2.0 / 3.0) * sn * delta - damp * Sqrt(sn * m_eff) * vn;
     if (clipped) fn = fn < zero ? zero : fn;
     // Rotate the stored spring into the tangent plane, keeping its length.
-    V xix = Load(b.xix + s), xiy = Load(b.xiy + s), xiz = Load(b.xiz + s);
+    V xix = Gather(b.pair_xi, k3), xiy = Gather(b.pair_xi + 1, k3), xiz = Gather(b.pair_xi + 2, k3);
     const V xi2 = Dot(xix, xiy, xiz, xix, xiy, xiz);
     {
       const V dn = Dot(xix, xiy, xiz, nx, ny, nz);

@@ -109,6 +109,25 @@ const ContactHistory* FindHistory(const std::vector<ContactHistory>& h, int64_t 
   return nullptr;
 }
 
+// The vector path's write-back of a computed batch: the spring to its pair
+// slot, the owner's side summed in pair order (the batch holds the pairs in
+// pair order), the partner's side to its reverse-index slot. A function of
+// plain arguments, not a lambda capturing by reference: its stores then make
+// the compiler reload no pointer.
+void WriteBack(const internal::PairBatch& b, int64_t c, bool ctorque, const int32_t* rev_pos, Vec3* pair_xi,
+               internal::PairSide* owner_sum, internal::PairSide* pair_partner) {
+  for (int64_t q = 0; q < c; ++q) {
+    const int32_t k = b.pair[q];
+    pair_xi[k] = Vec3(b.xix[q], b.xiy[q], b.xiz[q]);
+    const Vec3 f(b.fx[q], b.fy[q], b.fz[q]);
+    internal::PairSide& o = owner_sum[b.owner[q]];  // in pair order within each owner
+    o.force += f;
+    o.torque += Vec3(b.tix[q], b.tiy[q], b.tiz[q]);
+    if (ctorque) o.roll += b.roll_i[q];
+    pair_partner[rev_pos[k]] = {f, Vec3(b.tjx[q], b.tjy[q], b.tjz[q]), ctorque ? b.roll_j[q] : 0.0};
+  }
+}
+
 }  // namespace
 
 Simulation::Simulation(MaterialTable materials, SimulationOptions options)
@@ -461,97 +480,60 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
   const ParticleStore& p = particles_;
   const bool ctorque = SphereSpinTorque(options_.contact.rolling_model);
   internal::PairBatch& b = m.per_thread[thread].batch;
-  // Plain local pointers: a store through one of them (a byte store to
-  // pair_touching may alias anything) then makes the compiler reload nothing.
-  const Vec3* const x = p.x.data();
-  const Vec3* const v = p.v.data();
-  const Vec3* const w = p.w.data();
-  const double* const radius = p.radius.data();
-  const double* const inv_mass = p.inv_mass.data();
+  // The stager and the kernel see the Vec3 and PairSide arrays as doubles.
+  static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(internal::PairSide) == 7 * sizeof(double));
+  // Plain local pointers: a store through one of them then makes the
+  // compiler reload nothing.
   const int32_t* const material = p.material.data();
-  const int32_t* const start = m.pairs.start.data();
-  const int32_t* const partner = m.pairs.j.data();
   const int32_t* const rev_pos = m.pairs.rev_pos.data();
-  const uint8_t* const image = m.pairs.image.data();
   Vec3* const pair_xi = m.pair_xi.data();
   internal::PairSide* const owner_sum = m.owner_sum.data();
   internal::PairSide* const pair_partner = m.pair_partner.data();
-  uint8_t* const touching = m.pair_touching.data();
   const ContactCoeffs* const coeffs = m.coeffs.data();
-  const internal::Periodicity per = m.per;
   b.uniform = m.uniform_material >= 0;
   if (b.uniform) {
     const ContactCoeffs& cc = coeffs[m.uniform_material * kMax + m.uniform_material];
     b.e_star[0] = cc.e_star, b.g_star[0] = cc.g_star, b.damp[0] = cc.damp;
     b.friction[0] = cc.friction, b.rolling[0] = cc.rolling;
   }
-  int64_t c = 0;
+  b.v = reinterpret_cast<const double*>(p.v.data());
+  b.w = reinterpret_cast<const double*>(p.w.data());
+  b.inv_mass = p.inv_mass.data();
+  b.pair_xi = reinterpret_cast<const double*>(pair_xi);
   const bool clipped = options_.contact.restitution_mode == RestitutionMode::kClipped;
   const bool cdt = options_.contact.rolling_model == RollingModel::kCdt;
-  auto flush = [&] {
+  for (int64_t i = begin; i < end; ++i) owner_sum[i] = internal::PairSide{};
+  // Compute the staged pairs and write the results back.
+  auto flush = [&](int64_t c) {
     b.size = c;
+    if (!b.uniform) {
+      for (int64_t q = 0; q < c; ++q) {
+        const ContactCoeffs& cc = coeffs[material[b.owner[q]] * kMax + material[b.partner[q]]];
+        b.e_star[q] = cc.e_star, b.g_star[q] = cc.g_star, b.damp[q] = cc.damp;
+        b.friction[q] = cc.friction, b.rolling[q] = cc.rolling;
+      }
+    }
     internal::PairKernel(b, clipped, cdt, dt_, m.kernel_width);
-    for (int64_t q = 0; q < c; ++q) {
-      const int32_t k = b.pair[q];
-      pair_xi[k] = Vec3(b.xix[q], b.xiy[q], b.xiz[q]);
-      const Vec3 f(b.fx[q], b.fy[q], b.fz[q]);
-      internal::PairSide& o = owner_sum[b.owner[q]];  // in pair order within each owner
-      o.force += f;
-      o.torque += Vec3(b.tix[q], b.tiy[q], b.tiz[q]);
-      if (ctorque) o.roll += b.roll_i[q];
-      pair_partner[rev_pos[k]] = {f, Vec3(b.tjx[q], b.tjy[q], b.tjz[q]), ctorque ? b.roll_j[q] : 0.0};
-    }
-    c = 0;
+    WriteBack(b, c, ctorque, rev_pos, pair_xi, owner_sum, pair_partner);
   };
-  // Gather: the touching pairs' inputs, structure of arrays; the others get
-  // zero results and history, as on the scalar path. (A branch-free first
-  // pass that tests every listed pair and a second that loads the touching
-  // ones' inputs was measured no faster: more instructions, as many stalls.)
-  const bool uniform = b.uniform;
-  for (int64_t i = begin; i < end; ++i) {
-    // The owner's values as scalars in registers (a byte store may alias
-    // anything in memory, locals whose address is never taken included).
-    const Vec3 xi = x[i], vi = v[i];
-    const double wix = w[i][0], wiy = w[i][1], wiz = w[i][2];
-    const double ri = radius[i], inv_mi = inv_mass[i];
-    const int mi = material[i];
-    owner_sum[i] = internal::PairSide{};
-    const int32_t k_end = start[i + 1];
-    for (int32_t k = start[i]; k < k_end; ++k) {
-      const int32_t j = partner[k];
-      Vec3 d = xi - x[j];
-      if (image[k]) per.Shift(d, image[k]);
-      const double r2 = d.squaredNorm();
-      const double rj = radius[j];
-      const double rs = ri + rj;
-      if (r2 >= rs * rs) {
-        if (touching[k]) {
-          pair_xi[k].setZero();
-          pair_partner[rev_pos[k]] = internal::PairSide{};
-          touching[k] = 0;
-        }
-        continue;
-      }
-      touching[k] = 1;
-      const Vec3 dv = vi - v[j];
-      b.dx[c] = d[0], b.dy[c] = d[1], b.dz[c] = d[2], b.r2[c] = r2;
-      b.ri[c] = ri, b.rj[c] = rj;
-      b.dvx[c] = dv[0], b.dvy[c] = dv[1], b.dvz[c] = dv[2];
-      b.wix[c] = wix, b.wiy[c] = wiy, b.wiz[c] = wiz;
-      b.wjx[c] = w[j][0], b.wjy[c] = w[j][1], b.wjz[c] = w[j][2];
-      b.inv_mi[c] = inv_mi, b.inv_mj[c] = inv_mass[j];
-      if (!uniform) {
-        const ContactCoeffs& cc = coeffs[mi * kMax + material[j]];
-        b.e_star[c] = cc.e_star, b.g_star[c] = cc.g_star, b.damp[c] = cc.damp;
-        b.friction[c] = cc.friction, b.rolling[c] = cc.rolling;
-      }
-      b.xix[c] = pair_xi[k][0], b.xiy[c] = pair_xi[k][1], b.xiz[c] = pair_xi[k][2];
-      b.pair[c] = k;
-      b.owner[c] = static_cast<int32_t>(i);
-      if (++c == internal::kPairBatch) flush();
-    }
-  }
-  flush();
+  using Flush = decltype(flush);
+  internal::PairStageView stage{};
+  stage.x = reinterpret_cast<const double*>(p.x.data());
+  stage.v = b.v;
+  stage.w = b.w;
+  stage.radius = p.radius.data();
+  stage.inv_mass = p.inv_mass.data();
+  stage.start = m.pairs.start.data();
+  stage.partner = m.pairs.j.data();
+  stage.rev_pos = rev_pos;
+  stage.image = m.pairs.image.data();
+  stage.pairs = static_cast<int64_t>(m.pairs.size());
+  for (int a = 0; a < 3; ++a) stage.length[a] = m.per.length[a];
+  stage.touching = m.pair_touching.data();
+  stage.pair_xi = reinterpret_cast<double*>(pair_xi);
+  stage.pair_partner = reinterpret_cast<double*>(pair_partner);
+  internal::StagePairs(
+      stage, b, begin, end, [](void* context, int64_t c) { (*static_cast<Flush*>(context))(c); }, &flush);
 }
 
 void Simulation::PairForces(int64_t begin, int64_t end, int thread) {
