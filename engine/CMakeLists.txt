@@ -4,6 +4,7 @@ add_library(hxdem_engine
   src/material.cc
   src/particles.cc
   src/walls.cc
+  src/wall_contacts.cc
   src/simulation.cc
   src/neighbor_list.cc
   src/pair_kernel.cc

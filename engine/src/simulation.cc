@@ -11,6 +11,7 @@
 #include "engine/src/neighbor_list.h"
 #include "engine/src/pair_kernel.h"
 #include "engine/src/rolling_friction.h"
+#include "engine/src/wall_contacts.h"
 #include "engine/src/work_team.h"
 
 namespace hxdem {
@@ -126,6 +127,112 @@ void WriteBack(const internal::PairBatch& b, int64_t c, bool ctorque, const int3
     if (ctorque) o.roll += b.roll_i[q];
     pair_partner[rev_pos[k]] = {f, Vec3(b.tjx[q], b.tjy[q], b.tjz[q]), ctorque ? b.roll_j[q] : 0.0};
   }
+}
+
+// The arrays of the gather stage, as plain local pointers: the compiler then
+// reloads no vector's data pointer after a store to a particle array.
+struct GatherView {
+  const internal::PairSide* owner_sum = nullptr;
+  const internal::PairSide* pair_partner = nullptr;
+  const int32_t* rev_start = nullptr;
+  const int32_t* wall_start = nullptr;
+  const Vec3* x_build = nullptr;
+  Vec3* x = nullptr;
+  Vec3* v = nullptr;
+  Vec3* w = nullptr;
+  Vec3* force = nullptr;
+  Vec3* torque = nullptr;
+  const double* radius = nullptr;
+  const double* inv_mass = nullptr;
+  const double* inv_inertia = nullptr;
+  Vec3 gravity = Vec3::Zero();
+  double dt = 0.0;
+  bool stick = false;  // kConstantTorque (else the literal variant), when kSpinRoll
+  internal::WallContactView walls;
+};
+
+// Stage 4 (+5, +1 of the next step) on particles [begin, end): see
+// Simulation::GatherAndWallForces. kSpinRoll: a constant-torque rolling
+// variant (the per-contact magnitudes are summed and applied along the
+// sphere's own spin here). Every sum and kick has the operations, in the
+// order, of the stage-by-stage loops: the results are bitwise theirs.
+template <bool kKick, bool kDrift, bool kSpinRoll>
+double GatherRange(const GatherView& g, int64_t begin, int64_t end) {
+  static_assert(kKick || !kDrift, "the drift follows the kick");
+  const double dt = g.dt, half_dt = 0.5 * g.dt;
+  const Vec3 gravity = g.gravity;
+  double max2 = 0.0;
+  // Locals, not g's fields: g's address escapes (to AddWallContacts), so a
+  // store to a particle array could change them as far as the compiler knows.
+  const internal::PairSide* const owner_sum = g.owner_sum;
+  const internal::PairSide* const pair_partner = g.pair_partner;
+  const int32_t* const rev_start = g.rev_start;
+  const int32_t* const wall_start = g.wall_start;
+  const Vec3* const x_build = g.x_build;
+  Vec3* const x = g.x;
+  Vec3* const v = g.v;
+  Vec3* const w = g.w;
+  const double* const inv_mass = g.inv_mass;
+  const double* const inv_inertia = g.inv_inertia;
+  // Each particle's partner slots and wall candidates follow the previous
+  // particle's (CSR): one running position each, not two index loads a particle.
+  const internal::PairSide* o = pair_partner + rev_start[begin];
+  int32_t k_begin = wall_start[begin];
+  for (int64_t i = begin; i < end; ++i) {
+    const internal::PairSide& own = owner_sum[i];  // the owned pairs, summed in pair order
+    // Scalar sums (kept in registers; the same operations as Vec3's).
+    double fx = own.force[0], fy = own.force[1], fz = own.force[2];
+    double tx = own.torque[0], ty = own.torque[1], tz = own.torque[2];
+    double roll = kSpinRoll ? own.roll : 0.0;  // constant-torque rolling resistance available [N m]
+    const internal::PairSide* const o_end = pair_partner + rev_start[i + 1];
+    for (const internal::PairSide* q = o; q != o_end; ++q) {  // in pair order
+      fx -= q->force[0], fy -= q->force[1], fz -= q->force[2];
+      tx += q->torque[0], ty += q->torque[1], tz += q->torque[2];
+      if constexpr (kSpinRoll) roll += q->roll;
+    }
+    o = o_end;  // (not the loop's own pointer: GCC would recompute its end value by a division)
+    Vec3 f(fx, fy, fz), t(tx, ty, tz);
+    const int32_t k_end = wall_start[i + 1];
+    if (k_begin != k_end) {
+      // Through a copy: f, t and roll stay in registers for the particles
+      // without wall candidates, the most.
+      internal::WallSums sums{f, t, roll};
+      internal::AddWallContacts(g.walls, i, x[i], g.radius[i], k_begin, k_end, sums);
+      f = sums.force, t = sums.torque, roll = sums.roll;
+      k_begin = k_end;
+    }
+    if constexpr (kSpinRoll) {
+      if (roll > 0.0) {
+        t += g.stick ? internal::ConstantTorque(roll, t, w[i], inv_inertia[i], dt)
+                     : internal::LiteralConstantTorque(roll, w[i]);
+      }
+    }
+    if constexpr (!kDrift) {
+      // The forces of the last step, as Step() leaves them. With the drift
+      // the next gather overwrites them before anything reads them (the
+      // next stage 1 is this one, and a rebuild between resumes at stage 3).
+      g.force[i] = f;
+      g.torque[i] = t;
+    }
+    if constexpr (kKick) {  // stage 5, fused: the second half kick needs only this particle's force
+      // v += (f / m + g) dt/2 and w += t / I dt/2, the half kick's increments
+      // computed once and added once per half kick (as two loops would).
+      const Vec3 dv = (f * inv_mass[i] + gravity) * half_dt;
+      const Vec3 dw = t * (inv_inertia[i] * half_dt);
+      Vec3 vi = v[i] + dv;
+      Vec3 wi = w[i] + dw;
+      if constexpr (kDrift) {  // the next step's first half (as IntegrateFirstHalf)
+        vi += dv;
+        wi += dw;
+        const Vec3 xi = x[i] + vi * dt;
+        x[i] = xi;
+        max2 = std::max(max2, (xi - x_build[i]).squaredNorm());
+      }
+      v[i] = vi;
+      w[i] = wi;
+    }
+  }
+  return max2;
 }
 
 }  // namespace
@@ -614,106 +721,45 @@ void Simulation::PairForces(int64_t begin, int64_t end, int thread) {
 double Simulation::GatherAndWallForces(int64_t begin, int64_t end, bool kick, bool drift) {
   Impl& m = *impl_;
   ParticleStore& p = particles_;
-  const double dt = dt_;
-  const ContactOptions& co = options_.contact;
-  const bool epsd = co.rolling_model == RollingModel::kEpsd;
-  const bool ctorque = SphereSpinTorque(co.rolling_model);
-  const bool stick = co.rolling_model == RollingModel::kConstantTorque;
-  const bool cdt = co.rolling_model == RollingModel::kCdt;
-  const Vec3 gravity = options_.gravity;
-  const double half_dt = 0.5 * dt;
-  double max2 = 0.0;
-  // Plain local pointers, as in PairForcesBatched: the compiler then reloads
-  // no vector's data pointer after the stores to the particle arrays.
-  const internal::PairSide* const owner_sum = m.owner_sum.data();
-  const internal::PairSide* const pair_partner = m.pair_partner.data();
-  const int32_t* const rev_start = m.pairs.rev_start.data();
-  const int32_t* const wall_start = m.wall_start.data();
-  const Vec3* const x_build = m.x_build.data();
-  Vec3* const x = p.x.data();
-  Vec3* const v = p.v.data();
-  Vec3* const w = p.w.data();
-  Vec3* const force = p.f.data();
-  Vec3* const torque = p.t.data();
-  const double* const radius = p.radius.data();
-  const double* const inv_mass = p.inv_mass.data();
-  const double* const inv_inertia = p.inv_inertia.data();
-  for (int64_t i = begin; i < end; ++i) {
-    const internal::PairSide& own = owner_sum[i];  // the owned pairs, summed in pair order
-    // Scalar sums (kept in registers; the same operations as Vec3's).
-    double fx = own.force[0], fy = own.force[1], fz = own.force[2];
-    double tx = own.torque[0], ty = own.torque[1], tz = own.torque[2];
-    double roll = ctorque ? own.roll : 0.0;  // constant-torque rolling resistance available [N m]
-    const int32_t q_end = rev_start[i + 1];
-    for (int32_t q = rev_start[i]; q < q_end; ++q) {  // in pair order
-      const internal::PairSide& o = pair_partner[q];
-      fx -= o.force[0], fy -= o.force[1], fz -= o.force[2];
-      tx += o.torque[0], ty += o.torque[1], tz += o.torque[2];
-      if (ctorque) roll += o.roll;
-    }
-    Vec3 f(fx, fy, fz), t(tx, ty, tz);
-    const Vec3 xi = x[i];
-    const double ri = radius[i];
-    for (int32_t k = wall_start[i]; k < wall_start[i + 1]; ++k) {
-      const Wall& wall = walls_[m.wall_id[k]];
-      Vec3 nrm;
-      double delta;
-      if (wall.kind == WallKind::kPlane) {
-        bool inside = true;
-        for (int a = 0; a < 3; ++a) inside &= xi[a] >= wall.lo[a] && xi[a] <= wall.hi[a];
-        const double dist = (xi - wall.point).dot(wall.normal);
-        delta = ri - dist;
-        if (!inside || dist <= -ri) delta = -1.0;
-        nrm = wall.normal;
-      } else {
-        const double dx = xi[0] - wall.center[0], dz = xi[2] - wall.center[2];
-        const double dist = std::sqrt(dx * dx + dz * dz);
-        delta = wall.radius + ri - dist;
-        nrm = Vec3(dx / dist, 0.0, dz / dist);
-      }
-      if (delta <= 0.0) {
-        m.wall_xi[k].setZero();
-        if (epsd) m.wall_mr[k].setZero();
-        continue;
-      }
-      const double ci = ri - delta;  // centre to contact point (the wall does not deform)
-      const Vec3 vrel = p.v[i] - wall.velocity - ci * p.w[i].cross(nrm);
-      const double m_eff = 1.0 / p.inv_mass[i];
-      const ContactCoeffs& c = m.coeffs[p.material[i] * kMax + wall.material];
-      const internal::NormalTangentialForce nt = internal::HertzMindlin(
-          nrm, delta, vrel, ri, m_eff, c, co.restitution_mode, dt, m.wall_xi[k]);
-      const Vec3 ft = nt.force - nt.fn * nrm;
-      f += nt.force;
-      t += -ci * nrm.cross(ft);
-      const double fabs_n = std::abs(nt.fn);
-      if (ctorque) {
-        roll += c.rolling * fabs_n * ci;
-      } else if (epsd) {
-        const double ii = 1.0 / p.inv_inertia[i] + ci * ci * m_eff;
-        t += internal::Epsd(c.rolling, fabs_n, nt.sn, ri, ii, co.epsd_damping_ratio, nrm, p.w[i], dt,
-                            m.wall_mr[k]);
-      } else if (cdt) {
-        t -= internal::Cdt(c.rolling, (2.0 / 3.0) * nt.sn * delta, ri - 0.5 * delta, nrm, p.w[i]);
-      }
-    }
-    if (roll > 0.0) {
-      t += stick ? internal::ConstantTorque(roll, t, w[i], inv_inertia[i], dt)
-                 : internal::LiteralConstantTorque(roll, w[i]);
-    }
-    force[i] = f;
-    torque[i] = t;
-    if (kick) {  // stage 5, fused: the second half kick needs only this particle's force
-      v[i] += (f * inv_mass[i] + gravity) * half_dt;
-      w[i] += t * (inv_inertia[i] * half_dt);
-    }
-    if (drift) {  // the next step's first half (as IntegrateFirstHalf)
-      v[i] += (f * inv_mass[i] + gravity) * half_dt;
-      w[i] += t * (inv_inertia[i] * half_dt);
-      x[i] += v[i] * dt;
-      max2 = std::max(max2, (x[i] - x_build[i]).squaredNorm());
-    }
+  const RollingModel rm = options_.contact.rolling_model;
+  GatherView g;
+  g.owner_sum = m.owner_sum.data();
+  g.pair_partner = m.pair_partner.data();
+  g.rev_start = m.pairs.rev_start.data();
+  g.wall_start = m.wall_start.data();
+  g.x_build = m.x_build.data();
+  g.x = p.x.data();
+  g.v = p.v.data();
+  g.w = p.w.data();
+  g.force = p.f.data();
+  g.torque = p.t.data();
+  g.radius = p.radius.data();
+  g.inv_mass = p.inv_mass.data();
+  g.inv_inertia = p.inv_inertia.data();
+  g.gravity = options_.gravity;
+  g.dt = dt_;
+  g.stick = rm == RollingModel::kConstantTorque;
+  g.walls.walls = walls_.data();
+  g.walls.wall_id = m.wall_id.data();
+  g.walls.wall_xi = m.wall_xi.data();
+  g.walls.wall_mr = m.wall_mr.empty() ? nullptr : m.wall_mr.data();
+  g.walls.coeffs = m.coeffs.data();
+  g.walls.coeff_stride = kMax;
+  g.walls.contact = &options_.contact;
+  g.walls.dt = dt_;
+  g.walls.v = p.v.data();
+  g.walls.w = p.w.data();
+  g.walls.inv_mass = p.inv_mass.data();
+  g.walls.inv_inertia = p.inv_inertia.data();
+  g.walls.material = p.material.data();
+  // One loop per combination, so none of these tests is made per particle.
+  // (A drift without a kick is never asked for: see the header.)
+  if (SphereSpinTorque(rm)) {
+    if (drift) return GatherRange<true, true, true>(g, begin, end);
+    return kick ? GatherRange<true, false, true>(g, begin, end) : GatherRange<false, false, true>(g, begin, end);
   }
-  return max2;
+  if (drift) return GatherRange<true, true, false>(g, begin, end);
+  return kick ? GatherRange<true, false, false>(g, begin, end) : GatherRange<false, false, false>(g, begin, end);
 }
 
 }  // namespace hxdem

@@ -161,7 +161,10 @@ class Simulation {
   void PairForcesBatched(int64_t begin, int64_t end, int thread);  // the vectorised path
   // Sums forces and torques; with `kick`, the second half kick; with `drift`
   // also the next step's first half (IntegrateFirstHalf) for the same
-  // particles, and returns its largest squared displacement (else 0).
+  // particles, and returns its largest squared displacement (else 0). With
+  // `drift` the particles' f and t are left as they were (the next gather
+  // writes them; without `drift` they hold the forces just summed).
+  // REQUIRES: kick if drift.
   double GatherAndWallForces(int64_t begin, int64_t end, bool kick, bool drift);
   void AllForces();  // PairForces + GatherAndWallForces over all particles, no kick
   void WrapPeriodic();
