@@ -527,15 +527,27 @@ void Simulation::Step(int64_t nsteps) {
 
 double Simulation::IntegrateFirstHalf(int64_t begin, int64_t end) {
   ParticleStore& p = particles_;
-  const std::vector<Vec3>& x_build = impl_->x_build;
+  // Plain local pointers, as in the gather (a study steps in chunks of about
+  // ten steps, and each chunk starts here: through the vectors this loop was
+  // 7 of the paper case's instructions a particle-step).
+  const Vec3* const x_build = impl_->x_build.data();
+  Vec3* const x = p.x.data();
+  Vec3* const v = p.v.data();
+  Vec3* const w = p.w.data();
+  const Vec3* const f = p.f.data();
+  const Vec3* const t = p.t.data();
+  const double* const inv_mass = p.inv_mass.data();
+  const double* const inv_inertia = p.inv_inertia.data();
   const double h = 0.5 * dt_, dt = dt_;
   const Vec3 g = options_.gravity;
   double max2 = 0.0;  // largest squared displacement since the last build (one pass, not two)
   for (int64_t i = begin; i < end; ++i) {
-    p.v[i] += (p.f[i] * p.inv_mass[i] + g) * h;
-    p.w[i] += p.t[i] * (p.inv_inertia[i] * h);
-    p.x[i] += p.v[i] * dt;
-    max2 = std::max(max2, (p.x[i] - x_build[i]).squaredNorm());
+    const Vec3 vi = v[i] + (f[i] * inv_mass[i] + g) * h;
+    w[i] += t[i] * (inv_inertia[i] * h);
+    const Vec3 xi = x[i] + vi * dt;
+    v[i] = vi;
+    x[i] = xi;
+    max2 = std::max(max2, (xi - x_build[i]).squaredNorm());
   }
   return max2;
 }
