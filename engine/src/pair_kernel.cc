@@ -3,10 +3,9 @@
 namespace hxdem::internal {
 
 PairBatchView PairBatch::View() {
-  return {dx,     dy,     dz,      r2,      ri,       rj,      vix,     viy,  viz,      wix,
-          wiy,    wiz,    inv_mi,  e_star,  g_star,   damp,    friction, rolling, pair, partner,
-          v,      w,      inv_mass, pair_xi, xix,     xiy,     xiz,     fx,   fy,       fz,
-          tix,    tiy,    tiz,     tjx,     tjy,      tjz,     roll_i,  roll_j, static_cast<long>(size), uniform};
+  return {dx,      dy,      dz,        r2,      ri,       rj,        e_star, g_star, damp,
+          friction, rolling, pair,     partner, owner,    v,         w,      inv_mass, pair_xi,
+          rev_pos, owner_sum, pair_partner, ctorque, static_cast<long>(size), static_cast<long>(size), uniform};
 }
 
 namespace {
@@ -16,7 +15,9 @@ namespace {
 // copies of a touching pair (its compress tables repeat the first selected
 // lane) or an earlier pair's values or zeros: their results are ignored.
 void Pad(PairBatch& batch, int64_t padded) {
-  for (int64_t k = batch.size; k < padded; ++k) batch.pair[k] = batch.pair[0], batch.partner[k] = batch.partner[0];
+  for (int64_t k = batch.size; k < padded; ++k) {
+    batch.pair[k] = batch.pair[0], batch.partner[k] = batch.partner[0], batch.owner[k] = batch.owner[0];
+  }
 }
 
 }  // namespace

@@ -36,16 +36,16 @@
 namespace hxdem::internal {
 
 // One block's touching pairs, structure of arrays, of fixed capacity: the
-// stager (StagePairs) appends at most kPairBatch pairs, then the kernel runs
-// and the loop writes the results back. Fixed-size member arrays (not
+// stager (StagePairs) appends at most kPairBatch pairs, then the kernel
+// computes them and writes their results back. Fixed-size member arrays (not
 // vectors): every field sits at a constant offset from the batch's address,
 // so no data pointer is reloaded after a store. The stager fills only what it
-// has in registers after the touching test (x_i - x_j, |d|^2, r_j, the pair
-// and partner index) and the owner's values (one broadcast store a field per
-// 4 listed pairs); the kernel reads the partner's v, w, 1/m and the pair's
-// stored spring by index (AVX2 gathers) from the arrays named below. The
-// whole batch (32 x 68 x 8 B = 17 KB) stays in the L1 cache between staging,
-// computing and writing back.
+// has in registers after the touching test (x_i - x_j, |d|^2, r_i, r_j and
+// the pair, partner and owner index); the kernel reads both particles' v, w,
+// 1/m and the pair's stored spring by index (AVX2 gathers) from the arrays
+// named below, and writes each vector's results straight to their slots (no
+// output lanes). The whole batch (11 x 68 x 8 B = 6 KB) stays in the L1
+// cache between staging and computing.
 inline constexpr int kPairBatch = 64;
 inline constexpr int kPairBatchCapacity = kPairBatch + 4;  // a whole vector of padding
 struct PairBatch {
@@ -54,18 +54,9 @@ struct PairBatch {
   alignas(64) Lane dx, dy, dz;         // x_i - x_j, minimum image [m]
   Lane r2;                             // |d|^2 [m^2]
   Lane ri, rj;                         // radii [m]
-  Lane vix, viy, viz;                  // the owner's velocity [m/s]
-  Lane wix, wiy, wiz;                  // the owner's spin [rad/s]
-  Lane inv_mi;                         // the owner's 1 / m [1/kg]
   // ContactCoeffs per pair; unless `uniform`, then lane 0 holds the one pair
   // type's coefficients for every pair.
   Lane e_star, g_star, damp, friction, rolling;
-  // Outputs: the updated tangential spring (oriented for the owner) [m],
-  // force on the owner [N], torques on owner and partner [N m] (cdt rolling
-  // included), the constant-torque magnitudes mu_r |F_n| r_c of both sides
-  // [N m] (not written for cdt).
-  Lane xix, xiy, xiz;
-  Lane fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz, roll_i, roll_j;
   alignas(16) int32_t pair[kPairBatchCapacity];  // pair index k
   alignas(16) int32_t partner[kPairBatchCapacity];  // its partner j
   alignas(16) int32_t owner[kPairBatchCapacity];  // its owner i
@@ -73,11 +64,22 @@ struct PairBatch {
   bool uniform = false;                // one pair type: coefficients in lane 0 only
   // Read by index by the kernel: v, w (3 doubles a particle, Vec3 arrays),
   // 1 / m per particle, and the tangential spring of every listed pair (3
-  // doubles a pair) as it was before this step.
+  // doubles a pair, oriented for the owner [m]), which it then updates.
   const double* v = nullptr;
   const double* w = nullptr;
   const double* inv_mass = nullptr;
-  const double* pair_xi = nullptr;
+  double* pair_xi = nullptr;
+  // Where the kernel writes the results (simulation.cc, Impl): the owner's
+  // side summed into owner_sum (one PairSide, 7 doubles, a particle: force
+  // [N], torque [N m] with cdt's rolling torque, and if `ctorque` the
+  // constant-torque magnitude mu_r |F_n| r_c [N m]) in pair order (the batch
+  // holds the pairs in pair order); the partner's side (force on the owner,
+  // the partner's torque, its magnitude or 0) to its reverse-index slot
+  // pair_partner[rev_pos[k]]. The same sums as the scalar path's Vec3 +=.
+  const int32_t* rev_pos = nullptr;
+  double* owner_sum = nullptr;
+  double* pair_partner = nullptr;
+  bool ctorque = false;  // a constant-torque rolling model: sum the magnitudes
 
   PairBatchView View();
 };
@@ -85,10 +87,7 @@ struct PairBatch {
 // What StagePairs reads and writes, as plain pointers.
 struct PairStageView {
   const double* x;            // positions, 3 doubles a particle
-  const double* v;            // velocities, likewise
-  const double* w;            // spins, likewise
   const double* radius;       // per particle
-  const double* inv_mass;     // per particle
   const int32_t* start;       // PairList::start
   const int32_t* partner;     // PairList::j
   const int32_t* rev_pos;     // PairList::rev_pos
@@ -119,12 +118,13 @@ void StagePairs(const PairStageView& s, PairBatch& batch, int64_t begin, int64_t
 void StagePairsAvx2(const PairStageView& s, PairBatch& batch, int64_t begin, int64_t end, PairFlush flush,
                     void* context);
 
-// Computes pairs [0, batch.size) of the batch; the padding lanes beyond it
-// are computed from copies of pair 0 and ignored. `clipped`: F_n >= 0
-// (RestitutionMode::kClipped). `cdt`: RollingModel::kCdt, whose per-pair
-// torque is added to tix..tjz (roll_i, roll_j are then not written);
-// otherwise roll_i, roll_j get the constant-torque magnitudes. `width` is
-// PairKernelWidth() (4).
+// Computes pairs [0, batch.size) of the batch and writes their results
+// back (see PairBatch); the padding lanes beyond it are computed from the
+// stager's copies of a touching pair (or an earlier pair's inputs) and
+// ignored. `clipped`: F_n >= 0 (RestitutionMode::kClipped). `cdt`:
+// RollingModel::kCdt, whose per-pair torque is added to both sides' torques;
+// otherwise the constant-torque magnitudes are summed where
+// `batch.ctorque`. `width` is PairKernelWidth() (4).
 void PairKernel(PairBatch& batch, bool clipped, bool cdt, double dt, int width);
 
 // The lanes of the kernel this CPU runs: 4 (AVX2), or 0 (none: use the

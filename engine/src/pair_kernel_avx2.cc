@@ -23,6 +23,55 @@ inline VL Index(const int32_t* p) {
 // base[idx[l]] in lane l.
 inline V Gather(const double* base, VL idx) { return (V)_mm256_i64gather_pd(base, (__m256i)idx, 8); }
 
+// 4 x 4 transpose: row l = (a[l], b[l], c[l], d[l]).
+inline void Transpose(__m256d a, __m256d b, __m256d c, __m256d d, __m256d row[4]) {
+  const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b);
+  const __m256d t2 = _mm256_unpacklo_pd(c, d), t3 = _mm256_unpackhi_pd(c, d);
+  row[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+  row[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+  row[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+  row[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+// Writes the results of lanes s.. (the real pairs among them) back, as the
+// scalar pair loop: the updated spring to pair_xi[k]; the owner's side
+// (F, t_i, roll_i) added to owner_sum[i] (PairSide: force 3, torque 3, roll:
+// each component one addition, lanes in pair order); the partner's side
+// (F, t_j, roll_j or 0) to pair_partner[rev_pos[k]]. Rows of 4 doubles by
+// transposes: (F, t_i.x) and (t_j, roll_j) are one store each.
+// Always inlined: as a call, its 14 vector arguments went through the stack.
+__attribute__((always_inline)) inline void Emit(const PairBatchView& b, long s, V xix, V xiy, V xiz, V fx, V fy,
+                                                V fz, V tix, V tiy, V tiz, V tjx, V tjy, V tjz, V roll_i,
+                                                V roll_j) {
+  const long n = b.count - s < kW ? b.count - s : kW;
+  __m256d a[4], d[4];
+  Transpose((__m256d)fx, (__m256d)fy, (__m256d)fz, (__m256d)tix, a);
+  Transpose((__m256d)tjx, (__m256d)tjy, (__m256d)tjz, b.ctorque ? (__m256d)roll_j : _mm256_setzero_pd(), d);
+  const __m256d t02 = _mm256_unpacklo_pd((__m256d)tiy, (__m256d)tiz);
+  const __m256d t13 = _mm256_unpackhi_pd((__m256d)tiy, (__m256d)tiz);
+  const __m128d t[4] = {_mm256_castpd256_pd128(t02), _mm256_castpd256_pd128(t13), _mm256_extractf128_pd(t02, 1),
+                        _mm256_extractf128_pd(t13, 1)};
+  const __m256d s02 = _mm256_unpacklo_pd((__m256d)xix, (__m256d)xiy);
+  const __m256d s13 = _mm256_unpackhi_pd((__m256d)xix, (__m256d)xiy);
+  const __m128d sxy[4] = {_mm256_castpd256_pd128(s02), _mm256_castpd256_pd128(s13), _mm256_extractf128_pd(s02, 1),
+                          _mm256_extractf128_pd(s13, 1)};
+  const __m128d z01 = _mm256_castpd256_pd128((__m256d)xiz), z23 = _mm256_extractf128_pd((__m256d)xiz, 1);
+  const __m128d sz[4] = {z01, _mm_unpackhi_pd(z01, z01), z23, _mm_unpackhi_pd(z23, z23)};
+  for (long l = 0; l < n; ++l) {
+    const int64_t k = b.pair[s + l];
+    double* xi = b.pair_xi + 3 * k;
+    _mm_storeu_pd(xi, sxy[l]);
+    _mm_store_sd(xi + 2, sz[l]);
+    double* o = b.owner_sum + 7 * int64_t(b.owner[s + l]);
+    _mm256_storeu_pd(o, _mm256_add_pd(_mm256_loadu_pd(o), a[l]));
+    _mm_storeu_pd(o + 4, _mm_add_pd(_mm_loadu_pd(o + 4), t[l]));
+    if (b.ctorque) o[6] += roll_i[l];
+    double* p = b.pair_partner + 7 * int64_t(b.rev_pos[k]);
+    _mm256_storeu_pd(p, a[l]);      // F, then t_j over the 4th double
+    _mm256_storeu_pd(p + 3, d[l]);  // t_j, roll_j
+  }
+}
+
 #include "engine/src/pair_kernel_body.h"
 
 // Compress tables: for a 4-bit mask of lanes, the selected lanes' indices
@@ -96,10 +145,7 @@ void StagePairsAvx2(const PairStageView& view, PairBatch& b, int64_t begin, int6
                     void* context) {
   // Locals, not the view's fields: the flush call may not change them.
   const double* const x = view.x;
-  const double* const v = view.v;
-  const double* const w = view.w;
   const double* const radius = view.radius;
-  const double* const inv_mass = view.inv_mass;
   const int32_t* const start = view.start;
   const int32_t* const partner = view.partner;
   const uint8_t* const image = view.image;
@@ -175,15 +221,7 @@ void StagePairsAvx2(const PairStageView& view, PairBatch& b, int64_t begin, int6
       _mm_storeu_si128(reinterpret_cast<__m128i*>(b.partner + c),
                        _mm_castps_si128(_mm_permutevar_ps(_mm_castsi128_ps(j4), lane)));
       _mm_storeu_si128(reinterpret_cast<__m128i*>(b.owner + c), _mm_set1_epi32(static_cast<int32_t>(i)));
-      // The owner's values, the same in every lane.
-      _mm256_storeu_pd(b.ri + c, ri);
-      _mm256_storeu_pd(b.vix + c, _mm256_set1_pd(v[3 * i]));
-      _mm256_storeu_pd(b.viy + c, _mm256_set1_pd(v[3 * i + 1]));
-      _mm256_storeu_pd(b.viz + c, _mm256_set1_pd(v[3 * i + 2]));
-      _mm256_storeu_pd(b.wix + c, _mm256_set1_pd(w[3 * i]));
-      _mm256_storeu_pd(b.wiy + c, _mm256_set1_pd(w[3 * i + 1]));
-      _mm256_storeu_pd(b.wiz + c, _mm256_set1_pd(w[3 * i + 2]));
-      _mm256_storeu_pd(b.inv_mi + c, _mm256_set1_pd(inv_mass[i]));
+      _mm256_storeu_pd(b.ri + c, ri);  // the owner's, the same in every lane
       c += __builtin_popcount(static_cast<unsigned>(now));
     }
   }

@@ -1,8 +1,9 @@
 // The vector kernel's body (see pair_kernel.h). Included by
 // pair_kernel_avx2.cc inside an anonymous namespace, after they define the lane count kW, the vector types V
 // (kW doubles) and VL (kW int64), V Sqrt(V) (IEEE square root), V Broadcast(double), bool Any(VL) (some
-// lane of a comparison's mask is set), VL Index(const int32_t*) (kW indices, widened) and
-// V Gather(const double*, VL) (base[idx] in each lane).
+// lane of a comparison's mask is set), VL Index(const int32_t*) (kW indices, widened),
+// V Gather(const double*, VL) (base[idx] in each lane) and Emit (writes one vector's results back: see
+// pair_kernel_avx2.cc).
 //
 // Each line mirrors the scalar code it replaces (the pair loop in
 // simulation.cc and HertzMindlin in contact_hertz_mindlin.h), with the same
@@ -16,7 +17,6 @@ inline V Load(const double* p) {
   __builtin_memcpy(&v, p, sizeof v);
   return v;
 }
-inline void Store(double* p, V v) { __builtin_memcpy(p, &v, sizeof v); }
 inline V Abs(V x) {  // clears the sign bit, as std::abs (|-0| = +0)
   return (V)((VL)x & (VL{} + 0x7fffffffffffffffL));
 }
@@ -40,18 +40,19 @@ void Kernel(const PairBatchView& b, bool clipped, double dt) {
     const V delta = rs - dist;
     const V ci = ri - 0.5 * delta, cj = rj - 0.5 * delta;
     // vrel = v_i - v_j - ci w_i x n - cj w_j x n
-    // The partner's values and the stored spring, read by index.
+    // Both particles' values and the stored spring, read by index.
+    const VL i = Index(b.owner + s), i3 = i + i + i;
     const VL j = Index(b.partner + s), j3 = j + j + j;
     const VL k = Index(b.pair + s), k3 = k + k + k;
-    const V wix = Load(b.wix + s), wiy = Load(b.wiy + s), wiz = Load(b.wiz + s);
+    const V wix = Gather(b.w, i3), wiy = Gather(b.w + 1, i3), wiz = Gather(b.w + 2, i3);
     const V wjx = Gather(b.w, j3), wjy = Gather(b.w + 1, j3), wjz = Gather(b.w + 2, j3);
-    const V dvx = Load(b.vix + s) - Gather(b.v, j3), dvy = Load(b.viy + s) - Gather(b.v + 1, j3),
-            dvz = Load(b.viz + s) - Gather(b.v + 2, j3);
+    const V dvx = Gather(b.v, i3) - Gather(b.v, j3), dvy = Gather(b.v + 1, i3) - Gather(b.v + 1, j3),
+            dvz = Gather(b.v + 2, i3) - Gather(b.v + 2, j3);
     const V vrx = (dvx - ci * (wiy * nz - wiz * ny)) - cj * (wjy * nz - wjz * ny);
     const V vry = (dvy - ci * (wiz * nx - wix * nz)) - cj * (wjz * nx - wjx * nz);
     const V vrz = (dvz - ci * (wix * ny - wiy * nx)) - cj * (wjx * ny - wjy * nx);
     const V r_eff = ri * rj / rs;
-    const V m_eff = 1.0 / (Load(b.inv_mi + s) + Gather(b.inv_mass, j));
+    const V m_eff = 1.0 / (Gather(b.inv_mass, i) + Gather(b.inv_mass, j));
     const V e_star = Coeff(b.e_star, s, b.uniform), g_star = Coeff(b.g_star, s, b.uniform);
     const V damp = Coeff(b.damp, s, b.uniform);
 
@@ -98,12 +99,6 @@ void Kernel(const PairBatchView& b, bool clipped, double dt) {
       ftz = slide ? cz : ftz;
     }
     const V fx = fn * nx + ftx, fy = fn * ny + fty, fz = fn * nz + ftz;
-    Store(b.xix + s, xix);
-    Store(b.xiy + s, xiy);
-    Store(b.xiz + s, xiz);
-    Store(b.fx + s, fx);
-    Store(b.fy + s, fy);
-    Store(b.fz + s, fz);
 
     // Torques (pair loop): ft = F - F_n n, t_i = -ci n x ft, t_j = -cj n x ft.
     const V tx = fx - fn * nx, ty = fy - fn * ny, tz = fz - fn * nz;
@@ -127,21 +122,11 @@ void Kernel(const PairBatchView& b, bool clipped, double dt) {
       trx = spins ? trx : zero;
       try_ = spins ? try_ : zero;
       trz = spins ? trz : zero;
-      Store(b.tix + s, mci * nxftx - trx);
-      Store(b.tiy + s, mci * nxfty - try_);
-      Store(b.tiz + s, mci * nxftz - trz);
-      Store(b.tjx + s, mcj * nxftx + trx);
-      Store(b.tjy + s, mcj * nxfty + try_);
-      Store(b.tjz + s, mcj * nxftz + trz);
+      Emit(b, s, xix, xiy, xiz, fx, fy, fz, mci * nxftx - trx, mci * nxfty - try_, mci * nxftz - trz,
+           mcj * nxftx + trx, mcj * nxfty + try_, mcj * nxftz + trz, zero, zero);
     } else {
-      Store(b.tix + s, mci * nxftx);
-      Store(b.tiy + s, mci * nxfty);
-      Store(b.tiz + s, mci * nxftz);
-      Store(b.tjx + s, mcj * nxftx);
-      Store(b.tjy + s, mcj * nxfty);
-      Store(b.tjz + s, mcj * nxftz);
-      Store(b.roll_i + s, rolling * fabs_n * ci);
-      Store(b.roll_j + s, rolling * fabs_n * cj);
+      Emit(b, s, xix, xiy, xiz, fx, fy, fz, mci * nxftx, mci * nxfty, mci * nxftz, mcj * nxftx, mcj * nxfty,
+           mcj * nxftz, rolling * fabs_n * ci, rolling * fabs_n * cj);
     }
   }
 }

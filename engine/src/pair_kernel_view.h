@@ -9,15 +9,19 @@ namespace hxdem::internal {
 
 struct PairBatchView {
   // Inputs, per staged pair (see PairBatch in pair_kernel.h for units).
-  const double *dx, *dy, *dz, *r2, *ri, *rj, *vix, *viy, *viz, *wix, *wiy, *wiz, *inv_mi;
+  const double *dx, *dy, *dz, *r2, *ri, *rj;
   const double *e_star, *g_star, *damp, *friction, *rolling;
-  const int32_t *pair, *partner;
-  // Read by index: the partner's v, w (3 doubles a particle) and 1 / m, and
-  // the pair's stored tangential spring (3 doubles a listed pair).
-  const double *v, *w, *inv_mass, *pair_xi;
-  // Outputs: the updated spring, forces and torques.
-  double *xix, *xiy, *xiz;
-  double *fx, *fy, *fz, *tix, *tiy, *tiz, *tjx, *tjy, *tjz, *roll_i, *roll_j;
+  const int32_t *pair, *partner, *owner;
+  // Read by index: both particles' v, w (3 doubles a particle) and 1 / m,
+  // and the pair's stored tangential spring (3 doubles a listed pair), which
+  // the write-back then updates.
+  const double *v, *w, *inv_mass;
+  double* pair_xi;
+  // The write-back's targets (see PairBatch).
+  const int32_t* rev_pos;
+  double *owner_sum, *pair_partner;
+  bool ctorque;
+  long count;  // the pairs; the lanes from here to `size` are padding
   long size;  // pairs, padded to a multiple of the vector width
   bool uniform;  // one pair type: e_star ... rolling hold it in element 0 only
 };

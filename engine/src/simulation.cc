@@ -110,25 +110,6 @@ const ContactHistory* FindHistory(const std::vector<ContactHistory>& h, int64_t 
   return nullptr;
 }
 
-// The vector path's write-back of a computed batch: the spring to its pair
-// slot, the owner's side summed in pair order (the batch holds the pairs in
-// pair order), the partner's side to its reverse-index slot. A function of
-// plain arguments, not a lambda capturing by reference: its stores then make
-// the compiler reload no pointer.
-void WriteBack(const internal::PairBatch& b, int64_t c, bool ctorque, const int32_t* rev_pos, Vec3* pair_xi,
-               internal::PairSide* owner_sum, internal::PairSide* pair_partner) {
-  for (int64_t q = 0; q < c; ++q) {
-    const int32_t k = b.pair[q];
-    pair_xi[k] = Vec3(b.xix[q], b.xiy[q], b.xiz[q]);
-    const Vec3 f(b.fx[q], b.fy[q], b.fz[q]);
-    internal::PairSide& o = owner_sum[b.owner[q]];  // in pair order within each owner
-    o.force += f;
-    o.torque += Vec3(b.tix[q], b.tiy[q], b.tiz[q]);
-    if (ctorque) o.roll += b.roll_i[q];
-    pair_partner[rev_pos[k]] = {f, Vec3(b.tjx[q], b.tjy[q], b.tjz[q]), ctorque ? b.roll_j[q] : 0.0};
-  }
-}
-
 // The arrays of the gather stage, as plain local pointers: the compiler then
 // reloads no vector's data pointer after a store to a particle array.
 struct GatherView {
@@ -597,7 +578,6 @@ void Simulation::AllForces() {
 void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
   Impl& m = *impl_;
   const ParticleStore& p = particles_;
-  const bool ctorque = SphereSpinTorque(options_.contact.rolling_model);
   internal::PairBatch& b = m.per_thread[thread].batch;
   // The stager and the kernel see the Vec3 and PairSide arrays as doubles.
   static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(internal::PairSide) == 7 * sizeof(double));
@@ -618,11 +598,15 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
   b.v = reinterpret_cast<const double*>(p.v.data());
   b.w = reinterpret_cast<const double*>(p.w.data());
   b.inv_mass = p.inv_mass.data();
-  b.pair_xi = reinterpret_cast<const double*>(pair_xi);
+  b.pair_xi = reinterpret_cast<double*>(pair_xi);
+  b.rev_pos = rev_pos;
+  b.owner_sum = reinterpret_cast<double*>(owner_sum);
+  b.pair_partner = reinterpret_cast<double*>(pair_partner);
+  b.ctorque = SphereSpinTorque(options_.contact.rolling_model);
   const bool clipped = options_.contact.restitution_mode == RestitutionMode::kClipped;
   const bool cdt = options_.contact.rolling_model == RollingModel::kCdt;
   for (int64_t i = begin; i < end; ++i) owner_sum[i] = internal::PairSide{};
-  // Compute the staged pairs and write the results back.
+  // Compute the staged pairs; the kernel writes their results back.
   auto flush = [&](int64_t c) {
     b.size = c;
     if (!b.uniform) {
@@ -633,15 +617,11 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
       }
     }
     internal::PairKernel(b, clipped, cdt, dt_, m.kernel_width);
-    WriteBack(b, c, ctorque, rev_pos, pair_xi, owner_sum, pair_partner);
   };
   using Flush = decltype(flush);
   internal::PairStageView stage{};
   stage.x = reinterpret_cast<const double*>(p.x.data());
-  stage.v = b.v;
-  stage.w = b.w;
   stage.radius = p.radius.data();
-  stage.inv_mass = p.inv_mass.data();
   stage.start = m.pairs.start.data();
   stage.partner = m.pairs.j.data();
   stage.rev_pos = rev_pos;
