@@ -8,6 +8,7 @@ set(HXDEM_ENGINE_TESTS
   rolling_friction_test
   slide_to_roll_test
   static_overlap_test
+  wall_contacts_test
   history_test
   determinism_test
   dt_test
