@@ -96,7 +96,8 @@ struct CompressTables {
 alignas(32) constexpr CompressTables kCompress{};
 
 // The bytes p[k..k+3] of pairs k..k+3 as one word, those of the lanes not in
-// use (`keep` clears them) zero; `size`: the array's length.
+// use (`keep` clears them) zero; no byte from `size` on is read (the array's
+// length, or where the bytes another thread may write begin).
 __attribute__((noinline)) uint32_t LaneBytesAtEnd(const uint8_t* p, int64_t k, int64_t size) {
   uint32_t u = 0;
   for (int l = 0; k + l < size && l < 4; ++l) u |= uint32_t(p[k + l]) << (8 * l);
@@ -151,6 +152,7 @@ void StagePairsAvx2(const PairStageView& view, PairBatch& b, int64_t begin, int6
   const uint8_t* const image = view.image;
   const uint8_t* const touching = view.touching;
   const int64_t pairs = view.pairs;
+  const int64_t block_pairs_end = start[end];
   const __m256d zero = _mm256_setzero_pd();
   const __m128i iota = _mm_setr_epi32(0, 1, 2, 3);
   int64_t c = 0;
@@ -198,7 +200,9 @@ void StagePairsAvx2(const PairStageView& view, PairBatch& b, int64_t begin, int6
       const __m256d rj = _mm256_mask_i64gather_pd(zero, radius, j1, use64, 8);
       const __m256d rs = _mm256_add_pd(ri, rj);
       const int now = _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(r2, _mm256_mul_pd(rs, rs), _CMP_NGE_UQ), use64));
-      const uint32_t flags = LaneBytes(touching, k, keep, pairs);
+      // Not past this block's pairs: another thread may be writing the next
+      // block's flags.
+      const uint32_t flags = LaneBytes(touching, k, keep, block_pairs_end);
       const int was = _mm_movemask_epi8(_mm_slli_epi16(_mm_cvtsi32_si128(static_cast<int>(flags)), 7)) & 0xF;
       if (__builtin_expect(now != was, 0)) UpdateTouching(view, k, now, now ^ was);
       if (now == 0) continue;
