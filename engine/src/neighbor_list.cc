@@ -112,6 +112,7 @@ void BuildPairList(const std::vector<Vec3>& x, const std::vector<double>& radius
     mine.clear();
     mine_image.clear();
     int32_t cells[27];
+    const int32_t* const items = grid.items.data();
     for (int i = begin; i < end; ++i) {
       const int ci = grid.CellOf(x[i]);
       const int cx = ci % grid.n[0];
@@ -120,9 +121,12 @@ void BuildPairList(const std::vector<Vec3>& x, const std::vector<double>& radius
       const int nc = NeighbourCells(grid, per, cx, cy, cz, cells);
       const int32_t before = static_cast<int32_t>(mine.size());
       for (int q = 0; q < nc; ++q) {
-        for (int32_t s = grid.cell_start[cells[q]]; s < grid.cell_start[cells[q] + 1]; ++s) {
-          const int32_t j = grid.items[s];
-          if (j <= i) continue;
+        // A cell lists its particles in increasing index order (BuildCellGrid
+        // fills it so): the partners j > i are the run after upper_bound.
+        const int32_t* const cell_end = items + grid.cell_start[cells[q] + 1];
+        for (const int32_t* s = std::upper_bound(items + grid.cell_start[cells[q]], cell_end, i);
+             s < cell_end; ++s) {
+          const int32_t j = *s;
           Vec3 d = x[i] - x[j];
           const int image = per.MinimumImage(d);
           const double cut = radius[i] + radius[j] + skin;

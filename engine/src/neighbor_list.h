@@ -62,7 +62,7 @@ struct CellGrid {
   double cell[3] = {1, 1, 1};
   int n[3] = {1, 1, 1};
   std::vector<int32_t> cell_start;  // size ncells + 1
-  std::vector<int32_t> items;       // particle indices grouped by cell
+  std::vector<int32_t> items;       // particle indices grouped by cell, increasing within a cell
   int CellOf(const Vec3& x) const;
   int64_t ncells() const { return int64_t(n[0]) * n[1] * n[2]; }
 };

@@ -155,7 +155,13 @@ class Simulation {
   void MoveWalls();
   bool RebuildDue(double max_displacement2) const;
   void Rebuild();
+  // The lists from the positions at the build, every history zero; then
+  // the histories of `history` carried over by particle ids.
   void BuildLists(std::vector<ContactHistory> history);
+  void NewLists();  // BuildLists without the histories
+  // After NewLists in Rebuild: the histories of the replaced lists carried
+  // over by index; order[new index] = old index (empty: unchanged).
+  void CarryHistory(const std::vector<int32_t>& order);
   // The pairs owned by particles [begin, end), on thread `thread`'s scratch.
   void PairForces(int64_t begin, int64_t end, int thread);
   void PairForcesBatched(int64_t begin, int64_t end, int thread);  // the vectorised path
