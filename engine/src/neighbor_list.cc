@@ -109,35 +109,58 @@ void BuildPairList(const std::vector<Vec3>& x, const std::vector<double>& radius
     const int end = static_cast<int>(int64_t(n) * (t + 1) / nt);
     std::vector<int32_t>& mine = partial[t];
     std::vector<uint8_t>& mine_image = partial_image[t];
-    mine.clear();
-    mine_image.clear();
+    // Written through local pointers, grown before each owner to hold all of
+    // its candidates: no push_back (its capacity check reloads the vector
+    // after every byte store, which may alias it), no reload of x's or
+    // radius's data either.
+    mine.resize(4096);
+    mine_image.resize(4096);
+    size_t count = 0;
     int32_t cells[27];
     const int32_t* const items = grid.items.data();
+    const int32_t* const cell_start = grid.cell_start.data();
+    const Vec3* const xp = x.data();
+    const double* const rp = radius.data();
+    int32_t* const start = list.start.data();
     for (int i = begin; i < end; ++i) {
-      const int ci = grid.CellOf(x[i]);
+      const Vec3 xi = xp[i];
+      const double ri = rp[i];
+      const int ci = grid.CellOf(xi);
       const int cx = ci % grid.n[0];
       const int cy = (ci / grid.n[0]) % grid.n[1];
       const int cz = ci / (grid.n[0] * grid.n[1]);
       const int nc = NeighbourCells(grid, per, cx, cy, cz, cells);
-      const int32_t before = static_cast<int32_t>(mine.size());
+      size_t candidates = 0;
+      for (int q = 0; q < nc; ++q) candidates += cell_start[cells[q] + 1] - cell_start[cells[q]];
+      if (count + candidates > mine.size()) {
+        mine.resize(2 * (count + candidates));
+        mine_image.resize(2 * (count + candidates));
+      }
+      int32_t* const jp = mine.data();
+      uint8_t* const ip = mine_image.data();
+      size_t c = count;
       for (int q = 0; q < nc; ++q) {
         // A cell lists its particles in increasing index order (BuildCellGrid
         // fills it so): the partners j > i are the run after upper_bound.
-        const int32_t* const cell_end = items + grid.cell_start[cells[q] + 1];
-        for (const int32_t* s = std::upper_bound(items + grid.cell_start[cells[q]], cell_end, i);
+        const int32_t* const cell_end = items + cell_start[cells[q] + 1];
+        for (const int32_t* s = std::upper_bound(items + cell_start[cells[q]], cell_end, i);
              s < cell_end; ++s) {
           const int32_t j = *s;
-          Vec3 d = x[i] - x[j];
+          Vec3 d = xi - xp[j];
           const int image = per.MinimumImage(d);
-          const double cut = radius[i] + radius[j] + skin;
+          const double cut = ri + rp[j] + skin;
           if (d.squaredNorm() < cut * cut) {
-            mine.push_back(j);
-            mine_image.push_back(static_cast<uint8_t>(image));
+            jp[c] = j;
+            ip[c] = static_cast<uint8_t>(image);
+            ++c;
           }
         }
       }
-      list.start[i + 1] = static_cast<int32_t>(mine.size()) - before;
+      start[i + 1] = static_cast<int32_t>(c - count);
+      count = c;
     }
+    mine.resize(count);
+    mine_image.resize(count);
   }
   for (int i = 0; i < n; ++i) list.start[i + 1] += list.start[i];
   list.j.resize(list.start[n]);
