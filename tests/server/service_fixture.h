@@ -63,6 +63,18 @@ class FakeRunner {
     std::lock_guard<std::mutex> lock(mu_);
     return runs_;
   }
+  // Waits until at least n runs have entered the runner, or the timeout.
+  // A job reads RUNNING before its worker calls the runner, so a test that
+  // counts runs after seeing RUNNING must wait for the call, not assume it.
+  bool WaitForRuns(size_t n, std::chrono::milliseconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    std::unique_lock<std::mutex> lock(mu_);
+    while (runs_.size() < n) {
+      if (Clock::now() >= deadline) return false;
+      runs_cv_.wait_for(lock, 10ms);
+    }
+    return true;
+  }
 
  private:
   Result<JobRunOutput> Run(const std::string& out_dir, const ProgressCallback& observer,
@@ -70,6 +82,7 @@ class FakeRunner {
     {
       std::unique_lock<std::mutex> lock(mu_);
       runs_.push_back(out_dir);
+      runs_cv_.notify_all();
       // Polled as well as notified: the stop flag is raised without our cv.
       while (hold_at_gate && !stop->load()) gate_cv_.wait_for(lock, 10ms);
     }
@@ -115,6 +128,7 @@ class FakeRunner {
 
   std::mutex mu_;
   std::condition_variable gate_cv_;
+  std::condition_variable runs_cv_;
   std::vector<std::string> runs_;
 };
 

@@ -108,6 +108,7 @@ TEST_F(FullQueueServiceTest, RetryOfAnAcceptedRequestGetsItsJobWhileTheQueueIsFu
   v1::Job running, queued;
   ASSERT_TRUE(Submit(TinyCase(), &running, "req-running").ok());
   ASSERT_TRUE(WaitFor(running.id(), IsRunning, 5s, &running));
+  ASSERT_TRUE(fake_.WaitForRuns(1, 5s));  // its worker is in the runner, held at the gate
   ASSERT_TRUE(Submit(TinyCase(), &queued, "req-queued").ok());  // the queue is now full
 
   v1::Job refused;
