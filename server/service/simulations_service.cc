@@ -514,9 +514,25 @@ grpc::Status SimulationsService::DoCancelGroup(const Caller& caller, const v1::C
   if (request.group_id().empty()) return MissingGroupId("CancelGroup");
   Result<GroupRecord> record = VisibleGroup(caller, request.group_id());
   if (!record.ok()) return ToGrpcStatus(record.status());
-  for (const GroupMemberRecord& m : record->members) {
-    Result<v1::Job> job = manager_->Cancel(m.job_id);  // a finished job comes back unchanged
+  // The members that are not running are cancelled first: stopping a running
+  // member frees its worker, which would otherwise start a still-queued member
+  // of this group before the loop reached it.
+  std::vector<const std::string*> running;
+  const auto cancel = [this](const std::string& id) -> grpc::Status {
+    Result<v1::Job> job = manager_->Cancel(id);  // a finished job comes back unchanged
     if (!job.ok() && job.status().code() != Status::Code::kNotFound) return ToGrpcStatus(job.status());
+    return grpc::Status::OK;
+  };
+  for (const GroupMemberRecord& m : record->members) {
+    Result<JobRecord> job = manager_->GetRecord(m.job_id);
+    if (job.ok() && job->state == JobState::kRunning) {
+      running.push_back(&m.job_id);
+      continue;
+    }
+    if (grpc::Status s = cancel(m.job_id); !s.ok()) return s;
+  }
+  for (const std::string* id : running) {
+    if (grpc::Status s = cancel(*id); !s.ok()) return s;
   }
   return GroupToProto(record.value(), response);
 }
