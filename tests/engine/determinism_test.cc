@@ -25,6 +25,7 @@
 namespace hxdem {
 namespace {
 
+using test::ExpectBitwiseEqual;
 using test::kRadius;
 
 constexpr int kSettleSteps = 500;
@@ -85,18 +86,6 @@ std::unique_ptr<Simulation> BuildBed(int threads, RollingModel rolling = Rolling
     }
   }
   return sim;
-}
-
-// Bitwise comparison of the dynamic state (and the particle order, which the
-// spatial re-sort changes).
-void ExpectBitwiseEqual(const ParticleStore& a, const ParticleStore& b) {
-  ASSERT_EQ(a.size(), b.size());
-  const size_t n = a.size();
-  EXPECT_EQ(0, std::memcmp(a.id.data(), b.id.data(), n * sizeof(int64_t))) << "particle order differs";
-  EXPECT_EQ(0, std::memcmp(a.x.data(), b.x.data(), n * sizeof(Vec3))) << "positions differ";
-  EXPECT_EQ(0, std::memcmp(a.v.data(), b.v.data(), n * sizeof(Vec3))) << "velocities differ";
-  EXPECT_EQ(0, std::memcmp(a.w.data(), b.w.data(), n * sizeof(Vec3))) << "spins differ";
-  EXPECT_EQ(0, std::memcmp(a.f.data(), b.f.data(), n * sizeof(Vec3))) << "forces differ";
 }
 
 // The reference: one thread, uninterrupted. Built once for the suite.

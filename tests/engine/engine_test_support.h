@@ -4,9 +4,12 @@
 // Everything here is header-only and test-only. Units are SI throughout.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <string>
 
@@ -76,6 +79,20 @@ inline SimulationOptions ImpactOptions(double dt_fraction) {
   o.threads = 1;
   o.contact.rolling_model = RollingModel::kNone;
   return o;
+}
+
+// Bitwise comparison of the dynamic state, forces and torques included (and
+// of the particle order, which the spatial re-sort changes): what the
+// determinism and thread-count tests assert.
+inline void ExpectBitwiseEqual(const ParticleStore& a, const ParticleStore& b) {
+  ASSERT_EQ(a.size(), b.size());
+  const size_t n = a.size();
+  EXPECT_EQ(0, std::memcmp(a.id.data(), b.id.data(), n * sizeof(int64_t))) << "particle order differs";
+  EXPECT_EQ(0, std::memcmp(a.x.data(), b.x.data(), n * sizeof(Vec3))) << "positions differ";
+  EXPECT_EQ(0, std::memcmp(a.v.data(), b.v.data(), n * sizeof(Vec3))) << "velocities differ";
+  EXPECT_EQ(0, std::memcmp(a.w.data(), b.w.data(), n * sizeof(Vec3))) << "spins differ";
+  EXPECT_EQ(0, std::memcmp(a.f.data(), b.f.data(), n * sizeof(Vec3))) << "forces differ";
+  EXPECT_EQ(0, std::memcmp(a.t.data(), b.t.data(), n * sizeof(Vec3))) << "torques differ";
 }
 
 }  // namespace hxdem::test

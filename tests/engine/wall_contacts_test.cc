@@ -131,16 +131,7 @@ TEST(WallContactsTest, TubeAndMovingFloorTwoThreadsMatchOneThreadBitwise) {
       }
     }
     for (int w = 0; w < 4; ++w) EXPECT_GT(per_wall[w], 0) << "no contact with wall " << w;
-    const ParticleStore& a = one->particles();
-    const ParticleStore& b = two->particles();
-    ASSERT_EQ(a.size(), b.size());
-    const size_t n = a.size();
-    EXPECT_EQ(0, std::memcmp(a.id.data(), b.id.data(), n * sizeof(int64_t))) << "particle order differs";
-    EXPECT_EQ(0, std::memcmp(a.x.data(), b.x.data(), n * sizeof(Vec3))) << "positions differ";
-    EXPECT_EQ(0, std::memcmp(a.v.data(), b.v.data(), n * sizeof(Vec3))) << "velocities differ";
-    EXPECT_EQ(0, std::memcmp(a.w.data(), b.w.data(), n * sizeof(Vec3))) << "spins differ";
-    EXPECT_EQ(0, std::memcmp(a.f.data(), b.f.data(), n * sizeof(Vec3))) << "forces differ";
-    EXPECT_EQ(0, std::memcmp(a.t.data(), b.t.data(), n * sizeof(Vec3))) << "torques differ";
+    test::ExpectBitwiseEqual(one->particles(), two->particles());
   }
 }
 
