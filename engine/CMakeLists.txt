@@ -6,6 +6,7 @@ add_library(hxdem_engine
   src/walls.cc
   src/wall_contacts.cc
   src/simulation.cc
+  src/simulation_lists.cc
   src/neighbor_list.cc
   src/pair_kernel.cc
   src/analysis.cc

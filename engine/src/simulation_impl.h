@@ -1,0 +1,73 @@
+// Simulation::Impl: the neighbour lists, per-contact data and step-loop
+// state behind hxdem::Simulation (internal to the engine). simulation.cc
+// steps with it; simulation_lists.cc builds and rebuilds the lists and
+// carries the contact histories across builds.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "hxdem/simulation.h"
+#include "engine/src/contact_hertz_mindlin.h"
+#include "engine/src/neighbor_list.h"
+#include "engine/src/pair_kernel.h"
+#include "engine/src/work_team.h"
+
+namespace hxdem {
+
+// Lists and per-contact data. Design note: contact history is stored with the
+// Verlet-list entry (one slot per listed pair), and carried across rebuilds by
+// particle ids (ContactHistory), so it survives re-sorting and periodic wraps.
+struct Simulation::Impl {
+  internal::Periodicity per;
+  internal::CellGrid grid;
+  internal::PairList pairs;
+  std::vector<Vec3> pair_xi;     // tangential spring, oriented for the owner
+  std::vector<Vec3> pair_mr;     // EPSD rolling torque on the owner (empty unless EPSD)
+  // This step's pair results, as the gather sums them. The owner's side is
+  // summed by the pair loop itself (it visits an owner's pairs in pair order):
+  // owner_sum[i], one per particle. The partner's side is written to the
+  // partner's reverse-index slot, pair_partner[rev_pos[k]] (one scattered
+  // write instead of a scattered read per pair: a store does not stall the
+  // loop as a load does), so the gather reads contiguous runs. Skipping the
+  // zero results of pairs apart changes no sum: a sum that starts at +0 is
+  // never -0, and x + 0 = x for every other x.
+  std::vector<internal::PairSide> owner_sum;
+  std::vector<internal::PairSide> pair_partner;
+  // 0: the pair is apart and its results and history are already zero, so a
+  // pair that stays apart costs one byte read a step instead of three
+  // scattered zero writes. 1: touching now, or unknown (after a build).
+  std::vector<uint8_t> pair_touching;
+  std::vector<int32_t> wall_start;  // particle-wall list, CSR by particle
+  std::vector<int32_t> wall_id;
+  std::vector<Vec3> wall_xi;
+  std::vector<Vec3> wall_mr;
+  // The lists of the build before the last (start, partner, histories),
+  // kept for their buffers: Rebuild swaps them with the current lists and
+  // carries each contact's history from the replaced lists by particle index
+  // (CarryHistory), without collecting, sorting and searching Contacts().
+  std::vector<int32_t> prev_start, prev_j, prev_wall_start, prev_wall_id;
+  std::vector<Vec3> prev_xi, prev_mr, prev_wall_xi, prev_wall_mr;
+  // Per thread: the wall candidates of its block of particles (BuildLists).
+  std::vector<std::vector<int32_t>> wall_part;
+  std::vector<Vec3> x_build;        // positions at the last build
+  std::vector<Vec3> wall_point_build;
+  std::vector<internal::ContactCoeffs> coeffs;  // [material a * kMax + material b]
+  double skin = 0;
+  double rmax = 0;
+  // The step loop's team (work_team.h), sized in Prepare.
+  std::unique_ptr<internal::TeamBarrier> barrier;
+  std::unique_ptr<internal::BlockQueue> queue;
+  struct alignas(64) PerThread {
+    double max2 = 0.0;  // largest squared displacement of the blocks this thread ran
+    internal::PairBatch batch;  // the vectorised pair kernel's scratch
+  };
+  std::vector<PerThread> per_thread;
+  int kernel_width = 0;  // lanes of the vectorised pair kernel; 0: the scalar path
+  // The material of every particle when they all share one (one pair type:
+  // the kernel broadcasts its coefficients), else -1. Set by BuildLists.
+  int uniform_material = -1;
+};
+
+}  // namespace hxdem
