@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "hxdem/common/bed_formulas.h"
 #include "hxdem/study.h"
@@ -82,6 +85,23 @@ Status CheckStudyConfig(const StudyConfig& c) {
   for (size_t i = 0; i < c.tubes.size(); ++i) {
     if (!(c.tubes[i].radius > 0)) e.push_back("tubes[" + std::to_string(i) + "].radius must be > 0");
   }
+  // An area with no extent would report a mean over a few rounding-sized
+  // slivers of spheres: a velocity with no meaning.
+  auto check_areas = [&](const std::vector<NamedArea>& areas, const std::string& what) {
+    for (size_t i = 0; i < areas.size(); ++i) {
+      const std::string area = what + "[" + std::to_string(i) + "] \"" + areas[i].name + "\"";
+      if (areas[i].rects.empty()) e.push_back(area + " has no rectangle");
+      for (size_t r = 0; r < areas[i].rects.size(); ++r) {
+        const Rect& q = areas[i].rects[r];
+        if (!(q.x0 < q.x1) || !(q.z0 < q.z1)) {
+          e.push_back(area + ".rects[" + std::to_string(r) + "] needs x0 < x1 and z0 < z1, got x [" + fmt(q.x0) +
+                      ", " + fmt(q.x1) + "], z [" + fmt(q.z0) + ", " + fmt(q.z1) + "]");
+        }
+      }
+    }
+  };
+  check_areas(c.regions, "regions");
+  check_areas(c.voidage_areas, "voidage_areas");
   if (e.empty()) return Status::Ok();
   std::ostringstream o;
   o << "StudyConfig breaks a precondition of RunStudy (a bug in its caller: the case library's "
@@ -96,22 +116,34 @@ double SettleSpeedLimit(const StudyConfig& c) {
 
 std::vector<NamedArea> DefaultRegions(const StudyConfig& c, double bl, double far) {
   const double z0 = 0.0, z1 = c.height;
+  // A rectangle the layout leaves no room for (a bed so narrow that BL and
+  // FAR meet or overlap, FARs that touch, far = 0) is left out, and an area
+  // left with no rectangle is not made: a region with no area has no
+  // velocity. "No room" up to rounding: 0.15 - 0.07 and 0.08 differ by 1e-17.
+  const double min_width = 1e-9 * std::max(1.0, c.width);
   std::vector<NamedArea> out;
-  out.push_back({"BL", {{0.0, bl, z0, z1}, {c.width - bl, c.width, z0, z1}}});
+  auto add = [&](const std::string& name, const std::vector<std::pair<double, double>>& spans) {
+    NamedArea a{name, {}};
+    for (const auto& [x0, x1] : spans) {
+      if (x1 - x0 > min_width) a.rects.push_back({x0, x1, z0, z1});
+    }
+    if (!a.rects.empty()) out.push_back(std::move(a));
+  };
+  add("BL", {{0.0, bl}, {c.width - bl, c.width}});
   const std::vector<double> cols = internal::TubeColumns(c);
   if (cols.empty()) {
-    out.push_back({"MFR", {{bl, c.width - bl, z0, z1}}});
+    add("MFR", {{bl, c.width - bl}});
     return out;
   }
-  NamedArea far_area{"FAR", {}};
-  for (double x : cols) far_area.rects.push_back({x - far, x + far, z0, z1});
-  out.push_back(far_area);
-  out.push_back({"MFRL", {{bl, cols.front() - far, z0, z1}}});
+  std::vector<std::pair<double, double>> far_spans;
+  for (double x : cols) far_spans.push_back({x - far, x + far});
+  add("FAR", far_spans);
+  add("MFRL", {{bl, cols.front() - far}});
   for (size_t k = 0; k + 1 < cols.size(); ++k) {
     const std::string name = cols.size() == 2 ? "MFRC" : "MFRC" + std::to_string(k + 1);
-    out.push_back({name, {{cols[k] + far, cols[k + 1] - far, z0, z1}}});
+    add(name, {{cols[k] + far, cols[k + 1] - far}});
   }
-  out.push_back({"MFRR", {{cols.back() + far, c.width - bl, z0, z1}}});
+  add("MFRR", {{cols.back() + far, c.width - bl}});
   return out;
 }
 

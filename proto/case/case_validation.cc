@@ -272,9 +272,19 @@ void CheckAreas(const google::protobuf::RepeatedPtrField<hxdem::v1::NamedArea>& 
     for (int r = 0; r < a.rects_size(); ++r) {
       const auto& rect = a.rects(r);
       if (!(rect.x0() < rect.x1()) || !(rect.z0() < rect.z1())) {
+        // A rectangle with no area would report a mean over nothing: say
+        // which area, and what to change.
+        std::string fix;
+        if (rect.x0() > rect.x1() || rect.z0() > rect.z1()) {
+          fix = rect.x0() > rect.x1() ? "swap x0 and x1" : "swap z0 and z1";
+          if (rect.x0() > rect.x1() && rect.z0() > rect.z1()) fix += " and z0 and z1";
+        } else {
+          fix = "give it a width and a height";
+        }
         out->Add(p + ".rects[" + std::to_string(r) + "]",
-                 "a rectangle needs x0 < x1 and z0 < z1 [m], got x [" + Num(rect.x0()) + ", " +
-                     Num(rect.x1()) + "], z [" + Num(rect.z0()) + ", " + Num(rect.z1()) + "]");
+                 "\"" + a.name() + "\": a rectangle needs x0 < x1 and z0 < z1 [m], got x [" + Num(rect.x0()) +
+                     ", " + Num(rect.x1()) + "], z [" + Num(rect.z0()) + ", " + Num(rect.z1()) +
+                     "], which encloses no area: " + fix + ", or remove the rectangle");
       }
     }
   }

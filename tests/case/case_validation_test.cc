@@ -336,10 +336,30 @@ TEST(ValidateCase, ExplicitRegionsAreChecked) {
   dup->set_name("BL");
   c.mutable_analysis()->set_boundary_layer_width(0.08);
   const auto vs = Validate(c);
-  EXPECT_VIOLATION(vs, "analysis.regions[0].rects[0]", "x0 < x1");
+  EXPECT_VIOLATION(vs, "analysis.regions[0].rects[0]", "\"BL\": a rectangle needs x0 < x1");
+  EXPECT_VIOLATION(vs, "analysis.regions[0].rects[0]", "swap x0 and x1");
   EXPECT_VIOLATION(vs, "analysis.regions[1].name", "used twice");
   EXPECT_VIOLATION(vs, "analysis.regions[1].rects", "at least one rectangle");
   EXPECT_VIOLATION(vs, "analysis.boundaryLayerWidth", "default regions only");
+}
+
+// A region or voidage area of zero width or height encloses nothing: refused,
+// naming the area and the fix, never run to report a number for it.
+TEST(ValidateCase, RectanglesWithoutAreaAreRefusedByName) {
+  auto c = SmallCase();
+  auto* r = c.mutable_analysis()->add_regions();
+  r->set_name("MFRL");
+  auto* rect = r->add_rects();
+  rect->set_x0(0.08), rect->set_x1(0.08), rect->set_z0(0), rect->set_z1(0.2);
+  auto* v = c.mutable_analysis()->add_voidage_areas();
+  v->set_name("under");
+  auto* flat = v->add_rects();
+  flat->set_x0(0.1), flat->set_x1(0.2), flat->set_z0(0.3), flat->set_z1(0.1);
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "analysis.regions[0].rects[0]", "\"MFRL\"");
+  EXPECT_VIOLATION(vs, "analysis.regions[0].rects[0]", "encloses no area: give it a width and a height");
+  EXPECT_VIOLATION(vs, "analysis.voidageAreas[0].rects[0]", "\"under\"");
+  EXPECT_VIOLATION(vs, "analysis.voidageAreas[0].rects[0]", "swap z0 and z1");
 }
 
 TEST(ValidateCase, SurfaceMarginMustLeaveRoomBelowTheFill) {

@@ -140,6 +140,69 @@ TEST(DefaultRegionsTest, ThreeColumnsNumberTheCentreRegions) {
   EXPECT_EQ(Find(regions, "MFRC"), nullptr);
 }
 
+// The tiny bed of the service tests (tests/server/server_test_support.h):
+// width 0.3 m, one tube of radius 0.03 m at x = 0.15 m, d = 0.04 m, so the
+// case defaults BL = 2 d = 0.08 m and FAR = r + d = 0.07 m meet at x = 0.08
+// and 0.22 m. MFRL and MFRR have no room (their spans, 0.08 to 0.15 - 0.07,
+// are a rounding error wide, negative here): they are not made, instead of
+// reporting a velocity from slivers of spheres.
+StudyConfig NarrowBed() {
+  StudyConfig c;
+  c.width = 0.3;
+  c.height = 0.2;
+  c.sizes = {SizeClass{0.04, 1.0}};
+  c.tubes = {{0.15, 0.1, 0.03}};
+  return c;
+}
+
+TEST(DefaultRegionsTest, ANarrowBedMakesNoRegionWithoutRoom) {
+  const StudyConfig c = NarrowBed();
+  const std::vector<NamedArea> regions = DefaultRegions(c, 0.08, 0.07);
+  ASSERT_EQ(regions.size(), 2u);
+  EXPECT_EQ(regions[0].name, "BL");
+  EXPECT_EQ(regions[1].name, "FAR");
+  EXPECT_EQ(Find(regions, "MFRL"), nullptr);
+  EXPECT_EQ(Find(regions, "MFRR"), nullptr);
+  double covered = 0.0;
+  for (const NamedArea& a : regions) {
+    for (const Rect& r : a.rects) {
+      EXPECT_GT(r.x1 - r.x0, 1e-3) << a.name;
+      covered += r.x1 - r.x0;
+    }
+  }
+  EXPECT_NEAR(covered, c.width, kTol);  // BL and FAR still tile the bed
+  EXPECT_TRUE(CheckStudyConfig([&] {
+                StudyConfig s = c;
+                s.regions = regions;
+                return s;
+              }())
+                  .ok());
+}
+
+TEST(DefaultRegionsTest, ANarrowerFarLeavesTheSideRegions) {
+  // FAR = 0.05 m leaves 0.02 m either side: MFRL 0.08-0.10, MFRR 0.20-0.22 m.
+  const std::vector<NamedArea> regions = DefaultRegions(NarrowBed(), 0.08, 0.05);
+  ASSERT_EQ(regions.size(), 4u);
+  ASSERT_NE(Find(regions, "MFRL"), nullptr);
+  ASSERT_NE(Find(regions, "MFRR"), nullptr);
+  ExpectRect(Find(regions, "MFRL")->rects[0], 0.08, 0.10, 0.0, 0.2);
+  ExpectRect(Find(regions, "MFRR")->rects[0], 0.20, 0.22, 0.0, 0.2);
+}
+
+TEST(DefaultRegionsTest, OverlappingFarsLeaveOutTheCentreAndZeroFarIsNone) {
+  // Columns 0.15 m apart with FAR = 0.1 m: the FARs overlap, no MFRC.
+  StudyConfig c = PaperGeometry();
+  c.tubes = {{1.425, 0.3, 0.06}, {1.575, 0.3, 0.06}};
+  const std::vector<NamedArea> overlapping = DefaultRegions(c, 0.08, 0.10);
+  EXPECT_EQ(Find(overlapping, "MFRC"), nullptr);
+  EXPECT_NE(Find(overlapping, "MFRL"), nullptr);
+  EXPECT_NE(Find(overlapping, "MFRR"), nullptr);
+  // farHalfWidth 0 (allowed by the case library): no FAR at all.
+  const std::vector<NamedArea> no_far = DefaultRegions(PaperGeometry(), 0.08, 0.0);
+  EXPECT_EQ(Find(no_far, "FAR"), nullptr);
+  EXPECT_NE(Find(no_far, "MFRC"), nullptr);
+}
+
 // ---------------------------------------------------------------------------
 // DefaultVoidageAreas
 
@@ -233,6 +296,19 @@ TEST(CheckStudyConfigTest, BrokenPreconditionsAreListedAtOnce) {
   EXPECT_EQ(s.code(), Status::Code::kInvalidArgument);
   for (const char* part : {"precondition", "width 0.03", "largest diameter", "time_scale", "field_dx",
                            "material index 5"}) {
+    EXPECT_NE(s.message().find(part), std::string::npos) << part << " in: " << s.message();
+  }
+}
+
+TEST(CheckStudyConfigTest, AnAreaWithoutExtentIsRefusedByName) {
+  StudyConfig c = PaperGeometry();
+  c.regions = DefaultRegions(c, 0.08, 0.10);
+  c.regions.push_back({"sliver", {{0.08, 0.07999999999999999, 0.0, 0.81}}});
+  c.voidage_areas = {{"flat", {{0.3, 0.7, 0.2, 0.2}}}, {"none", {}}};
+  const Status s = CheckStudyConfig(c);
+  ASSERT_FALSE(s.ok());
+  for (const char* part : {"regions[5] \"sliver\".rects[0] needs x0 < x1", "voidage_areas[0] \"flat\".rects[0]",
+                           "voidage_areas[1] \"none\" has no rectangle"}) {
     EXPECT_NE(s.message().find(part), std::string::npos) << part << " in: " << s.message();
   }
 }
