@@ -8,6 +8,7 @@ add_library(hxdem_engine
   src/simulation.cc
   src/simulation_lists.cc
   src/neighbor_list.cc
+  src/huge_pages.cc
   src/pair_kernel.cc
   src/analysis.cc
   src/discharge_recorder.cc

@@ -25,7 +25,7 @@ int CellGrid::CellOf(const Vec3& x) const {
   return (c[2] * n[1] + c[1]) * n[0] + c[0];
 }
 
-void BuildCellGrid(const std::vector<Vec3>& x, double min_cell, const PeriodicBox& box,
+void BuildCellGrid(std::span<const Vec3> x, double min_cell, const PeriodicBox& box,
                    CellGrid& grid) {
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::max());
   Vec3 hi = Vec3::Constant(std::numeric_limits<double>::lowest());
@@ -92,7 +92,7 @@ int NeighbourCells(const CellGrid& g, const Periodicity& per, int cx, int cy, in
 
 }  // namespace
 
-void BuildPairList(const std::vector<Vec3>& x, const std::vector<double>& radius, double skin,
+void BuildPairList(std::span<const Vec3> x, std::span<const double> radius, double skin,
                    const Periodicity& per, const CellGrid& grid, int threads, PairList& list) {
   const int n = static_cast<int>(x.size());
   list.start.assign(n + 1, 0);

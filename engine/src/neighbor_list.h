@@ -13,10 +13,12 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "hxdem/vec.h"
 #include "hxdem/walls.h"
+#include "engine/src/huge_pages.h"
 
 namespace hxdem::internal {
 
@@ -68,14 +70,15 @@ struct CellGrid {
 };
 
 // Builds the grid over `x` (bounding box, or the periodic box along periodic axes).
-void BuildCellGrid(const std::vector<Vec3>& x, double min_cell, const PeriodicBox& box,
+void BuildCellGrid(std::span<const Vec3> x, double min_cell, const PeriodicBox& box,
                    CellGrid& grid);
 
 struct PairList {
-  std::vector<int32_t> start;  // size n + 1: pairs of owner i are [start[i], start[i+1])
-  std::vector<int32_t> j;      // partner index (> owner)
-  std::vector<int32_t> rev_start;  // size n + 1: partner slots of particle j are [rev_start[j], rev_start[j+1])
-  std::vector<int32_t> rev_pos;    // size of j: the partner slot of pair k
+  // Huge pages (huge_pages.h) for the per-pair arrays of a large bed.
+  HugeVector<int32_t> start;  // size n + 1: pairs of owner i are [start[i], start[i+1])
+  HugeVector<int32_t> j;      // partner index (> owner)
+  HugeVector<int32_t> rev_start;  // size n + 1: partner slots of particle j are [rev_start[j], rev_start[j+1])
+  HugeVector<int32_t> rev_pos;    // size of j: the partner slot of pair k
   // Per pair, the periodic image of x_i - x_j at the build (Periodicity::
   // MinimumImage's code; 0 for most pairs). It stays the minimum image until
   // the next build for every pair that can touch: the pair was within
@@ -84,11 +87,11 @@ struct PairList {
   // stays farther than r_i + r_j. The pair loop applies it (Shift) instead of
   // testing every periodic axis of every pair each step: the same operations
   // on the same values.
-  std::vector<uint8_t> image;
+  HugeVector<uint8_t> image;
   size_t size() const { return j.size(); }
 };
 
-void BuildPairList(const std::vector<Vec3>& x, const std::vector<double>& radius, double skin,
+void BuildPairList(std::span<const Vec3> x, std::span<const double> radius, double skin,
                    const Periodicity& per, const CellGrid& grid, int threads, PairList& list);
 
 // Permutation that orders particles by cell (spatial locality).

@@ -253,7 +253,8 @@ Status Simulation::Prepare() {
   std::vector<ContactHistory> history = Contacts();
   WrapPeriodic();
   prepared_ = true;
-  impl_->x_build = particles_.x;
+  internal::AdviseHugePages(particles_);  // the caller filled them: collapse a large bed's into 2 MB pages
+  impl_->x_build.assign(particles_.x.begin(), particles_.x.end());
   BuildLists(std::move(history));
   AllForces();
   return Status::Ok();
@@ -625,7 +626,7 @@ SimulationStats Simulation::stats() const {
 SimulationState Simulation::SaveState(uint64_t rng_state) const {
   SimulationState s;
   s.particles = particles_;
-  s.x_at_build = impl_->x_build;
+  s.x_at_build.assign(impl_->x_build.begin(), impl_->x_build.end());
   s.wall_points_at_build = impl_->wall_point_build;
   s.contacts = Contacts();
   for (const Wall& w : walls_) {
@@ -650,7 +651,8 @@ Status Simulation::RestoreState(const SimulationState& s) {
     return Status::InvalidArgument("RestoreState: x_at_build and particles differ in size");
   }
   particles_ = s.particles;
-  impl_->x_build = s.x_at_build;
+  internal::AdviseHugePages(particles_);
+  impl_->x_build.assign(s.x_at_build.begin(), s.x_at_build.end());
   time_ = s.time;
   step_ = s.step;
   builds_ = s.builds;

@@ -10,6 +10,7 @@
 
 #include "hxdem/simulation.h"
 #include "engine/src/contact_hertz_mindlin.h"
+#include "engine/src/huge_pages.h"
 #include "engine/src/neighbor_list.h"
 #include "engine/src/pair_kernel.h"
 #include "engine/src/work_team.h"
@@ -19,12 +20,14 @@ namespace hxdem {
 // Lists and per-contact data. Design note: contact history is stored with the
 // Verlet-list entry (one slot per listed pair), and carried across rebuilds by
 // particle ids (ContactHistory), so it survives re-sorting and periodic wraps.
+// The arrays sized by particles or pairs are HugeVectors: a large bed's get
+// 2 MB pages (huge_pages.h).
 struct Simulation::Impl {
   internal::Periodicity per;
   internal::CellGrid grid;
   internal::PairList pairs;
-  std::vector<Vec3> pair_xi;     // tangential spring, oriented for the owner
-  std::vector<Vec3> pair_mr;     // EPSD rolling torque on the owner (empty unless EPSD)
+  internal::HugeVector<Vec3> pair_xi;     // tangential spring, oriented for the owner
+  internal::HugeVector<Vec3> pair_mr;     // EPSD rolling torque on the owner (empty unless EPSD)
   // This step's pair results, as the gather sums them. The owner's side is
   // summed by the pair loop itself (it visits an owner's pairs in pair order):
   // owner_sum[i], one per particle. The partner's side is written to the
@@ -33,25 +36,25 @@ struct Simulation::Impl {
   // loop as a load does), so the gather reads contiguous runs. Skipping the
   // zero results of pairs apart changes no sum: a sum that starts at +0 is
   // never -0, and x + 0 = x for every other x.
-  std::vector<internal::PairSide> owner_sum;
-  std::vector<internal::PairSide> pair_partner;
+  internal::HugeVector<internal::PairSide> owner_sum;
+  internal::HugeVector<internal::PairSide> pair_partner;
   // 0: the pair is apart and its results and history are already zero, so a
   // pair that stays apart costs one byte read a step instead of three
   // scattered zero writes. 1: touching now, or unknown (after a build).
-  std::vector<uint8_t> pair_touching;
-  std::vector<int32_t> wall_start;  // particle-wall list, CSR by particle
-  std::vector<int32_t> wall_id;
-  std::vector<Vec3> wall_xi;
-  std::vector<Vec3> wall_mr;
+  internal::HugeVector<uint8_t> pair_touching;
+  internal::HugeVector<int32_t> wall_start;  // particle-wall list, CSR by particle
+  internal::HugeVector<int32_t> wall_id;
+  internal::HugeVector<Vec3> wall_xi;
+  internal::HugeVector<Vec3> wall_mr;
   // The lists of the build before the last (start, partner, histories),
   // kept for their buffers: Rebuild swaps them with the current lists and
   // carries each contact's history from the replaced lists by particle index
   // (CarryHistory), without collecting, sorting and searching Contacts().
-  std::vector<int32_t> prev_start, prev_j, prev_wall_start, prev_wall_id;
-  std::vector<Vec3> prev_xi, prev_mr, prev_wall_xi, prev_wall_mr;
+  internal::HugeVector<int32_t> prev_start, prev_j, prev_wall_start, prev_wall_id;
+  internal::HugeVector<Vec3> prev_xi, prev_mr, prev_wall_xi, prev_wall_mr;
   // Per thread: the wall candidates of its block of particles (BuildLists).
   std::vector<std::vector<int32_t>> wall_part;
-  std::vector<Vec3> x_build;        // positions at the last build
+  internal::HugeVector<Vec3> x_build;        // positions at the last build
   std::vector<Vec3> wall_point_build;
   std::vector<internal::ContactCoeffs> coeffs;  // [material a * kMax + material b]
   double skin = 0;

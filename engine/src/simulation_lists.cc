@@ -261,8 +261,9 @@ void Simulation::Rebuild() {
     internal::BuildCellGrid(particles_.x, 2.0 * m.rmax + m.skin, options_.box, m.grid);
     order = internal::CellOrder(m.grid);
     particles_.Permute(order);
+    internal::AdviseHugePages(particles_);  // Permute allocated the arrays anew
   }
-  m.x_build = particles_.x;
+  m.x_build.assign(particles_.x.begin(), particles_.x.end());
   NewLists();
   CarryHistory(order);
 }

@@ -15,6 +15,7 @@ set(HXDEM_ENGINE_TESTS
   thread_options_test
   engine_purity_test
   progress_estimate_test
+  huge_pages_test
 )
 
 foreach(name IN LISTS HXDEM_ENGINE_TESTS)
