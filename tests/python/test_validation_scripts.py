@@ -212,3 +212,85 @@ def test_analyse_uses_hxdems_window_and_batch_rules():
     v = [0.1 * ((3 * k) % 10) for k in range(10)]
     assert analyse.batch_error(v, 10) == pytest.approx(np.std(v, ddof=1) / math.sqrt(10), rel=1e-12)
     assert math.isnan(analyse.batch_error(v, 1))
+
+
+def _dump(path, frames, columns, extra=""):
+    """A LAMMPS text dump: frames [(step, rows)], as LIGGGHTS writes it (make_deck.py's dump commands)."""
+    with open(path, "w") as f:
+        for step, rows in frames:
+            f.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{len(rows)}\n"
+                    f"ITEM: BOX BOUNDS ff pp ff\n0 0.12\n0 0.1\n-1 1\nITEM: ATOMS {columns} \n")
+            for row in rows:
+                f.write(" ".join(repr(v) for v in row) + " \n")
+        f.write(extra)
+
+
+def _synthetic_deck(d, margin=0.0, end_fraction=0.3):
+    """A bed moving down as one body at u = 0.01 m/s (K = 1, dt = 1 s, one frame a step): spheres of
+    d = 0.02 m at x = 0.02, 0.06, 0.10 m (three bed-surface columns of 0.04 m over 0.12 m), layers 0.02 m
+    apart, none on a plane at a frame; all.dump every 10 s to 50 s, tracers.dump every 2 s to 40 s."""
+    u, r = 0.01, 0.01
+    layers = [-0.295 + 0.02 * k for k in range(46)]  # z at t = 0: -0.295 ... 0.605 m
+    study = {
+        "geometry": {"time_scale": 1, "width": 0.12, "height": 0.2, "depth": 0.1, "baffle_speed": u,
+                     "baffle_z0": 0.0},
+        "numerics": {"dt": 1.0}, "sizes": [{"diameter": 2 * r}], "materials": {"particle": {"density": 1000.0}},
+        "analysis": {"rt_bin_edges": [0.0, 0.06, 0.12], "rt_bin_labels": ["left", "right"],
+                     "average_start_fraction": 0.1, "average_end_fraction": end_fraction, "reference_time": 100.0,
+                     "flux_planes_z": [0.0, 0.1], "surface_margin": margin,
+                     "regions": [{"name": "all", "rects": [{"x0": 0.0, "x1": 0.12, "z0": 0.0, "z1": 0.2}]}],
+                     "voidage_areas": [{"name": "all", "rects": [{"x0": 0.0, "x1": 0.12, "z0": 0.0, "z1": 0.2}]}]}}
+    (d / "study.json").write_text(json.dumps(study))
+    bed = [(x, z) for z in layers for x in (0.02, 0.06, 0.10)]
+    _dump(d / "all.dump", [(t, [(i + 1, x, z - u * t, 0.0, -u, r) for i, (x, z) in enumerate(bed)])
+                           for t in range(0, 51, 10)], "id x z vx vz radius")
+    tracers = [(0.02, 0.05), (0.10, 0.151), (0.06, 0.5)]  # leave at 5 s and 15.1 s; the last stays
+    _dump(d / "tracers.dump", [(t, [(i + 1, x, 0.05, z - u * t) for i, (x, z) in enumerate(tracers)])
+                               for t in range(0, 41, 2)], "id x y z")
+    return u, r
+
+
+def test_analyse_streams_a_synthetic_deck(tmp_path):
+    """analyse.py reads the dumps a frame at a time: on a bed moving as one body the answers are known
+    (exit times interpolated between frames, the region speed, the lattice's solid fraction, a zero
+    mass-balance error), a frame cut short at the end of a dump is left out, and a frame with another
+    atom count is refused."""
+    np = pytest.importorskip("numpy", reason="analyse.py needs numpy (Debian: python3-numpy)")
+    sys.path.insert(0, os.path.dirname(COMPARE))
+    import analyse
+    u, r = _synthetic_deck(tmp_path)
+    res = analyse.analyse(str(tmp_path))
+    exits = [e["time"] for e in res["residence"]]
+    assert exits[:2] == pytest.approx([5.0, 15.1], rel=1e-12) and math.isnan(exits[2])
+    assert res["tracers"] == {"total": 3, "out": 2, "not_out": 1, "mean_residence_time": pytest.approx(10.05)}
+    assert res["discharge_end"] == 40.0  # a tracer left in: the last tracer frame
+    assert [b["mean"] for b in res["rt_profile"]] == pytest.approx([5.0 / 10.05, 15.1 / 10.05])
+    # Window [10, 30] s of the 100 s reference time: the frames at 10, 20 and 30 s.
+    assert res["window"] == [10.0, 30.0] and res["samples"] == 3 and res["particles"] == 138
+    (reg,) = res["regions"]
+    assert reg["vz"] == pytest.approx(-u, rel=1e-12) and reg["vx"] == 0.0
+    # Ten 0.02 m layers of three spheres in 0.12 x 0.2 x 0.1 m, whatever the offset.
+    phi = 30 * 4.0 / 3.0 * math.pi * r ** 3 / (0.12 * 0.2 * 0.1)
+    assert reg["solid_fraction"] == pytest.approx(phi, rel=1e-9)
+    assert res["voidages"][0]["voidage"] == pytest.approx(1.0 - phi, rel=1e-9)
+    # Five layers cross each plane every 10 s; the slab under the outlet holds the same lattice.
+    for m in res["mass_balance"]:
+        assert m["measured"] == pytest.approx(15 * 4.0 / 3.0 * math.pi * r ** 3 / 10.0, rel=1e-12)
+        assert m["relative_error"] == pytest.approx(0.0, abs=1e-9)
+    # A frame cut short (a dump still being written) changes nothing.
+    text = analyse.to_json(res)
+    with open(tmp_path / "all.dump", "a") as f:
+        f.write("ITEM: TIMESTEP\n60\nITEM: NUMBER OF ATOMS\n138\nITEM: BOX BOUNDS ff pp ff\n0 0.12\n0 0.1\n-1 1\n"
+                "ITEM: ATOMS id x z vx vz radius \n1 0.02 -0.8")
+    assert analyse.to_json(analyse.analyse(str(tmp_path))) == text
+    # The bed surface (top 0.615 - u t) falls below inlet + margin (0.35 m) at 30 s: the window ends there.
+    _synthetic_deck(tmp_path, margin=0.15, end_fraction=0.4)
+    short = analyse.analyse(str(tmp_path))
+    assert short["window"] == [10.0, 30.0] and short["samples"] == 2 and short["surface_below_at"] == 30.0
+    assert "shortened" in short["window_note"] and "0.350 m" in short["window_note"]
+    # Another atom count in a later frame: refused, saying why.
+    dump = (tmp_path / "all.dump").read_text()
+    (tmp_path / "all.dump").write_text(dump.replace("TIMESTEP\n10\nITEM: NUMBER OF ATOMS\n138",
+                                                    "TIMESTEP\n10\nITEM: NUMBER OF ATOMS\n137"))
+    with pytest.raises(SystemExit, match="constant atom count"):
+        analyse.analyse(str(tmp_path))

@@ -36,6 +36,10 @@ engine/src/analysis.cc), applied to the dumps:
     engine/src/analysis.cc: columns at least two largest diameters wide, the
     highest particle top in each, the lowest column).
 Times are physical (simulated x K), velocities physical (simulated / K).
+
+The dumps are read a frame at a time and reduced as they are read (the paper
+case's all.dump is 1.5 GB, 1,488 frames of 19,201 spheres): the memory is a
+few frames' worth, whatever the length of the run.
 """
 import argparse
 import json
@@ -81,20 +85,27 @@ def sphere_rect_volume(xc, zc, r, rect):
     return vol
 
 
-def read_dump(path):
-    """A LAMMPS text dump with a constant atom count -> (steps, columns, data[frame, atom, column])."""
+def dump_frames(path):
+    """The frames of a LAMMPS text dump, one at a time: yields (step, columns, data[atom, column]).
+
+    A frame cut short at the end of the file (a dump still being written) is
+    left out; the atom count must stay that of the first frame."""
     with open(path) as f:
-        lines = f.read().split("\n")
-    if len(lines) < 9:
-        sys.exit(f"analyse: {path} holds no frame")
-    n = int(lines[3])
-    cols = lines[8].split()[2:]
-    per = 9 + n
-    frames = (len(lines) - 1) // per
-    steps = np.array([int(lines[k * per + 1]) for k in range(frames)], dtype=np.int64)
-    body = [" ".join(lines[k * per + 9:k * per + 9 + n]) for k in range(frames)]
-    data = np.array(" ".join(body).split(), dtype=float).reshape(frames, n, len(cols))
-    return steps, cols, data
+        n = cols = None
+        while True:
+            head = [f.readline() for _ in range(9)]
+            if not head[8].endswith("\n"):
+                return
+            step, count = int(head[1]), int(head[3])
+            if n is None:
+                n, cols = count, head[8].split()[2:]
+            elif count != n:
+                sys.exit(f"analyse: {path}: the frame of step {step} has {count} atoms, the first had {n}: "
+                         "analyse.py needs a constant atom count (dump_modify sort id, no inserted or deleted atoms)")
+            body = [f.readline() for _ in range(n)]
+            if n and not body[-1].endswith("\n"):
+                return
+            yield step, cols, np.array(" ".join(body).split(), dtype=float).reshape(n, len(cols))
 
 
 MAX_ERROR_BATCHES = 10  # hxdem's kMaxErrorBatches
@@ -171,52 +182,92 @@ def analyse(deck_dir, window=None):
     d = max(s["diameter"] for s in cfg["sizes"])
     density = cfg["materials"]["particle"]["density"]
 
-    # Residence times.
-    steps, cols, tr = read_dump(os.path.join(deck_dir, "tracers.dump"))
-    ci = {c: k for k, c in enumerate(cols)}
-    t_phys = steps * dt * K
-    z = tr[:, :, ci["z"]]
-    x0 = tr[0, :, ci["x"]]
-    exit_t = np.full(z.shape[1], np.nan)
-    for k in range(z.shape[1]):
-        below = np.nonzero(z[:, k] < 0.0)[0]
-        if len(below) == 0:
-            continue
-        f_ = below[0]
-        if f_ == 0:
-            exit_t[k] = t_phys[0]
-            continue
-        zp, zn = z[f_ - 1, k], z[f_, k]
-        frac = zp / (zp - zn) if zp > zn else 1.0
-        exit_t[k] = t_phys[f_ - 1] + frac * (t_phys[f_] - t_phys[f_ - 1])
+    # Residence times: each tracer's first frame below z = 0, interpolated
+    # with the frame before, frame by frame.
+    x0 = exit_t = z_prev = None
+    t_prev = None
+    for step, cols, tr in dump_frames(os.path.join(deck_dir, "tracers.dump")):
+        ci = {c: k for k, c in enumerate(cols)}
+        t = step * dt * K
+        z = tr[:, ci["z"]]
+        if x0 is None:
+            x0 = tr[:, ci["x"]].copy()
+            exit_t = np.full(len(z), np.nan)
+            exit_t[z < 0.0] = t
+        else:
+            new = np.isnan(exit_t) & (z < 0.0)
+            zp, zn = z_prev[new], z[new]
+            frac = np.where(zp > zn, zp / np.where(zp > zn, zp - zn, 1.0), 1.0)
+            exit_t[new] = t_prev + frac * (t - t_prev)
+        z_prev, t_prev = z, t
+    if x0 is None:
+        sys.exit(f"analyse: {os.path.join(deck_dir, 'tracers.dump')} holds no frame")
+    t_last = t_prev
     edges = an["rt_bin_edges"] or cfg.get("rt_bin_edges_from_hxdem") or []
     if len(edges) < 2:
         sys.exit("analyse: the case has automatic RT bins; give analysis.rtBinEdges in the case")
     bins, mean_t = rt_profile(x0, exit_t, edges, an["rt_bin_labels"])
     n_out = int(np.isfinite(exit_t).sum())
-    t_stop = float(np.nanmax(exit_t)) if n_out == len(exit_t) else float(t_phys[-1])
+    t_stop = float(np.nanmax(exit_t)) if n_out == len(exit_t) else float(t_last)
 
-    # Samples of every particle.
-    steps_a, cols_a, al = read_dump(os.path.join(deck_dir, "all.dump"))
-    ca = {c: k for k, c in enumerate(cols_a)}
-    ts = steps_a * dt * K
+    # Samples of every particle, frame by frame: the window is known before
+    # the first frame but for its end at the first sample with the bed
+    # surface below the inlet + margin (hxdem's DischargeRecorder: averages
+    # only while the exchanger is full), and no frame from that one on is
+    # averaged, so reading stops there. The default margin is the case
+    # library's (2 mean diameters) for a study.json written before the field
+    # existed.
     t0, t1 = window if window else (an["average_start_fraction"] * an["reference_time"],
                                      an["average_end_fraction"] * an["reference_time"])
     requested = (t0, t1)
     t1 = min(t1, t_stop)
-    # Only while the exchanger is full (hxdem's DischargeRecorder): the window
-    # ends at the first sample with the bed surface below the inlet + margin.
-    # The default margin is the case library's (2 mean diameters) for a
-    # study.json written before the field existed.
     margin = an.get("surface_margin", 2.0 * d)
     level = g["height"] + margin
-    surface = [bed_surface(al[f_, :, ca["x"]], al[f_, :, ca["z"]], al[f_, :, ca["radius"]], g["width"], 2.0 * d)
-               for f_ in range(len(ts))]
-    below = [f_ for f_ in range(len(ts)) if not surface[f_] >= level]
-    surface_below_at = float(ts[below[0]]) if below else float("nan")
-    keep = (ts >= t0) & (ts <= t1)
-    if below and surface_below_at < t1:
-        keep &= ts < surface_below_at
+    depth = g["depth"]
+    planes = an["flux_planes_z"]
+    areas = [("region", a) for a in an["regions"]] + [("voidage", a) for a in an["voidage_areas"]]
+    area_m2 = [sum((r["x1"] - r["x0"]) * (r["z1"] - r["z0"]) for r in a["rects"]) for _, a in areas]
+    series = [([], [], [], []) for _ in areas]  # per area and kept sample: m, m vx, m vz, solid fraction
+    crossed = np.zeros(len(planes))
+    flux_time = 0.0
+    vol = None
+    prev = last = None  # the frame before (index, time, z); the last kept frame (time, x, z, radius)
+    samples = particles = 0
+    surface_below_at = float("nan")
+    for f_, (step, cols, al) in enumerate(dump_frames(os.path.join(deck_dir, "all.dump"))):
+        ca = {c: k for k, c in enumerate(cols)}
+        ts = step * dt * K
+        x, zz, rr = al[:, ca["x"]], al[:, ca["z"]], al[:, ca["radius"]]
+        if vol is None:
+            vol, particles = 4.0 / 3.0 * math.pi * rr ** 3, len(rr)
+        below = not bed_surface(x, zz, rr, g["width"], 2.0 * d) >= level
+        if below:
+            surface_below_at = float(ts)
+        # A frame at or after the first one below the level is averaged only
+        # if that frame closes the window exactly (hxdem: ts < surface_below_at
+        # applies when surface_below_at < t1).
+        if t0 <= ts <= t1 and not (below and ts < t1):
+            for k, (_, area) in enumerate(areas):
+                v = sum(sphere_rect_volume(x, zz, rr, (r["x0"], r["x1"], r["z0"], r["z1"])) for r in area["rects"])
+                mw = density * v
+                m, mvx, mvz, solid = series[k]
+                m.append(mw.sum())
+                mvx.append((mw * al[:, ca["vx"]]).sum() / K)
+                mvz.append((mw * al[:, ca["vz"]]).sum() / K)
+                solid.append(v.sum() / (area_m2[k] * depth))
+            if f_ > 0:
+                zp = prev[2]
+                for k, zpl in enumerate(planes):
+                    crossed[k] += vol[(zp >= zpl) & (zz < zpl)].sum() - vol[(zp < zpl) & (zz >= zpl)].sum()
+                flux_time += ts - prev[1]
+            last = (ts, x, zz, rr)
+            samples += 1
+        if below:
+            break
+        prev = (f_, ts, zz)
+    if vol is None:
+        sys.exit(f"analyse: {os.path.join(deck_dir, 'all.dump')} holds no frame")
+    if not math.isnan(surface_below_at) and surface_below_at < t1:
         t1 = surface_below_at
         why = f"the bed surface fell below inlet + margin ({level:.3f} m) at {t1:.1f} s"
     else:
@@ -224,70 +275,42 @@ def analyse(deck_dir, window=None):
     t0 = min(t0, t1)
     note = (f"averaging window shortened to [{t0:.1f}, {t1:.1f}] s: {why}" if why
             else f"averaging window [{t0:.1f}, {t1:.1f}] s as requested")
-    use = np.nonzero(keep)[0]
-    if len(use) < 2:
+    if samples < 2:
         sys.exit(f"analyse: fewer than 2 samples in the window [{t0}, {t1}] s")
-    depth = g["depth"]
-
-    def area_series(area):
-        m, mvx, mvz, solid = [], [], [], []
-        a_m2 = sum((r["x1"] - r["x0"]) * (r["z1"] - r["z0"]) for r in area["rects"])
-        for f_ in use:
-            x, zz, rr = al[f_, :, ca["x"]], al[f_, :, ca["z"]], al[f_, :, ca["radius"]]
-            v = sum(sphere_rect_volume(x, zz, rr, (r["x0"], r["x1"], r["z0"], r["z1"])) for r in area["rects"])
-            mw = density * v
-            m.append(mw.sum())
-            mvx.append((mw * al[f_, :, ca["vx"]]).sum() / K)
-            mvz.append((mw * al[f_, :, ca["vz"]]).sum() / K)
-            solid.append(v.sum() / (a_m2 * depth))
-        return np.array(m), np.array(mvx), np.array(mvz), np.array(solid), a_m2
 
     correlation_time = d / g["baffle_speed"]
-    nb = error_batches(len(use), t1 - t0, correlation_time)
-    regions = []
-    for area in an["regions"]:
-        m, mvx, mvz, solid, a_m2 = area_series(area)
+    nb = error_batches(samples, t1 - t0, correlation_time)
+    regions, voidages = [], []
+    for k, (kind, area) in enumerate(areas):
+        m, mvx, mvz, solid = (np.array(c) for c in series[k])
+        if kind == "voidage":
+            voidages.append(dict(name=area["name"], voidage=float(1.0 - solid.mean()), err=batch_error(solid, nb),
+                                 samples=int(len(solid))))
+            continue
         filled = m.sum() > 0
         regions.append(dict(name=area["name"], vx=float(mvx.sum() / m.sum()) if filled else float("nan"),
                             vz=float(mvz.sum() / m.sum()) if filled else float("nan"),
-                            vx_err=ratio_batch_error(mvx, m, nb), vz_err=ratio_batch_error(mvz, m, nb), area=a_m2,
-                            solid_fraction=float(solid.mean()), solid_fraction_err=batch_error(solid, nb),
-                            samples=int(len(solid))))
-    voidages = []
-    for area in an["voidage_areas"]:
-        _, _, _, solid, _ = area_series(area)
-        voidages.append(dict(name=area["name"], voidage=float(1.0 - solid.mean()), err=batch_error(solid, nb),
-                             samples=int(len(solid))))
+                            vx_err=ratio_batch_error(mvx, m, nb), vz_err=ratio_batch_error(mvz, m, nb),
+                            area=area_m2[k], solid_fraction=float(solid.mean()),
+                            solid_fraction_err=batch_error(solid, nb), samples=int(len(solid))))
 
-    # Mass balance.
-    vol = 4.0 / 3.0 * math.pi * al[0, :, ca["radius"]] ** 3
-    planes = an["flux_planes_z"]
-    crossed = np.zeros(len(planes))
-    flux_time = 0.0
-    for f_ in use:
-        if f_ == 0:
-            continue
-        zz = al[f_, :, ca["z"]]
-        zp = al[f_ - 1, :, ca["z"]]
-        for k, zpl in enumerate(planes):
-            crossed[k] += vol[(zp >= zpl) & (zz < zpl)].sum() - vol[(zp < zpl) & (zz >= zpl)].sum()
-        flux_time += ts[f_] - ts[f_ - 1]
-    last = use[-1]
-    lo = max(g["baffle_z0"] - g["baffle_speed"] * ts[last], -g["baffle_speed"] * flux_time)
-    slab = sphere_rect_volume(al[last, :, ca["x"]], al[last, :, ca["z"]], al[last, :, ca["radius"]],
-                              (0.0, g["width"], lo, 0.0)).sum()
+    # Mass balance: the crossings were summed above; phi_b from the last
+    # kept frame's slab under the outlet.
+    t_end, x, zz, rr = last
+    lo = max(g["baffle_z0"] - g["baffle_speed"] * t_end, -g["baffle_speed"] * flux_time)
+    slab = sphere_rect_volume(x, zz, rr, (0.0, g["width"], lo, 0.0)).sum()
     phi_b = float(slab / (g["width"] * -lo * depth)) if lo < 0 else float("nan")
     expected = g["baffle_speed"] * g["width"] * depth * phi_b
     flux = [dict(z=zpl, measured=crossed[k] / flux_time, expected=expected,
                  relative_error=crossed[k] / flux_time / expected - 1.0 if expected > 0 else float("nan")) for k, zpl in enumerate(planes)]
-    return dict(code="LIGGGHTS 3.8.0", deck=os.path.abspath(deck_dir), window=[t0, t1], samples=int(len(use)),
+    return dict(code="LIGGGHTS 3.8.0", deck=os.path.abspath(deck_dir), window=[t0, t1], samples=samples,
                 requested_window=list(requested), window_note=note, surface_below_at=surface_below_at,
                 error_batches=nb, correlation_time=correlation_time,
                 tracers=dict(total=int(len(exit_t)), out=n_out, not_out=int(len(exit_t) - n_out),
                              mean_residence_time=mean_t),
                 residence=[dict(x0=float(a), time=float(b)) for a, b in zip(x0, exit_t)],
                 rt_profile=bins, regions=regions, voidages=voidages, mass_balance=flux,
-                baffle_layer_solid_fraction=phi_b, particles=int(al.shape[1]), discharge_end=t_stop)
+                baffle_layer_solid_fraction=phi_b, particles=particles, discharge_end=t_stop)
 
 
 def to_json(obj):
