@@ -76,8 +76,11 @@ struct PairBatch {
   // holds the pairs in pair order); the partner's side (force on the owner,
   // the partner's torque, its magnitude or 0) to its reverse-index slot
   // pair_partner[rev_pos[k]]. The same sums as the scalar path's Vec3 +=.
+  // owner_sum's first entry is owner `owner_begin`'s (the block's first
+  // owner when the sums are a block's scratch, 0 when they are per particle).
   const int32_t* rev_pos = nullptr;
   double* owner_sum = nullptr;
+  int64_t owner_begin = 0;
   double* pair_partner = nullptr;
   bool ctorque = false;  // a constant-torque rolling model: sum the magnitudes
 

@@ -62,7 +62,7 @@ __attribute__((always_inline)) inline void Emit(const PairBatchView& b, long s, 
     double* xi = b.pair_xi + 3 * k;
     _mm_storeu_pd(xi, sxy[l]);
     _mm_store_sd(xi + 2, sz[l]);
-    double* o = b.owner_sum + 7 * int64_t(b.owner[s + l]);
+    double* o = b.owner_sum + 7 * (int64_t(b.owner[s + l]) - b.owner_begin);
     _mm256_storeu_pd(o, _mm256_add_pd(_mm256_loadu_pd(o), a[l]));
     _mm_storeu_pd(o + 4, _mm_add_pd(_mm_loadu_pd(o + 4), t[l]));
     if (b.ctorque) o[6] += roll_i[l];

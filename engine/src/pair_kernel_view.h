@@ -20,6 +20,7 @@ struct PairBatchView {
   // The write-back's targets (see PairBatch).
   const int32_t* rev_pos;
   double *owner_sum, *pair_partner;
+  long owner_begin;  // owner_sum holds the owners from this index on
   bool ctorque;
   long count;  // the pairs; the lanes from here to `size` are padding
   long size;  // pairs, padded to a multiple of the vector width

@@ -29,10 +29,7 @@ bool SphereSpinTorque(RollingModel m) {
   return m == RollingModel::kConstantTorque || m == RollingModel::kConstantTorqueLiteral;
 }
 
-// Particles per block of work in the step loop: small enough that a thread
-// preempted by another process holds back little, large enough that taking a
-// block (one atomic increment) costs nothing (~100 particles x ~100 ns).
-constexpr int64_t kStepBlock = 128;
+using internal::kStepBlock;
 
 // Fixed-order parallel sum: blocks of 4096 summed in parallel, then serially.
 template <typename F>
@@ -55,9 +52,14 @@ double DeterministicSum(size_t n, int threads, F term) {
 // The arrays of the gather stage, as plain local pointers: the compiler then
 // reloads no vector's data pointer after a store to a particle array.
 struct GatherView {
-  const internal::PairSide* owner_sum = nullptr;
-  const internal::PairSide* pair_partner = nullptr;
-  const int32_t* rev_start = nullptr;
+  const internal::PairSide* owner_sum = nullptr;  // its first entry is particle owner_begin's
+  int64_t owner_begin = 0;
+  internal::PairSide* pair_partner = nullptr;  // the ring's slots are zeroed as they are read
+  const int32_t* rev_start = nullptr;   // two-phase layout
+  const int32_t* far_start = nullptr;   // the fused sweep's (Impl::ring_mask)
+  const int32_t* near_start = nullptr;
+  int64_t ring_size = 0;
+  int32_t ring_mask = -1;
   const int32_t* wall_start = nullptr;
   const Vec3* x_build = nullptr;
   Vec3* x = nullptr;
@@ -78,8 +80,10 @@ struct GatherView {
 // Simulation::GatherAndWallForces. kSpinRoll: a constant-torque rolling
 // variant (the per-contact magnitudes are summed and applied along the
 // sphere's own spin here). Every sum and kick has the operations, in the
-// order, of the stage-by-stage loops: the results are bitwise theirs.
-template <bool kKick, bool kDrift, bool kSpinRoll>
+// order, of the stage-by-stage loops: the results are bitwise theirs. kRing:
+// the fused sweep's slot layout (Impl::ring_mask), else one slot a pair in
+// rev_start order.
+template <bool kKick, bool kDrift, bool kSpinRoll, bool kRing>
 double GatherRange(const GatherView& g, int64_t begin, int64_t end) {
   static_assert(kKick || !kDrift, "the drift follows the kick");
   const double dt = g.dt, half_dt = 0.5 * g.dt;
@@ -88,7 +92,8 @@ double GatherRange(const GatherView& g, int64_t begin, int64_t end) {
   // Locals, not g's fields: g's address escapes (to AddWallContacts), so a
   // store to a particle array could change them as far as the compiler knows.
   const internal::PairSide* const owner_sum = g.owner_sum;
-  const internal::PairSide* const pair_partner = g.pair_partner;
+  const int64_t owner_begin = g.owner_begin;
+  internal::PairSide* const pair_partner = g.pair_partner;
   const int32_t* const rev_start = g.rev_start;
   const int32_t* const wall_start = g.wall_start;
   const Vec3* const x_build = g.x_build;
@@ -99,21 +104,39 @@ double GatherRange(const GatherView& g, int64_t begin, int64_t end) {
   const double* const inv_inertia = g.inv_inertia;
   // Each particle's partner slots and wall candidates follow the previous
   // particle's (CSR): one running position each, not two index loads a particle.
-  const internal::PairSide* o = pair_partner + rev_start[begin];
+  const int32_t* const far_start = g.far_start;
+  const int32_t* const near_start = g.near_start;
+  const int64_t ring_size = g.ring_size;
+  const int32_t ring_mask = g.ring_mask;
+  const internal::PairSide* o =
+      kRing ? pair_partner + ring_size + far_start[begin] : pair_partner + rev_start[begin];
+  int32_t q_near = kRing ? near_start[begin] : 0;
   int32_t k_begin = wall_start[begin];
   for (int64_t i = begin; i < end; ++i) {
-    const internal::PairSide& own = owner_sum[i];  // the owned pairs, summed in pair order
+    const internal::PairSide& own = owner_sum[i - owner_begin];  // the owned pairs, summed in pair order
     // Scalar sums (kept in registers; the same operations as Vec3's).
     double fx = own.force[0], fy = own.force[1], fz = own.force[2];
     double tx = own.torque[0], ty = own.torque[1], tz = own.torque[2];
     double roll = kSpinRoll ? own.roll : 0.0;  // constant-torque rolling resistance available [N m]
-    const internal::PairSide* const o_end = pair_partner + rev_start[i + 1];
-    for (const internal::PairSide* q = o; q != o_end; ++q) {  // in pair order
+    // The partner slots, in pair order (with kRing: the far ones, then the near ones).
+    const internal::PairSide* const o_end =
+        pair_partner + (kRing ? ring_size + far_start[i + 1] : rev_start[i + 1]);
+    for (const internal::PairSide* q = o; q != o_end; ++q) {
       fx -= q->force[0], fy -= q->force[1], fz -= q->force[2];
       tx += q->torque[0], ty += q->torque[1], tz += q->torque[2];
       if constexpr (kSpinRoll) roll += q->roll;
     }
     o = o_end;  // (not the loop's own pointer: GCC would recompute its end value by a division)
+    if constexpr (kRing) {
+      const int32_t q_end = near_start[i + 1];
+      for (; q_near != q_end; ++q_near) {
+        internal::PairSide& q = pair_partner[q_near & ring_mask];
+        fx -= q.force[0], fy -= q.force[1], fz -= q.force[2];
+        tx += q.torque[0], ty += q.torque[1], tz += q.torque[2];
+        if constexpr (kSpinRoll) roll += q.roll;
+        q = internal::PairSide{};  // free for the slot's next pair
+      }
+    }
     Vec3 f(fx, fy, fz), t(tx, ty, tz);
     const int32_t k_end = wall_start[i + 1];
     if (k_begin != k_end) {
@@ -158,6 +181,20 @@ double GatherRange(const GatherView& g, int64_t begin, int64_t end) {
   return max2;
 }
 
+// One loop per combination, so none of these tests is made per particle.
+// (A drift without a kick is never asked for: see the header.)
+template <bool kRing>
+double GatherFor(const GatherView& g, int64_t begin, int64_t end, bool kick, bool drift, bool spin_roll) {
+  if (spin_roll) {
+    if (drift) return GatherRange<true, true, true, kRing>(g, begin, end);
+    return kick ? GatherRange<true, false, true, kRing>(g, begin, end)
+                : GatherRange<false, false, true, kRing>(g, begin, end);
+  }
+  if (drift) return GatherRange<true, true, false, kRing>(g, begin, end);
+  return kick ? GatherRange<true, false, false, kRing>(g, begin, end)
+              : GatherRange<false, false, false, kRing>(g, begin, end);
+}
+
 }  // namespace
 
 Simulation::Simulation(MaterialTable materials, SimulationOptions options)
@@ -179,6 +216,7 @@ Status Simulation::Prepare() {
     // torque history), which runs on the scalar path.
     const bool vector_model = options_.contact.rolling_model != RollingModel::kEpsd;
     impl_->kernel_width = options_.scalar_pair_kernel || !vector_model ? 0 : internal::PairKernelWidth();
+    impl_->fused = threads_ == 1;
   }
   for (size_t i = 0; i < n; ++i) {
     if (particles_.material[i] < 0 || particles_.material[i] >= materials_.size()) {
@@ -277,6 +315,10 @@ Status Simulation::Prepare() {
 // particles (work_team.h).
 void Simulation::Step(int64_t nsteps) {
   Impl& m = *impl_;
+  if (m.fused) {
+    StepFused(nsteps);
+    return;
+  }
   const int64_t n = static_cast<int64_t>(particles_.size());
   const int64_t blocks = (n + kStepBlock - 1) / kStepBlock;
   const int team = threads_;
@@ -346,6 +388,48 @@ void Simulation::Step(int64_t nsteps) {
   }
 }
 
+// One thread: one sweep a step, so each block's data is touched once a step
+// while it is in the cache. The sweep of step s takes the blocks in order,
+// and for each block b runs
+//   B(s, b)  the pair forces of the pairs its particles own, then
+//   A(s, b)  its particles' gather of step s, second half kick, and step
+//            s+1's first half kick and drift (the last step of the call: no
+//            drift, f and t stored),
+// then, once a step, the serial part: walls move, the displacement check
+// (a rebuild, if due, before the next sweep). Legal because the half list
+// pairs i only with j > i: B(s, b) reads the positions and velocities of its
+// owners and of partners in blocks >= b, none drifted yet, and every pair
+// whose partner lies in block b is owned in a block <= b, so its result is
+// in its slot before A(s, b) reads it. Each particle's sums take the same
+// values in the same order as in the two-phase loop of Step: the results are
+// bitwise those of any thread count. The owner sums of a block go to a
+// kStepBlock scratch (Impl::owner_sum) that A(s, b) reads straight back.
+void Simulation::StepFused(int64_t nsteps) {
+  const int64_t n = static_cast<int64_t>(particles_.size());
+  if (nsteps <= 0) return;
+  // The call's first half (the forces are complete when Step returns).
+  double max2 = 0.0;
+  for (int64_t lo = 0; lo < n; lo += kStepBlock) {
+    max2 = std::max(max2, IntegrateFirstHalf(lo, std::min(n, lo + kStepBlock)));
+  }
+  MoveWalls();
+  if (RebuildDue(max2)) Rebuild();
+  for (int64_t s = 0; s < nsteps; ++s) {
+    const bool last = s + 1 == nsteps;
+    max2 = 0.0;
+    for (int64_t lo = 0; lo < n; lo += kStepBlock) {
+      const int64_t hi = std::min(n, lo + kStepBlock);
+      PairForces(lo, hi, 0);
+      max2 = std::max(max2, GatherAndWallForces(lo, hi, /*kick=*/true, /*drift=*/!last));
+    }
+    time_ += dt_;
+    ++step_;
+    if (last) break;
+    MoveWalls();
+    if (RebuildDue(max2)) Rebuild();
+  }
+}
+
 double Simulation::IntegrateFirstHalf(int64_t begin, int64_t end) {
   ParticleStore& p = particles_;
   // Plain local pointers, as in the gather (a study steps in chunks of about
@@ -382,6 +466,14 @@ void Simulation::MoveWalls() {
 void Simulation::AllForces() {
   const int64_t n = static_cast<int64_t>(particles_.size());
   const int64_t blocks = (n + kStepBlock - 1) / kStepBlock;
+  if (impl_->fused) {  // StepFused's sweep without the kicks (its owner sums are a block's scratch)
+    for (int64_t lo = 0; lo < n; lo += kStepBlock) {
+      const int64_t hi = std::min(n, lo + kStepBlock);
+      PairForces(lo, hi, 0);
+      GatherAndWallForces(lo, hi, /*kick=*/false, /*drift=*/false);
+    }
+    return;
+  }
 #pragma omp parallel for schedule(static) num_threads(threads_)
   for (int64_t b = 0; b < blocks; ++b) {
     PairForces(b * kStepBlock, std::min(n, (b + 1) * kStepBlock), omp_get_thread_num());
@@ -417,12 +509,14 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
   b.inv_mass = p.inv_mass.data();
   b.pair_xi = reinterpret_cast<double*>(pair_xi);
   b.rev_pos = rev_pos;
+  const int64_t owner_begin = m.fused ? begin : 0;
   b.owner_sum = reinterpret_cast<double*>(owner_sum);
+  b.owner_begin = owner_begin;
   b.pair_partner = reinterpret_cast<double*>(pair_partner);
   b.ctorque = SphereSpinTorque(options_.contact.rolling_model);
   const bool clipped = options_.contact.restitution_mode == RestitutionMode::kClipped;
   const bool cdt = options_.contact.rolling_model == RollingModel::kCdt;
-  for (int64_t i = begin; i < end; ++i) owner_sum[i] = internal::PairSide{};
+  for (int64_t i = begin; i < end; ++i) owner_sum[i - owner_begin] = internal::PairSide{};
   // Compute the staged pairs; the kernel writes their results back.
   auto flush = [&](int64_t c) {
     b.size = c;
@@ -522,7 +616,7 @@ void Simulation::PairForces(int64_t begin, int64_t end, int thread) {
       if (ctorque) own.roll += roll_i;
       m.pair_partner[m.pairs.rev_pos[k]] = {nt.force, tj, roll_j};
     }
-    m.owner_sum[i] = own;
+    m.owner_sum[i - (m.fused ? begin : 0)] = own;
   }
 
 }
@@ -533,8 +627,13 @@ double Simulation::GatherAndWallForces(int64_t begin, int64_t end, bool kick, bo
   const RollingModel rm = options_.contact.rolling_model;
   GatherView g;
   g.owner_sum = m.owner_sum.data();
+  g.owner_begin = m.fused ? begin : 0;
   g.pair_partner = m.pair_partner.data();
   g.rev_start = m.pairs.rev_start.data();
+  g.far_start = m.far_start.data();
+  g.near_start = m.near_start.data();
+  g.ring_size = m.ring_size;
+  g.ring_mask = m.ring_mask;
   g.wall_start = m.wall_start.data();
   g.x_build = m.x_build.data();
   g.x = p.x.data();
@@ -561,14 +660,8 @@ double Simulation::GatherAndWallForces(int64_t begin, int64_t end, bool kick, bo
   g.walls.inv_mass = p.inv_mass.data();
   g.walls.inv_inertia = p.inv_inertia.data();
   g.walls.material = p.material.data();
-  // One loop per combination, so none of these tests is made per particle.
-  // (A drift without a kick is never asked for: see the header.)
-  if (SphereSpinTorque(rm)) {
-    if (drift) return GatherRange<true, true, true>(g, begin, end);
-    return kick ? GatherRange<true, false, true>(g, begin, end) : GatherRange<false, false, true>(g, begin, end);
-  }
-  if (drift) return GatherRange<true, true, false>(g, begin, end);
-  return kick ? GatherRange<true, false, false>(g, begin, end) : GatherRange<false, false, false>(g, begin, end);
+  if (m.fused) return GatherFor<true>(g, begin, end, kick, drift, SphereSpinTorque(rm));
+  return GatherFor<false>(g, begin, end, kick, drift, SphereSpinTorque(rm));
 }
 
 }  // namespace hxdem
@@ -603,16 +696,20 @@ SimulationStats Simulation::stats() const {
   s.neighbour_builds = builds_;
   s.pair_entries = static_cast<int64_t>(m.pairs.size());
   s.pair_kernel_lanes = m.kernel_width;
-  int64_t active = 0;
-  for (const internal::PairSide& o : m.pair_partner) active += o.force.isZero(0.0) ? 0 : 1;  // one slot a pair
+  int64_t active = 0;  // the pairs the last pair stage found overlapping
+  for (uint8_t t : m.pair_touching) active += t;
   s.active_contacts = active;
+  s.ring_slots = m.ring_size;
+  s.far_slots = static_cast<int64_t>(m.pair_partner.size()) - m.ring_size;
   const size_t n = particles_.size();
   const size_t np = m.pairs.size();
   const size_t nw = m.wall_id.size();
   s.bytes = n * (5 * sizeof(Vec3) + 3 * sizeof(double) + sizeof(int64_t) + 2 * sizeof(int32_t)) +
             n * sizeof(Vec3) /* x_build */ + 4 * (n + 1) * sizeof(int32_t) /* CSR starts */ +
-            n * sizeof(internal::PairSide) /* owner_sum */ +
-            np * (2 * sizeof(int32_t) + sizeof(Vec3) + sizeof(internal::PairSide) + 2 * sizeof(uint8_t)) +
+            m.owner_sum.size() * sizeof(internal::PairSide) +
+            np * (2 * sizeof(int32_t) + sizeof(Vec3) + 2 * sizeof(uint8_t)) +
+            m.pair_partner.size() * sizeof(internal::PairSide) +
+            (m.far_start.size() + m.near_start.size()) * sizeof(int32_t) +
             m.pair_mr.size() * sizeof(Vec3) +
             nw * (sizeof(int32_t) + sizeof(Vec3)) + m.wall_mr.size() * sizeof(Vec3) +
             (m.grid.cell_start.size() + m.grid.items.size()) * sizeof(int32_t) +

@@ -17,6 +17,15 @@
 
 namespace hxdem {
 
+namespace internal {
+// Particles per block of work in the step loop: small enough that a thread
+// preempted by another process holds back little, large enough that taking a
+// block (one atomic increment) costs nothing (~100 particles x ~100 ns); and
+// on one thread the fused sweep's owner sums of a block (kStepBlock x 56 B)
+// stay in the L1 cache between its pair stage and its gather.
+inline constexpr int64_t kStepBlock = 128;
+}  // namespace internal
+
 // Lists and per-contact data. Design note: contact history is stored with the
 // Verlet-list entry (one slot per listed pair), and carried across rebuilds by
 // particle ids (ContactHistory), so it survives re-sorting and periodic wraps.
@@ -30,14 +39,39 @@ struct Simulation::Impl {
   internal::HugeVector<Vec3> pair_mr;     // EPSD rolling torque on the owner (empty unless EPSD)
   // This step's pair results, as the gather sums them. The owner's side is
   // summed by the pair loop itself (it visits an owner's pairs in pair order):
-  // owner_sum[i], one per particle. The partner's side is written to the
+  // owner_sum[i - owner_begin] (see `fused` below). The partner's side is written to the
   // partner's reverse-index slot, pair_partner[rev_pos[k]] (one scattered
   // write instead of a scattered read per pair: a store does not stall the
   // loop as a load does), so the gather reads contiguous runs. Skipping the
   // zero results of pairs apart changes no sum: a sum that starts at +0 is
   // never -0, and x + 0 = x for every other x.
+  // On one thread (`fused`) the step is one sweep, each block's pair stage
+  // followed at once by its gather (Simulation::StepFused), and owner_sum is
+  // that block's scratch (kStepBlock entries, owner_begin the block's first
+  // particle); otherwise one entry per particle (owner_begin 0). The partner
+  // slots' layout differs too (ring_mask below).
   internal::HugeVector<internal::PairSide> owner_sum;
   internal::HugeVector<internal::PairSide> pair_partner;
+  // The partner slots' layout. Several threads (two-phase step): one slot a
+  // listed pair, rev_pos and rev_start as BuildPairList made them
+  // (ring_mask -1, ring_size the pair count). One thread (fused sweep): a
+  // slot is live only from its owner's block to its partner's, so the slots
+  // of near pairs (j - i up to a window) share a ring of ring_size slots (a
+  // power of two, no less than the longest live span of the sweep, computed
+  // at the build; ring_mask = ring_size - 1), and those of far pairs
+  // (periodic seams) follow it, one each. Partner j's far slots are
+  // pair_partner[ring_size + far_start[j] ..  ring_size + far_start[j+1]),
+  // then its near ones ring[(near_start[j] .. near_start[j+1]) & ring_mask],
+  // in pair order both (far owners precede near ones): the sums of the
+  // two-phase gather, in its order. rev_pos[k] is pair k's slot in
+  // pair_partner. The gather zeroes the ring slots it reads, so a slot whose
+  // pair is apart (and skipped: pair_touching) holds zero, as one of its own
+  // would. (When the ring would not be smaller than the near slots, each
+  // has its own: ring_mask -1, ring_size their count.)
+  int64_t ring_size = 0;
+  int32_t ring_mask = -1;
+  internal::HugeVector<int32_t> far_start, near_start;
+  void LayOutSlots(int64_t n, int64_t window);  // after BuildPairList: the above, pair_partner sized
   // 0: the pair is apart and its results and history are already zero, so a
   // pair that stays apart costs one byte read a step instead of three
   // scattered zero writes. 1: touching now, or unknown (after a build).
@@ -67,6 +101,7 @@ struct Simulation::Impl {
     internal::PairBatch batch;  // the vectorised pair kernel's scratch
   };
   std::vector<PerThread> per_thread;
+  bool fused = false;  // one thread: the one-sweep step (set in Prepare)
   int kernel_width = 0;  // lanes of the vectorised pair kernel; 0: the scalar path
   // The material of every particle when they all share one (one pair type:
   // the kernel broadcasts its coefficients), else -1. Set by BuildLists.

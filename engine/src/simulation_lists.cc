@@ -58,10 +58,12 @@ void Simulation::NewLists() {
   }
   m.pair_xi.resize(np);
   m.pair_mr.resize(epsd ? np : 0);
-  m.pair_partner.resize(np);
+  m.LayOutSlots(n, options_.ring_window);
   m.pair_touching.resize(np);
-  m.owner_sum.resize(n);
+  m.owner_sum.resize(m.fused ? std::min<int64_t>(n, internal::kStepBlock) : n);
   m.wall_start.assign(n + 1, 0);
+  const int64_t slots = static_cast<int64_t>(m.pair_partner.size());
+  const int64_t owners = static_cast<int64_t>(m.owner_sum.size());
   // Particle-wall candidates (gap below the skin), each thread a contiguous
   // block of particles into its own buffer; the buffers are concatenated in
   // particle order, so the list does not depend on the thread count.
@@ -106,11 +108,12 @@ void Simulation::NewLists() {
     for (int64_t k = 0; k < np; ++k) {
       m.pair_xi[k].setZero();
       if (epsd) m.pair_mr[k].setZero();
-      m.pair_partner[k] = internal::PairSide{};
       m.pair_touching[k] = 1;
     }
+#pragma omp for schedule(static)
+    for (int64_t q = 0; q < slots; ++q) m.pair_partner[q] = internal::PairSide{};
 #pragma omp for schedule(static) nowait
-    for (int64_t i = 0; i < n; ++i) m.owner_sum[i] = internal::PairSide{};
+    for (int64_t i = 0; i < owners; ++i) m.owner_sum[i] = internal::PairSide{};
   }
   for (int64_t i = 0; i < n; ++i) m.wall_start[i + 1] += m.wall_start[i];
   m.wall_id.resize(m.wall_start[n]);
@@ -123,6 +126,73 @@ void Simulation::NewLists() {
   m.wall_mr.assign(epsd ? m.wall_id.size() : 0, Vec3::Zero());
   m.wall_point_build.clear();
   for (const Wall& w : walls_) m.wall_point_build.push_back(w.point);
+}
+
+// See Impl::ring_mask. A pair is near when j - i <= window
+// (SimulationOptions::ring_window): its slot is then written (in the owner's
+// block) and read (in the partner's) at most ~window particles apart in the
+// sweep.
+void Simulation::Impl::LayOutSlots(int64_t n, int64_t window) {
+  const int64_t np = static_cast<int64_t>(pairs.size());
+  if (!fused) {
+    ring_size = np;
+    ring_mask = -1;
+    far_start.clear();
+    near_start.clear();
+    pair_partner.resize(np);
+    return;
+  }
+  const int32_t* const start = pairs.start.data();
+  const int32_t* const partner = pairs.j.data();
+  const int32_t* const rev_start = pairs.rev_start.data();
+  int32_t* const rev_pos = pairs.rev_pos.data();
+  // A partner's far slots first: its owners come in increasing index, and
+  // every far owner (i < j - window) precedes every near one.
+  far_start.assign(n + 1, 0);
+  for (int64_t i = 0; i < n; ++i) {
+    for (int32_t k = start[i]; k < start[i + 1]; ++k) {
+      if (partner[k] - i > window) ++far_start[partner[k] + 1];
+    }
+  }
+  for (int64_t j = 0; j < n; ++j) far_start[j + 1] += far_start[j];
+  near_start.resize(n + 1);
+  for (int64_t j = 0; j <= n; ++j) near_start[j] = rev_start[j] - far_start[j];
+  // Pair k's near index (its partner's near run, in pair order) is
+  // rev_pos[k] - far_start[j + 1]. While the sweep is at block b, the live
+  // ones run from the block's first partner slot to the largest index the
+  // blocks <= b have written: the ring must hold the longest such span.
+  int64_t span = 0, top = -1;
+  for (int64_t lo = 0; lo < n; lo += internal::kStepBlock) {
+    const int64_t hi = std::min(n, lo + internal::kStepBlock);
+    for (int64_t i = lo; i < hi; ++i) {
+      for (int32_t k = start[i]; k < start[i + 1]; ++k) {
+        const int32_t j = partner[k];
+        if (j - i <= window) top = std::max<int64_t>(top, rev_pos[k] - far_start[j + 1]);
+      }
+    }
+    span = std::max<int64_t>(span, top + 1 - near_start[lo]);
+  }
+  const int64_t near_total = near_start[n];
+  int64_t ring = 1;
+  while (ring < span) ring <<= 1;
+  if (ring >= near_total) {  // no smaller than the near slots themselves: one slot each
+    ring_size = near_total;
+    ring_mask = -1;
+  } else {
+    ring_size = ring;
+    ring_mask = static_cast<int32_t>(ring - 1);
+  }
+  // The kernel writes pair k's partner side to pair_partner[rev_pos[k]]:
+  // its ring slot, or ring_size + its far slot.
+  for (int64_t i = 0; i < n; ++i) {
+    for (int32_t k = start[i]; k < start[i + 1]; ++k) {
+      const int32_t j = partner[k];
+      rev_pos[k] = j - i <= window
+                       ? (rev_pos[k] - far_start[j + 1]) & ring_mask
+                       : static_cast<int32_t>(ring_size + far_start[j] + (rev_pos[k] - rev_start[j]));
+    }
+  }
+  pair_partner.resize(ring_size + far_start[n]);
 }
 
 void Simulation::BuildLists(std::vector<ContactHistory> old) {

@@ -48,9 +48,10 @@ MaterialTable MixedMaterials() {
 std::unique_ptr<Simulation> BuildBed(int threads, RollingModel rolling = RollingModel::kConstantTorque,
                                      bool scalar_kernel = false,
                                      RestitutionMode restitution = RestitutionMode::kAttractiveTail,
-                                     bool mixed = false) {
+                                     bool mixed = false, int64_t ring_window = SimulationOptions{}.ring_window) {
   SimulationOptions o;
   o.threads = threads;
+  o.ring_window = ring_window;
   o.contact.rolling_model = rolling;
   o.contact.restitution_mode = restitution;
   o.scalar_pair_kernel = scalar_kernel;
@@ -121,6 +122,43 @@ TEST_F(DeterminismTest, BedIsActive) {
   EXPECT_GT(s.active_contacts, 600);
   EXPECT_GT(s.neighbour_builds, 40);  // 62: the re-sort (every 20 builds) ran
   EXPECT_GT(reference_->KineticEnergy(), 0.0);
+  // One thread: the fused sweep, whose partner slots share a ring that wraps
+  // many times a sweep (about 1,000 slots for about 8,000 listed pairs).
+  EXPECT_GT(s.ring_slots, 0);
+  EXPECT_LT(4 * s.ring_slots, s.pair_entries);
+  EXPECT_EQ(s.far_slots, 0);
+}
+
+// The fused sweep's far slots (SimulationOptions::ring_window): pairs whose
+// partner lies more than the window after the owner get slots of their own,
+// summed before the partner's ring slots. Window 20: in the id order of the
+// lattice (18 spheres a row, 4 rows a layer) the row neighbours (j - i = 1)
+// and the next row's (18) are near, the pairs across the periodic depth
+// (j - i = 54) and to the next layer (72) far, so many a sphere has both
+// kinds; after the re-sort (cell order) the mix changes at every rebuild.
+// Window 0: every pair far. Each, 2,500 steps in one call (rebuilds inside
+// the call), must end bitwise as the reference (one thread, no far pairs),
+// which TwoThreadsMatchOneThreadBitwise ties to two threads.
+TEST_F(DeterminismTest, FusedSweepFarSlotsMatchRingBitwise) {
+  for (int64_t window : {int64_t{20}, int64_t{0}}) {
+    SCOPED_TRACE("ring window " + std::to_string(window));
+    std::unique_ptr<Simulation> sim =
+        BuildBed(1, RollingModel::kConstantTorque, false, RestitutionMode::kAttractiveTail, false, window);
+    ASSERT_TRUE(sim->Prepare().ok());
+    const SimulationStats at_start = sim->stats();
+    if (window == 0) {
+      EXPECT_EQ(at_start.far_slots, at_start.pair_entries);
+      EXPECT_EQ(at_start.ring_slots, 0);
+    } else {
+      EXPECT_GT(at_start.far_slots, at_start.pair_entries / 10);
+      EXPECT_LT(at_start.far_slots, at_start.pair_entries);
+      EXPECT_GT(at_start.ring_slots, 0);
+    }
+    sim->Step(kSettleSteps + kSteps);
+    ExpectBitwiseEqual(sim->particles(), reference_->particles());
+    EXPECT_EQ(sim->stats().neighbour_builds, reference_->stats().neighbour_builds);
+    EXPECT_EQ(sim->stats().active_contacts, reference_->stats().active_contacts);
+  }
 }
 
 TEST_F(DeterminismTest, TwoThreadsMatchOneThreadBitwise) {

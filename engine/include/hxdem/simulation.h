@@ -20,6 +20,8 @@
 // Two synchronisation points a step (after 4+1, after 3), one parallel region
 // a Step() call; threads take blocks of particles and sleep when they wait
 // (engine/src/work_team.h), so a core taken by another program costs little.
+// On one thread the step is one sweep instead: each block's stage 3, then at
+// once its stages 4, 5 and the next step's 1 (the same sums, bitwise).
 //
 // Thread safety: a Simulation is used by one thread at a time; it uses OpenMP
 // internally.
@@ -56,6 +58,13 @@ struct SimulationOptions {
   // engine/src/pair_kernel.h) would run. Results are bitwise the same either
   // way; this exists to check that (determinism_test).
   bool scalar_pair_kernel = false;
+  // On one thread (the fused sweep) a pair whose partner lies more than this
+  // many particles after its owner in the particle order (a periodic seam)
+  // gets a partner slot of its own; the others share a ring of slots that
+  // stays in the cache (engine/src/simulation_impl.h). Results are bitwise
+  // the same for any value (0 or less: every pair its own slot); tests set
+  // it small to exercise both kinds.
+  int64_t ring_window = int64_t{1} << 16;
   ContactOptions contact;
   PeriodicBox box;
 };
@@ -91,7 +100,11 @@ struct SimulationStats {
   int64_t steps = 0;
   int64_t neighbour_builds = 0;
   int64_t pair_entries = 0;    // Verlet-list entries (pairs within cutoff + skin)
-  int64_t active_contacts = 0; // at the last step
+  int64_t active_contacts = 0; // pairs overlapping at the last pair stage
+  // Partner-side result slots: in the fused sweep's ring (one thread; else
+  // one a listed pair), and of its far pairs (see SimulationOptions::ring_window).
+  int64_t ring_slots = 0;
+  int64_t far_slots = 0;
   size_t bytes = 0;            // engine memory held for particles and lists
   int pair_kernel_lanes = 0;   // lanes of the vectorised pair kernel in use; 0: the scalar path
 };
@@ -152,6 +165,7 @@ class Simulation {
   // step's work; see Step in simulation.cc for how blocks and threads meet).
   // Returns the largest squared displacement since the last build.
   double IntegrateFirstHalf(int64_t begin, int64_t end);
+  void StepFused(int64_t nsteps);  // Step on one thread: one sweep a step (simulation.cc)
   void MoveWalls();
   bool RebuildDue(double max_displacement2) const;
   void Rebuild();
