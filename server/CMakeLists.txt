@@ -14,6 +14,7 @@ find_package(gRPC CONFIG REQUIRED)
 # without the engine.
 add_library(hxdem_service STATIC
   service/authenticator.cc
+  service/case_cache.cc
   service/daemon_flags.cc
   service/download_reactor.cc
   service/file_digest.cc

@@ -203,7 +203,11 @@ Result<ListPage> JobManager::List(const ListFilter& filter) { return store_->Lis
 Result<v1::Job> JobManager::GetJob(const std::string& id, bool with_case) {
   Result<JobRecord> record = store_->Get(id);
   if (!record.ok()) return record.status();
-  v1::Job job = JobToProto(record.value(), with_case);
+  v1::Job job = JobToProto(record.value(), /*with_case=*/false);
+  if (with_case && !record->case_json.empty()) {
+    // Parsed once per job (ParsedCaseCache): the parse is most of a GetJob.
+    if (std::shared_ptr<const v1::Case> c = parsed_cases_.Get(id, record->case_json)) *job.mutable_case_() = *c;
+  }
   if (record->state == JobState::kRunning) {
     std::lock_guard<std::mutex> lock(channels_mu_);
     if (auto gone = unrecorded_.find(id); gone != unrecorded_.end()) {

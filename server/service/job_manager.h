@@ -51,6 +51,7 @@
 #include "hxdem/case/case_file.h"
 #include "hxdem/common/status.h"
 #include "hxdem/v1/service.pb.h"
+#include "server/service/case_cache.h"
 #include "server/service/job_channel.h"
 #include "server/store/job_store.h"
 
@@ -234,6 +235,10 @@ class JobManager {
   std::vector<std::thread> workers_;
   std::thread retention_;
   bool joined_ = false;
+
+  // GetJob's parsed cases (16 MiB of JSON at most), so that a client polling
+  // a job does not pay the JSON parse on every call. Locks only itself.
+  ParsedCaseCache parsed_cases_{size_t{16} << 20};
 
   // Lock order: channels_mu_ before any channel's lock; never mu_ inside it.
   std::mutex channels_mu_;

@@ -26,6 +26,7 @@ gtest_discover_tests(results_test)
 find_package(SQLite3 REQUIRED)  # service_fault_test.cc's faulty VFS
 add_executable(service_test
   auth_test.cc
+  case_cache_test.cc
   service_fault_test.cc
   service_test.cc
   service_stream_test.cc
