@@ -550,6 +550,21 @@ Status StudyRun::Resume(const StudyCheckpoint& s) {
         s.recorder.z_prev.size() != static_cast<size_t>(n_)) {
       return Status::InvalidArgument("the checkpoint's discharge record does not fit its tracers and bed");
     }
+    // One series per region and voidage area of this study: a checkpoint of
+    // the same case from a build that made other default regions (narrow
+    // beds lost MFRL/MFRR at 94b221a) would otherwise be summed into the
+    // wrong areas, or past the end.
+    auto fits = [](const AreaAccumulator::Sums& sums, size_t areas) {
+      return sums.m.size() == areas && sums.mvx.size() == areas && sums.mvz.size() == areas &&
+             sums.solid.size() == areas;
+    };
+    if (!fits(s.recorder.regions, c_.regions.size()) || !fits(s.recorder.voidages, c_.voidage_areas.size())) {
+      return Status::InvalidArgument("the checkpoint's discharge record has " +
+                                     std::to_string(s.recorder.regions.m.size()) + " regions and " +
+                                     std::to_string(s.recorder.voidages.m.size()) + " voidage areas, the study " +
+                                     std::to_string(c_.regions.size()) + " and " +
+                                     std::to_string(c_.voidage_areas.size()));
+    }
     recorder_->set_state(s.recorder);
     end_.Restore(s.end_samples, prog_.tracers_total);
   }

@@ -144,4 +144,15 @@ PooledResults PoolReplicas(const std::vector<StudyResult>& runs) {
   return out;
 }
 
+bool HasTheAreasOf(const StudyResult& r, const StudyConfig& c) {
+  if (r.regions.size() != c.regions.size() || r.voidages.size() != c.voidage_areas.size()) return false;
+  for (size_t k = 0; k < r.regions.size(); ++k) {
+    if (r.regions[k].name != c.regions[k].name) return false;
+  }
+  for (size_t k = 0; k < r.voidages.size(); ++k) {
+    if (r.voidages[k].name != c.voidage_areas[k].name) return false;
+  }
+  return true;
+}
+
 }  // namespace hxdem::server

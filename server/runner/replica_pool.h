@@ -65,4 +65,11 @@ struct PooledResults {
 // guarantees it).
 PooledResults PoolReplicas(const std::vector<StudyResult>& runs);
 
+// True if `r`'s region and voidage tables are those of `c`'s areas, name for
+// name and in order. A replica's result kept from an earlier process of the
+// same case (RunJob's resume) need not be: a build that made other default
+// regions (narrow beds lost MFRL/MFRR at 94b221a) wrote it, and pooling it
+// row by row would mix areas or read past a table's end.
+bool HasTheAreasOf(const StudyResult& r, const StudyConfig& c);
+
 }  // namespace hxdem::server

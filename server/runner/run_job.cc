@@ -77,6 +77,7 @@ std::optional<StudyCheckpoint> LoadResume(const RunJobOptions& options, const Re
 // The finished replicas a resumed job of several replicas keeps: those whose
 // result files lie beside options.resume_from, intact, from replica 0 on.
 std::vector<StudyResult> LoadFinishedReplicas(const RunJobOptions& options, const Replicas& replicas,
+                                              const StudyConfig& config,
                                               const std::function<void(const std::string&)>& log) {
   std::vector<StudyResult> done;
   if (replicas.count == 1 || options.resume_from.empty()) return done;
@@ -87,6 +88,11 @@ std::vector<StudyResult> LoadFinishedReplicas(const RunJobOptions& options, cons
       if (r.status().code() != Status::Code::kNotFound) {
         log(replicas.Prefix(i) + "finished results unusable, running it again: " + r.status().message());
       }
+      break;
+    }
+    if (!HasTheAreasOf(r.value(), config)) {
+      log(replicas.Prefix(i) + "finished results unusable, running it again: their regions or voidage areas "
+                               "are not this study's (" + path + ")");
       break;
     }
     log(replicas.Prefix(i) + "finished before; its results are kept (" + path + ")");
@@ -139,7 +145,7 @@ Result<JobRun> RunJob(const hxdem::v1::Case& c, const std::string& out_dir, cons
   };
   const auto stopped = [stop] { return stop != nullptr && stop->load(); };
 
-  std::vector<StudyResult> runs = LoadFinishedReplicas(options, replicas, log);
+  std::vector<StudyResult> runs = LoadFinishedReplicas(options, replicas, base, log);
   int replica = static_cast<int>(runs.size());  // the one running
 
   // Progress: the engine's, of the running replica, as the job's. The

@@ -237,5 +237,21 @@ TEST_F(StudyCheckpointTest, ACheckpointThatDoesNotFitIsRefused) {
   EXPECT_NE(r.status().message().find("walls"), std::string::npos) << r.status().message();
 }
 
+// A discharge checkpoint of the same case from a build that made other
+// default regions (one region fewer here): refused, so the job starts from
+// zero (RunJob), rather than summing into the wrong areas or past the end.
+TEST_F(StudyCheckpointTest, ACheckpointWithOtherRegionsIsRefused) {
+  StudyCheckpoint s = *Middle(Phase::kDischarging);
+  ASSERT_EQ(s.recorder.regions.m.size(), config_->regions.size());
+  for (auto* series : {&s.recorder.regions.m, &s.recorder.regions.mvx, &s.recorder.regions.mvz,
+                       &s.recorder.regions.solid}) {
+    series->pop_back();
+  }
+  Result<StudyResult> r = ResumeFrom(s);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), Status::Code::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("regions"), std::string::npos) << r.status().message();
+}
+
 }  // namespace
 }  // namespace hxdem

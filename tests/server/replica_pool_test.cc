@@ -173,6 +173,26 @@ TEST(PoolReplicasTest, MeansBetweenReplicaErrorsAndPooledTracers) {
 
 // A finished replica's file gives back every double bitwise (NaN too) and is
 // refused for another replica.
+// A kept replica's result must have the study's areas, name for name: one
+// written by a build with other default regions (the tiny bed's MFRL/MFRR,
+// dropped at 94b221a) is run again rather than pooled row by row.
+TEST(HasTheAreasOfTest, NamesAndOrderOfRegionsAndVoidageAreas) {
+  StudyConfig c;
+  c.regions = {{"BL", {{0.0, 0.1, 0.0, 1.0}}}};
+  c.voidage_areas = {{"major_flow", {{0.2, 0.4, 0.2, 0.6}}}};
+  StudyResult r = ReplicaA();
+  EXPECT_TRUE(HasTheAreasOf(r, c));
+  StudyResult more = r;
+  more.regions.push_back({"MFRL", 0.0, -1.0, 0.0, 0.0});  // an older build's extra region
+  EXPECT_FALSE(HasTheAreasOf(more, c));
+  StudyResult renamed = r;
+  renamed.voidages[0].name = "below lower tubes";
+  EXPECT_FALSE(HasTheAreasOf(renamed, c));
+  StudyConfig fewer = c;
+  fewer.regions.clear();
+  EXPECT_FALSE(HasTheAreasOf(r, fewer));
+}
+
 TEST(ReplicaResultFileTest, RoundTripsBitwiseAndChecksTheStamp) {
   StudyResult r = ReplicaA();
   r.field.nx = 2;
