@@ -50,6 +50,7 @@ std::string BenchUsage() {
   return "usage: hxdem-bench [--quick] [--steps N] [--sizes N1,N2,...] [--tile N] [--threads N]\n"
          "                   [--repeats N] [--base N] [--settle-max S] [--rest-speed V] [--rest-ke J]\n"
          "                   [--dt S] [--bed FILE]\n"
+         "                   [--bed-copies N1,N2,...] [--resort]\n"
          "                   [--scalar-kernel] [--rolling cdt|constant|epsd|none]\n"
          "  --steps N         timed steps per repetition (default 2000)\n"
          "  --sizes list      particle counts of the scaling sweep, multiples of --tile\n"
@@ -69,6 +70,9 @@ std::string BenchUsage() {
          "  --bed-copies list with --bed: also time beds of that many copies of it side by side\n"
          "                    along the periodic depth (e.g. 1,2,8,26), on --threads threads,\n"
          "                    with each one's cost per particle-step relative to one copy\n"
+         "  --resort          re-sort each tiled bed (the sweep's, --bed-copies') into the\n"
+         "                    engine's cell order before timing, as a run's periodic re-sort\n"
+         "                    leaves a wide bed (default: each copy keeps the tile's order)\n"
          "  --scalar-kernel   use the scalar pair kernel (the vectorised one gives bitwise the\n"
          "                    same results; this measures what it gains)\n"
          "  --rolling MODEL   rolling friction of the timed runs: cdt (LIGGGHTS's, per pair;\n"
@@ -97,6 +101,10 @@ Result<BenchFlags> ParseBenchFlags(int argc, const char* const* argv) {
     if (a == "--quick") continue;
     if (a == "--scalar-kernel") {
       f.scalar_kernel = true;
+      continue;
+    }
+    if (a == "--resort") {
+      f.resort = true;
       continue;
     }
     if (a == "--help" || a == "-h") {

@@ -31,13 +31,17 @@ struct BenchFlags {
   bool rolling_set = false;
   RollingModel rolling = RollingModel::kConstantTorque;
   std::vector<int64_t> bed_copies; // --bed-copies: scaling with copies of the --bed bed
+  // --resort: each tiled bed (the sweep's, --bed-copies') re-sorted into the
+  // engine's cell order before timing, as a run's periodic re-sort leaves a
+  // wide bed; without it every copy keeps the tile's own order.
+  bool resort = false;
   bool quick = false;
   bool help = false;
 };
 
 // Parses --steps N, --sizes a,b,c, --tile N, --threads N, --repeats N,
 // --base N, --settle-max S, --rest-speed V, --rest-ke J, --dt S, --bed FILE,
-// --scalar-kernel, --rolling MODEL, --bed-copies a,b,c, --quick, --help. --quick replaces the defaults by a small smoke run (under
+// --scalar-kernel, --rolling MODEL, --bed-copies a,b,c, --resort, --quick, --help. --quick replaces the defaults by a small smoke run (under
 // a minute); explicit flags still apply after it.
 Result<BenchFlags> ParseBenchFlags(int argc, const char* const* argv);
 

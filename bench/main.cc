@@ -109,6 +109,15 @@ Result<SettledBed> Settle(const SlabSpec& spec, const BenchFlags& flags, int thr
   return bed;
 }
 
+// `copies` copies of `state` along the depth (TileAlongDepth), re-sorted
+// into the engine's cell order with --resort.
+Result<SimulationState> Tiled(const SlabSpec& tile, const SimulationState& state, int copies, const BenchFlags& flags,
+                              int threads, SlabSpec* out) {
+  Result<SimulationState> big = TileAlongDepth(tile, state, copies, out);
+  if (!big.ok() || !flags.resort) return big;
+  return ResortedLikeARun(*out, big.value(), flags.dt, threads, TimedRollingModel(flags));
+}
+
 // --bed FILE: the bed as read (at rest, no history), timed `repeats` times.
 int RunBed(const BenchFlags& flags) {
   Result<std::vector<Sphere>> spheres = ReadBedFile(flags.bed);
@@ -160,7 +169,7 @@ int RunBed(const BenchFlags& flags) {
   // sphere), each timed like the bed.
   for (int64_t copies : flags.bed_copies) {
     SlabSpec tiled;
-    Result<SimulationState> big = TileAlongDepth(spec, state.value(), static_cast<int>(copies), &tiled);
+    Result<SimulationState> big = Tiled(spec, state.value(), static_cast<int>(copies), flags, threads, &tiled);
     if (!big.ok()) {
       std::fprintf(stderr, "hxdem-bench: tiling: %s\n", big.status().message().c_str());
       return 1;
@@ -180,10 +189,11 @@ int RunBed(const BenchFlags& flags) {
     const double tps = static_cast<double>(tiled.particles) * static_cast<double>(flags.steps);
     const double ns = 1e9 * Median(truns) / tps;
     std::printf("bed-scaling: copies=%lld particles=%lld threads=%d ns_per_particle_step=%.2f ratio=%.3f "
-                "bytes_per_particle=%.0f\n",
+                "bytes_per_particle=%.0f resorted=%d\n",
                 static_cast<long long>(copies), static_cast<long long>(tiled.particles), tsim.value()->threads(),
                 ns, ns / base_ns,
-                static_cast<double>(tsim.value()->stats().bytes) / static_cast<double>(tiled.particles));
+                static_cast<double>(tsim.value()->stats().bytes) / static_cast<double>(tiled.particles),
+                flags.resort ? 1 : 0);
     std::fflush(stdout);
   }
   return 0;
@@ -247,16 +257,15 @@ int Run(const BenchFlags& flags) {
                    tiled.status().message().c_str());
       return 1;
     }
-    std::printf("scaling (all %d threads, beds of copies of the %lld-sphere tile along the periodic depth; cost "
-                "per particle-step relative to the %lld-particle bed, linear within +-%.0f%%):\n",
-                all, static_cast<long long>(flags.tile), static_cast<long long>(base.particles),
-                100 * kLinearTolerance);
+    std::printf("scaling (all %d threads, beds of copies of the %lld-sphere tile along the periodic depth%s; "
+                "cost per particle-step relative to the %lld-particle bed, linear within +-%.0f%%):\n",
+                all, static_cast<long long>(flags.tile), flags.resort ? ", re-sorted into cell order" : "",
+                static_cast<long long>(base.particles), 100 * kLinearTolerance);
     bool linear = true;
     std::string row;
     for (int64_t n : flags.sizes) {
       SlabSpec spec;
-      Result<SimulationState> state =
-          TileAlongDepth(tile, tiled->state, static_cast<int>(n / flags.tile), &spec);
+      Result<SimulationState> state = Tiled(tile, tiled->state, static_cast<int>(n / flags.tile), flags, all, &spec);
       if (!state.ok()) {
         std::fprintf(stderr, "tiling %lld failed: %s\n", static_cast<long long>(n), state.status().message().c_str());
         return 1;

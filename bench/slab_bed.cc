@@ -208,15 +208,39 @@ Result<SimulationState> TileAlongDepth(const SlabSpec& tile, const SimulationSta
   return s;
 }
 
-Result<std::unique_ptr<Simulation>> RestoredSlab(const SlabSpec& spec, const SimulationState& state,
-                                                 double dt, int threads, RollingModel rolling) {
+namespace {
+
+Result<std::unique_ptr<Simulation>> Restored(const SlabSpec& spec, const SimulationState& state, double dt,
+                                             int threads, RollingModel rolling, int resort_every_rebuilds) {
   SimulationOptions o = SlabOptions(spec, dt, 0.2, threads);
   o.contact.rolling_model = rolling;
+  o.resort_every_rebuilds = resort_every_rebuilds;
   auto sim = std::make_unique<Simulation>(MaterialTable::PaperDefaults(), o);
   if (Status s = FillSlab(spec, *sim); !s.ok()) return s;
   if (Status s = sim->Prepare(); !s.ok()) return s;
   if (Status s = sim->RestoreState(state); !s.ok()) return s;
   return sim;
+}
+
+}  // namespace
+
+Result<std::unique_ptr<Simulation>> RestoredSlab(const SlabSpec& spec, const SimulationState& state,
+                                                 double dt, int threads, RollingModel rolling) {
+  return Restored(spec, state, dt, threads, rolling, SimulationOptions().resort_every_rebuilds);
+}
+
+Result<SimulationState> ResortedLikeARun(const SlabSpec& spec, const SimulationState& state, double dt, int threads,
+                                         RollingModel rolling) {
+  Result<std::unique_ptr<Simulation>> made = Restored(spec, state, dt, threads, rolling, 1);
+  if (!made.ok()) return made.status();
+  Simulation& sim = *made.value();
+  const int64_t builds = sim.stats().neighbour_builds;
+  sim.RequestRebuild();
+  sim.Step(1);
+  if (sim.stats().neighbour_builds != builds + 1) {
+    return Status::Internal("re-sorting the bed: the forced rebuild did not happen");
+  }
+  return sim.SaveState();
 }
 
 }  // namespace hxdem::bench

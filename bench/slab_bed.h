@@ -87,4 +87,13 @@ Result<SimulationState> TileAlongDepth(const SlabSpec& tile, const SimulationSta
 Result<std::unique_ptr<Simulation>> RestoredSlab(const SlabSpec& spec, const SimulationState& state,
                                                  double dt, int threads, RollingModel rolling);
 
+// `state` with its spheres in the order a run's periodic re-sort gives them
+// (SimulationOptions::resort_every_rebuilds: the engine's cell order), not
+// the order they were made in (a bed at rest never rebuilds, so it is never
+// re-sorted): one forced rebuild of a simulation that re-sorts at every
+// build, one step of `dt` (a bed at rest moves by nothing measurable), and
+// its state. Contacts and their histories are kept.
+Result<SimulationState> ResortedLikeARun(const SlabSpec& spec, const SimulationState& state, double dt, int threads,
+                                         RollingModel rolling);
+
 }  // namespace hxdem::bench
