@@ -8,7 +8,8 @@
 // at z = 0, and periodic depth y in [0, 0.164). The lattice gaps are 1 mm and
 // the velocities up to 1 m/s, so spheres collide everywhere at once while the
 // bed falls and compacts for 500 steps ("settled briefly"); then 2,000 more
-// steps are compared.
+// steps are compared. A 48,000-sphere column of the same lattice checks the
+// same on the engine's huge-page storage.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -48,9 +49,12 @@ MaterialTable MixedMaterials() {
 std::unique_ptr<Simulation> BuildBed(int threads, RollingModel rolling = RollingModel::kConstantTorque,
                                      bool scalar_kernel = false,
                                      RestitutionMode restitution = RestitutionMode::kAttractiveTail,
-                                     bool mixed = false, int64_t ring_window = SimulationOptions{}.ring_window) {
+                                     bool mixed = false, int64_t ring_window = SimulationOptions{}.ring_window,
+                                     int64_t spheres = 2400,
+                                     int resort_every_rebuilds = SimulationOptions{}.resort_every_rebuilds) {
   SimulationOptions o;
   o.threads = threads;
+  o.resort_every_rebuilds = resort_every_rebuilds;
   o.ring_window = ring_window;
   o.contact.rolling_model = rolling;
   o.contact.restitution_mode = restitution;
@@ -70,9 +74,9 @@ std::unique_ptr<Simulation> BuildBed(int threads, RollingModel rolling = Rolling
   const int nx = static_cast<int>((kWidth - 2 * kRadius) / pitch) + 1;  // 18
   const int ny = static_cast<int>(kDepth / pitch + 1e-9);              // 4
   int64_t id = 0;
-  for (int k = 0; id < 2400; ++k) {
-    for (int j = 0; j < ny && id < 2400; ++j) {
-      for (int i = 0; i < nx && id < 2400; ++i) {
+  for (int k = 0; id < spheres; ++k) {
+    for (int j = 0; j < ny && id < spheres; ++j) {
+      for (int i = 0; i < nx && id < spheres; ++i) {
         const Vec3 x(kRadius + 0.002 + i * pitch + jitter(rng), (j + 0.5) * (kDepth / ny) + jitter(rng),
                      kRadius + 0.002 + k * pitch + jitter(rng));
         if (mixed && id % 3 == 2) {
@@ -169,6 +173,30 @@ TEST_F(DeterminismTest, TwoThreadsMatchOneThreadBitwise) {
   ExpectBitwiseEqual(sim->particles(), reference_->particles());
   EXPECT_EQ(sim->stats().neighbour_builds, reference_->stats().neighbour_builds);
   EXPECT_EQ(sim->KineticEnergy(), reference_->KineticEnergy());
+}
+
+// A bed large enough for the engine's huge-page storage (engine/src/huge_pages.h):
+// 48,000 spheres (a 27 m column of the same lattice) list ~135,000 pairs, so
+// the partner slots (56 B a pair) and the other arrays of 4 MB and more live
+// in 2 MB-aligned mappings, regrown at the rebuilds, and the particle arrays'
+// pages are advised after each re-sort (every 2nd rebuild here). One thread
+// (the fused sweep) and two end bitwise equal.
+TEST(DeterminismHugePagesTest, LargeBedTwoThreadsMatchOneThreadBitwise) {
+  constexpr int64_t kSpheres = 48000;
+  std::unique_ptr<Simulation> one = BuildBed(1, RollingModel::kConstantTorque, false, RestitutionMode::kAttractiveTail,
+                                             false, SimulationOptions{}.ring_window, kSpheres, 2);
+  std::unique_ptr<Simulation> two = BuildBed(2, RollingModel::kConstantTorque, false, RestitutionMode::kAttractiveTail,
+                                             false, SimulationOptions{}.ring_window, kSpheres, 2);
+  ASSERT_TRUE(one->Prepare().ok());
+  ASSERT_TRUE(two->Prepare().ok());
+  ASSERT_EQ(two->threads(), 2);
+  EXPECT_GT(one->stats().pair_entries * 56, int64_t{4} << 20);  // partner slots past the threshold
+  one->Step(150);
+  two->Step(150);
+  EXPECT_GE(one->stats().neighbour_builds, 3);  // rebuilds (4 here), so at least one re-sort
+  EXPECT_EQ(two->stats().neighbour_builds, one->stats().neighbour_builds);
+  ExpectBitwiseEqual(two->particles(), one->particles());
+  EXPECT_EQ(two->KineticEnergy(), one->KineticEnergy());
 }
 
 // The other rolling models have their own code paths (per-pair cdt and EPSD
