@@ -259,12 +259,12 @@ FieldGrid FieldAccumulator::Finish(double slow_threshold) const {
   return g;
 }
 
-AreaAccumulator::AreaAccumulator(std::vector<NamedArea> areas, double depth)
+AreaAccumulator::AreaAccumulator(std::vector<NamedArea> areas, double depth, double width)
     : areas_(std::move(areas)), depth_(depth), m_(areas_.size()), mvx_(areas_.size()),
       mvz_(areas_.size()), solid_(areas_.size()) {
   for (const NamedArea& a : areas_) {
     double s = 0.0;
-    for (const Rect& r : a.rects) s += (r.x1 - r.x0) * (r.z1 - r.z0);
+    for (const Rect& r : a.rects) s += std::max(0.0, std::min(r.x1, width) - std::max(r.x0, 0.0)) * (r.z1 - r.z0);
     area_m2_.push_back(s);
   }
 }

@@ -69,8 +69,8 @@ DischargeRecorder::DischargeRecorder(const StudyConfig& c, TracerLayer layer, co
       avg_t1_(c.average_end_fraction * t_ref_physical),
       pattern_times_(PatternTimes(c, t_ref_physical)),
       field_(MakeField(c)),
-      regions_(c.regions, c.depth),
-      voids_(c.voidage_areas, c.depth),
+      regions_(c.regions, c.depth, c.width),
+      voids_(c.voidage_areas, c.depth, c.width),
       flux_(FluxPlanes(c)),
       window_(FluxPlanes(c)) {
   field_.set_threads(threads);

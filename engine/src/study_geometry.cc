@@ -3,6 +3,7 @@
 // REPRODUCTION.md.
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -39,6 +40,15 @@ std::vector<double> TubeColumns(const StudyConfig& c) {
   }
   std::sort(xs.begin(), xs.end());
   return xs;
+}
+
+std::optional<Rect> InsideWalls(Rect r, double width) {
+  // "No room" up to rounding: 0.15 - 0.07 and 0.08 differ by 1e-17.
+  const double min_width = 1e-9 * std::max(1.0, width);
+  r.x0 = std::max(r.x0, 0.0);
+  r.x1 = std::min(r.x1, width);
+  if (!(r.x1 - r.x0 > min_width)) return std::nullopt;
+  return r;
 }
 
 }  // namespace internal
@@ -119,13 +129,12 @@ std::vector<NamedArea> DefaultRegions(const StudyConfig& c, double bl, double fa
   // A rectangle the layout leaves no room for (a bed so narrow that BL and
   // FAR meet or overlap, FARs that touch, far = 0) is left out, and an area
   // left with no rectangle is not made: a region with no area has no
-  // velocity. "No room" up to rounding: 0.15 - 0.07 and 0.08 differ by 1e-17.
-  const double min_width = 1e-9 * std::max(1.0, c.width);
+  // velocity. A FAR about a column nearer a wall than far is cut at the wall.
   std::vector<NamedArea> out;
   auto add = [&](const std::string& name, const std::vector<std::pair<double, double>>& spans) {
     NamedArea a{name, {}};
     for (const auto& [x0, x1] : spans) {
-      if (x1 - x0 > min_width) a.rects.push_back({x0, x1, z0, z1});
+      if (std::optional<Rect> r = internal::InsideWalls({x0, x1, z0, z1}, c.width)) a.rects.push_back(*r);
     }
     if (!a.rects.empty()) out.push_back(std::move(a));
   };
@@ -152,17 +161,22 @@ std::vector<NamedArea> DefaultVoidageAreas(const StudyConfig& c) {
   const double d = internal::MaxDiameter(c);
   double zlow = 1e300;
   for (const TubeSpec& t : c.tubes) zlow = std::min(zlow, t.z);
+  // Each rectangle is cut at the side walls, and one left with no room (a
+  // tube against a wall) is dropped: the part past a wall holds no solids,
+  // and counted in the area it would read as voids.
   NamedArea below{"below lower tubes", {}}, beside{"beside lower tubes", {}};
+  auto add = [&](NamedArea& a, const Rect& r) {
+    if (std::optional<Rect> in = internal::InsideWalls(r, c.width)) a.rects.push_back(*in);
+  };
   for (const TubeSpec& t : c.tubes) {
     if (std::abs(t.z - zlow) > 1e-3) continue;
     const double bottom = t.z - t.radius;
-    below.rects.push_back({t.x - t.radius, t.x + t.radius, bottom - 1.5 * d, bottom});
-    beside.rects.push_back({t.x - t.radius - 2.0 * d, t.x - t.radius, bottom, t.z + t.radius});
-    beside.rects.push_back({t.x + t.radius, t.x + t.radius + 2.0 * d, bottom, t.z + t.radius});
+    add(below, {t.x - t.radius, t.x + t.radius, bottom - 1.5 * d, bottom});
+    add(beside, {t.x - t.radius - 2.0 * d, t.x - t.radius, bottom, t.z + t.radius});
+    add(beside, {t.x + t.radius, t.x + t.radius + 2.0 * d, bottom, t.z + t.radius});
   }
-  if (!below.rects.empty()) {
-    out.push_back(below);
-    out.push_back(beside);
+  for (NamedArea* a : {&below, &beside}) {
+    if (!a->rects.empty()) out.push_back(std::move(*a));
   }
   // Major flow regions, REPRODUCTION.md's rule scaled to the geometry: the
   // width cut into (tube columns + 1) equal parts, a rectangle 0.4 parts wide

@@ -1,6 +1,7 @@
 // Helpers shared by the study's source files (internal).
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "hxdem/study.h"
@@ -10,6 +11,9 @@ namespace hxdem::internal {
 double MaxDiameter(const StudyConfig& c);
 // Distinct x positions of tube centres (1 mm tolerance), sorted.
 std::vector<double> TubeColumns(const StudyConfig& c);
+// `r` cut at the side walls x = 0 and x = width; nullopt if no room is left
+// (under 1e-9 of the width, a rounding error, wide).
+std::optional<Rect> InsideWalls(Rect r, double width);
 
 // splitmix64: a small, fast, well-mixed generator; its whole state is one
 // integer, so it checkpoints trivially.

@@ -257,7 +257,8 @@ void CheckNumerics(const Case& d, ViolationList* out) {
   }
 }
 
-void CheckAreas(const google::protobuf::RepeatedPtrField<hxdem::v1::NamedArea>& areas,
+// `width` 0: unknown (its own violation), the walls are not checked.
+void CheckAreas(const google::protobuf::RepeatedPtrField<hxdem::v1::NamedArea>& areas, double width,
                 const std::string& path, ViolationList* out) {
   std::set<std::string> names;
   for (int i = 0; i < areas.size(); ++i) {
@@ -285,6 +286,22 @@ void CheckAreas(const google::protobuf::RepeatedPtrField<hxdem::v1::NamedArea>& 
                  "\"" + a.name() + "\": a rectangle needs x0 < x1 and z0 < z1 [m], got x [" + Num(rect.x0()) +
                      ", " + Num(rect.x1()) + "], z [" + Num(rect.z0()) + ", " + Num(rect.z1()) +
                      "], which encloses no area: " + fix + ", or remove the rectangle");
+      }
+      // Past a side wall no solids can be: a rectangle reaching there would
+      // not measure what its bounds say. Refused rather than cut, so that
+      // the area measured is the one written (a cut at the wall is one
+      // edit away, and the message gives it). 1e-9 of the width: rounding.
+      const double slack = 1e-9 * std::max(1.0, width);
+      const bool left = rect.x0() < -slack, right = width > 0 && rect.x1() > width + slack;
+      if (left || right) {
+        std::string fix;
+        if (left) fix = "x0 >= 0";
+        if (right) fix += std::string(left ? " and " : "") + "x1 <= " + Num(width);
+        out->Add(p + ".rects[" + std::to_string(r) + "]",
+                 "\"" + a.name() + "\": the rectangle x [" + Num(rect.x0()) + ", " + Num(rect.x1()) +
+                     "] m reaches past the " + (left && right ? "side walls" : left ? "left wall" : "right wall") +
+                     " of the exchanger [0, " + Num(width) + "] m, where no solids can be: set " + fix +
+                     " (cut it at the wall)");
       }
     }
   }
@@ -320,7 +337,7 @@ void CheckAnalysis(const Case& d, ViolationList* out) {
                                      Num(a.field_z0()) + " m (or be 0: the exchanger height)");
   }
 
-  CheckAreas(a.regions(), "analysis.regions", out);
+  CheckAreas(a.regions(), width, "analysis.regions", out);
   if (!a.regions().empty()) {
     if (a.has_boundary_layer_width()) {
       out->Add("analysis.boundaryLayerWidth",
@@ -339,7 +356,7 @@ void CheckAnalysis(const Case& d, ViolationList* out) {
       out->Add("analysis.farHalfWidth", "must be >= 0 m, got " + Num(a.far_half_width()));
     }
   }
-  CheckAreas(a.voidage_areas(), "analysis.voidageAreas", out);
+  CheckAreas(a.voidage_areas(), width, "analysis.voidageAreas", out);
 
   if (!(a.slow_cell_threshold() > 0 && a.slow_cell_threshold() < 1) &&
       std::isfinite(a.slow_cell_threshold())) {

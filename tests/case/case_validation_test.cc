@@ -362,6 +362,31 @@ TEST(ValidateCase, RectanglesWithoutAreaAreRefusedByName) {
   EXPECT_VIOLATION(vs, "analysis.voidageAreas[0].rects[0]", "swap z0 and z1");
 }
 
+// An area reaching past a side wall would count space that holds no solids
+// as voids: refused, naming the area, the wall and the bound to set. A
+// bound off the wall by rounding only is accepted.
+TEST(ValidateCase, AreasPastTheSideWallsAreRefusedByName) {
+  auto c = SmallCase();
+  const double w = c.exchanger().width();
+  auto* v = c.mutable_analysis()->add_voidage_areas();
+  v->set_name("beside the left tube");
+  auto* past = v->add_rects();
+  past->set_x0(-0.02), past->set_x1(0.06), past->set_z0(0.1), past->set_z1(0.2);
+  auto* rounding = v->add_rects();
+  rounding->set_x0(w - 0.05), rounding->set_x1(w + 1e-12), rounding->set_z0(0.1), rounding->set_z1(0.2);
+  auto* r = c.mutable_analysis()->add_regions();
+  r->set_name("all");
+  auto* both = r->add_rects();
+  both->set_x0(-0.1), both->set_x1(w + 0.1), both->set_z0(0), both->set_z1(0.2);
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "analysis.voidageAreas[0].rects[0]", "\"beside the left tube\"");
+  EXPECT_VIOLATION(vs, "analysis.voidageAreas[0].rects[0]", "reaches past the left wall");
+  EXPECT_VIOLATION(vs, "analysis.voidageAreas[0].rects[0]", "set x0 >= 0");
+  EXPECT_VIOLATION(vs, "analysis.regions[0].rects[0]", "past the side walls");
+  EXPECT_VIOLATION(vs, "analysis.regions[0].rects[0]", "set x0 >= 0 and x1 <= 0.6 (cut it at the wall)");
+  for (const auto& x : vs) EXPECT_NE(x.field, "analysis.voidageAreas[0].rects[1]") << x.description;
+}
+
 TEST(ValidateCase, SurfaceMarginMustLeaveRoomBelowTheFill) {
   auto c = SmallCase();
   c.mutable_analysis()->set_surface_margin(-0.01);

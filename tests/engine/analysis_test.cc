@@ -352,7 +352,7 @@ TEST(AreaAccumulatorTest, CubicLatticeVoidageAndVelocity) {
       {"whole lattice", {{0.0, kNx * kA, 0.0, kNz * kA}}},
       {"empty", {{0.0, kNx * kA, 10.0, 11.0}}},
   };
-  AreaAccumulator acc(areas, kDepth);
+  AreaAccumulator acc(areas, kDepth, kNx * kA);
   for (int s = 0; s < 5; ++s) acc.Sample(p, scale);
 
   const std::vector<RegionVelocity> rv = acc.Velocities(10);
@@ -388,11 +388,29 @@ TEST(AreaAccumulatorTest, CubicLatticeVoidageAndVelocity) {
   EXPECT_NEAR(vr[2].voidage, 1.0, 1e-15) << "an area without particles is all void";
 }
 
+// A lattice filling a bed 0 <= x <= kNx a (its side walls): a rectangle
+// reaching a cell past each wall divides the solids by the part inside the
+// walls, so it reads the lattice's solid fraction, not 6/8 of it.
+TEST(AreaAccumulatorTest, TheSolidFractionCountsOnlyTheAreaInsideTheWalls) {
+  ParticleStore p;
+  AddLattice(p, 0, kNx, 0, kNz, 0.0, kLatticeR, kDensity, Vec3::Zero());
+  const double width = kNx * kA;
+  const std::vector<NamedArea> areas = {{"past both walls", {{-kA, width + kA, 0.0, kA}}},
+                                        {"outside", {{width + kA, width + 2 * kA, 0.0, kA}}}};
+  AreaAccumulator acc(areas, kDepth, width);
+  acc.Sample(p, 1.0);
+  const std::vector<RegionVelocity> rv = acc.Velocities(1);
+  EXPECT_NEAR(rv[0].area, width * kA, 1e-15) << "the area inside the walls";
+  EXPECT_NEAR(rv[0].solid_fraction, LatticeSolidFraction(kLatticeR), 1e-6);
+  EXPECT_EQ(rv[1].area, 0.0);
+  EXPECT_EQ(rv[1].solid_fraction, 0.0) << "no area inside: no solids, not a division by zero";
+}
+
 TEST(AreaAccumulatorTest, StandardErrorFromBatchMeans) {
   // Ten samples of a lattice with radii r_k: ten batches of one sample each,
   // so the standard error is the plain standard error of the ten fractions.
   const std::vector<NamedArea> areas = {{"lattice", {{0.0, kNx * kA, 0.0, kNz * kA}}}};
-  AreaAccumulator acc(areas, kDepth);
+  AreaAccumulator acc(areas, kDepth, kNx * kA);
   std::vector<double> phi;
   for (int s = 0; s < 10; ++s) {
     const double r = 0.015 + 0.001 * ((s * 7) % 10);
@@ -416,7 +434,7 @@ TEST(AreaAccumulatorTest, VelocityAndSolidFractionErrorsFromBatchMeans) {
   // same, so with ten batches the error of vz is the plain standard error of
   // the ten vz_k; the solid fraction is constant (error 0).
   const std::vector<NamedArea> areas = {{"lattice", {{0.0, kNx * kA, 0.0, kNz * kA}}}};
-  AreaAccumulator acc(areas, kDepth);
+  AreaAccumulator acc(areas, kDepth, kNx * kA);
   std::vector<double> vz;
   for (int s = 0; s < 10; ++s) {
     vz.push_back(-1e-3 * (1.0 + 0.1 * ((s * 3) % 10)));

@@ -263,6 +263,75 @@ TEST(DefaultVoidageAreasTest, NoTubesGivesOnlyTheMajorFlowArea) {
   ExpectRect(areas[0].rects[0], 0.9, 2.1, 0.2, 0.6);  // paper height 0.81 m
 }
 
+// A bed 0.6 m wide, d = 0.04 m, one lower tube of radius 0.06 m at z =
+// 0.135 m standing 0.10 m from the left wall: the area left of it, 2 d =
+// 0.08 m wide from the tube's side x = 0.04 m, would reach to x = -0.04 m.
+// It is cut at the wall (0 < x < 0.04 m), so the area is the bed's own:
+// 0.04 x 0.12 + 0.08 x 0.12 = 0.0144 m^2 beside, 0.12 x 0.06 m^2 below.
+StudyConfig TubeNearTheLeftWall(double x) {
+  StudyConfig c;
+  c.width = 0.6;
+  c.height = 0.81;
+  c.sizes = {SizeClass{0.04, 1.0}};
+  c.tubes = {{x, 0.135, 0.06}, {x, 0.405, 0.06}};
+  return c;
+}
+
+double AreaOf(const NamedArea& a) {
+  double s = 0.0;
+  for (const Rect& r : a.rects) s += (r.x1 - r.x0) * (r.z1 - r.z0);
+  return s;
+}
+
+TEST(DefaultVoidageAreasTest, AnAreaBesideATubeNearAWallIsCutAtTheWall) {
+  const StudyConfig c = TubeNearTheLeftWall(0.10);
+  const std::vector<NamedArea> areas = DefaultVoidageAreas(c);
+  const NamedArea* beside = Find(areas, "beside lower tubes");
+  ASSERT_NE(beside, nullptr);
+  ASSERT_EQ(beside->rects.size(), 2u);
+  ExpectRect(beside->rects[0], 0.0, 0.04, 0.075, 0.195);
+  ExpectRect(beside->rects[1], 0.16, 0.24, 0.075, 0.195);
+  EXPECT_NEAR(AreaOf(*beside), 0.0144, kTol);
+  const NamedArea* below = Find(areas, "below lower tubes");
+  ASSERT_NE(below, nullptr);
+  EXPECT_NEAR(AreaOf(*below), 0.12 * 0.06, kTol);
+  for (const NamedArea& a : areas) {
+    for (const Rect& r : a.rects) {
+      EXPECT_GE(r.x0, 0.0) << a.name;
+      EXPECT_LE(r.x1, c.width) << a.name;
+    }
+  }
+}
+
+TEST(DefaultVoidageAreasTest, ATubeAgainstAWallHasNoAreaOnThatSide) {
+  // The tube touches the wall (x = r): nothing lies left of it, and the
+  // rectangle there is dropped rather than kept with no width.
+  const std::vector<NamedArea> areas = DefaultVoidageAreas(TubeNearTheLeftWall(0.06));
+  const NamedArea* beside = Find(areas, "beside lower tubes");
+  ASSERT_NE(beside, nullptr);
+  ASSERT_EQ(beside->rects.size(), 1u);
+  ExpectRect(beside->rects[0], 0.12, 0.20, 0.075, 0.195);
+  // Mirrored at the right wall.
+  const std::vector<NamedArea> right = DefaultVoidageAreas(TubeNearTheLeftWall(0.54));
+  ASSERT_NE(Find(right, "beside lower tubes"), nullptr);
+  ASSERT_EQ(Find(right, "beside lower tubes")->rects.size(), 1u);
+  ExpectRect(Find(right, "beside lower tubes")->rects[0], 0.40, 0.48, 0.075, 0.195);
+}
+
+TEST(DefaultRegionsTest, AFarNearAWallIsCutAtTheWall) {
+  // FAR 0.10 m about x = 0.08 m would start at x = -0.02 m: it starts at the
+  // wall, and MFRL (from the BL's edge, 0.08 m, to the FAR's, -0.02 m) has
+  // no room and is not made.
+  const std::vector<NamedArea> regions = DefaultRegions(TubeNearTheLeftWall(0.08), 0.08, 0.10);
+  const NamedArea* far = Find(regions, "FAR");
+  ASSERT_NE(far, nullptr);
+  ASSERT_EQ(far->rects.size(), 1u);
+  ExpectRect(far->rects[0], 0.0, 0.18, 0.0, 0.81);
+  EXPECT_EQ(Find(regions, "MFRL"), nullptr);
+  ASSERT_NE(Find(regions, "MFRR"), nullptr);
+  ExpectRect(Find(regions, "MFRR")->rects[0], 0.18, 0.52, 0.0, 0.81);
+}
+
 // ---------------------------------------------------------------------------
 // CheckStudyConfig
 

@@ -107,10 +107,12 @@ class FieldAccumulator {
 // that a time average and its standard error can be reported. The errors are
 // batch means (BatchMeansError, RatioBatchMeansError) over `batches`
 // consecutive batches of the samples; an area without samples (or never
-// holding a particle, for velocities) reports NaN.
+// holding a particle, for velocities) reports NaN. The solid fraction is
+// the solids over each area's part inside the side walls, 0 <= x <= width:
+// past a wall no solids can be, and counting it would read as voids.
 class AreaAccumulator {
  public:
-  AreaAccumulator(std::vector<NamedArea> areas, double depth);
+  AreaAccumulator(std::vector<NamedArea> areas, double depth, double width);
   void Sample(const ParticleStore& p, double velocity_scale);
   // vx, vz: sum over samples of sum m v / sum of sum m; solid fraction: the
   // mean over samples; each with its batch-means standard error.
