@@ -142,6 +142,14 @@ std::string FormatResultsTable(const JobResults& r) {
     out += '\n';
   }
 
+  if (r.area_notes_size() > 0) {
+    // Why a default region or area is missing from the tables below, or
+    // smaller than its rule (cut at a wall): said beside them, not only in
+    // the docs.
+    out += "Left out of the default areas:\n";
+    for (const std::string& n : r.area_notes()) out += "  " + n + "\n";
+    out += '\n';
+  }
   out += Title("Region velocities (physical, 1e-4 m/s; vz < 0 is downward)");
   TextTable reg({"region", "vx", "vz", "solid fraction", "area [m^2]"});
   for (const auto& g : r.regions()) {

@@ -124,59 +124,128 @@ double SettleSpeedLimit(const StudyConfig& c) {
   return c.settle_max_speed > 0.0 ? c.settle_max_speed : c.settle_speed_fraction * c.baffle_speed * c.time_scale;
 }
 
-std::vector<NamedArea> DefaultRegions(const StudyConfig& c, double bl, double far) {
+namespace {
+
+std::string Metres(double v) {
+  std::ostringstream o;
+  o << v;  // 6 significant digits: 0.9049999999999999 reads 0.905
+  return o.str();
+}
+
+// The wall a span [x0, x1] reaches past in a bed [0, width], for a note.
+std::string WallPast(double x0, double x1, double width) {
+  const bool left = x0 < 0.0, right = x1 > width;
+  return left && right ? "side walls" : left ? "left wall" : "right wall";
+}
+
+}  // namespace
+
+std::vector<NamedArea> DefaultRegions(const StudyConfig& c, double bl, double far, std::vector<std::string>* notes) {
   const double z0 = 0.0, z1 = c.height;
   // A rectangle the layout leaves no room for (a bed so narrow that BL and
   // FAR meet or overlap, FARs that touch, far = 0) is left out, and an area
   // left with no rectangle is not made: a region with no area has no
   // velocity. A FAR about a column nearer a wall than far is cut at the wall.
-  std::vector<NamedArea> out;
-  auto add = [&](const std::string& name, const std::vector<std::pair<double, double>>& spans) {
-    NamedArea a{name, {}};
-    for (const auto& [x0, x1] : spans) {
-      if (std::optional<Rect> r = internal::InsideWalls({x0, x1, z0, z1}, c.width)) a.rects.push_back(*r);
-    }
-    if (!a.rects.empty()) out.push_back(std::move(a));
+  // Each of these goes to `notes`, with why.
+  auto note = [&](std::string line) {
+    if (notes != nullptr) notes->push_back(std::move(line));
   };
-  add("BL", {{0.0, bl}, {c.width - bl, c.width}});
+  struct Span {
+    double x0, x1;
+    std::string of;  // for a note: " about the tube column at x = 1.005 m"
+  };
+  std::vector<NamedArea> out;
+  // `why`: why the region has no room, for the note if it is not made.
+  auto add = [&](const std::string& name, const std::vector<Span>& spans, const std::string& why) {
+    NamedArea a{name, {}};
+    for (const Span& span : spans) {
+      const std::optional<Rect> r = internal::InsideWalls({span.x0, span.x1, z0, z1}, c.width);
+      if (!r) continue;
+      if (r->x0 > span.x0 || r->x1 < span.x1) {
+        note("region " + name + span.of + " cut at the " + WallPast(span.x0, span.x1, c.width) + ": x " +
+             Metres(r->x0) + " to " + Metres(r->x1) + " m instead of " + Metres(span.x0) + " to " +
+             Metres(span.x1) + " m");
+      }
+      a.rects.push_back(*r);
+    }
+    if (a.rects.empty()) {
+      note("region " + name + " not made: " + why);
+    } else {
+      out.push_back(std::move(a));
+    }
+  };
+  add("BL", {{0.0, bl, ""}, {c.width - bl, c.width, ""}}, "its width is 0");
   const std::vector<double> cols = internal::TubeColumns(c);
   if (cols.empty()) {
-    add("MFR", {{bl, c.width - bl}});
+    add("MFR", {{bl, c.width - bl, ""}},
+        "no room between the BLs (to x = " + Metres(bl) + " m and from x = " + Metres(c.width - bl) + " m)");
     return out;
   }
-  std::vector<std::pair<double, double>> far_spans;
-  for (double x : cols) far_spans.push_back({x - far, x + far});
-  add("FAR", far_spans);
-  add("MFRL", {{bl, cols.front() - far}});
+  auto column = [&](double x) { return "the tube column at x = " + Metres(x) + " m"; };
+  // What bounds a middle region at column x: its FAR's edge (`side` "to" on
+  // its right, "from" on its left), or the column itself without FARs.
+  auto edge = [&](double x, const std::string& side, double at) {
+    const std::string bound = " (" + side + " x = " + Metres(std::clamp(at, 0.0, c.width)) + " m)";
+    return far > 0 ? "the FAR about " + column(x) + bound : column(x);
+  };
+  std::vector<Span> far_spans;
+  for (double x : cols) far_spans.push_back({x - far, x + far, " about " + column(x)});
+  add("FAR", far_spans, "the FAR half-width is 0");
+  const std::string no_room = "no room between ";
+  add("MFRL", {{bl, cols.front() - far, ""}},
+      no_room + "the left BL (to x = " + Metres(bl) + " m) and " + edge(cols.front(), "from", cols.front() - far));
   for (size_t k = 0; k + 1 < cols.size(); ++k) {
     const std::string name = cols.size() == 2 ? "MFRC" : "MFRC" + std::to_string(k + 1);
-    add(name, {{cols[k] + far, cols[k + 1] - far}});
+    add(name, {{cols[k] + far, cols[k + 1] - far, ""}},
+        no_room + edge(cols[k], "to", cols[k] + far) + " and " + edge(cols[k + 1], "from", cols[k + 1] - far));
   }
-  add("MFRR", {{cols.back() + far, c.width - bl}});
+  add("MFRR", {{cols.back() + far, c.width - bl, ""}},
+      no_room + edge(cols.back(), "to", cols.back() + far) + " and the right BL (from x = " +
+          Metres(c.width - bl) + " m)");
   return out;
 }
 
-std::vector<NamedArea> DefaultVoidageAreas(const StudyConfig& c) {
+std::vector<NamedArea> DefaultVoidageAreas(const StudyConfig& c, std::vector<std::string>* notes) {
+  auto note = [&](std::string line) {
+    if (notes != nullptr) notes->push_back(std::move(line));
+  };
   std::vector<NamedArea> out;
   const double d = internal::MaxDiameter(c);
   double zlow = 1e300;
   for (const TubeSpec& t : c.tubes) zlow = std::min(zlow, t.z);
   // Each rectangle is cut at the side walls, and one left with no room (a
   // tube against a wall) is dropped: the part past a wall holds no solids,
-  // and counted in the area it would read as voids.
+  // and counted in the area it would read as voids. Both go to `notes`.
   NamedArea below{"below lower tubes", {}}, beside{"beside lower tubes", {}};
-  auto add = [&](NamedArea& a, const Rect& r) {
-    if (std::optional<Rect> in = internal::InsideWalls(r, c.width)) a.rects.push_back(*in);
+  auto add = [&](NamedArea& a, const Rect& r, const std::string& of) {
+    const std::optional<Rect> in = internal::InsideWalls(r, c.width);
+    const std::string head = "voidage area \"" + a.name + "\": ";
+    if (!in) {
+      note(head + "none " + of + ": no room between it and the " + WallPast(r.x0, r.x1, c.width));
+      return;
+    }
+    if (in->x0 > r.x0 || in->x1 < r.x1) {
+      note(head + "the rectangle " + of + " is cut at the " + WallPast(r.x0, r.x1, c.width) + ": x " +
+           Metres(in->x0) + " to " + Metres(in->x1) + " m instead of " + Metres(r.x0) + " to " + Metres(r.x1) +
+           " m");
+    }
+    a.rects.push_back(*in);
   };
   for (const TubeSpec& t : c.tubes) {
     if (std::abs(t.z - zlow) > 1e-3) continue;
     const double bottom = t.z - t.radius;
-    add(below, {t.x - t.radius, t.x + t.radius, bottom - 1.5 * d, bottom});
-    add(beside, {t.x - t.radius - 2.0 * d, t.x - t.radius, bottom, t.z + t.radius});
-    add(beside, {t.x + t.radius, t.x + t.radius + 2.0 * d, bottom, t.z + t.radius});
+    const std::string tube = "the tube at x = " + Metres(t.x) + " m, z = " + Metres(t.z) + " m";
+    add(below, {t.x - t.radius, t.x + t.radius, bottom - 1.5 * d, bottom}, "below " + tube);
+    add(beside, {t.x - t.radius - 2.0 * d, t.x - t.radius, bottom, t.z + t.radius}, "left of " + tube);
+    add(beside, {t.x + t.radius, t.x + t.radius + 2.0 * d, bottom, t.z + t.radius}, "right of " + tube);
   }
   for (NamedArea* a : {&below, &beside}) {
-    if (!a->rects.empty()) out.push_back(std::move(*a));
+    if (!a->rects.empty()) {
+      out.push_back(std::move(*a));
+    } else {
+      note("voidage area \"" + a->name + "\" not made: " +
+           (c.tubes.empty() ? std::string("the case has no tubes") : std::string("no room inside the walls")));
+    }
   }
   // Major flow regions, REPRODUCTION.md's rule scaled to the geometry: the
   // width cut into (tube columns + 1) equal parts, a rectangle 0.4 parts wide

@@ -191,7 +191,9 @@ int Run(const Args& args) {
     return kExitUsage;
   }
   if (args.resolved_config) {
-    std::fputs(hxdem::server::ResolvedConfigJson(hxdem::server::StudyConfigFromCase(c)).c_str(), stdout);
+    std::vector<std::string> area_notes;
+    const hxdem::StudyConfig resolved = hxdem::server::StudyConfigFromCase(c, &area_notes);
+    std::fputs(hxdem::server::ResolvedConfigJson(resolved, area_notes).c_str(), stdout);
     return kExitOk;
   }
 

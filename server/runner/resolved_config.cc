@@ -59,7 +59,7 @@ void WritePair(JsonWriter& j, std::string_view key, const PairProperties& p) {
 
 }  // namespace
 
-std::string ResolvedConfigJson(const StudyConfig& c) {
+std::string ResolvedConfigJson(const StudyConfig& c, const std::vector<std::string>& area_notes) {
   const Material& particle = c.materials.material(c.particle_material);
   double rmin = 0.0;
   for (const SizeClass& s : c.sizes) rmin = rmin > 0 ? std::min(rmin, 0.5 * s.diameter) : 0.5 * s.diameter;
@@ -136,6 +136,9 @@ std::string ResolvedConfigJson(const StudyConfig& c) {
   WriteNumbers(j, "flux_planes_z", planes);
   WriteAreas(j, "regions", c.regions);
   WriteAreas(j, "voidage_areas", c.voidage_areas);
+  j.Key("area_notes").BeginArray();
+  for (const std::string& n : area_notes) j.String(n);
+  j.EndArray();
   j.EndObject();
   j.EndObject();
   std::string text = j.Take();

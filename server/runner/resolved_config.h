@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "hxdem/study.h"
 
@@ -14,6 +15,8 @@ namespace hxdem::server {
 inline constexpr int kResolvedConfigFormatVersion = 1;
 
 // Pretty-printed JSON, lengths in m, times in s, velocities in m/s (physical).
-std::string ResolvedConfigJson(const StudyConfig& c);
+// `area_notes` (StudyConfigFromCase's: default areas not made or cut at a
+// wall, and why) go to analysis.area_notes.
+std::string ResolvedConfigJson(const StudyConfig& c, const std::vector<std::string>& area_notes = {});
 
 }  // namespace hxdem::server

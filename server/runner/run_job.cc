@@ -134,7 +134,8 @@ Result<JobRun> RunJob(const hxdem::v1::Case& c, const std::string& out_dir, cons
 
 Result<JobRun> RunJob(const hxdem::v1::Case& c, const std::string& out_dir, const RunJobOptions& options,
                       const JobProgressObserver& observer, const std::atomic<bool>* stop) {
-  StudyConfig base = StudyConfigFromCase(c);
+  std::vector<std::string> area_notes;  // what the default areas leave out, for the log and the results
+  StudyConfig base = StudyConfigFromCase(c, &area_notes);
   if (options.threads >= 0) base.threads = options.threads;
   if (options.max_particles > 0) base.max_particles = options.max_particles;
   Replicas replicas;
@@ -145,6 +146,9 @@ Result<JobRun> RunJob(const hxdem::v1::Case& c, const std::string& out_dir, cons
   };
   const auto stopped = [stop] { return stop != nullptr && stop->load(); };
 
+  // Said once, before any work: a reader of the log sees why a region is
+  // missing from the tables (the results carry the same lines).
+  for (const std::string& n : area_notes) log("analysis: " + n);
   std::vector<StudyResult> runs = LoadFinishedReplicas(options, replicas, base, log);
   int replica = static_cast<int>(runs.size());  // the one running
 
@@ -274,14 +278,21 @@ Result<JobRun> RunJob(const hxdem::v1::Case& c, const std::string& out_dir, cons
   report(Phase::kWriting, 0.99);
   // `base` is replica 0's configuration (its seed is the case's).
   JobRun run;
+  const auto add_notes = [&area_notes](v1::JobResults* r) {
+    for (const std::string& n : area_notes) r->add_area_notes(n);
+  };
   const Result<JobOutputs> written = [&]() -> Result<JobOutputs> {
     if (replicas.count == 1) {
       run.results = ResultsToProto(runs.front(), /*job_id=*/"", replicas.case_hash, base.seed);
+      add_notes(&run.results);
       return WriteJobOutputs(runs.front(), base, casefile::CaseToJson(c), replicas.case_hash,
                              casefile::JobResultsToJson(run.results), out_dir);
     }
     const PooledResults pooled = PoolReplicas(runs);
     run.results = PooledResultsToProto(runs, pooled, /*job_id=*/"", replicas.case_hash, base.seed);
+    add_notes(&run.results);
+    // Each replica's entry too: it is what a run of its seed alone gives.
+    for (v1::JobResults& r : *run.results.mutable_replicas()) add_notes(&r);
     return WriteJobOutputs(runs, pooled, base, casefile::CaseToJson(c), replicas.case_hash,
                            casefile::JobResultsToJson(run.results), out_dir);
   }();

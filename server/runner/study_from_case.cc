@@ -67,7 +67,7 @@ RestitutionMode ToRestitutionMode(hxdem::v1::RestitutionMode m) {
 
 }  // namespace
 
-StudyConfig StudyConfigFromCase(const Case& input) {
+StudyConfig StudyConfigFromCase(const Case& input, std::vector<std::string>* area_notes) {
   const Case c = casefile::WithDefaults(input);
   StudyConfig s;
 
@@ -151,9 +151,10 @@ StudyConfig StudyConfigFromCase(const Case& input) {
 
   // Default areas are derived from the geometry, so they come last.
   s.regions = an.regions().empty()
-                  ? DefaultRegions(s, an.boundary_layer_width(), an.far_half_width())
+                  ? DefaultRegions(s, an.boundary_layer_width(), an.far_half_width(), area_notes)
                   : ToAreas(an.regions());
-  s.voidage_areas = an.voidage_areas().empty() ? DefaultVoidageAreas(s) : ToAreas(an.voidage_areas());
+  s.voidage_areas =
+      an.voidage_areas().empty() ? DefaultVoidageAreas(s, area_notes) : ToAreas(an.voidage_areas());
   return s;
 }
 

@@ -4,6 +4,9 @@
 // the case library (proto/case/) must stay engine-free for the client.
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include "hxdem/study.h"
 #include "hxdem/v1/case.pb.h"
 
@@ -21,7 +24,9 @@ namespace hxdem::server {
 // `analysis.regions` / `analysis.voidageAreas` become hxdem::DefaultRegions /
 // DefaultVoidageAreas of the resulting geometry. `max_particles` keeps the
 // StudyConfig default: it is a server limit, not part of the case; callers
-// set it from their own limits.
-hxdem::StudyConfig StudyConfigFromCase(const hxdem::v1::Case& c);
+// set it from their own limits. `area_notes` (may be null) gets the default
+// areas' notes: each one not made or cut at a wall, and why (DefaultRegions);
+// none for areas the case gives.
+hxdem::StudyConfig StudyConfigFromCase(const hxdem::v1::Case& c, std::vector<std::string>* area_notes = nullptr);
 
 }  // namespace hxdem::server

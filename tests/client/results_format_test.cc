@@ -76,6 +76,19 @@ TEST(ResultsFormatTest, LocalRunWithTracersLeftBehind) {
   EXPECT_NE(t.find("3 tracers did not leave before the time limit"), std::string::npos) << t;
 }
 
+// A default region the bed had no room for is named above the region table,
+// with why; a run that left nothing out shows no such block.
+TEST(ResultsFormatTest, AreasLeftOutAreSaidAboveTheTables) {
+  hxdem::v1::JobResults r = Sample();
+  EXPECT_EQ(FormatResultsTable(r).find("Left out"), std::string::npos);
+  r.add_area_notes("region MFRL not made: no room between the left BL (to x = 0.08 m) and the FAR about the "
+                   "tube column at x = 0.15 m (from x = 0.08 m)");
+  const std::string t = FormatResultsTable(r);
+  const size_t block = t.find("Left out of the default areas:\n  region MFRL not made: no room between");
+  ASSERT_NE(block, std::string::npos) << t;
+  EXPECT_LT(block, t.find("Region velocities")) << t;
+}
+
 // The averaging window used is shown above the tables it covers; when the
 // bed surface cut it short, the reason is shown too, once: the window and the
 // requested one each appear a single time (the engine's note, which repeats

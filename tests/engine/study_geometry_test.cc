@@ -333,6 +333,76 @@ TEST(DefaultRegionsTest, AFarNearAWallIsCutAtTheWall) {
 }
 
 // ---------------------------------------------------------------------------
+// Notes: what the defaults leave out, and why, for the run to say.
+
+TEST(DefaultAreaNotesTest, ThePaperGeometryLeavesNothingOut) {
+  std::vector<std::string> notes;
+  DefaultRegions(PaperGeometry(), 0.08, 0.10, &notes);
+  DefaultVoidageAreas(PaperGeometry(), &notes);
+  EXPECT_TRUE(notes.empty()) << notes.front();
+}
+
+TEST(DefaultAreaNotesTest, ANarrowBedSaysWhichRegionsItHasNoRoomFor) {
+  std::vector<std::string> notes;
+  DefaultRegions(NarrowBed(), 0.08, 0.07, &notes);
+  ASSERT_EQ(notes.size(), 2u);
+  EXPECT_EQ(notes[0],
+            "region MFRL not made: no room between the left BL (to x = 0.08 m) and the FAR about the tube column "
+            "at x = 0.15 m (from x = 0.08 m)");
+  EXPECT_EQ(notes[1],
+            "region MFRR not made: no room between the FAR about the tube column at x = 0.15 m (to x = 0.22 m) and "
+            "the right BL (from x = 0.22 m)");
+}
+
+TEST(DefaultAreaNotesTest, TouchingFarsAndNoFarAreSaid) {
+  StudyConfig c = PaperGeometry();
+  c.tubes = {{1.425, 0.3, 0.06}, {1.575, 0.3, 0.06}};
+  std::vector<std::string> overlapping;
+  DefaultRegions(c, 0.08, 0.10, &overlapping);
+  ASSERT_EQ(overlapping.size(), 1u);
+  EXPECT_EQ(overlapping[0],
+            "region MFRC not made: no room between the FAR about the tube column at x = 1.425 m (to x = 1.525 m) "
+            "and the FAR about the tube column at x = 1.575 m (from x = 1.475 m)");
+  std::vector<std::string> no_far;
+  DefaultRegions(PaperGeometry(), 0.08, 0.0, &no_far);
+  ASSERT_EQ(no_far.size(), 1u);
+  EXPECT_EQ(no_far[0], "region FAR not made: the FAR half-width is 0");
+}
+
+TEST(DefaultAreaNotesTest, CutsAtAWallAreSaidWithTheBounds) {
+  std::vector<std::string> notes;
+  DefaultRegions(TubeNearTheLeftWall(0.08), 0.08, 0.10, &notes);
+  ASSERT_EQ(notes.size(), 2u);
+  EXPECT_EQ(notes[0],
+            "region FAR about the tube column at x = 0.08 m cut at the left wall: x 0 to 0.18 m instead of -0.02 "
+            "to 0.18 m");
+  EXPECT_EQ(notes[1].rfind("region MFRL not made: no room between the left BL (to x = 0.08 m) and the FAR about "
+                           "the tube column at x = 0.08 m (from x = 0 m)", 0), 0u) << notes[1];
+  notes.clear();
+  DefaultVoidageAreas(TubeNearTheLeftWall(0.10), &notes);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_EQ(notes[0],
+            "voidage area \"beside lower tubes\": the rectangle left of the tube at x = 0.1 m, z = 0.135 m is cut "
+            "at the left wall: x 0 to 0.04 m instead of -0.04 to 0.04 m");
+  notes.clear();
+  DefaultVoidageAreas(TubeNearTheLeftWall(0.06), &notes);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_EQ(notes[0],
+            "voidage area \"beside lower tubes\": none left of the tube at x = 0.06 m, z = 0.135 m: no room "
+            "between it and the left wall");
+}
+
+TEST(DefaultAreaNotesTest, ACaseWithoutTubesSaysWhyItHasNoTubeAreas) {
+  StudyConfig c = PaperGeometry();
+  c.tubes.clear();
+  std::vector<std::string> notes;
+  DefaultVoidageAreas(c, &notes);
+  ASSERT_EQ(notes.size(), 2u);
+  EXPECT_EQ(notes[0], "voidage area \"below lower tubes\" not made: the case has no tubes");
+  EXPECT_EQ(notes[1], "voidage area \"beside lower tubes\" not made: the case has no tubes");
+}
+
+// ---------------------------------------------------------------------------
 // CheckStudyConfig
 
 // CheckStudyConfig is RunStudy's precondition guard, not a validator: the

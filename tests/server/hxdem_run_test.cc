@@ -126,6 +126,7 @@ TEST_F(HxdemRunTest, ResolvedConfigPrintsDerivedGeometryAndRunsNothing) {
   const auto& analysis = f.at("analysis").struct_value().fields();
   EXPECT_EQ(analysis.at("regions").list_value().values_size(), 4);
   EXPECT_GE(analysis.at("voidage_areas").list_value().values_size(), 3);
+  EXPECT_EQ(analysis.at("area_notes").list_value().values_size(), 0) << "quick.json leaves no default area out";
 }
 
 // The tiny case of the restart test with a seed and a replica count.
@@ -198,6 +199,21 @@ TEST_F(HxdemRunTest, TwoReplicasAreTheRunsOfTheirSeedsPooled) {
     EXPECT_EQ(pooled.rt_profile(b).censored(), five.rt_profile(b).censored() + six.rt_profile(b).censored())
         << b;
   }
+  // The tiny bed has no room for MFRL and MFRR (BL and FAR meet): the run
+  // says so in its log and in summary.json, of the pooled job and one run.
+  for (const v1::JobResults* r : {&pooled, &five}) {
+    ASSERT_EQ(r->area_notes_size(), 2);
+    EXPECT_EQ(r->area_notes(0).rfind("region MFRL not made: no room between the left BL (to x = 0.08 m) and "
+                                     "the FAR about the tube column at x = 0.15 m (from x = 0.08 m)", 0), 0u)
+        << r->area_notes(0);
+    EXPECT_EQ(r->area_notes(1).rfind("region MFRR not made: no room between", 0), 0u) << r->area_notes(1);
+    for (const auto& g : r->regions()) EXPECT_TRUE(g.name() == "BL" || g.name() == "FAR") << g.name();
+  }
+  std::ifstream err_in(dir_ / "five.err");
+  const std::string err((std::istreambuf_iterator<char>(err_in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(err.find("hxdem-run: analysis: region MFRL not made: no room"), std::string::npos) << err;
+  EXPECT_NE(err.find("hxdem-run: analysis: region MFRR not made: no room"), std::string::npos) << err;
+
   ASSERT_EQ(pooled.regions_size(), five.regions_size());
   for (int g = 0; g < pooled.regions_size(); ++g) {
     const double a = five.regions(g).vz(), b = six.regions(g).vz();

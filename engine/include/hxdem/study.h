@@ -346,10 +346,16 @@ Result<StudyResult> RunStudy(const StudyConfig& config, const ProgressObserver& 
                              const std::atomic<bool>* stop);
 
 // Default region and voidage-area definitions of REPRODUCTION.md, derived from
-// the geometry (tube columns found from the tubes' x positions).
+// the geometry (tube columns found from the tubes' x positions). Every
+// rectangle is cut at the side walls (0 <= x <= width); one left with no room
+// is dropped, and an area left with no rectangle is not made. `notes` (may be
+// null) gets one sentence for each area not made and each rectangle cut or
+// dropped, saying why (e.g. "region MFRL not made: no room between the left
+// BL (to x = 0.08 m) and the FAR about the tube column at x = 0.15 m (from
+// x = 0.08 m)"), so that a run can say what its results leave out.
 std::vector<NamedArea> DefaultRegions(const StudyConfig& c, double boundary_layer_width,
-                                      double far_half_width);
-std::vector<NamedArea> DefaultVoidageAreas(const StudyConfig& c);
+                                      double far_half_width, std::vector<std::string>* notes = nullptr);
+std::vector<NamedArea> DefaultVoidageAreas(const StudyConfig& c, std::vector<std::string>* notes = nullptr);
 
 const char* EngineVersion();
 
