@@ -227,6 +227,11 @@ def make_report(r: Results, out_dir: str) -> Dict:
              f"v_z &lt; 0 downward. Format version {r.format_version}"
              + ("; this file predates the bulk snapshots, the flux series and the stored geometry (format 2), "
                 "so those parts are missing" if r.format_version < 2 else "") + ".</p>")
+    notes = r.geometry.area_notes
+    if notes:
+        # Why a default region or area is missing from the tables, or cut at a wall.
+        intro += ("<p class='note'>Left out of the default areas:</p><ul class='note'>"
+                  + "".join(f"<li>{html.escape(n)}</li>" for n in notes) + "</ul>")
     title = f"hxdem report: {r.name or 'case'} (K = {k:g})"
     text = page(title, intro, written, summary_html(rows, r.is_paper_case))
     path = os.path.join(out_dir, "report.html")

@@ -121,6 +121,7 @@ class Geometry:
     voidage_areas: Optional[Dict[str, List[tuple]]] = None  # name -> [(x0, x1, z0, z1)] [m]
     slow_cell_threshold: Optional[float] = None
     baffle_z0: float = 0.0
+    area_notes: tuple = ()  # default areas left out or cut at a wall, and why (one sentence each)
 
 
 @dataclass
@@ -306,7 +307,9 @@ class _Reader:
                             regions=self.areas("/geometry/regions"),
                             voidage_areas=self.areas("/geometry/voidage_areas"),
                             slow_cell_threshold=_attr(g, "slow_cell_threshold"),
-                            baffle_z0=_attr(g, "baffle_z0", 0.0))
+                            baffle_z0=_attr(g, "baffle_z0", 0.0),
+                            area_notes=tuple(str(n) for n in self.array("/geometry/area_notes"))
+                            if self.has("/geometry/area_notes") else ())
         # Format 1: the tubes as the case gives them (explicit list or grid).
         xs, zs, rs = [], [], []
         for t in case.get("tubes", []):

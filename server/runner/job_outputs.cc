@@ -43,20 +43,23 @@ Result<JobOutputs> WriteFileSet(const std::function<Status(const std::string&)>&
 
 Result<JobOutputs> WriteJobOutputs(const StudyResult& result, const StudyConfig& config,
                                    const std::string& case_json, const std::string& case_hash,
-                                   const std::string& summary_json, const std::string& out_dir) {
+                                   const std::string& summary_json, const std::string& out_dir,
+                                   const std::vector<std::string>& area_notes) {
   return WriteFileSet(
-      [&](const std::string& path) { return WriteResultsH5(result, config, case_json, case_hash, path); },
+      [&](const std::string& path) {
+        return WriteResultsH5(result, config, case_json, case_hash, path, area_notes);
+      },
       result, config, summary_json, out_dir);
 }
 
 Result<JobOutputs> WriteJobOutputs(const std::vector<StudyResult>& replicas, const PooledResults& pooled,
                                    const StudyConfig& config, const std::string& case_json,
                                    const std::string& case_hash, const std::string& summary_json,
-                                   const std::string& out_dir) {
+                                   const std::string& out_dir, const std::vector<std::string>& area_notes) {
   if (replicas.empty()) return Status::InvalidArgument("no replica results to write (runner bug: report it)");
   return WriteFileSet(
       [&](const std::string& path) {
-        return WriteReplicaResultsH5(replicas, pooled, config, case_json, case_hash, path);
+        return WriteReplicaResultsH5(replicas, pooled, config, case_json, case_hash, path, area_notes);
       },
       replicas.front(), config, summary_json, out_dir);
 }

@@ -32,7 +32,8 @@ struct JobOutputs {
 // the result, made by RunJob: this library knows no protos).
 Result<JobOutputs> WriteJobOutputs(const StudyResult& result, const StudyConfig& config,
                                    const std::string& case_json, const std::string& case_hash,
-                                   const std::string& summary_json, const std::string& out_dir);
+                                   const std::string& summary_json, const std::string& out_dir,
+                                   const std::vector<std::string>& area_notes = {});
 
 // The same for a job of several replicas: results.h5 by WriteReplicaResultsH5
 // (results_h5.h), results.xmf of replica 0. REQUIRES: `pooled` =
@@ -40,6 +41,6 @@ Result<JobOutputs> WriteJobOutputs(const StudyResult& result, const StudyConfig&
 Result<JobOutputs> WriteJobOutputs(const std::vector<StudyResult>& replicas, const PooledResults& pooled,
                                    const StudyConfig& config, const std::string& case_json,
                                    const std::string& case_hash, const std::string& summary_json,
-                                   const std::string& out_dir);
+                                   const std::string& out_dir, const std::vector<std::string>& area_notes = {});
 
 }  // namespace hxdem::server

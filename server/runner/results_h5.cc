@@ -195,7 +195,7 @@ void WriteAreas(H5Writer& w, const std::string& g, const std::vector<NamedArea>&
 }
 
 // What a figure needs to draw the exchanger to scale and outline the areas.
-void WriteGeometry(H5Writer& w, const StudyConfig& c) {
+void WriteGeometry(H5Writer& w, const StudyConfig& c, const std::vector<std::string>& area_notes) {
   const std::string g = "/geometry";
   w.Group(g);
   w.Attr(g, "width", c.width);
@@ -209,6 +209,7 @@ void WriteGeometry(H5Writer& w, const StudyConfig& c) {
   w.Doubles(g + "/tubes/radius", Column(c.tubes, &TubeSpec::radius), kMetre);
   WriteAreas(w, g + "/regions", c.regions);
   WriteAreas(w, g + "/voidage_areas", c.voidage_areas);
+  if (!area_notes.empty()) w.Strings(g + "/area_notes", area_notes, kText);
 }
 
 void WriteFinal(H5Writer& w, const StudyResult& r, const StudyConfig& c) {
@@ -413,7 +414,8 @@ void WritePooled(H5Writer& w, const PooledResults& pooled) {
 // them under /replicas/<i>; particle data and the grid are `heavy`'s.
 Status WriteFile(const StudyResult& tables, const StudyResult& heavy, const PooledResults* pooled,
                  const std::vector<StudyResult>* replicas, const StudyConfig& c, const std::string& case_json,
-                 const std::string& case_hash, const std::string& path) {
+                 const std::string& case_hash, const std::string& path,
+                 const std::vector<std::string>& area_notes) {
   Status shapes = CheckShapes(heavy);
   if (!shapes.ok()) return shapes;
   if (replicas != nullptr) {
@@ -437,7 +439,7 @@ Status WriteFile(const StudyResult& tables, const StudyResult& heavy, const Pool
     WriteTrajectories(w, heavy);
     WriteTables(w, tables, heavy);
     WriteRun(w, tables, c);
-    WriteGeometry(w, c);
+    WriteGeometry(w, c, area_notes);
     if (pooled != nullptr && replicas != nullptr) {
       WritePooled(w, *pooled);
       w.Group("/replicas");
@@ -468,14 +470,15 @@ Status WriteFile(const StudyResult& tables, const StudyResult& heavy, const Pool
 
 Status WriteReplicaResultsH5(const std::vector<StudyResult>& replicas, const PooledResults& pooled,
                              const StudyConfig& c, const std::string& case_json, const std::string& case_hash,
-                             const std::string& path) {
+                             const std::string& path, const std::vector<std::string>& area_notes) {
   if (replicas.empty()) return Status::InvalidArgument("no replica results to write (runner bug: report it)");
-  return WriteFile(pooled.tables, replicas.front(), &pooled, &replicas, c, case_json, case_hash, path);
+  return WriteFile(pooled.tables, replicas.front(), &pooled, &replicas, c, case_json, case_hash, path, area_notes);
 }
 
 Status WriteResultsH5(const StudyResult& r, const StudyConfig& c, const std::string& case_json,
-                      const std::string& case_hash, const std::string& path) {
-  return WriteFile(r, r, nullptr, nullptr, c, case_json, case_hash, path);
+                      const std::string& case_hash, const std::string& path,
+                      const std::vector<std::string>& area_notes) {
+  return WriteFile(r, r, nullptr, nullptr, c, case_json, case_hash, path, area_notes);
 }
 
 }  // namespace hxdem::server

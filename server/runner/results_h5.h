@@ -41,7 +41,10 @@
 //                           slow_cell_threshold; tubes/{x,z,radius};
 //                           regions/ and voidage_areas/ as {name} plus
 //                           {rects [rect][4] = x0 x1 z0 z1, owner [rect] =
-//                           index into name} (since version 2)
+//                           index into name} (since version 2);
+//                           area_notes [note]: what the default areas left
+//                           out or cut at a wall, and why (JobResults.
+//                           area_notes; absent when nothing was)
 //   /run                    attrs: run statistics and key configuration
 // Times are physical (simulated x K) and velocities physical (simulated / K);
 // the groups holding them carry the attribute time_scale = K.
@@ -84,15 +87,17 @@ inline constexpr int kResultsFormatVersion = 2;
 // TempPathFor(path), which is closed, fsynced and renamed to `path`. On error
 // no temporary file is left behind and `path` is untouched.
 // `case_json` is the case definition of record (canonical JSON), `case_hash`
-// its hash; both are stored as root attributes for provenance.
+// its hash; both are stored as root attributes for provenance. `area_notes`
+// (StudyConfigFromCase's) go to /geometry/area_notes.
 Status WriteResultsH5(const StudyResult& r, const StudyConfig& c, const std::string& case_json,
-                      const std::string& case_hash, const std::string& path);
+                      const std::string& case_hash, const std::string& path,
+                      const std::vector<std::string>& area_notes = {});
 
 // The file of a job of several replicas (layout above), as WriteResultsH5
 // writes: `replicas` in seed order (replica 0 with its particle data),
 // `pooled` = PoolReplicas(replicas), `c` the configuration of replica 0.
 Status WriteReplicaResultsH5(const std::vector<StudyResult>& replicas, const PooledResults& pooled,
                              const StudyConfig& c, const std::string& case_json, const std::string& case_hash,
-                             const std::string& path);
+                             const std::string& path, const std::vector<std::string>& area_notes = {});
 
 }  // namespace hxdem::server

@@ -286,7 +286,7 @@ Result<JobRun> RunJob(const hxdem::v1::Case& c, const std::string& out_dir, cons
       run.results = ResultsToProto(runs.front(), /*job_id=*/"", replicas.case_hash, base.seed);
       add_notes(&run.results);
       return WriteJobOutputs(runs.front(), base, casefile::CaseToJson(c), replicas.case_hash,
-                             casefile::JobResultsToJson(run.results), out_dir);
+                             casefile::JobResultsToJson(run.results), out_dir, area_notes);
     }
     const PooledResults pooled = PoolReplicas(runs);
     run.results = PooledResultsToProto(runs, pooled, /*job_id=*/"", replicas.case_hash, base.seed);
@@ -294,7 +294,7 @@ Result<JobRun> RunJob(const hxdem::v1::Case& c, const std::string& out_dir, cons
     // Each replica's entry too: it is what a run of its seed alone gives.
     for (v1::JobResults& r : *run.results.mutable_replicas()) add_notes(&r);
     return WriteJobOutputs(runs, pooled, base, casefile::CaseToJson(c), replicas.case_hash,
-                           casefile::JobResultsToJson(run.results), out_dir);
+                           casefile::JobResultsToJson(run.results), out_dir, area_notes);
   }();
   if (!written.ok()) return written.status();
   remove_checkpoint();

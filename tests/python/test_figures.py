@@ -228,3 +228,20 @@ def test_paper_voidage_found_for_names_qualified_with_area_numbers():
     assert paper.voidage_of("beside lower tubes (areas 1-2)") == pytest.approx(0.536)
     assert paper.voidage_of("major flow regions") == pytest.approx(0.436)
     assert paper.voidage_of("somewhere else") is None
+
+
+def test_the_report_says_which_default_areas_were_left_out(tmp_path):
+    # /geometry/area_notes as hxdem-run writes it for a narrow bed: the page
+    # lists each note; a file without them (the synthetic one) lists none.
+    import h5py
+    path = synthetic.write(str(tmp_path / "n.h5"))
+    note = ("region MFRL not made: no room between the left BL (to x = 0.08 m) and the FAR about the tube "
+            "column at x = 0.15 m (from x = 0.08 m)")
+    with h5py.File(path, "a") as f:
+        f.create_dataset("/geometry/area_notes", data=[note], dtype=h5py.string_dtype())
+    r = hxdem.load(path)
+    assert r.geometry.area_notes == (note,)
+    page = open(report.make_report(r, str(tmp_path / "rep"))["html"], encoding="utf-8").read()
+    assert "Left out of the default areas:" in page and "<li>region MFRL not made: no room between" in page
+    plain = hxdem.load(synthetic.write(str(tmp_path / "plain.h5")))
+    assert plain.geometry.area_notes == ()

@@ -375,6 +375,22 @@ TEST_F(ResultsTest, WritesBedSnapshotsFluxSeriesAndGeometry) {
   EXPECT_DOUBLE_EQ(Doubles(f, "/geometry/regions/rects")[1 * 4 + 0], 0.92);
   EXPECT_EQ(Strings(f, "/geometry/voidage_areas/name"), (std::vector<std::string>{"major_flow"}));
   EXPECT_EQ(DoubleAttr(f, "/", "format_version"), 2.0);
+  EXPECT_FALSE(Exists(f, "/geometry/area_notes")) << "nothing left out: no notes";
+  H5Fclose(f);
+}
+
+// The default areas' notes (what a narrow bed left out) are kept beside the
+// areas, as RunJob hands them over.
+TEST_F(ResultsTest, AreaNotesAreStoredBesideTheAreas) {
+  const std::vector<std::string> notes = {"region MFRL not made: no room between the left BL (to x = 0.08 m) and "
+                                          "the FAR about the tube column at x = 0.15 m (from x = 0.08 m)",
+                                          "region MFRR not made: no room"};
+  const std::string h5 = Path("notes.h5");
+  const Status s = WriteResultsH5(MakeResult(), MakeConfig(), "{}", "h", h5, notes);
+  ASSERT_TRUE(s.ok()) << s.message();
+  const hid_t f = H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  EXPECT_EQ(Strings(f, "/geometry/area_notes"), notes);
   H5Fclose(f);
 }
 
