@@ -31,9 +31,10 @@ struct BenchFlags {
   bool rolling_set = false;
   RollingModel rolling = RollingModel::kConstantTorque;
   std::vector<int64_t> bed_copies; // --bed-copies: scaling with copies of the --bed bed
-  // --resort: each tiled bed (the sweep's, --bed-copies') re-sorted into the
-  // engine's cell order before timing, as a run's periodic re-sort leaves a
-  // wide bed; without it every copy keeps the tile's own order.
+  // --resort: every timed bed (the reference bed, the --bed bed, the tiled
+  // ones) re-sorted into the engine's cell order before timing, as a run's
+  // periodic re-sort leaves a bed; without it each keeps the order it was
+  // made or read in (every copy of a tiled bed the tile's own order).
   bool resort = false;
   bool quick = false;
   bool help = false;

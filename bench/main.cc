@@ -127,13 +127,14 @@ int RunBed(const BenchFlags& flags) {
   }
   SlabSpec spec;
   spec.particles = static_cast<int64_t>(spheres->size());
+  const int threads = flags.threads > 0 ? flags.threads : omp_get_num_procs();
+  const RollingModel rolling = TimedRollingModel(flags);
   Result<SimulationState> state = StateFromSpheres(spec, spheres.value());
+  if (state.ok() && flags.resort) state = ResortedLikeARun(spec, state.value(), flags.dt, threads, rolling);
   if (!state.ok()) {
     std::fprintf(stderr, "hxdem-bench: %s: %s\n", flags.bed.c_str(), state.status().message().c_str());
     return 1;
   }
-  const int threads = flags.threads > 0 ? flags.threads : omp_get_num_procs();
-  const RollingModel rolling = TimedRollingModel(flags);
   Result<std::unique_ptr<Simulation>> made = RestoredSlab(spec, state.value(), flags.dt, threads, rolling);
   if (!made.ok()) {
     std::fprintf(stderr, "hxdem-bench: %s: %s\n", flags.bed.c_str(), made.status().message().c_str());
@@ -147,10 +148,11 @@ int RunBed(const BenchFlags& flags) {
       std::fprintf(stderr, "hxdem-bench: %s\n", s.message().c_str());
       return 1;
     }
+    const int64_t builds0 = sim.stats().neighbour_builds;  // the state's count (1 after a re-sort)
     const auto t0 = std::chrono::steady_clock::now();
     sim.Step(flags.steps);
     runs.push_back(Seconds(t0));
-    builds = sim.stats().neighbour_builds;
+    builds = sim.stats().neighbour_builds - builds0;
   }
   const double ps = static_cast<double>(spec.particles) * static_cast<double>(flags.steps);
   const double median = Median(runs);
@@ -158,12 +160,13 @@ int RunBed(const BenchFlags& flags) {
   const double base_ns = 1e9 * median / ps;
   std::printf("bed: file=%s particles=%lld threads=%d rolling=%s pair_kernel_lanes=%d steps=%lld dt=%.3g "
               "repeats=%d seconds=%.4f particle_steps_per_s=%.6g builds=%lld contacts_per_particle=%.3f "
-              "max_speed=%.3g\n",
+              "max_speed=%.3g resorted=%d\n",
               flags.bed.c_str(), static_cast<long long>(spec.particles), sim.threads(), RollingName(rolling),
               st.pair_kernel_lanes,
               static_cast<long long>(flags.steps), sim.dt(), flags.repeats, median, ps / median,
               static_cast<long long>(builds),
-              2.0 * static_cast<double>(st.active_contacts) / static_cast<double>(spec.particles), sim.MaxSpeed());
+              2.0 * static_cast<double>(st.active_contacts) / static_cast<double>(spec.particles), sim.MaxSpeed(),
+              flags.resort ? 1 : 0);
   std::fflush(stdout);
   // Scaling: copies of the bed along the periodic depth (same contacts per
   // sphere), each timed like the bed.
@@ -225,6 +228,14 @@ int Run(const BenchFlags& flags) {
   if (!bed.ok()) {
     std::fprintf(stderr, "settling failed: %s\n", bed.status().message().c_str());
     return 1;
+  }
+  if (flags.resort) {
+    Result<SimulationState> sorted = ResortedLikeARun(base, bed->state, flags.dt, all, TimedRollingModel(flags));
+    if (!sorted.ok()) {
+      std::fprintf(stderr, "re-sorting the bed failed: %s\n", sorted.status().message().c_str());
+      return 1;
+    }
+    bed->state = std::move(sorted.value());
   }
   std::vector<Timing> base_timings;
   for (int threads : {1, all}) {
