@@ -18,6 +18,7 @@
 // another code are measured by vs_liggghts.sh); exit status 0 unless a setup
 // step fails (2 for bad flags).
 #include <omp.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -55,6 +56,15 @@ double Median(std::vector<double> v) {
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// CPU time of the process, all threads [s]. On a shared machine a run's wall
+// time includes the time its threads waited for a core; its CPU time does
+// not (it still includes what other programs' cache and memory use costs).
+double CpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 Result<Timing> TimeBed(const SlabSpec& spec, const SimulationState& settled, const BenchFlags& flags,
@@ -141,7 +151,7 @@ int RunBed(const BenchFlags& flags) {
     return 1;
   }
   Simulation& sim = *made.value();
-  std::vector<double> runs;
+  std::vector<double> runs, cpu_runs;
   int64_t builds = 0;
   for (int r = 0; r < flags.repeats; ++r) {
     if (Status s = sim.RestoreState(state.value()); !s.ok()) {
@@ -150,7 +160,9 @@ int RunBed(const BenchFlags& flags) {
     }
     const int64_t builds0 = sim.stats().neighbour_builds;  // the state's count (1 after a re-sort)
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = CpuSeconds();
     sim.Step(flags.steps);
+    cpu_runs.push_back(CpuSeconds() - c0);
     runs.push_back(Seconds(t0));
     builds = sim.stats().neighbour_builds - builds0;
   }
@@ -158,12 +170,13 @@ int RunBed(const BenchFlags& flags) {
   const double median = Median(runs);
   const SimulationStats st = sim.stats();
   const double base_ns = 1e9 * median / ps;
+  const double base_cpu_ns = 1e9 * Median(cpu_runs) / ps;
   std::printf("bed: file=%s particles=%lld threads=%d rolling=%s pair_kernel_lanes=%d steps=%lld dt=%.3g "
-              "repeats=%d seconds=%.4f particle_steps_per_s=%.6g builds=%lld contacts_per_particle=%.3f "
-              "max_speed=%.3g resorted=%d\n",
+              "repeats=%d seconds=%.4f particle_steps_per_s=%.6g cpu_ns_per_particle_step=%.2f builds=%lld "
+              "contacts_per_particle=%.3f max_speed=%.3g resorted=%d\n",
               flags.bed.c_str(), static_cast<long long>(spec.particles), sim.threads(), RollingName(rolling),
               st.pair_kernel_lanes,
-              static_cast<long long>(flags.steps), sim.dt(), flags.repeats, median, ps / median,
+              static_cast<long long>(flags.steps), sim.dt(), flags.repeats, median, ps / median, base_cpu_ns,
               static_cast<long long>(builds),
               2.0 * static_cast<double>(st.active_contacts) / static_cast<double>(spec.particles), sim.MaxSpeed(),
               flags.resort ? 1 : 0);
@@ -182,19 +195,22 @@ int RunBed(const BenchFlags& flags) {
       std::fprintf(stderr, "hxdem-bench: %s\n", tsim.status().message().c_str());
       return 1;
     }
-    std::vector<double> truns;
+    std::vector<double> truns, cpu_truns;
     for (int r = 0; r < flags.repeats; ++r) {
       if (Status s = tsim.value()->RestoreState(big.value()); !s.ok()) return 1;
       const auto t0 = std::chrono::steady_clock::now();
+      const double c0 = CpuSeconds();
       tsim.value()->Step(flags.steps);
+      cpu_truns.push_back(CpuSeconds() - c0);
       truns.push_back(Seconds(t0));
     }
     const double tps = static_cast<double>(tiled.particles) * static_cast<double>(flags.steps);
     const double ns = 1e9 * Median(truns) / tps;
+    const double cpu_ns = 1e9 * Median(cpu_truns) / tps;
     std::printf("bed-scaling: copies=%lld particles=%lld threads=%d ns_per_particle_step=%.2f ratio=%.3f "
-                "bytes_per_particle=%.0f resorted=%d\n",
+                "cpu_ns_per_particle_step=%.2f cpu_ratio=%.3f bytes_per_particle=%.0f resorted=%d\n",
                 static_cast<long long>(copies), static_cast<long long>(tiled.particles), tsim.value()->threads(),
-                ns, ns / base_ns,
+                ns, ns / base_ns, cpu_ns, cpu_ns / base_cpu_ns,
                 static_cast<double>(tsim.value()->stats().bytes) / static_cast<double>(tiled.particles),
                 flags.resort ? 1 : 0);
     std::fflush(stdout);
