@@ -208,11 +208,13 @@ int RunBed(const BenchFlags& flags) {
     const double ns = 1e9 * Median(truns) / tps;
     const double cpu_ns = 1e9 * Median(cpu_truns) / tps;
     std::printf("bed-scaling: copies=%lld particles=%lld threads=%d ns_per_particle_step=%.2f ratio=%.3f "
-                "cpu_ns_per_particle_step=%.2f cpu_ratio=%.3f bytes_per_particle=%.0f resorted=%d\n",
+                "cpu_ns_per_particle_step=%.2f cpu_ratio=%.3f bytes_per_particle=%.0f ring_slots=%lld "
+                "far_slots=%lld resorted=%d\n",
                 static_cast<long long>(copies), static_cast<long long>(tiled.particles), tsim.value()->threads(),
                 ns, ns / base_ns, cpu_ns, cpu_ns / base_cpu_ns,
                 static_cast<double>(tsim.value()->stats().bytes) / static_cast<double>(tiled.particles),
-                flags.resort ? 1 : 0);
+                static_cast<long long>(tsim.value()->stats().ring_slots),
+                static_cast<long long>(tsim.value()->stats().far_slots), flags.resort ? 1 : 0);
     std::fflush(stdout);
   }
   return 0;

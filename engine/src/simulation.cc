@@ -56,10 +56,9 @@ struct GatherView {
   int64_t owner_begin = 0;
   internal::PairSide* pair_partner = nullptr;  // the ring's slots are zeroed as they are read
   const int32_t* rev_start = nullptr;   // two-phase layout
-  const int32_t* far_start = nullptr;   // the fused sweep's (Impl::ring_mask)
+  const int32_t* far_start = nullptr;   // the fused sweep's (Impl::ring_size)
   const int32_t* near_start = nullptr;
   int64_t ring_size = 0;
-  int32_t ring_mask = -1;
   const int32_t* wall_start = nullptr;
   const Vec3* x_build = nullptr;
   Vec3* x = nullptr;
@@ -81,7 +80,7 @@ struct GatherView {
 // variant (the per-contact magnitudes are summed and applied along the
 // sphere's own spin here). Every sum and kick has the operations, in the
 // order, of the stage-by-stage loops: the results are bitwise theirs. kRing:
-// the fused sweep's slot layout (Impl::ring_mask), else one slot a pair in
+// the fused sweep's slot layout (Impl::ring_size), else one slot a pair in
 // rev_start order.
 template <bool kKick, bool kDrift, bool kSpinRoll, bool kRing>
 double GatherRange(const GatherView& g, int64_t begin, int64_t end) {
@@ -107,10 +106,10 @@ double GatherRange(const GatherView& g, int64_t begin, int64_t end) {
   const int32_t* const far_start = g.far_start;
   const int32_t* const near_start = g.near_start;
   const int64_t ring_size = g.ring_size;
-  const int32_t ring_mask = g.ring_mask;
   const internal::PairSide* o =
       kRing ? pair_partner + ring_size + far_start[begin] : pair_partner + rev_start[begin];
   int32_t q_near = kRing ? near_start[begin] : 0;
+  int64_t slot = kRing && ring_size > 0 ? q_near % ring_size : 0;  // q_near's ring slot
   int32_t k_begin = wall_start[begin];
   for (int64_t i = begin; i < end; ++i) {
     const internal::PairSide& own = owner_sum[i - owner_begin];  // the owned pairs, summed in pair order
@@ -130,7 +129,8 @@ double GatherRange(const GatherView& g, int64_t begin, int64_t end) {
     if constexpr (kRing) {
       const int32_t q_end = near_start[i + 1];
       for (; q_near != q_end; ++q_near) {
-        internal::PairSide& q = pair_partner[q_near & ring_mask];
+        internal::PairSide& q = pair_partner[slot];
+        if (++slot == ring_size) slot = 0;
         fx -= q.force[0], fy -= q.force[1], fz -= q.force[2];
         tx += q.torque[0], ty += q.torque[1], tz += q.torque[2];
         if constexpr (kSpinRoll) roll += q.roll;
@@ -633,7 +633,6 @@ double Simulation::GatherAndWallForces(int64_t begin, int64_t end, bool kick, bo
   g.far_start = m.far_start.data();
   g.near_start = m.near_start.data();
   g.ring_size = m.ring_size;
-  g.ring_mask = m.ring_mask;
   g.wall_start = m.wall_start.data();
   g.x_build = m.x_build.data();
   g.x = p.x.data();

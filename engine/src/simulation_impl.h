@@ -49,27 +49,26 @@ struct Simulation::Impl {
   // followed at once by its gather (Simulation::StepFused), and owner_sum is
   // that block's scratch (kStepBlock entries, owner_begin the block's first
   // particle); otherwise one entry per particle (owner_begin 0). The partner
-  // slots' layout differs too (ring_mask below).
+  // slots' layout differs too (ring_size below).
   internal::HugeVector<internal::PairSide> owner_sum;
   internal::HugeVector<internal::PairSide> pair_partner;
   // The partner slots' layout. Several threads (two-phase step): one slot a
-  // listed pair, rev_pos and rev_start as BuildPairList made them
-  // (ring_mask -1, ring_size the pair count). One thread (fused sweep): a
-  // slot is live only from its owner's block to its partner's, so the slots
-  // of near pairs (j - i up to a window) share a ring of ring_size slots (a
-  // power of two, no less than the longest live span of the sweep, computed
-  // at the build; ring_mask = ring_size - 1), and those of far pairs
-  // (periodic seams) follow it, one each. Partner j's far slots are
-  // pair_partner[ring_size + far_start[j] ..  ring_size + far_start[j+1]),
-  // then its near ones ring[(near_start[j] .. near_start[j+1]) & ring_mask],
-  // in pair order both (far owners precede near ones): the sums of the
-  // two-phase gather, in its order. rev_pos[k] is pair k's slot in
-  // pair_partner. The gather zeroes the ring slots it reads, so a slot whose
-  // pair is apart (and skipped: pair_touching) holds zero, as one of its own
-  // would. (When the ring would not be smaller than the near slots, each
-  // has its own: ring_mask -1, ring_size their count.)
+  // listed pair, rev_pos and rev_start as BuildPairList made them (ring_size
+  // the pair count). One thread (fused sweep): a slot is live only from its
+  // owner's block to its partner's, so the slots of near pairs (j - i up to
+  // SimulationOptions::ring_window) share a ring of ring_size slots (the
+  // longest live span of the sweep, computed at the build: a few MB that
+  // stay in the cache, not 56 B a listed pair streamed from memory), and
+  // those of far pairs (periodic seams) follow it, one each. Partner j's far
+  // slots are pair_partner[ring_size + far_start[j] .. ring_size +
+  // far_start[j+1]), then its near ones pair_partner[q mod ring_size] for q
+  // in [near_start[j], near_start[j+1]), both in pair order (far owners
+  // precede near ones): the sums of the two-phase gather, in its order.
+  // rev_pos[k] is pair k's slot in pair_partner. The gather zeroes the ring
+  // slots it reads, so a slot whose pair is apart (and skipped:
+  // pair_touching) holds zero, as one of its own would. (A ring no shorter
+  // than the near slots is their one slot each.)
   int64_t ring_size = 0;
-  int32_t ring_mask = -1;
   internal::HugeVector<int32_t> far_start, near_start;
   void LayOutSlots(int64_t n, int64_t window);  // after BuildPairList: the above, pair_partner sized
   // 0: the pair is apart and its results and history are already zero, so a

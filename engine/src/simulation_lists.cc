@@ -128,7 +128,7 @@ void Simulation::NewLists() {
   for (const Wall& w : walls_) m.wall_point_build.push_back(w.point);
 }
 
-// See Impl::ring_mask. A pair is near when j - i <= window
+// See Impl::ring_size. A pair is near when j - i <= window
 // (SimulationOptions::ring_window): its slot is then written (in the owner's
 // block) and read (in the partner's) at most ~window particles apart in the
 // sweep.
@@ -136,7 +136,6 @@ void Simulation::Impl::LayOutSlots(int64_t n, int64_t window) {
   const int64_t np = static_cast<int64_t>(pairs.size());
   if (!fused) {
     ring_size = np;
-    ring_mask = -1;
     far_start.clear();
     near_start.clear();
     pair_partner.resize(np);
@@ -172,23 +171,17 @@ void Simulation::Impl::LayOutSlots(int64_t n, int64_t window) {
     }
     span = std::max<int64_t>(span, top + 1 - near_start[lo]);
   }
-  const int64_t near_total = near_start[n];
-  int64_t ring = 1;
-  while (ring < span) ring <<= 1;
-  if (ring >= near_total) {  // no smaller than the near slots themselves: one slot each
-    ring_size = near_total;
-    ring_mask = -1;
-  } else {
-    ring_size = ring;
-    ring_mask = static_cast<int32_t>(ring - 1);
-  }
+  // Any length no less than the span will do: the live indices then fall on
+  // distinct slots (index mod length). No longer than the near slots: then
+  // each has its own.
+  ring_size = std::min<int64_t>(span, near_start[n]);
   // The kernel writes pair k's partner side to pair_partner[rev_pos[k]]:
   // its ring slot, or ring_size + its far slot.
   for (int64_t i = 0; i < n; ++i) {
     for (int32_t k = start[i]; k < start[i + 1]; ++k) {
       const int32_t j = partner[k];
       rev_pos[k] = j - i <= window
-                       ? (rev_pos[k] - far_start[j + 1]) & ring_mask
+                       ? static_cast<int32_t>((rev_pos[k] - far_start[j + 1]) % ring_size)
                        : static_cast<int32_t>(ring_size + far_start[j] + (rev_pos[k] - rev_start[j]));
     }
   }
