@@ -298,8 +298,9 @@ Status Simulation::Prepare() {
   return Status::Ok();
 }
 
-// Design note: one parallel region per Step() call (more only when a list
-// rebuild interrupts it), two synchronisation points per step. Velocity Verlet
+// Design note (two or more threads; one thread runs StepFused, below): one
+// parallel region per Step() call (more only when a list rebuild interrupts
+// it), two synchronisation points per step. Velocity Verlet
 // in stages,
 //   A(s)  per particle: gather the forces of step s-1 (pair buffers + walls),
 //         its second half kick, then step s's first half kick and drift
