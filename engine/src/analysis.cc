@@ -110,6 +110,43 @@ double SphereRectVolume(const Vec3& c, double r, const Rect& rect) {
   return volume;
 }
 
+double DiscRectArea(double cx, double cz, double r, const Rect& rect) {
+  // u = x - cx; the disc spans z - cz in [-h(u), h(u)], h = sqrt(r^2 - u^2).
+  const double a = std::max(rect.x0 - cx, -r), b = std::min(rect.x1 - cx, r);
+  const double lo = rect.z0 - cz, hi = rect.z1 - cz;
+  if (!(a < b) || !(lo < hi) || hi <= -r || lo >= r) return 0.0;
+  auto h = [r](double u) { return std::sqrt(std::max(0.0, r * r - u * u)); };
+  // Integral of h from 0 to u.
+  auto chord = [r, &h](double u) { return 0.5 * (u * h(u) + r * r * std::asin(std::clamp(u / r, -1.0, 1.0))); };
+  // Between the u where h or -h crosses lo or hi, the part of the chord in
+  // [lo, hi] is min(hi, h) - max(lo, -h) with the same branch throughout.
+  double cuts[6] = {a, b, 0, 0, 0, 0};
+  int nc = 2;
+  for (double e : {lo, hi}) {
+    if (std::abs(e) < r) {
+      const double w = h(e);
+      for (double s : {-w, w}) {
+        if (s > a && s < b) cuts[nc++] = s;
+      }
+    }
+  }
+  for (int i = 1; i < nc; ++i) {  // insertion sort of at most 6 values
+    for (int j = i; j > 0 && cuts[j] < cuts[j - 1]; --j) std::swap(cuts[j], cuts[j - 1]);
+  }
+  double area = 0.0;
+  for (int k = 0; k + 1 < nc; ++k) {
+    const double u0 = cuts[k], u1 = cuts[k + 1];
+    if (!(u1 > u0)) continue;
+    const double hm = h(0.5 * (u0 + u1));
+    if (!(std::min(hi, hm) > std::max(lo, -hm))) continue;  // the chord misses [lo, hi] here
+    const double chord_part = chord(u1) - chord(u0);
+    const double top = hi < hm ? hi * (u1 - u0) : chord_part;       // integral of min(hi, h)
+    const double bottom = lo > -hm ? lo * (u1 - u0) : -chord_part;  // integral of max(lo, -h)
+    area += top - bottom;
+  }
+  return area;
+}
+
 double BedSurfaceHeight(const ParticleStore& p, double width, double column_width) {
   // 1e-9: a width that is a whole number of columns (0.6 / 0.2) must not lose
   // one to rounding.
@@ -259,12 +296,19 @@ FieldGrid FieldAccumulator::Finish(double slow_threshold) const {
   return g;
 }
 
-AreaAccumulator::AreaAccumulator(std::vector<NamedArea> areas, double depth, double width)
+AreaAccumulator::AreaAccumulator(std::vector<NamedArea> areas, double depth, double width,
+                                 const std::vector<TubeSpec>& tubes)
     : areas_(std::move(areas)), depth_(depth), m_(areas_.size()), mvx_(areas_.size()),
       mvz_(areas_.size()), solid_(areas_.size()) {
   for (const NamedArea& a : areas_) {
     double s = 0.0;
-    for (const Rect& r : a.rects) s += std::max(0.0, std::min(r.x1, width) - std::max(r.x0, 0.0)) * (r.z1 - r.z0);
+    for (const Rect& r : a.rects) {
+      const Rect in{std::max(r.x0, 0.0), std::min(r.x1, width), r.z0, r.z1};
+      s += std::max(0.0, in.x1 - in.x0) * (in.z1 - in.z0);
+      // Tubes do not overlap, so their parts inside add up. A tube that only
+      // touches the rectangle (the default areas' own tube) gives exactly 0.
+      for (const TubeSpec& t : tubes) s -= DiscRectArea(t.x, t.z, t.radius, in);
+    }
     area_m2_.push_back(s);
   }
 }

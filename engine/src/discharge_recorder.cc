@@ -70,7 +70,7 @@ DischargeRecorder::DischargeRecorder(const StudyConfig& c, TracerLayer layer, co
       pattern_times_(PatternTimes(c, t_ref_physical)),
       field_(MakeField(c)),
       regions_(c.regions, c.depth, c.width),
-      voids_(c.voidage_areas, c.depth, c.width),
+      voids_(c.voidage_areas, c.depth, c.width, c.tubes),
       flux_(FluxPlanes(c)),
       window_(FluxPlanes(c)) {
   field_.set_threads(threads);

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "hxdem/analysis.h"
 #include "hxdem/common/bed_formulas.h"
 #include "hxdem/study.h"
 #include "engine/src/study_internal.h"
@@ -213,31 +214,77 @@ std::vector<NamedArea> DefaultVoidageAreas(const StudyConfig& c, std::vector<std
   const double d = internal::MaxDiameter(c);
   double zlow = 1e300;
   for (const TubeSpec& t : c.tubes) zlow = std::min(zlow, t.z);
-  // Each rectangle is cut at the side walls, and one left with no room (a
-  // tube against a wall) is dropped: the part past a wall holds no solids,
-  // and counted in the area it would read as voids. Both go to `notes`.
+  auto lowest = [&](const TubeSpec& t) { return std::abs(t.z - zlow) <= 1e-3; };
+  auto tube_at = [](const TubeSpec& t) { return "the tube at x = " + Metres(t.x) + " m, z = " + Metres(t.z) + " m"; };
+  // Each rectangle is cut where it would count what is not its own, and
+  // each cut goes to `notes`:
+  //  - at the midpoint between its tube and the next lower tube of the row
+  //    (tubes closer than 4 d): past it the neighbour's rectangle counts the
+  //    same spheres, and then the neighbour's cross-section;
+  //  - at the side walls; one left with no room (a tube against a wall, or
+  //    touching its neighbour) is dropped: past a wall no solids can be.
+  // What is left of another tube's cross-section inside a rectangle (a
+  // staggered row dipping into it) holds no solids either: the area
+  // measured (AreaAccumulator) leaves it out, and a note says so.
   NamedArea below{"below lower tubes", {}}, beside{"beside lower tubes", {}};
-  auto add = [&](NamedArea& a, const Rect& r, const std::string& of) {
-    const std::optional<Rect> in = internal::InsideWalls(r, c.width);
+  struct Midpoint {
+    double x;               // the cut [m]
+    const TubeSpec* other;  // the neighbour it is the midpoint to
+    bool from;              // the rectangle keeps x >= the cut (else x <= it)
+  };
+  auto add = [&](NamedArea& a, const Rect& r, const std::string& of, std::optional<Midpoint> mid) {
     const std::string head = "voidage area \"" + a.name + "\": ";
+    Rect cut = r;
+    if (mid && (mid->from ? mid->x > r.x0 : mid->x < r.x1)) {
+      (mid->from ? cut.x0 : cut.x1) = mid->x;
+      const double min_width = 1e-9 * std::max(1.0, c.width);
+      if (!(cut.x1 - cut.x0 > min_width)) {
+        note(head + "none " + of + ": no room between it and " + tube_at(*mid->other));
+        return;
+      }
+      note(head + "the rectangle " + of + " is cut at x = " + Metres(mid->x) + " m, midway to " +
+           tube_at(*mid->other) + ": x " + Metres(cut.x0) + " to " + Metres(cut.x1) + " m instead of " +
+           Metres(r.x0) + " to " + Metres(r.x1) + " m");
+    }
+    const std::optional<Rect> in = internal::InsideWalls(cut, c.width);
     if (!in) {
-      note(head + "none " + of + ": no room between it and the " + WallPast(r.x0, r.x1, c.width));
+      note(head + "none " + of + ": no room between it and the " + WallPast(cut.x0, cut.x1, c.width));
       return;
     }
-    if (in->x0 > r.x0 || in->x1 < r.x1) {
-      note(head + "the rectangle " + of + " is cut at the " + WallPast(r.x0, r.x1, c.width) + ": x " +
-           Metres(in->x0) + " to " + Metres(in->x1) + " m instead of " + Metres(r.x0) + " to " + Metres(r.x1) +
-           " m");
+    if (in->x0 > cut.x0 || in->x1 < cut.x1) {
+      note(head + "the rectangle " + of + " is cut at the " + WallPast(cut.x0, cut.x1, c.width) + ": x " +
+           Metres(in->x0) + " to " + Metres(in->x1) + " m instead of " + Metres(cut.x0) + " to " +
+           Metres(cut.x1) + " m");
+    }
+    const double area = (in->x1 - in->x0) * (in->z1 - in->z0);
+    for (const TubeSpec& u : c.tubes) {
+      const double inside = DiscRectArea(u.x, u.z, u.radius, *in);
+      if (inside > 1e-12 * area) {
+        note(head + "the rectangle " + of + " holds " + Metres(inside) + " m^2 of " + tube_at(u) +
+             ", left out of the area measured (" + Metres(area - inside) + " of " + Metres(area) + " m^2)");
+      }
     }
     a.rects.push_back(*in);
   };
   for (const TubeSpec& t : c.tubes) {
-    if (std::abs(t.z - zlow) > 1e-3) continue;
+    if (!lowest(t)) continue;
+    // The nearest lower tubes left and right in the row.
+    const TubeSpec *left = nullptr, *right = nullptr;
+    for (const TubeSpec& u : c.tubes) {
+      if (&u == &t || !lowest(u)) continue;
+      if (u.x < t.x && (left == nullptr || u.x > left->x)) left = &u;
+      if (u.x > t.x && (right == nullptr || u.x < right->x)) right = &u;
+    }
+    auto midpoint = [&](const TubeSpec* u) {
+      return u == nullptr ? std::nullopt : std::optional<Midpoint>(Midpoint{0.5 * (t.x + u->x), u, u == left});
+    };
     const double bottom = t.z - t.radius;
-    const std::string tube = "the tube at x = " + Metres(t.x) + " m, z = " + Metres(t.z) + " m";
-    add(below, {t.x - t.radius, t.x + t.radius, bottom - 1.5 * d, bottom}, "below " + tube);
-    add(beside, {t.x - t.radius - 2.0 * d, t.x - t.radius, bottom, t.z + t.radius}, "left of " + tube);
-    add(beside, {t.x + t.radius, t.x + t.radius + 2.0 * d, bottom, t.z + t.radius}, "right of " + tube);
+    const std::string tube = tube_at(t);
+    add(below, {t.x - t.radius, t.x + t.radius, bottom - 1.5 * d, bottom}, "below " + tube, std::nullopt);
+    add(beside, {t.x - t.radius - 2.0 * d, t.x - t.radius, bottom, t.z + t.radius}, "left of " + tube,
+        midpoint(left));
+    add(beside, {t.x + t.radius, t.x + t.radius + 2.0 * d, bottom, t.z + t.radius}, "right of " + tube,
+        midpoint(right));
   }
   for (NamedArea* a : {&below, &beside}) {
     if (!a->rects.empty()) {

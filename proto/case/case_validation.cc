@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <set>
 #include <string>
+#include <vector>
 
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/message.h>
@@ -18,6 +19,7 @@
 #include "hxdem/common/bed_formulas.h"
 #include "proto/case/case_validation_internal.h"
 #include "hxdem/case/case_defaults.h"
+#include "hxdem/case/tube_layout.h"
 
 namespace hxdem::casefile {
 
@@ -259,7 +261,7 @@ void CheckNumerics(const Case& d, ViolationList* out) {
 
 // `width` 0: unknown (its own violation), the walls are not checked.
 void CheckAreas(const google::protobuf::RepeatedPtrField<hxdem::v1::NamedArea>& areas, double width,
-                const std::string& path, ViolationList* out) {
+                const std::vector<PlacedTube>& tubes, const std::string& path, ViolationList* out) {
   std::set<std::string> names;
   for (int i = 0; i < areas.size(); ++i) {
     const std::string p = path + "[" + std::to_string(i) + "]";
@@ -303,6 +305,39 @@ void CheckAreas(const google::protobuf::RepeatedPtrField<hxdem::v1::NamedArea>& 
                      " of the exchanger [0, " + Num(width) + "] m, where no solids can be: set " + fix +
                      " (cut it at the wall)");
       }
+      // Inside a tube no solids can be either: a rectangle wholly inside one
+      // (all four corners: the disc is convex) would measure nothing. One
+      // that only reaches into a tube is kept: the area measured leaves the
+      // tube's cross-section out (AreaAccumulator).
+      for (const PlacedTube& t : tubes) {
+        auto in = [&](double x, double z) {
+          return (x - t.x) * (x - t.x) + (z - t.z) * (z - t.z) <= t.radius * t.radius;
+        };
+        if (t.radius > 0 && rect.x0() < rect.x1() && rect.z0() < rect.z1() && in(rect.x0(), rect.z0()) &&
+            in(rect.x0(), rect.z1()) && in(rect.x1(), rect.z0()) && in(rect.x1(), rect.z1())) {
+          out->Add(p + ".rects[" + std::to_string(r) + "]",
+                   "\"" + a.name() + "\": the rectangle x [" + Num(rect.x0()) + ", " + Num(rect.x1()) + "], z [" +
+                       Num(rect.z0()) + ", " + Num(rect.z1()) + "] m lies wholly inside " + t.name +
+                       " (centre x=" + Num(t.x) + ", z=" + Num(t.z) + " m, radius " + Num(t.radius) +
+                       " m), where no solids can be: move it outside the tube (beside it: x0 >= " +
+                       Num(t.x + t.radius) + " or x1 <= " + Num(t.x - t.radius) + "), or remove the rectangle");
+          break;
+        }
+      }
+      // Two rectangles of one area that overlap count the spheres there
+      // twice (and the area twice): the mean would weigh that part double.
+      for (int q = 0; q < r; ++q) {
+        const auto& o = a.rects(q);
+        const double ox0 = std::max(rect.x0(), o.x0()), ox1 = std::min(rect.x1(), o.x1());
+        const double oz0 = std::max(rect.z0(), o.z0()), oz1 = std::min(rect.z1(), o.z1());
+        if (ox0 < ox1 - slack && oz0 < oz1 - slack) {
+          out->Add(p + ".rects[" + std::to_string(r) + "]",
+                   "\"" + a.name() + "\": the rectangle overlaps rects[" + std::to_string(q) + "] over x [" +
+                       Num(ox0) + ", " + Num(ox1) + "], z [" + Num(oz0) + ", " + Num(oz1) +
+                       "] m, which the area would count twice: cut one of them at the other's edge");
+          break;
+        }
+      }
     }
   }
 }
@@ -337,7 +372,8 @@ void CheckAnalysis(const Case& d, ViolationList* out) {
                                      Num(a.field_z0()) + " m (or be 0: the exchanger height)");
   }
 
-  CheckAreas(a.regions(), width, "analysis.regions", out);
+  const std::vector<PlacedTube> tubes = PlaceTubes(d);
+  CheckAreas(a.regions(), width, tubes, "analysis.regions", out);
   if (!a.regions().empty()) {
     if (a.has_boundary_layer_width()) {
       out->Add("analysis.boundaryLayerWidth",
@@ -356,7 +392,7 @@ void CheckAnalysis(const Case& d, ViolationList* out) {
       out->Add("analysis.farHalfWidth", "must be >= 0 m, got " + Num(a.far_half_width()));
     }
   }
-  CheckAreas(a.voidage_areas(), width, "analysis.voidageAreas", out);
+  CheckAreas(a.voidage_areas(), width, tubes, "analysis.voidageAreas", out);
 
   if (!(a.slow_cell_threshold() > 0 && a.slow_cell_threshold() < 1) &&
       std::isfinite(a.slow_cell_threshold())) {

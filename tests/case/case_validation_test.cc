@@ -387,6 +387,57 @@ TEST(ValidateCase, AreasPastTheSideWallsAreRefusedByName) {
   for (const auto& x : vs) EXPECT_NE(x.field, "analysis.voidageAreas[0].rects[1]") << x.description;
 }
 
+// A rectangle wholly inside a tube measures a place no solids can be:
+// refused, naming the area, the tube and where to move it. One that only
+// reaches into a tube is kept (the area measured leaves the tube out).
+TEST(ValidateCase, AnAreaWhollyInsideATubeIsRefusedByName) {
+  auto c = SmallCase();  // tubes of radius 0.06 m at x = 0.3 m, z = 0.135, 0.405, 0.675 m
+  auto* v = c.mutable_analysis()->add_voidage_areas();
+  v->set_name("in the tube");
+  auto* inside = v->add_rects();
+  inside->set_x0(0.28), inside->set_x1(0.32), inside->set_z0(0.39), inside->set_z1(0.42);
+  auto* into = v->add_rects();  // reaches into the lowest tube from its right
+  into->set_x0(0.33), into->set_x1(0.45), into->set_z0(0.1), into->set_z1(0.17);
+  auto* r = c.mutable_analysis()->add_regions();
+  r->set_name("tube core");
+  auto* core = r->add_rects();
+  core->set_x0(0.29), core->set_x1(0.31), core->set_z0(0.67), core->set_z1(0.68);
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "analysis.voidageAreas[0].rects[0]", "\"in the tube\"");
+  EXPECT_VIOLATION(vs, "analysis.voidageAreas[0].rects[0]",
+                   "lies wholly inside tubeGrid row 1 column 0 (centre x=0.3, z=0.405 m, radius 0.06 m)");
+  EXPECT_VIOLATION(vs, "analysis.voidageAreas[0].rects[0]", "move it outside the tube (beside it: x0 >= 0.36 or "
+                                                            "x1 <= 0.24), or remove the rectangle");
+  EXPECT_VIOLATION(vs, "analysis.regions[0].rects[0]", "wholly inside tubeGrid row 2 column 0");
+  for (const auto& x : vs) EXPECT_NE(x.field, "analysis.voidageAreas[0].rects[1]") << x.description;
+}
+
+// Two rectangles of one area that overlap would count the spheres there
+// twice: refused with the overlap and the fix. Rectangles that share an edge
+// (the default areas' cut at a midpoint) are fine, and so is an overlap
+// between different areas.
+TEST(ValidateCase, OverlappingRectanglesOfOneAreaAreRefused) {
+  auto c = SmallCase();
+  auto* v = c.mutable_analysis()->add_voidage_areas();
+  v->set_name("twice");
+  auto* a = v->add_rects();
+  a->set_x0(0.02), a->set_x1(0.12), a->set_z0(0.2), a->set_z1(0.3);
+  auto* b = v->add_rects();
+  b->set_x0(0.1), b->set_x1(0.2), b->set_z0(0.25), b->set_z1(0.35);
+  auto* e = v->add_rects();  // shares rects[1]'s right edge
+  e->set_x0(0.2), e->set_x1(0.23), e->set_z0(0.25), e->set_z1(0.35);
+  auto* w = c.mutable_analysis()->add_voidage_areas();
+  w->set_name("another");
+  *w->add_rects() = *a;
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "analysis.voidageAreas[0].rects[1]",
+                   "\"twice\": the rectangle overlaps rects[0] over x [0.1, 0.12], z [0.25, 0.3] m, which the "
+                   "area would count twice: cut one of them at the other's edge");
+  EXPECT_TRUE(For(vs, "analysis.voidageAreas[0].rects[2]").empty()) << FormatViolations(vs);
+  EXPECT_TRUE(For(vs, "analysis.voidageAreas[1].rects[0]").empty()) << FormatViolations(vs);
+  EXPECT_EQ(vs.size(), 1u) << FormatViolations(vs);
+}
+
 TEST(ValidateCase, SurfaceMarginMustLeaveRoomBelowTheFill) {
   auto c = SmallCase();
   c.mutable_analysis()->set_surface_margin(-0.01);

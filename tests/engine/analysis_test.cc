@@ -176,6 +176,96 @@ TEST(SphereRectVolumeTest, RandomBoxesMatchMonteCarlo) {
 }
 
 // ---------------------------------------------------------------------------
+// DiscRectArea: the tube cross-section inside an area.
+
+constexpr double kTubeX = 1.2, kTubeZ = 0.3, kTubeR = 0.06;  // [m]
+// Exact up to rounding (closed form): 1e-13 of the disc's area.
+constexpr double kDiscTol = 1e-13 * M_PI * kTubeR * kTubeR;
+
+double DiscArea(const Rect& r) { return DiscRectArea(kTubeX, kTubeZ, kTubeR, r); }
+
+// The segment of a disc of radius R beyond a chord at distance s from the
+// centre: R^2 acos(s / R) - s sqrt(R^2 - s^2).
+double Segment(double s) { return kTubeR * kTubeR * std::acos(s / kTubeR) - s * std::sqrt(kTubeR * kTubeR - s * s); }
+
+TEST(DiscRectAreaTest, WholeHalvesAndQuartersOfTheDisc) {
+  const double disc = M_PI * kTubeR * kTubeR;
+  EXPECT_NEAR(DiscArea({-kBig, kBig, -kBig, kBig}), disc, kDiscTol);
+  EXPECT_NEAR(DiscArea({kTubeX - kTubeR, kTubeX + kTubeR, kTubeZ - kTubeR, kTubeZ + kTubeR}), disc, kDiscTol)
+      << "the bounding square";
+  EXPECT_NEAR(DiscArea({kTubeX, kBig, -kBig, kBig}), disc / 2, kDiscTol) << "x >= xc";
+  EXPECT_NEAR(DiscArea({-kBig, kBig, -kBig, kTubeZ}), disc / 2, kDiscTol) << "z <= zc";
+  EXPECT_NEAR(DiscArea({kTubeX, kBig, kTubeZ, kBig}), disc / 4, kDiscTol) << "one quadrant";
+  EXPECT_NEAR(DiscArea({-kBig, kTubeX, kTubeZ, kBig}), disc / 4, kDiscTol) << "another";
+}
+
+TEST(DiscRectAreaTest, ChordsCutSegments) {
+  for (double s : {0.0, 0.01, 0.03, 0.05, 0.0599}) {
+    SCOPED_TRACE("chord at " + std::to_string(s) + " m from the centre");
+    EXPECT_NEAR(DiscArea({kTubeX + s, kBig, -kBig, kBig}), Segment(s), kDiscTol) << "right of x = xc + s";
+    EXPECT_NEAR(DiscArea({-kBig, kTubeX - s, -kBig, kBig}), Segment(s), kDiscTol) << "left of x = xc - s";
+    EXPECT_NEAR(DiscArea({-kBig, kBig, kTubeZ + s, kBig}), Segment(s), kDiscTol) << "above z = zc + s";
+    EXPECT_NEAR(DiscArea({-kBig, kBig, -kBig, kTubeZ - s}), Segment(s), kDiscTol) << "below z = zc - s";
+    // A band |x - xc| < s: the disc less two segments.
+    EXPECT_NEAR(DiscArea({kTubeX - s, kTubeX + s, -kBig, kBig}), M_PI * kTubeR * kTubeR - 2 * Segment(s), kDiscTol);
+  }
+}
+
+TEST(DiscRectAreaTest, ASquareInsideTheDiscIsItsOwnArea) {
+  // The square inscribed in the circle (its corners on it) lies wholly
+  // inside: its own area, 2 R^2.
+  const double h = kTubeR / std::sqrt(2.0);
+  EXPECT_NEAR(DiscArea({kTubeX - h, kTubeX + h, kTubeZ - h, kTubeZ + h}), 2 * kTubeR * kTubeR, kDiscTol);
+  // [0, R] x [0, R] in the centre's frame is one quadrant.
+  EXPECT_NEAR(DiscArea({kTubeX, kTubeX + kTubeR, kTubeZ, kTubeZ + kTubeR}), M_PI * kTubeR * kTubeR / 4, kDiscTol);
+}
+
+TEST(DiscRectAreaTest, TouchingOrApartIsZero) {
+  // The default voidage areas touch their own tube along an edge (beside) or
+  // at a point (below). An edge computed as xc + R may lie an ulp inside the
+  // circle: a sliver of about (1e-17 m)^(3/2) x sqrt(R), far below a bit of
+  // the area it is taken from (AreaAccumulator's bitwise test below).
+  const double tol = 1e-20;  // [m^2]
+  EXPECT_NEAR(DiscArea({kTubeX + kTubeR, kTubeX + kTubeR + 0.08, kTubeZ - kTubeR, kTubeZ + kTubeR}), 0.0, tol);
+  EXPECT_NEAR(DiscArea({kTubeX - kTubeR - 0.08, kTubeX - kTubeR, kTubeZ - kTubeR, kTubeZ + kTubeR}), 0.0, tol);
+  EXPECT_NEAR(DiscArea({kTubeX - kTubeR, kTubeX + kTubeR, kTubeZ - kTubeR - 0.06, kTubeZ - kTubeR}), 0.0, tol);
+  // Exactly on the circle's bounds, and apart: exactly 0.
+  EXPECT_EQ(DiscRectArea(0.0, 0.0, 0.5, {0.5, 1.0, -0.5, 0.5}), 0.0);
+  EXPECT_EQ(DiscRectArea(0.0, 0.0, 0.5, {-0.5, 0.5, -1.0, -0.5}), 0.0);
+  EXPECT_EQ(DiscArea({kTubeX + 0.05, kTubeX + 0.1, kTubeZ + 0.05, kTubeZ + 0.1}), 0.0) << "beyond the arc";
+  EXPECT_EQ(DiscArea({0.0, 0.5, 0.0, 0.1}), 0.0) << "far away";
+}
+
+TEST(DiscRectAreaTest, RandomRectanglesMatchAFineMidpointSum) {
+  // A 4000 x 4000 midpoint sum over the disc's bounding square: the error of
+  // counting cells by their centres is about the perimeter inside the
+  // rectangle times a cell, here under 2 cell widths x 2 pi R, 1.2e-5 of
+  // the disc. Deterministic: the seed is fixed.
+  constexpr int kN = 4000;
+  const double cell = 2 * kTubeR / kN;
+  std::mt19937_64 rng(20261221);
+  std::uniform_real_distribution<double> edge(-1.3 * kTubeR, 1.3 * kTubeR);
+  for (int b = 0; b < 12; ++b) {
+    double x0 = edge(rng), x1 = edge(rng), z0 = edge(rng), z1 = edge(rng);
+    if (x0 > x1) std::swap(x0, x1);
+    if (z0 > z1) std::swap(z0, z1);
+    int64_t inside = 0;
+    for (int i = 0; i < kN; ++i) {
+      const double u = -kTubeR + (i + 0.5) * cell;
+      if (u < x0 || u > x1) continue;
+      for (int k = 0; k < kN; ++k) {
+        const double w = -kTubeR + (k + 0.5) * cell;
+        inside += w >= z0 && w <= z1 && u * u + w * w <= kTubeR * kTubeR;
+      }
+    }
+    const double sum = inside * cell * cell;
+    const double tol = 2 * cell * (2 * M_PI * kTubeR + 2 * (x1 - x0) + 2 * (z1 - z0));
+    EXPECT_NEAR(DiscArea({kTubeX + x0, kTubeX + x1, kTubeZ + z0, kTubeZ + z1}), sum, tol)
+        << "rectangle " << b << ": x " << x0 << ".." << x1 << ", z " << z0 << ".." << z1 << " about the centre";
+  }
+}
+
+// ---------------------------------------------------------------------------
 // Lattices for the accumulators.
 
 constexpr double kA = 0.05;           // lattice spacing = cell size [m]
@@ -404,6 +494,43 @@ TEST(AreaAccumulatorTest, TheSolidFractionCountsOnlyTheAreaInsideTheWalls) {
   EXPECT_NEAR(rv[0].solid_fraction, LatticeSolidFraction(kLatticeR), 1e-6);
   EXPECT_EQ(rv[1].area, 0.0);
   EXPECT_EQ(rv[1].solid_fraction, 0.0) << "no area inside: no solids, not a division by zero";
+}
+
+// A tube of radius 2 a lying on the lattice's top, inside an area that
+// reaches 4 a above it: the area measured is the rectangle less the tube's
+// cross-section (no solids can be there), so the area reads the lattice's
+// solids over the part that can hold them. Without the tube the same
+// rectangle counts the tube as void.
+TEST(AreaAccumulatorTest, TheSolidFractionLeavesOutTheTubesCrossSection) {
+  ParticleStore p;
+  AddLattice(p, 0, kNx, 0, kNz, 0.0, kLatticeR, kDensity, Vec3::Zero());
+  const double width = kNx * kA, top = kNz * kA, rt = 2 * kA;
+  const std::vector<NamedArea> areas = {{"lattice and tube", {{0.0, width, 0.0, top + 2 * rt}}}};
+  const std::vector<TubeSpec> tubes = {{width / 2, top + rt, rt}};
+  AreaAccumulator with(areas, kDepth, width, tubes), without(areas, kDepth, width);
+  with.Sample(p, 1.0);
+  without.Sample(p, 1.0);
+  const double solids = LatticeSolidFraction(kLatticeR) * width * top;  // per unit depth
+  const double rect = width * (top + 2 * rt), tube = M_PI * rt * rt;
+  const std::vector<RegionVelocity> w = with.Velocities(1), wo = without.Velocities(1);
+  EXPECT_NEAR(w[0].area, rect - tube, 1e-15);
+  EXPECT_NEAR(wo[0].area, rect, 1e-15);
+  // SphereRectVolume's contract: 1e-9 of a sphere inside, 1e-6 cut.
+  EXPECT_NEAR(w[0].solid_fraction, solids / (rect - tube), 1e-6);
+  EXPECT_NEAR(with.Voidages(1)[0].voidage, 1.0 - solids / (rect - tube), 1e-6);
+  EXPECT_NEAR(without.Voidages(1)[0].voidage, 1.0 - solids / rect, 1e-6);
+}
+
+// The default voidage areas touch their own tube along an edge or at a
+// point: giving the accumulator the tubes leaves their area bitwise as it was
+// (the paper and quick cases' voidages do not move).
+TEST(AreaAccumulatorTest, ATubeThatOnlyTouchesAnAreaLeavesItBitwiseAsItWas) {
+  const std::vector<NamedArea> areas = {
+      {"beside", {{0.8649999999999999, 0.9449999999999998, 0.075, 0.195}, {1.065, 1.145, 0.075, 0.195}}},
+      {"below", {{0.9449999999999998, 1.065, 0.015, 0.075}}}};
+  const std::vector<TubeSpec> tubes = {{1.005, 0.135, 0.06}, {1.005, 0.405, 0.06}};
+  AreaAccumulator with(areas, kDepth, 3.0, tubes), without(areas, kDepth, 3.0);
+  for (size_t a = 0; a < areas.size(); ++a) EXPECT_EQ(with.Velocities(1)[a].area, without.Velocities(1)[a].area);
 }
 
 TEST(AreaAccumulatorTest, StandardErrorFromBatchMeans) {

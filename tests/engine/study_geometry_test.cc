@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "hxdem/analysis.h"
 #include "hxdem/study.h"
 
 namespace hxdem {
@@ -316,6 +317,92 @@ TEST(DefaultVoidageAreasTest, ATubeAgainstAWallHasNoAreaOnThatSide) {
   ASSERT_NE(Find(right, "beside lower tubes"), nullptr);
   ASSERT_EQ(Find(right, "beside lower tubes")->rects.size(), 1u);
   ExpectRect(Find(right, "beside lower tubes")->rects[0], 0.40, 0.48, 0.075, 0.195);
+}
+
+// Two lower tubes 0.2 m apart (gap 0.08 m, under 4 d = 0.16 m): the
+// rectangle right of the first and the one left of the second, 2 d wide
+// each, would share x 0.46-0.54 m and count its spheres twice. Both stop at
+// the midpoint x = 0.5 m, and the area is the gap's, once.
+StudyConfig TwoCloseLowerTubes(double x2) {
+  StudyConfig c;
+  c.width = 1.0;
+  c.height = 0.81;
+  c.sizes = {SizeClass{0.04, 1.0}};
+  c.tubes = {{0.4, 0.135, 0.06}, {x2, 0.135, 0.06}, {0.4, 0.405, 0.06}, {x2, 0.405, 0.06}};
+  return c;
+}
+
+TEST(DefaultVoidageAreasTest, BesideRectanglesOfCloseTubesMeetAtTheMidpoint) {
+  std::vector<std::string> notes;
+  const std::vector<NamedArea> areas = DefaultVoidageAreas(TwoCloseLowerTubes(0.6), &notes);
+  const NamedArea* beside = Find(areas, "beside lower tubes");
+  ASSERT_NE(beside, nullptr);
+  ASSERT_EQ(beside->rects.size(), 4u);
+  ExpectRect(beside->rects[0], 0.26, 0.34, 0.075, 0.195);
+  ExpectRect(beside->rects[1], 0.46, 0.5, 0.075, 0.195);
+  ExpectRect(beside->rects[2], 0.5, 0.54, 0.075, 0.195);
+  ExpectRect(beside->rects[3], 0.66, 0.74, 0.075, 0.195);
+  EXPECT_NEAR(AreaOf(*beside), (0.08 + 0.08 + 0.08) * 0.12, kTol) << "the gap counted once";
+  ASSERT_EQ(notes.size(), 2u);
+  EXPECT_EQ(notes[0],
+            "voidage area \"beside lower tubes\": the rectangle right of the tube at x = 0.4 m, z = 0.135 m is cut "
+            "at x = 0.5 m, midway to the tube at x = 0.6 m, z = 0.135 m: x 0.46 to 0.5 m instead of 0.46 to 0.54 m");
+  EXPECT_EQ(notes[1],
+            "voidage area \"beside lower tubes\": the rectangle left of the tube at x = 0.6 m, z = 0.135 m is cut "
+            "at x = 0.5 m, midway to the tube at x = 0.4 m, z = 0.135 m: x 0.5 to 0.54 m instead of 0.46 to 0.54 m");
+}
+
+TEST(DefaultVoidageAreasTest, BesideRectanglesStayOutOfACloserNeighbour) {
+  // Gap 0.03 m, under 2 d: uncut, the rectangle right of the first tube
+  // (to x = 0.54 m) would reach 0.05 m into the second (from x = 0.49 m).
+  // The midpoint x = 0.475 m lies in the gap, so neither reaches a tube.
+  std::vector<std::string> notes;
+  const StudyConfig c = TwoCloseLowerTubes(0.55);
+  const std::vector<NamedArea> areas = DefaultVoidageAreas(c, &notes);
+  const NamedArea* beside = Find(areas, "beside lower tubes");
+  ASSERT_NE(beside, nullptr);
+  ASSERT_EQ(beside->rects.size(), 4u);
+  ExpectRect(beside->rects[1], 0.46, 0.475, 0.075, 0.195);
+  ExpectRect(beside->rects[2], 0.475, 0.49, 0.075, 0.195);
+  for (const Rect& r : beside->rects) {
+    for (const TubeSpec& t : c.tubes) EXPECT_EQ(DiscRectArea(t.x, t.z, t.radius, r), 0.0) << t.x << " " << t.z;
+  }
+  EXPECT_EQ(notes.size(), 2u);
+  // Touching tubes leave no room between them: no rectangle there, said.
+  notes.clear();
+  const std::vector<NamedArea> touching_areas = DefaultVoidageAreas(TwoCloseLowerTubes(0.52), &notes);
+  const NamedArea* touching = Find(touching_areas, "beside lower tubes");
+  ASSERT_NE(touching, nullptr);
+  EXPECT_EQ(touching->rects.size(), 2u);
+  ASSERT_EQ(notes.size(), 2u);
+  EXPECT_EQ(notes[0],
+            "voidage area \"beside lower tubes\": none right of the tube at x = 0.4 m, z = 0.135 m: no room between "
+            "it and the tube at x = 0.52 m, z = 0.135 m");
+}
+
+// A staggered second row close above the first: the tube at x = 0.45 m,
+// z = 0.24 m (bottom 0.18 m) dips into the rectangle right of the lower
+// tube at x = 0.3 m (x 0.36-0.44 m, z 0.075-0.195 m). The rectangle stays
+// (it is the area beside the lower tube), the note gives the tube's part
+// inside it (0.00026077 m^2, a midpoint sum of the chord: 2.6077005e-4) and
+// the area measured.
+TEST(DefaultAreaNotesTest, ATubeReachingIntoARectangleIsSaidWithItsArea) {
+  StudyConfig c;
+  c.width = 1.0;
+  c.height = 0.81;
+  c.sizes = {SizeClass{0.04, 1.0}};
+  c.tubes = {{0.3, 0.135, 0.06}, {0.7, 0.135, 0.06}, {0.45, 0.24, 0.06}};
+  std::vector<std::string> notes;
+  const std::vector<NamedArea> areas = DefaultVoidageAreas(c, &notes);
+  const NamedArea* beside = Find(areas, "beside lower tubes");
+  ASSERT_NE(beside, nullptr);
+  ExpectRect(beside->rects[1], 0.36, 0.44, 0.075, 0.195);
+  EXPECT_NEAR(DiscRectArea(0.45, 0.24, 0.06, beside->rects[1]), 2.6077005e-4, 1e-11);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_EQ(notes[0],
+            "voidage area \"beside lower tubes\": the rectangle right of the tube at x = 0.3 m, z = 0.135 m holds "
+            "0.00026077 m^2 of the tube at x = 0.45 m, z = 0.24 m, left out of the area measured (0.00933923 of "
+            "0.0096 m^2)");
 }
 
 TEST(DefaultRegionsTest, AFarNearAWallIsCutAtTheWall) {

@@ -28,6 +28,14 @@ namespace hxdem {
 // better; a sphere fully inside gives 4/3 pi r^3 exactly).
 double SphereRectVolume(const Vec3& c, double r, const Rect& rect);
 
+// Area [m^2] of the disc of radius r centred at (cx, cz) that lies inside
+// `rect` (the cross-section of a tube inside an area). Exact up to rounding:
+// the disc's chord is integrated in closed form (1/2 (u h + r^2 asin(u/r)),
+// h = sqrt(r^2 - u^2)) on pieces split where the circle crosses z = z0 or
+// z1. 0 where they meet only along an edge or at a point (an edge computed
+// as cx + r may lie an ulp inside: a sliver of about 1e-25 m^2).
+double DiscRectArea(double cx, double cz, double r, const Rect& rect);
+
 // The height of the bed surface [m]: the bed [0, width] is cut into columns
 // of equal width, as many as fit at least `column_width` wide; in each column
 // the highest particle top (z + r, over the particles whose centre lies in the
@@ -108,11 +116,19 @@ class FieldAccumulator {
 // batch means (BatchMeansError, RatioBatchMeansError) over `batches`
 // consecutive batches of the samples; an area without samples (or never
 // holding a particle, for velocities) reports NaN. The solid fraction is
-// the solids over each area's part inside the side walls, 0 <= x <= width:
-// past a wall no solids can be, and counting it would read as voids.
+// the solids over each area's part that can hold solids: inside the side
+// walls, 0 <= x <= width, and outside the cross-section of every tube of
+// `tubes` (DiscRectArea): past a wall or inside a tube no solids can be,
+// and counting it would read as voids. REQUIRES: the rectangles of one area
+// do not overlap (they would count the same spheres twice; the case library
+// refuses such areas and the default ones are cut apart), nor do the tubes.
+// The study passes its tubes for the voidage areas; the regions are given
+// none, so a region's solid fraction is over its whole rectangle (its
+// velocity, the mass-weighted mean, does not depend on the area).
 class AreaAccumulator {
  public:
-  AreaAccumulator(std::vector<NamedArea> areas, double depth, double width);
+  AreaAccumulator(std::vector<NamedArea> areas, double depth, double width,
+                  const std::vector<TubeSpec>& tubes = {});
   void Sample(const ParticleStore& p, double velocity_scale);
   // vx, vz: sum over samples of sum m v / sum of sum m; solid fraction: the
   // mean over samples; each with its batch-means standard error.
