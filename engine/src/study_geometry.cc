@@ -222,7 +222,12 @@ std::vector<NamedArea> DefaultVoidageAreas(const StudyConfig& c, std::vector<std
   //    (tubes closer than 4 d): past it the neighbour's rectangle counts the
   //    same spheres, and then the neighbour's cross-section;
   //  - at the side walls; one left with no room (a tube against a wall, or
-  //    touching its neighbour) is dropped: past a wall no solids can be.
+  //    touching its neighbour) is dropped: past a wall no solids can be;
+  //  - "below" at the bed's bottom: the bed rests on the baffle, at
+  //    baffle_z0 (the outlet z = 0 by default; with an outlet extension the
+  //    baffle may start lower, and the bed with it). Below it only the
+  //    discharged solids ride on the baffle, out of the exchanger. A tube
+  //    standing on the bed's bottom has none.
   // What is left of another tube's cross-section inside a rectangle (a
   // staggered row dipping into it) holds no solids either: the area
   // measured (AreaAccumulator) leaves it out, and a note says so.
@@ -245,6 +250,18 @@ std::vector<NamedArea> DefaultVoidageAreas(const StudyConfig& c, std::vector<std
       note(head + "the rectangle " + of + " is cut at x = " + Metres(mid->x) + " m, midway to " +
            tube_at(*mid->other) + ": x " + Metres(cut.x0) + " to " + Metres(cut.x1) + " m instead of " +
            Metres(r.x0) + " to " + Metres(r.x1) + " m");
+    }
+    if (cut.z0 < c.baffle_z0) {
+      const double bed = c.baffle_z0;
+      if (!(cut.z1 - bed > 1e-9 * std::max(1.0, c.height))) {
+        note(head + "none " + of + ": no room between it and the bed's bottom (the baffle at z = " + Metres(bed) +
+             " m)");
+        return;
+      }
+      note(head + "the rectangle " + of + " is cut at the bed's bottom (the baffle at z = " + Metres(bed) +
+           " m): z " + Metres(bed) + " to " + Metres(cut.z1) + " m instead of " + Metres(cut.z0) + " to " +
+           Metres(cut.z1) + " m");
+      cut.z0 = bed;
     }
     const std::optional<Rect> in = internal::InsideWalls(cut, c.width);
     if (!in) {
@@ -291,7 +308,7 @@ std::vector<NamedArea> DefaultVoidageAreas(const StudyConfig& c, std::vector<std
       out.push_back(std::move(*a));
     } else {
       note("voidage area \"" + a->name + "\" not made: " +
-           (c.tubes.empty() ? std::string("the case has no tubes") : std::string("no room inside the walls")));
+           (c.tubes.empty() ? std::string("the case has no tubes") : std::string("none of its rectangles has room")));
     }
   }
   // Major flow regions, REPRODUCTION.md's rule scaled to the geometry: the

@@ -260,8 +260,10 @@ void CheckNumerics(const Case& d, ViolationList* out) {
 }
 
 // `width` 0: unknown (its own violation), the walls are not checked.
+// `bed_bottom`: where the bed rests when the discharge starts, baffle.z0.
 void CheckAreas(const google::protobuf::RepeatedPtrField<hxdem::v1::NamedArea>& areas, double width,
-                const std::vector<PlacedTube>& tubes, const std::string& path, ViolationList* out) {
+                double bed_bottom, const std::vector<PlacedTube>& tubes, const std::string& path,
+                ViolationList* out) {
   std::set<std::string> names;
   for (int i = 0; i < areas.size(); ++i) {
     const std::string p = path + "[" + std::to_string(i) + "]";
@@ -304,6 +306,17 @@ void CheckAreas(const google::protobuf::RepeatedPtrField<hxdem::v1::NamedArea>& 
                      "] m reaches past the " + (left && right ? "side walls" : left ? "left wall" : "right wall") +
                      " of the exchanger [0, " + Num(width) + "] m, where no solids can be: set " + fix +
                      " (cut it at the wall)");
+      }
+      // Below the bed's bottom lie only the solids already discharged, riding
+      // on the baffle out of the exchanger: a rectangle wholly there measures
+      // none of the bed. (One that reaches below is kept: the part below
+      // fills as the baffle moves down.)
+      if (rect.z0() < rect.z1() && rect.z1() <= bed_bottom + 1e-9) {
+        out->Add(p + ".rects[" + std::to_string(r) + "]",
+                 "\"" + a.name() + "\": the rectangle z [" + Num(rect.z0()) + ", " + Num(rect.z1()) +
+                     "] m lies wholly below the bed, which rests on the baffle at z=" + Num(bed_bottom) +
+                     " m (baffle.z0): below it only discharged solids pass; move it up to z1 > " +
+                     Num(bed_bottom) + ", or remove the rectangle");
       }
       // Inside a tube no solids can be either: a rectangle wholly inside one
       // (all four corners: the disc is convex) would measure nothing. One
@@ -373,7 +386,7 @@ void CheckAnalysis(const Case& d, ViolationList* out) {
   }
 
   const std::vector<PlacedTube> tubes = PlaceTubes(d);
-  CheckAreas(a.regions(), width, tubes, "analysis.regions", out);
+  CheckAreas(a.regions(), width, d.baffle().z0(), tubes, "analysis.regions", out);
   if (!a.regions().empty()) {
     if (a.has_boundary_layer_width()) {
       out->Add("analysis.boundaryLayerWidth",
@@ -392,7 +405,7 @@ void CheckAnalysis(const Case& d, ViolationList* out) {
       out->Add("analysis.farHalfWidth", "must be >= 0 m, got " + Num(a.far_half_width()));
     }
   }
-  CheckAreas(a.voidage_areas(), width, tubes, "analysis.voidageAreas", out);
+  CheckAreas(a.voidage_areas(), width, d.baffle().z0(), tubes, "analysis.voidageAreas", out);
 
   if (!(a.slow_cell_threshold() > 0 && a.slow_cell_threshold() < 1) &&
       std::isfinite(a.slow_cell_threshold())) {

@@ -438,6 +438,30 @@ TEST(ValidateCase, OverlappingRectanglesOfOneAreaAreRefused) {
   EXPECT_EQ(vs.size(), 1u) << FormatViolations(vs);
 }
 
+// The bed rests on the baffle (baffle.z0, 0 by default): a rectangle wholly
+// below it would measure only the solids already discharged. Refused, naming
+// the area and the bound; one reaching below is kept, and with the baffle
+// starting lower (an outlet extension) the bed, and the areas, reach lower.
+TEST(ValidateCase, AnAreaWhollyBelowTheBedIsRefusedByName) {
+  auto c = SmallCase();
+  auto* v = c.mutable_analysis()->add_voidage_areas();
+  v->set_name("under the outlet");
+  auto* under = v->add_rects();
+  under->set_x0(0.1), under->set_x1(0.2), under->set_z0(-0.1), under->set_z1(-0.02);
+  auto* across = v->add_rects();
+  across->set_x0(0.3), across->set_x1(0.4), across->set_z0(-0.05), across->set_z1(0.05);
+  const auto vs = Validate(c);
+  EXPECT_VIOLATION(vs, "analysis.voidageAreas[0].rects[0]",
+                   "\"under the outlet\": the rectangle z [-0.1, -0.02] m lies wholly below the bed, which rests on "
+                   "the baffle at z=0.0 m (baffle.z0): below it only discharged solids pass; move it up to z1 > 0.0, "
+                   "or remove the rectangle");
+  EXPECT_TRUE(For(vs, "analysis.voidageAreas[0].rects[1]").empty()) << FormatViolations(vs);
+  c.mutable_exchanger()->set_outlet_extension(0.2);
+  c.mutable_baffle()->set_z0(-0.15);
+  const auto lower = Validate(c);
+  EXPECT_TRUE(For(lower, "analysis.voidageAreas[0].rects[0]").empty()) << FormatViolations(lower);
+}
+
 TEST(ValidateCase, SurfaceMarginMustLeaveRoomBelowTheFill) {
   auto c = SmallCase();
   c.mutable_analysis()->set_surface_margin(-0.01);

@@ -405,6 +405,59 @@ TEST(DefaultAreaNotesTest, ATubeReachingIntoARectangleIsSaidWithItsArea) {
             "0.0096 m^2)");
 }
 
+// A lower tube close to the floor: at z = 0.08 m (radius 0.06 m) its bottom
+// is at 0.02 m, and the rectangle 1.5 d = 0.06 m below it would reach z =
+// -0.04 m, below the bed, which rests on the baffle at baffle_z0 (0: the
+// outlet). It is cut there; with the baffle starting lower (an outlet
+// extension) the bed reaches lower, and so does the rectangle.
+StudyConfig TubeNearTheFloor(double z, double baffle_z0) {
+  StudyConfig c;
+  c.width = 0.6;
+  c.height = 0.81;
+  c.sizes = {SizeClass{0.04, 1.0}};
+  c.baffle_z0 = baffle_z0;
+  c.tubes = {{0.3, z, 0.06}, {0.3, 0.405, 0.06}};
+  return c;
+}
+
+TEST(DefaultVoidageAreasTest, TheAreaBelowATubeNearTheFloorIsCutAtTheBedsBottom) {
+  std::vector<std::string> notes;
+  const std::vector<NamedArea> areas = DefaultVoidageAreas(TubeNearTheFloor(0.08, 0.0), &notes);
+  const NamedArea* below = Find(areas, "below lower tubes");
+  ASSERT_NE(below, nullptr);
+  ASSERT_EQ(below->rects.size(), 1u);
+  ExpectRect(below->rects[0], 0.24, 0.36, 0.0, 0.02);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_EQ(notes[0],
+            "voidage area \"below lower tubes\": the rectangle below the tube at x = 0.3 m, z = 0.08 m is cut at the "
+            "bed's bottom (the baffle at z = 0 m): z 0 to 0.02 m instead of -0.04 to 0.02 m");
+  // The baffle 0.03 m below the outlet: the bed, and the rectangle, start there.
+  notes.clear();
+  const std::vector<NamedArea> lower = DefaultVoidageAreas(TubeNearTheFloor(0.08, -0.03), &notes);
+  ExpectRect(Find(lower, "below lower tubes")->rects[0], 0.24, 0.36, -0.03, 0.02);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("cut at the bed's bottom (the baffle at z = -0.03 m): z -0.03 to 0.02 m"),
+            std::string::npos)
+      << notes[0];
+  // 0.1 m below: room for the whole rectangle, nothing to say.
+  notes.clear();
+  const std::vector<NamedArea> whole = DefaultVoidageAreas(TubeNearTheFloor(0.08, -0.1), &notes);
+  ExpectRect(Find(whole, "below lower tubes")->rects[0], 0.24, 0.36, -0.04, 0.02);
+  EXPECT_TRUE(notes.empty()) << notes.front();
+}
+
+TEST(DefaultVoidageAreasTest, ATubeOnTheFloorHasNoAreaBelowIt) {
+  std::vector<std::string> notes;
+  const std::vector<NamedArea> areas = DefaultVoidageAreas(TubeNearTheFloor(0.06, 0.0), &notes);
+  EXPECT_EQ(Find(areas, "below lower tubes"), nullptr);
+  ASSERT_NE(Find(areas, "beside lower tubes"), nullptr) << "beside it there is room";
+  ASSERT_EQ(notes.size(), 2u);
+  EXPECT_EQ(notes[0],
+            "voidage area \"below lower tubes\": none below the tube at x = 0.3 m, z = 0.06 m: no room between it "
+            "and the bed's bottom (the baffle at z = 0 m)");
+  EXPECT_EQ(notes[1], "voidage area \"below lower tubes\" not made: none of its rectangles has room");
+}
+
 TEST(DefaultRegionsTest, AFarNearAWallIsCutAtTheWall) {
   // FAR 0.10 m about x = 0.08 m would start at x = -0.02 m: it starts at the
   // wall, and MFRL (from the BL's edge, 0.08 m, to the FAR's, -0.02 m) has

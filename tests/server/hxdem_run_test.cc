@@ -104,16 +104,21 @@ TEST_F(HxdemRunTest, UnknownFieldsStopAtTheParseErrorNamingEachPath) {
 
 // --resolved-config prints the resolved study configuration (what external
 // tools such as validation/liggghts/ read) and runs nothing.
-TEST_F(HxdemRunTest, ResolvedConfigPrintsDerivedGeometryAndRunsNothing) {
-  const fs::path out_path = dir_ / "resolved.json";
-  const std::string command = std::string("'") + HXDEM_RUN_PATH + "' '" + HXDEM_SOURCE_DIR +
-                              "/cases/quick.json' --resolved-config > '" + out_path.string() + "'";
+// `hxdem-run CASE --resolved-config`'s JSON in *doc (written to `out_path`).
+void ResolvedConfig(const fs::path& case_path, const fs::path& out_path, google::protobuf::Struct* doc) {
+  const std::string command = std::string("'") + HXDEM_RUN_PATH + "' '" + case_path.string() +
+                              "' --resolved-config > '" + out_path.string() + "'";
   const int status = std::system(command.c_str());
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << command;
   std::ifstream in(out_path);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(text, doc).ok()) << text;
+}
+
+TEST_F(HxdemRunTest, ResolvedConfigPrintsDerivedGeometryAndRunsNothing) {
   google::protobuf::Struct doc;
-  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(text, &doc).ok()) << text;
+  ResolvedConfig(fs::path(HXDEM_SOURCE_DIR) / "cases/quick.json", dir_ / "resolved.json", &doc);
+  if (HasFatalFailure()) return;
   const auto& f = doc.fields();
   EXPECT_EQ(f.at("format").string_value(), "hxdem-resolved-config");
   const auto& geometry = f.at("geometry").struct_value().fields();
@@ -127,6 +132,36 @@ TEST_F(HxdemRunTest, ResolvedConfigPrintsDerivedGeometryAndRunsNothing) {
   EXPECT_EQ(analysis.at("regions").list_value().values_size(), 4);
   EXPECT_GE(analysis.at("voidage_areas").list_value().values_size(), 3);
   EXPECT_EQ(analysis.at("area_notes").list_value().values_size(), 0) << "quick.json leaves no default area out";
+}
+
+// The notes of the voidage areas' cuts reach --resolved-config as the wall
+// cut's do (the run log, summary.json, results.h5 and hxdem results take the
+// same list, StudyConfigFromCase's): a close-pitched row of two lower tubes
+// near the floor, 0.2 m apart (gap 0.08 m < 4 d) with their bottoms at z =
+// 0.02 m (1.5 d below reaches z = -0.04 m).
+TEST_F(HxdemRunTest, ResolvedConfigSaysWhereTheVoidageAreasAreCut) {
+  const fs::path case_path = dir_ / "close.json", out_path = dir_ / "resolved.json";
+  std::ofstream(case_path) << R"({
+  "name": "close",
+  "particles": {"diameter": 0.04},
+  "exchanger": {"width": 1.0, "height": 0.5, "depth": 0.12, "fillHeight": 0.8},
+  "tubeGrid": {"columnX": [0.4, 0.6], "rowZ": [0.08, 0.3], "diameter": 0.12},
+  "timeScale": 1000
+})";
+  google::protobuf::Struct doc;
+  ResolvedConfig(case_path, out_path, &doc);
+  if (HasFatalFailure()) return;
+  const auto& notes = doc.fields().at("analysis").struct_value().fields().at("area_notes").list_value();
+  std::string all;
+  for (const auto& n : notes.values()) all += n.string_value() + "\n";
+  EXPECT_NE(all.find("voidage area \"beside lower tubes\": the rectangle right of the tube at x = 0.4 m, z = 0.08 m "
+                     "is cut at x = 0.5 m, midway to the tube at x = 0.6 m, z = 0.08 m"),
+            std::string::npos)
+      << all;
+  EXPECT_NE(all.find("voidage area \"below lower tubes\": the rectangle below the tube at x = 0.6 m, z = 0.08 m is "
+                     "cut at the bed's bottom (the baffle at z = 0 m): z 0 to 0.02 m instead of -0.04 to 0.02 m"),
+            std::string::npos)
+      << all;
 }
 
 // The tiny case of the restart test with a seed and a replica count.

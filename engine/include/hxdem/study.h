@@ -347,8 +347,10 @@ Result<StudyResult> RunStudy(const StudyConfig& config, const ProgressObserver& 
 
 // Default region and voidage-area definitions of REPRODUCTION.md, derived from
 // the geometry (tube columns found from the tubes' x positions). Every
-// rectangle is cut at the side walls (0 <= x <= width); one left with no room
-// is dropped, and an area left with no rectangle is not made. `notes` (may be
+// rectangle is cut at the side walls (0 <= x <= width), a voidage rectangle
+// also at the bed's bottom (z >= baffle_z0) and, beside two lower tubes
+// closer than 4 d, at the midpoint between them; one left with no room is
+// dropped, and an area left with no rectangle is not made. `notes` (may be
 // null) gets one sentence for each area not made and each rectangle cut or
 // dropped, saying why (e.g. "region MFRL not made: no room between the left
 // BL (to x = 0.08 m) and the FAR about the tube column at x = 0.15 m (from
