@@ -4,7 +4,7 @@
     job = c.submit("cases/quick.json", labels={"study": "k"})
     for event in c.watch(job.id):                   # hxdem.v1 Job and Progress messages
         print(event)
-    res = c.results(job.id)                         # hxdem.v1.JobResults
+    res = c.results(job.id)                         # hxdem.v1.JobResults; res.area_notes: default areas cut or left out
     path = c.fetch(job.id, "quick.h5")              # size and SHA-256 checked
     r = hxdem.load(path)
 
@@ -165,7 +165,9 @@ class Client:
     # -------------------------------------------------------------- results
 
     def results(self, job_id: str) -> "service_pb2.JobResults":
-        """The tables of a SUCCEEDED job (FAILED_PRECONDITION otherwise)."""
+        """The tables of a SUCCEEDED job (FAILED_PRECONDITION otherwise), and `area_notes`: the default
+        regions and voidage areas the run left out or cut (at a wall, the bed's bottom, midway between close
+        tubes), one sentence each, the lines `hxdem results` prints under "Left out of the default areas"."""
         return self._call(f"results of {job_id}", self._stub.GetResults, service_pb2.GetResultsRequest(job_id=job_id))
 
     def fetch(self, job_id: str, path: str) -> str:

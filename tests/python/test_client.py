@@ -87,6 +87,24 @@ def test_submit_watch_results_fetch(finished, tmp_path):
     assert c.wait(job.id).state == service_pb2.JOB_STATE_SUCCEEDED
 
 
+def test_results_carry_the_area_notes_as_every_other_output(finished, tmp_path):
+    # The tiny bed (0.3 m, one tube at x = 0.15 m) has no room for MFRL and MFRR: the results say so, the
+    # same sentences as the result file and the C++ CLI's `hxdem results` under "Left out of the default areas".
+    c, job, _ = finished
+    notes = list(c.results(job.id).area_notes)
+    assert len(notes) == 2 and notes[0].startswith("region MFRL not made: no room between the left BL") \
+        and notes[1].startswith("region MFRR not made: no room between"), notes
+    assert list(hxdem.load(c.fetch(job.id, str(tmp_path / "tiny.h5"))).geometry.area_notes) == notes
+    cli = os.environ.get("HXDEM_CLI")
+    if cli:
+        p = subprocess.run([cli, "--server", c.server, "results", job.id], capture_output=True, text=True,
+                           timeout=60)
+        assert p.returncode == 0, p.stdout + p.stderr
+        lines = p.stdout.splitlines()
+        at = lines.index("Left out of the default areas:")
+        assert [line.strip() for line in lines[at + 1:at + 1 + len(notes)]] == notes
+
+
 def test_list_get_and_labels(finished):
     c, job, _ = finished
     ids = [j.id for j in c.list(labels={"suite": "python"})]
