@@ -201,7 +201,8 @@ Result<JobRecord> JobManager::GetRecord(const std::string& id) { return store_->
 Result<ListPage> JobManager::List(const ListFilter& filter) { return store_->List(filter); }
 
 Result<v1::Job> JobManager::GetJob(const std::string& id, bool with_case) {
-  Result<JobRecord> record = store_->Get(id);
+  // A Job carries no results (GetResults does): their JSON is not read.
+  Result<JobRecord> record = store_->Get(id, JobStore::Fields::kWithoutResults);
   if (!record.ok()) return record.status();
   v1::Job job = JobToProto(record.value(), /*with_case=*/false);
   if (with_case && !record->case_json.empty()) {
@@ -256,7 +257,7 @@ Status JobManager::Watch(const std::string& id, JobWatcher* watcher) {
     watcher->OnClose(ShuttingDownStatus("watch job " + id + " again after the restart"));
     return Status::Ok();
   }
-  Result<JobRecord> record = store_->Get(id);
+  Result<JobRecord> record = store_->Get(id, JobStore::Fields::kWithoutResults);
   if (!record.ok()) return record.status();
   auto gone = unrecorded_.find(id);
   if (IsTerminal(record->state) || gone != unrecorded_.end()) {
@@ -295,7 +296,7 @@ std::shared_ptr<JobChannel> JobManager::ChannelFor(const v1::Job& job) {
 }
 
 void JobManager::PublishStored(const std::string& id) {
-  Result<JobRecord> record = store_->Get(id);
+  Result<JobRecord> record = store_->Get(id, JobStore::Fields::kWithoutResults);
   if (!record.ok()) {
     Log("cannot read job " + id + " back to notify its watchers: " + record.status().message());
     return;

@@ -11,10 +11,14 @@
 
 namespace hxdem::server {
 
-const char* const kJobColumns =
-    "seq, id, state, case_json, case_hash, priority, request_id, created_ms, started_ms, finished_ms, "
-    "updated_ms, error, cancel_requested, attempts, progress_json, results_json, artifact_path, "
-    "checkpoint_path, owner, heartbeat_ms, interruptions, last_interruption";
+// One list, two spellings of its 16th column (ReadJobColumns' index 15).
+#define HXDEM_JOB_COLUMNS(results_json)                                                              \
+  "seq, id, state, case_json, case_hash, priority, request_id, created_ms, started_ms, finished_ms, " \
+  "updated_ms, error, cancel_requested, attempts, progress_json, " results_json ", artifact_path, "    \
+  "checkpoint_path, owner, heartbeat_ms, interruptions, last_interruption"
+const char* const kJobColumns = HXDEM_JOB_COLUMNS("results_json");
+const char* const kJobColumnsWithoutResults = HXDEM_JOB_COLUMNS("'' AS results_json");
+#undef HXDEM_JOB_COLUMNS
 
 Result<StoredJob> ReadJobColumns(const Statement& stmt, const std::string& db_path) {
   StoredJob row;
@@ -64,9 +68,11 @@ Status LoadLabels(SqliteDb* db, JobRecord* job) {
   }
 }
 
-Result<std::optional<StoredJob>> FindJob(SqliteDb* db, const std::string& id) {
+Result<std::optional<StoredJob>> FindJob(SqliteDb* db, const std::string& id, JobStore::Fields fields) {
   static const std::string kSql = std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?";
-  Result<Statement> stmt = db->PrepareCached(kSql);
+  static const std::string kSqlWithoutResults =
+      std::string("SELECT ") + kJobColumnsWithoutResults + " FROM jobs WHERE id = ?";
+  Result<Statement> stmt = db->PrepareCached(fields == JobStore::Fields::kAll ? kSql : kSqlWithoutResults);
   if (!stmt.ok()) return stmt.status();
   stmt->Bind(1, id);
   Result<bool> row = stmt->Step();
@@ -79,8 +85,8 @@ Result<std::optional<StoredJob>> FindJob(SqliteDb* db, const std::string& id) {
   return std::optional<StoredJob>(std::move(job).value());
 }
 
-Result<StoredJob> FindJobOrNotFound(SqliteDb* db, const std::string& id) {
-  Result<std::optional<StoredJob>> found = FindJob(db, id);
+Result<StoredJob> FindJobOrNotFound(SqliteDb* db, const std::string& id, JobStore::Fields fields) {
+  Result<std::optional<StoredJob>> found = FindJob(db, id, fields);
   if (!found.ok()) return found.status();
   if (!found.value()) return JobNotFound(id);
   return std::move(*found.value());

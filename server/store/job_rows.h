@@ -19,6 +19,10 @@ class Statement;
 
 // The SELECT list ReadJobColumns expects, in its order; `seq` first.
 extern const char* const kJobColumns;
+// The same list with '' in place of results_json, for the reads that never
+// use the results (JobStore::Fields::kWithoutResults): those are tens of kB
+// for a paper-sized job, the rest of the row a few.
+extern const char* const kJobColumnsWithoutResults;
 
 // A job row plus its creation-order sequence number (List's page cursor).
 struct StoredJob {
@@ -33,11 +37,14 @@ Result<StoredJob> ReadJobColumns(const Statement& stmt, const std::string& db_pa
 // Fills job->labels from job_labels.
 Status LoadLabels(SqliteDb* db, JobRecord* job);
 
-// The job with `id` (labels included), or std::nullopt.
-Result<std::optional<StoredJob>> FindJob(SqliteDb* db, const std::string& id);
+// The job with `id` (labels included), or std::nullopt; its results_json
+// left empty with JobStore::Fields::kWithoutResults.
+Result<std::optional<StoredJob>> FindJob(SqliteDb* db, const std::string& id,
+                                         JobStore::Fields fields = JobStore::Fields::kAll);
 
 // Like FindJob, but a missing job is kNotFound with a message naming `id`.
-Result<StoredJob> FindJobOrNotFound(SqliteDb* db, const std::string& id);
+Result<StoredJob> FindJobOrNotFound(SqliteDb* db, const std::string& id,
+                                    JobStore::Fields fields = JobStore::Fields::kAll);
 
 // Tries InsertQueuedJob / CreateGroup make at a fresh random id: a 64-bit
 // collision twice in a row means a broken RNG.

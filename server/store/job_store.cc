@@ -215,11 +215,11 @@ std::vector<Result<NewJobOutcome>> JobStore::CreateBatch(std::vector<JobRecord> 
   return out;
 }
 
-Result<JobRecord> JobStore::Get(const std::string& id) {
+Result<JobRecord> JobStore::Get(const std::string& id, Fields fields) {
   std::lock_guard<std::mutex> lock(mu_);
   Result<Transaction> txn = Transaction::Begin(db_.get(), Transaction::Kind::kRead);
   if (!txn.ok()) return txn.status();
-  Result<StoredJob> job = FindJobOrNotFound(db_.get(), id);
+  Result<StoredJob> job = FindJobOrNotFound(db_.get(), id, fields);
   if (!job.ok()) return job.status();
   return std::move(job->job);
 }

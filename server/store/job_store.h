@@ -227,8 +227,13 @@ class JobStore {
   std::vector<Result<NewJobOutcome>> CreateBatch(std::vector<JobRecord> jobs,
                                                  int64_t max_queued = std::numeric_limits<int64_t>::max());
 
+  // What Get reads: the whole row, or all but results_json (left empty),
+  // which only GetResults and DownloadArtifact use; GetJob, WatchJob and the
+  // watchers' notices read the job without it.
+  enum class Fields { kAll, kWithoutResults };
+
   // The job `id`; kNotFound if there is none.
-  Result<JobRecord> Get(const std::string& id);
+  Result<JobRecord> Get(const std::string& id, Fields fields = Fields::kAll);
 
   // The job created with `request_id`, or std::nullopt if there is none (always
   // for an empty request_id). Lets a caller tell an idempotent retry from a new

@@ -312,6 +312,42 @@ TEST_F(JobStoreTest, FinishStoresResultsAndGuardsItsState) {
   EXPECT_EQ(store->RequestCancel(job.id)->state, JobState::kSucceeded);
 }
 
+// GetJob reads a job without its results (a Job carries none): every field
+// but results_json as the whole read has it, and results_json empty.
+TEST_F(JobStoreTest, AReadWithoutResultsIsTheWholeRowLessTheResults) {
+  std::unique_ptr<JobStore> store = OpenStore();
+  JobRecord job = NewJob(R"({"name":"paper"})");
+  job.labels = {{"study", "k"}};
+  job = MustCreate(store.get(), job);
+  ASSERT_TRUE(store->ClaimNext()->has_value());
+  ASSERT_OK(store->SaveProgress(job.id, R"({"t":2})"));
+  ASSERT_OK(store->SaveCheckpoint(job.id, "/data/ckpt/j.h5"));
+  ASSERT_OK(store->Finish(job.id, JobState::kSucceeded, "", R"({"rows":[[1,2]]})", "/data/j.h5"));
+  Result<JobRecord> whole = store->Get(job.id);
+  Result<JobRecord> lean = store->Get(job.id, JobStore::Fields::kWithoutResults);
+  ASSERT_OK(whole);
+  ASSERT_OK(lean);
+  EXPECT_EQ(whole->results_json, R"({"rows":[[1,2]]})");
+  EXPECT_EQ(lean->results_json, "");
+  JobRecord expected = whole.value();
+  expected.results_json.clear();
+  const JobRecord& got = lean.value();
+  EXPECT_EQ(got.id, expected.id);
+  EXPECT_EQ(got.state, expected.state);
+  EXPECT_EQ(got.case_json, expected.case_json);
+  EXPECT_EQ(got.case_hash, expected.case_hash);
+  EXPECT_EQ(got.labels, expected.labels);
+  EXPECT_EQ(got.progress_json, expected.progress_json);
+  EXPECT_EQ(got.artifact_path, expected.artifact_path);
+  EXPECT_EQ(got.checkpoint_path, expected.checkpoint_path);
+  EXPECT_EQ(got.created_ms, expected.created_ms);
+  EXPECT_EQ(got.finished_ms, expected.finished_ms);
+  EXPECT_EQ(got.attempts, expected.attempts);
+  EXPECT_EQ(got.owner, expected.owner);
+  EXPECT_EQ(store->Get("j-0000000000000000", JobStore::Fields::kWithoutResults).status().code(),
+            Status::Code::kNotFound);
+}
+
 TEST_F(JobStoreTest, FailureWithoutReasonIsStillRecorded) {
   std::unique_ptr<JobStore> store = OpenStore();
   JobRecord job = MustCreate(store.get(), NewJob("{}"));
