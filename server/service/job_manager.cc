@@ -198,7 +198,9 @@ Result<std::optional<JobRecord>> JobManager::FindByRequestId(const std::string& 
 
 Result<JobRecord> JobManager::GetRecord(const std::string& id) { return store_->Get(id); }
 
-Result<ListPage> JobManager::List(const ListFilter& filter) { return store_->List(filter); }
+Result<ListPage> JobManager::List(const ListFilter& filter) {
+  return store_->List(filter, JobStore::Fields::kWithoutResults);
+}
 
 Result<v1::Job> JobManager::GetJob(const std::string& id, bool with_case) {
   // A Job carries no results (GetResults does): their JSON is not read.

@@ -179,6 +179,7 @@ class JobManager {
   // The job with its latest progress (live from the channel while it runs).
   Result<v1::Job> GetJob(const std::string& id, bool with_case);
   Result<JobRecord> GetRecord(const std::string& id);
+  // ListJobs' page: the jobs without their results (a Job carries none).
   Result<ListPage> List(const ListFilter& filter);
 
   // QUEUED: CANCELLED at once. RUNNING: raises the job's stop flag; the

@@ -235,14 +235,15 @@ Result<std::optional<JobRecord>> JobStore::FindByRequestId(const std::string& re
   return std::optional<JobRecord>(std::move(found.value()->job));
 }
 
-Result<ListPage> JobStore::List(const ListFilter& filter) {
+Result<ListPage> JobStore::List(const ListFilter& filter, Fields fields) {
   const uint64_t fingerprint = FilterFingerprint(filter);
   Result<PageRequest> request = ResolvePageRequest(filter.page_size, filter.page_token, fingerprint);
   if (!request.ok()) return request.status();
   const int32_t page_size = request.value().page_size;
   const std::optional<PageCursor>& after = request.value().after;
 
-  std::string sql = std::string("SELECT ") + kJobColumns + " FROM jobs j WHERE 1";
+  std::string sql = std::string("SELECT ") + (fields == Fields::kAll ? kJobColumns : kJobColumnsWithoutResults) +
+                    " FROM jobs j WHERE 1";
   if (filter.state) sql += " AND j.state = ?";
   if (filter.owner) sql += " AND j.owner = ?";
   for (size_t i = 0; i < filter.labels.size(); ++i) {

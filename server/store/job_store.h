@@ -228,8 +228,8 @@ class JobStore {
                                                  int64_t max_queued = std::numeric_limits<int64_t>::max());
 
   // What Get reads: the whole row, or all but results_json (left empty),
-  // which only GetResults and DownloadArtifact use; GetJob, WatchJob and the
-  // watchers' notices read the job without it.
+  // which only GetResults and DownloadArtifact use; GetJob, WatchJob, the
+  // watchers' notices and ListJobs read the jobs without it.
   enum class Fields { kAll, kWithoutResults };
 
   // The job `id`; kNotFound if there is none.
@@ -242,8 +242,9 @@ class JobStore {
 
   // One page of the jobs matching `filter`, newest first (created_ms descending,
   // then creation order descending). Keyset pagination: a job created while a
-  // client pages never shifts or repeats entries of later pages.
-  Result<ListPage> List(const ListFilter& filter);
+  // client pages never shifts or repeats entries of later pages. `fields` as
+  // Get's.
+  Result<ListPage> List(const ListFilter& filter, Fields fields = Fields::kAll);
 
   // Atomically claims the next QUEUED job that is not cancel_requested, highest
   // priority first, then oldest: marks it RUNNING, sets started_ms, attempts + 1,

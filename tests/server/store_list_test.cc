@@ -62,6 +62,35 @@ TEST_F(JobStoreTest, ListFiltersByStateAndLabelsNewestFirst) {
   EXPECT_EQ(all->jobs.back().labels.at("owner"), "ana");
 }
 
+// ListJobs' page (JobManager::List) reads the jobs without their results: the
+// same jobs, in the same order, with the same page token, and results_json
+// empty; the whole read still has them.
+TEST_F(JobStoreTest, AListWithoutResultsIsTheSamePageLessTheResults) {
+  std::unique_ptr<JobStore> store = OpenStore();
+  for (int i = 0; i < 3; ++i) {
+    const JobRecord job = MustCreate(store.get(), NewJob("{\"i\":" + std::to_string(i) + "}"));
+    ASSERT_TRUE(store->ClaimNext()->has_value());
+    ASSERT_OK(store->Finish(job.id, JobState::kSucceeded, "", R"({"rows":[[)" + std::to_string(i) + "]]}", "/j.h5"));
+    clock_ += 100;
+  }
+  ListFilter two;
+  two.page_size = 2;
+  Result<ListPage> whole = store->List(two);
+  Result<ListPage> lean = store->List(two, JobStore::Fields::kWithoutResults);
+  ASSERT_OK(whole);
+  ASSERT_OK(lean);
+  ASSERT_EQ(whole->jobs.size(), 2u);
+  ASSERT_EQ(lean->jobs.size(), 2u);
+  EXPECT_EQ(lean->next_page_token, whole->next_page_token);
+  for (size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(lean->jobs[k].id, whole->jobs[k].id);
+    EXPECT_EQ(lean->jobs[k].case_json, whole->jobs[k].case_json);
+    EXPECT_EQ(lean->jobs[k].artifact_path, "/j.h5");
+    EXPECT_EQ(whole->jobs[k].results_json, R"({"rows":[[)" + std::to_string(2 - k) + "]]}");
+    EXPECT_EQ(lean->jobs[k].results_json, "");
+  }
+}
+
 TEST_F(JobStoreTest, OwnerIsStoredAndFiltersTheListAndItsPageTokens) {
   std::unique_ptr<JobStore> store = OpenStore();
   std::vector<std::string> alice;
