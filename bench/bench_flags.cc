@@ -51,7 +51,8 @@ std::string BenchUsage() {
          "                   [--repeats N] [--base N] [--settle-max S] [--rest-speed V] [--rest-ke J]\n"
          "                   [--dt S] [--bed FILE]\n"
          "                   [--bed-copies N1,N2,...] [--resort]\n"
-         "                   [--scalar-kernel] [--rolling cdt|constant|epsd|none]\n"
+         "                   [--scalar-kernel] [--step auto|sweep|two-phase]\n"
+         "                   [--rolling cdt|constant|epsd|none]\n"
          "  --steps N         timed steps per repetition (default 2000)\n"
          "  --sizes list      particle counts of the scaling sweep, multiples of --tile\n"
          "                    (default 5000,20000,80000,320000; empty to skip)\n"
@@ -76,6 +77,12 @@ std::string BenchUsage() {
          "                    were made or read in; a bed at rest never re-sorts)\n"
          "  --scalar-kernel   use the scalar pair kernel (the vectorised one gives bitwise the\n"
          "                    same results; this measures what it gains)\n"
+         "  --step PATH       how several threads step (bitwise the same results): two-phase\n"
+         "                    (the engine's default: blocks shared dynamically, two\n"
+         "                    synchronisations a step), sweep (each thread its own range, one\n"
+         "                    a step) or auto (sweep where the two-phase step's partner slots\n"
+         "                    would take 16 MB or more and the sweep defers at most 5 % of\n"
+         "                    the spheres)\n"
          "  --rolling MODEL   rolling friction of the timed runs: cdt (LIGGGHTS's, per pair;\n"
          "                    the default with --bed), constant (own-spin constant torque with\n"
          "                    stick limit; the default without --bed), epsd or none. Settling\n"
@@ -158,6 +165,16 @@ Result<BenchFlags> ParseBenchFlags(int argc, const char* const* argv) {
       } else {
         s = Status::InvalidArgument("--rolling: expected cdt, constant, epsd or none, got '" + std::string(v) +
                                     "'");
+      }
+    } else if (a == "--step") {
+      if (v == "auto") {
+        f.step = ThreadedStep::kAuto;
+      } else if (v == "sweep") {
+        f.step = ThreadedStep::kSweep;
+      } else if (v == "two-phase") {
+        f.step = ThreadedStep::kTwoPhase;
+      } else {
+        s = Status::InvalidArgument("--step: expected auto, sweep or two-phase, got '" + std::string(v) + "'");
       }
     } else if (a == "--bed") {
       f.bed = std::string(v);

@@ -7,6 +7,7 @@
 
 #include "hxdem/common/status.h"
 #include "hxdem/contact_options.h"
+#include "hxdem/simulation.h"
 
 namespace hxdem::bench {
 
@@ -24,6 +25,7 @@ struct BenchFlags {
   double dt = 2e-5;                // timing time step [s]
   std::string bed;                 // --bed: time this bed file instead
   bool scalar_kernel = false;      // SimulationOptions::scalar_pair_kernel
+  ThreadedStep step = SimulationOptions{}.threaded_step;  // --step: SimulationOptions::threaded_step
   // --rolling: the timed runs' rolling model. Unset: cdt with --bed (the
   // model bench/liggghts/ runs, so vs_liggghts.sh compares like for like),
   // constant torque otherwise. Settling always uses constant torque (its
@@ -42,7 +44,7 @@ struct BenchFlags {
 
 // Parses --steps N, --sizes a,b,c, --tile N, --threads N, --repeats N,
 // --base N, --settle-max S, --rest-speed V, --rest-ke J, --dt S, --bed FILE,
-// --scalar-kernel, --rolling MODEL, --bed-copies a,b,c, --resort, --quick, --help. --quick replaces the defaults by a small smoke run (under
+// --scalar-kernel, --step PATH, --rolling MODEL, --bed-copies a,b,c, --resort, --quick, --help. --quick replaces the defaults by a small smoke run (under
 // a minute); explicit flags still apply after it.
 Result<BenchFlags> ParseBenchFlags(int argc, const char* const* argv);
 

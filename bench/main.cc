@@ -46,7 +46,12 @@ struct Timing {
   double coordination = 0;           // mean contacts per particle: 2 x pair contacts / N (walls excluded)
   double bytes_per_particle = 0;
   double list_entries = 0;           // Verlet-list pairs per particle (within cutoff + skin)
+  const char* path = "";             // the step at the last build (StepPathName)
+  int64_t deferred = 0;              // the particles the sweep defers on these threads
 };
+
+// SimulationStats::step_path as printed.
+const char* StepPathName(ThreadedStep p) { return p == ThreadedStep::kTwoPhase ? "two-phase" : "sweep"; }
 
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -93,6 +98,8 @@ Result<Timing> TimeBed(const SlabSpec& spec, const SimulationState& settled, con
   t.coordination = 2.0 * static_cast<double>(st.active_contacts) / static_cast<double>(spec.particles);
   t.bytes_per_particle = static_cast<double>(st.bytes) / static_cast<double>(spec.particles);
   t.list_entries = static_cast<double>(st.pair_entries) / static_cast<double>(spec.particles);
+  t.path = StepPathName(st.step_path);
+  t.deferred = st.deferred;
   return t;
 }
 
@@ -173,13 +180,13 @@ int RunBed(const BenchFlags& flags) {
   const double base_cpu_ns = 1e9 * Median(cpu_runs) / ps;
   std::printf("bed: file=%s particles=%lld threads=%d rolling=%s pair_kernel_lanes=%d steps=%lld dt=%.3g "
               "repeats=%d seconds=%.4f particle_steps_per_s=%.6g cpu_ns_per_particle_step=%.2f builds=%lld "
-              "contacts_per_particle=%.3f max_speed=%.3g resorted=%d\n",
+              "contacts_per_particle=%.3f max_speed=%.3g resorted=%d path=%s deferred=%lld\n",
               flags.bed.c_str(), static_cast<long long>(spec.particles), sim.threads(), RollingName(rolling),
               st.pair_kernel_lanes,
               static_cast<long long>(flags.steps), sim.dt(), flags.repeats, median, ps / median, base_cpu_ns,
               static_cast<long long>(builds),
               2.0 * static_cast<double>(st.active_contacts) / static_cast<double>(spec.particles), sim.MaxSpeed(),
-              flags.resort ? 1 : 0);
+              flags.resort ? 1 : 0, StepPathName(st.step_path), static_cast<long long>(st.deferred));
   std::fflush(stdout);
   // Scaling: copies of the bed along the periodic depth (same contacts per
   // sphere), each timed like the bed.
@@ -209,12 +216,13 @@ int RunBed(const BenchFlags& flags) {
     const double cpu_ns = 1e9 * Median(cpu_truns) / tps;
     std::printf("bed-scaling: copies=%lld particles=%lld threads=%d ns_per_particle_step=%.2f ratio=%.3f "
                 "cpu_ns_per_particle_step=%.2f cpu_ratio=%.3f bytes_per_particle=%.0f ring_slots=%lld "
-                "far_slots=%lld resorted=%d\n",
+                "far_slots=%lld resorted=%d path=%s deferred=%lld\n",
                 static_cast<long long>(copies), static_cast<long long>(tiled.particles), tsim.value()->threads(),
                 ns, ns / base_ns, cpu_ns, cpu_ns / base_cpu_ns,
                 static_cast<double>(tsim.value()->stats().bytes) / static_cast<double>(tiled.particles),
                 static_cast<long long>(tsim.value()->stats().ring_slots),
-                static_cast<long long>(tsim.value()->stats().far_slots), flags.resort ? 1 : 0);
+                static_cast<long long>(tsim.value()->stats().far_slots), flags.resort ? 1 : 0,
+                StepPathName(tsim.value()->stats().step_path), static_cast<long long>(tsim.value()->stats().deferred));
     std::fflush(stdout);
   }
   return 0;
@@ -223,15 +231,16 @@ int RunBed(const BenchFlags& flags) {
 void PrintTiming(const Timing& t, const BenchFlags& flags) {
   std::printf("  %7lld particles, %2d thread(s): %.3g particle-steps/s, %.1f ns/particle-step "
               "(median of %d x %lld steps: %.2f s), %lld neighbour builds, %.2f contacts/particle, "
-              "%.2f list pairs/particle, %.0f bytes/particle\n",
+              "%.2f list pairs/particle, %.0f bytes/particle, %s step (%lld deferred)\n",
               static_cast<long long>(t.particles), t.threads, t.particle_steps_per_s, t.ns_per_particle_step,
               flags.repeats, static_cast<long long>(flags.steps), t.median_s, static_cast<long long>(t.builds),
-              t.coordination, t.list_entries, t.bytes_per_particle);
+              t.coordination, t.list_entries, t.bytes_per_particle, t.path, static_cast<long long>(t.deferred));
   std::fflush(stdout);
 }
 
 int Run(const BenchFlags& flags) {
   UseScalarPairKernel(flags.scalar_kernel);
+  UseThreadedStep(flags.step);
   if (!flags.bed.empty()) return RunBed(flags);
   const auto start = std::chrono::steady_clock::now();
   const int all = flags.threads > 0 ? flags.threads : omp_get_num_procs();

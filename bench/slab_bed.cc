@@ -18,10 +18,12 @@ constexpr double kPitch = 0.041;   // lattice spacing [m] for d = 40 mm: 1 mm ga
 constexpr double kJitter = 4e-4;   // [m] < half the gap, so no overlaps
 constexpr double kSpeed = 0.05;    // initial random velocity scale [m/s]
 bool scalar_pair_kernel = false;
+ThreadedStep threaded_step = SimulationOptions{}.threaded_step;
 
 }  // namespace
 
 void UseScalarPairKernel(bool scalar) { scalar_pair_kernel = scalar; }
+void UseThreadedStep(ThreadedStep step) { threaded_step = step; }
 
 SimulationOptions SlabOptions(const SlabSpec& spec, double dt, double dt_fraction, int threads) {
   SimulationOptions o;
@@ -29,6 +31,7 @@ SimulationOptions SlabOptions(const SlabSpec& spec, double dt, double dt_fractio
   o.dt_fraction = dt_fraction;
   o.threads = threads;
   o.scalar_pair_kernel = scalar_pair_kernel;
+  o.threaded_step = threaded_step;
   o.box.periodic[1] = true;
   o.box.lo = Vec3(0, 0, 0);
   o.box.hi = Vec3(0, spec.depth, 0);

@@ -30,6 +30,8 @@ SimulationOptions SlabOptions(const SlabSpec& spec, double dt, double dt_fractio
 // Process-wide: the benchmark's simulations use the scalar pair kernel
 // (--scalar-kernel).
 void UseScalarPairKernel(bool scalar);
+// SimulationOptions::threaded_step of every bed made from here on (--step).
+void UseThreadedStep(ThreadedStep step);
 
 // Adds the three walls and fills the slab on a jittered, staggered lattice
 // (pitch 41 mm, at most +-0.4 mm jitter: no initial overlaps) with small

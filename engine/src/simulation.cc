@@ -54,11 +54,14 @@ double DeterministicSum(size_t n, int threads, F term) {
 struct GatherView {
   const internal::PairSide* owner_sum = nullptr;  // its first entry is particle owner_begin's
   int64_t owner_begin = 0;
-  internal::PairSide* pair_partner = nullptr;  // the ring's slots are zeroed as they are read
+  internal::PairSide* pair_partner = nullptr;
   const int32_t* rev_start = nullptr;   // two-phase layout
-  const int32_t* far_start = nullptr;   // the fused sweep's (Impl::ring_size)
+  const int32_t* far_start = nullptr;   // the sweep's (Impl::ring_size)
   const int32_t* near_start = nullptr;
-  int64_t ring_size = 0;
+  const internal::PairSide* far = nullptr;  // pair_partner + Impl::ring_size
+  internal::PairSide* ring = nullptr;  // this range's ring; its slots are zeroed as they are read
+  int64_t ring_size = 0;               // its length
+  int64_t ring_q0 = 0;                 // the near index of its first slot's first use
   const int32_t* wall_start = nullptr;
   const Vec3* x_build = nullptr;
   Vec3* x = nullptr;
@@ -106,10 +109,11 @@ double GatherRange(const GatherView& g, int64_t begin, int64_t end) {
   const int32_t* const far_start = g.far_start;
   const int32_t* const near_start = g.near_start;
   const int64_t ring_size = g.ring_size;
-  const internal::PairSide* o =
-      kRing ? pair_partner + ring_size + far_start[begin] : pair_partner + rev_start[begin];
+  const internal::PairSide* const far = g.far;
+  internal::PairSide* const ring = g.ring;
+  const internal::PairSide* o = kRing ? far + far_start[begin] : pair_partner + rev_start[begin];
   int32_t q_near = kRing ? near_start[begin] : 0;
-  int64_t slot = kRing && ring_size > 0 ? q_near % ring_size : 0;  // q_near's ring slot
+  int64_t slot = kRing && ring_size > 0 ? (q_near - g.ring_q0) % ring_size : 0;  // q_near's ring slot
   int32_t k_begin = wall_start[begin];
   for (int64_t i = begin; i < end; ++i) {
     const internal::PairSide& own = owner_sum[i - owner_begin];  // the owned pairs, summed in pair order
@@ -118,8 +122,7 @@ double GatherRange(const GatherView& g, int64_t begin, int64_t end) {
     double tx = own.torque[0], ty = own.torque[1], tz = own.torque[2];
     double roll = kSpinRoll ? own.roll : 0.0;  // constant-torque rolling resistance available [N m]
     // The partner slots, in pair order (with kRing: the far ones, then the near ones).
-    const internal::PairSide* const o_end =
-        pair_partner + (kRing ? ring_size + far_start[i + 1] : rev_start[i + 1]);
+    const internal::PairSide* const o_end = kRing ? far + far_start[i + 1] : pair_partner + rev_start[i + 1];
     for (const internal::PairSide* q = o; q != o_end; ++q) {
       fx -= q->force[0], fy -= q->force[1], fz -= q->force[2];
       tx += q->torque[0], ty += q->torque[1], tz += q->torque[2];
@@ -129,7 +132,7 @@ double GatherRange(const GatherView& g, int64_t begin, int64_t end) {
     if constexpr (kRing) {
       const int32_t q_end = near_start[i + 1];
       for (; q_near != q_end; ++q_near) {
-        internal::PairSide& q = pair_partner[slot];
+        internal::PairSide& q = ring[slot];
         if (++slot == ring_size) slot = 0;
         fx -= q.force[0], fy -= q.force[1], fz -= q.force[2];
         tx += q.torque[0], ty += q.torque[1], tz += q.torque[2];
@@ -216,7 +219,6 @@ Status Simulation::Prepare() {
     // torque history), which runs on the scalar path.
     const bool vector_model = options_.contact.rolling_model != RollingModel::kEpsd;
     impl_->kernel_width = options_.scalar_pair_kernel || !vector_model ? 0 : internal::PairKernelWidth();
-    impl_->fused = threads_ == 1;
   }
   for (size_t i = 0; i < n; ++i) {
     if (particles_.material[i] < 0 || particles_.material[i] >= materials_.size()) {
@@ -298,10 +300,14 @@ Status Simulation::Prepare() {
   return Status::Ok();
 }
 
-// Design note (two or more threads; one thread runs StepFused, below): one
-// parallel region per Step() call (more only when a list rebuild interrupts
-// it), two synchronisation points per step. Velocity Verlet
-// in stages,
+// Design note. Velocity Verlet in stages (simulation.h), one parallel region
+// per Step() call (more only when a list rebuild interrupts it: a rebuild
+// runs between regions, and may change the path, chosen at every build by
+// Impl::LayOutSlots). Two paths, bitwise the same results; one thread always
+// sweeps.
+//
+// The two-phase step (StepTwoPhase; several threads, by default), two
+// synchronisation points per step:
 //   A(s)  per particle: gather the forces of step s-1 (pair buffers + walls),
 //         its second half kick, then step s's first half kick and drift
 //   sync  (serial: walls move, the displacement check decides a rebuild)
@@ -312,123 +318,219 @@ Status Simulation::Prepare() {
 // point operations happen in the same order as with separate stages (results
 // are bitwise those of the unfused loop). The first A of a call has no
 // pending gather (the forces are complete when Step returns); the last step
-// ends with a gather and second half kick. Work is shared in blocks of kStepBlock
-// particles (work_team.h).
-void Simulation::Step(int64_t nsteps) {
-  Impl& m = *impl_;
-  if (m.fused) {
-    StepFused(nsteps);
-    return;
-  }
-  const int64_t n = static_cast<int64_t>(particles_.size());
-  const int64_t blocks = (n + kStepBlock - 1) / kStepBlock;
-  const int team = threads_;
-  int64_t s = 0;          // steps of this call whose forces are complete
-  bool drifted = false;   // step s's first half is done (its forces are not)
-  while (s < nsteps) {
-    const int64_t s0 = s;
-    const bool resume = drifted;  // after a rebuild: step s's pair forces are next
-    bool rebuild = false;
-    int64_t reached = s;
-    m.queue->Reset(blocks);
-#pragma omp parallel num_threads(team) if (team > 1)
-    {
-#pragma omp single
-      m.barrier->SetThreads(omp_get_num_threads());  // the team OpenMP gave (its end synchronises)
-      const int t = omp_get_thread_num();
-      Impl::PerThread& mine = m.per_thread[t];
-      int64_t ls = s0;
-      bool skip_first_half = resume;
-      for (;;) {
-        if (!skip_first_half) {
-          // A(ls): the previous step's gather + second half kick (pending
-          // unless this is the call's first step), then this step's first half.
-          const bool gather = ls > s0;
-          mine.max2 = 0.0;
-          m.queue->Run(t, [&](int64_t b) {
-            const int64_t lo = b * kStepBlock, hi = std::min(n, lo + kStepBlock);
-            const double d2 = gather ? GatherAndWallForces(lo, hi, /*kick=*/true, /*drift=*/true)
-                                     : IntegrateFirstHalf(lo, hi);
-            mine.max2 = std::max(mine.max2, d2);
-          });
-          m.barrier->Wait([&] {
-            double max2 = 0.0;
-            for (const Impl::PerThread& q : m.per_thread) max2 = std::max(max2, q.max2);
-            MoveWalls();
-            rebuild = RebuildDue(max2);
-            m.queue->Reset(blocks);
-          });
-          if (rebuild) break;  // every thread sees the same decision; rebuilt after the region
-        }
-        skip_first_half = false;
-        // B(ls): pair forces.
-        m.queue->Run(t, [&](int64_t b) {
-          const int64_t lo = b * kStepBlock, hi = std::min(n, lo + kStepBlock);
-          PairForces(lo, hi, t);
-        });
-        ++ls;
-        m.barrier->Wait([&] {
-          time_ += dt_;
-          ++step_;
-          m.queue->Reset(blocks);
-        });
-        if (ls == nsteps) {
-          // The last step's gather and second half kick.
-          m.queue->Run(t, [&](int64_t b) {
-            const int64_t lo = b * kStepBlock, hi = std::min(n, lo + kStepBlock);
-            GatherAndWallForces(lo, hi, /*kick=*/true, /*drift=*/false);
-          });
-          break;
-        }
-      }
-      if (t == 0) reached = ls;
-    }  // the region's end joins the team
-    s = reached;
-    drifted = rebuild;
-    if (rebuild) Rebuild();
-  }
-}
-
-// One thread: one sweep a step, so each block's data is touched once a step
-// while it is in the cache. The sweep of step s takes the blocks in order,
-// and for each block b runs
+// ends with a gather and second half kick. Work is shared in blocks of
+// kStepBlock particles, taken dynamically (work_team.h): a thread preempted
+// by another program holds back at most one block.
+//
+// The sweep (StepSweep; one thread, or one range a thread where
+// SimulationOptions::threaded_step asks for it):
+// one sweep a step, so each block's data is touched once a step while it is
+// in the cache. Range r's thread takes its blocks in order, and for each
+// block b runs
 //   B(s, b)  the pair forces of the pairs its particles own, then
 //   A(s, b)  its particles' gather of step s, second half kick, and step
 //            s+1's first half kick and drift (the last step of the call: no
-//            drift, f and t stored),
-// then, once a step, the serial part: walls move, the displacement check
-// (a rebuild, if due, before the next sweep). Legal because the half list
-// pairs i only with j > i: B(s, b) reads the positions and velocities of its
-// owners and of partners in blocks >= b, none drifted yet, and every pair
-// whose partner lies in block b is owned in a block <= b, so its result is
-// in its slot before A(s, b) reads it. Each particle's sums take the same
-// values in the same order as in the two-phase loop of Step: the results are
-// bitwise those of any thread count. The owner sums of a block go to a
-// kStepBlock scratch (Impl::owner_sum) that A(s, b) reads straight back.
-void Simulation::StepFused(int64_t nsteps) {
-  const int64_t n = static_cast<int64_t>(particles_.size());
-  if (nsteps <= 0) return;
-  // The call's first half (the forces are complete when Step returns).
-  double max2 = 0.0;
-  for (int64_t lo = 0; lo < n; lo += kStepBlock) {
-    max2 = std::max(max2, IntegrateFirstHalf(lo, std::min(n, lo + kStepBlock)));
-  }
-  MoveWalls();
-  if (RebuildDue(max2)) Rebuild();
-  for (int64_t s = 0; s < nsteps; ++s) {
-    const bool last = s + 1 == nsteps;
-    max2 = 0.0;
-    for (int64_t lo = 0; lo < n; lo += kStepBlock) {
-      const int64_t hi = std::min(n, lo + kStepBlock);
-      PairForces(lo, hi, 0);
-      max2 = std::max(max2, GatherAndWallForces(lo, hi, /*kick=*/true, /*drift=*/!last));
+//            drift, f and t stored), except for the deferred particles,
+// then, once a step, the one synchronisation point, whose serial part runs
+// the deferred particles' A(s) (GatherDeferred), moves the walls and makes
+// the displacement check (a rebuild, if due, before the next sweep). Legal
+// because the half list pairs i only with j > i: B(s, b) reads the
+// positions and velocities of its owners and of partners in blocks >= b of
+// its range, none drifted yet, and of deferred partners in later ranges
+// (drifted only after every sweep); every pair whose partner lies in block
+// b and is not deferred is owned in a block <= b of the same range, so its
+// result is in its slot before A(s, b) reads it. A deferred particle's
+// slots are its own (not in a ring) and its owner sums are kept
+// (Impl::deferred_sum) until its gather. Each particle's sums take the same
+// values in the same order as in the two-phase loop: the results are
+// bitwise those of any thread count and either path. The owner sums of a
+// block go to its range's kStepBlock scratch (Impl::owner_sum), which
+// A(s, b) reads straight back. Ranges are static: a thread preempted by
+// another program holds back the whole step (bench/README.md measures it).
+void Simulation::Step(int64_t nsteps) {
+  int64_t s = 0;          // steps of this call whose forces are complete
+  bool drifted = false;   // step s's first half is done (its forces are not)
+  while (s < nsteps) {
+    if (impl_->fused) {
+      StepSweep(nsteps, s, drifted);
+    } else {
+      StepTwoPhase(nsteps, s, drifted);
     }
-    time_ += dt_;
-    ++step_;
-    if (last) break;
-    MoveWalls();
-    if (RebuildDue(max2)) Rebuild();
   }
+}
+
+void Simulation::StepTwoPhase(int64_t nsteps, int64_t& s, bool& drifted) {
+  Impl& m = *impl_;
+  const int64_t n = static_cast<int64_t>(particles_.size());
+  const int64_t blocks = (n + kStepBlock - 1) / kStepBlock;
+  const int team = threads_;
+  const int64_t s0 = s;
+  const bool resume = drifted;  // after a rebuild: step s's pair forces are next
+  bool rebuild = false;
+  int64_t reached = s;
+  m.queue->Reset(blocks);
+#pragma omp parallel num_threads(team) if (team > 1)
+  {
+#pragma omp single
+    m.barrier->SetThreads(omp_get_num_threads());  // the team OpenMP gave (its end synchronises)
+    const int t = omp_get_thread_num();
+    Impl::PerThread& mine = m.per_thread[t];
+    int64_t ls = s0;
+    bool skip_first_half = resume;
+    for (;;) {
+      if (!skip_first_half) {
+        // A(ls): the previous step's gather + second half kick (pending
+        // unless this is the call's first step), then this step's first half.
+        const bool gather = ls > s0;
+        mine.max2 = 0.0;
+        m.queue->Run(t, [&](int64_t b) {
+          const int64_t lo = b * kStepBlock, hi = std::min(n, lo + kStepBlock);
+          const double d2 = gather ? GatherAndWallForces(lo, hi, /*kick=*/true, /*drift=*/true)
+                                   : IntegrateFirstHalf(lo, hi);
+          mine.max2 = std::max(mine.max2, d2);
+        });
+        m.barrier->Wait([&] {
+          double max2 = 0.0;
+          for (const Impl::PerThread& q : m.per_thread) max2 = std::max(max2, q.max2);
+          MoveWalls();
+          rebuild = RebuildDue(max2);
+          m.queue->Reset(blocks);
+        });
+        if (rebuild) break;  // every thread sees the same decision; rebuilt after the region
+      }
+      skip_first_half = false;
+      // B(ls): pair forces.
+      m.queue->Run(t, [&](int64_t b) {
+        const int64_t lo = b * kStepBlock, hi = std::min(n, lo + kStepBlock);
+        PairForces(lo, hi, t);
+      });
+      ++ls;
+      m.barrier->Wait([&] {
+        time_ += dt_;
+        ++step_;
+        m.queue->Reset(blocks);
+      });
+      if (ls == nsteps) {
+        // The last step's gather and second half kick.
+        m.queue->Run(t, [&](int64_t b) {
+          const int64_t lo = b * kStepBlock, hi = std::min(n, lo + kStepBlock);
+          GatherAndWallForces(lo, hi, /*kick=*/true, /*drift=*/false);
+        });
+        break;
+      }
+    }
+    if (t == 0) reached = ls;
+  }  // the region's end joins the team
+  s = reached;
+  drifted = rebuild;
+  if (rebuild) Rebuild();
+}
+
+void Simulation::StepSweep(int64_t nsteps, int64_t& s, bool& drifted) {
+  Impl& m = *impl_;
+  const int ranges = static_cast<int>(m.range_begin.size()) - 1;
+  const int64_t s0 = s;
+  const bool resume = drifted;  // after a rebuild: step s's sweep is next
+  bool rebuild = false;
+  int64_t reached = s;
+#pragma omp parallel num_threads(ranges) if (ranges > 1)
+  {
+#pragma omp single
+    m.barrier->SetThreads(omp_get_num_threads());  // the team OpenMP gave (its end synchronises)
+    const int t = omp_get_thread_num(), team = omp_get_num_threads();
+    Impl::PerThread& mine = m.per_thread[t];
+    int64_t ls = s0;
+    if (!resume) {
+      // The call's first half (the forces are complete when Step returns).
+      mine.max2 = 0.0;
+      for (int r = t; r < ranges; r += team) {
+        for (int64_t lo = m.range_begin[r]; lo < m.range_begin[r + 1]; lo += kStepBlock) {
+          mine.max2 = std::max(mine.max2, IntegrateFirstHalf(lo, std::min(m.range_begin[r + 1], lo + kStepBlock)));
+        }
+      }
+      m.barrier->Wait([&] {
+        double max2 = 0.0;
+        for (int q = 0; q < team; ++q) max2 = std::max(max2, m.per_thread[q].max2);
+        MoveWalls();
+        rebuild = RebuildDue(max2);
+      });
+    }
+    while (!rebuild) {  // every thread sees the same decision; rebuilt after the region
+      const bool last = ls + 1 == nsteps;
+      mine.max2 = 0.0;
+      for (int r = t; r < ranges; r += team) {
+        mine.max2 = std::max(mine.max2, SweepRange(r, t, /*kick=*/true, /*drift=*/!last));
+      }
+      ++ls;
+      m.barrier->Wait([&] {
+        double max2 = GatherDeferred(/*kick=*/true, /*drift=*/!last);
+        for (int q = 0; q < team; ++q) max2 = std::max(max2, m.per_thread[q].max2);
+        time_ += dt_;
+        ++step_;
+        if (!last) {
+          MoveWalls();
+          rebuild = RebuildDue(max2);
+        }
+      });
+      if (last) break;
+    }
+    if (t == 0) reached = ls;
+  }  // the region's end joins the team
+  s = reached;
+  drifted = rebuild;
+  if (rebuild) Rebuild();
+}
+
+double Simulation::SweepRange(int r, int thread, bool kick, bool drift) {
+  Impl& m = *impl_;
+  const int64_t end = m.range_begin[r + 1];
+  const internal::PairSide* const scratch = m.owner_sum.data() + r * kStepBlock;
+  double max2 = 0.0;
+  for (int64_t lo = m.range_begin[r]; lo < end; lo += kStepBlock) {
+    const int64_t hi = std::min(end, lo + kStepBlock);
+    PairForces(lo, hi, thread, r);
+    const int64_t b = lo / kStepBlock;  // the ranges are block-aligned
+    if (m.block_deferred.empty() || m.block_deferred[b] == m.block_deferred[b + 1]) {
+      max2 = std::max(max2, GatherAndWallForces(lo, hi, kick, drift, r));
+      continue;
+    }
+    // The runs of particles that are not deferred; the deferred ones' owner
+    // sums kept for GatherDeferred.
+    int32_t rank = m.block_deferred[b];
+    int64_t run = lo;
+    for (int64_t i = lo; i < hi; ++i) {
+      if (!m.deferred_flag[i]) continue;
+      if (run < i) max2 = std::max(max2, GatherAndWallForces(run, i, kick, drift, r));
+      m.deferred_sum[rank++] = scratch[i - lo];
+      run = i + 1;
+    }
+    if (run < hi) max2 = std::max(max2, GatherAndWallForces(run, hi, kick, drift, r));
+  }
+  return max2;
+}
+
+double Simulation::GatherDeferred(bool kick, bool drift) {
+  Impl& m = *impl_;
+  const int64_t n = static_cast<int64_t>(particles_.size());
+  double max2 = 0.0;
+  const int64_t blocks = static_cast<int64_t>(m.block_deferred.size()) - 1;
+  for (int64_t b = 0; b < blocks; ++b) {
+    if (m.block_deferred[b] == m.block_deferred[b + 1]) continue;
+    const int64_t hi = std::min(n, (b + 1) * kStepBlock);
+    int32_t rank = m.block_deferred[b];
+    for (int64_t i = b * kStepBlock; i < hi;) {
+      if (!m.deferred_flag[i]) {
+        ++i;
+        continue;
+      }
+      int64_t run_end = i + 1;
+      while (run_end < hi && m.deferred_flag[run_end]) ++run_end;
+      max2 = std::max(max2, GatherAndWallForces(i, run_end, kick, drift, 0, rank));
+      rank += static_cast<int32_t>(run_end - i);
+      i = run_end;
+    }
+  }
+  return max2;
 }
 
 double Simulation::IntegrateFirstHalf(int64_t begin, int64_t end) {
@@ -467,12 +569,13 @@ void Simulation::MoveWalls() {
 void Simulation::AllForces() {
   const int64_t n = static_cast<int64_t>(particles_.size());
   const int64_t blocks = (n + kStepBlock - 1) / kStepBlock;
-  if (impl_->fused) {  // StepFused's sweep without the kicks (its owner sums are a block's scratch)
-    for (int64_t lo = 0; lo < n; lo += kStepBlock) {
-      const int64_t hi = std::min(n, lo + kStepBlock);
-      PairForces(lo, hi, 0);
-      GatherAndWallForces(lo, hi, /*kick=*/false, /*drift=*/false);
+  if (impl_->fused) {  // StepSweep's sweep without the kicks (its owner sums are a block's scratch)
+    const int ranges = static_cast<int>(impl_->range_begin.size()) - 1;
+#pragma omp parallel num_threads(ranges) if (ranges > 1)
+    for (int r = omp_get_thread_num(); r < ranges; r += omp_get_num_threads()) {
+      SweepRange(r, omp_get_thread_num(), /*kick=*/false, /*drift=*/false);
     }
+    GatherDeferred(/*kick=*/false, /*drift=*/false);
     return;
   }
 #pragma omp parallel for schedule(static) num_threads(threads_)
@@ -485,7 +588,7 @@ void Simulation::AllForces() {
   }
 }
 
-void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
+void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread, int r) {
   Impl& m = *impl_;
   const ParticleStore& p = particles_;
   internal::PairBatch& b = m.per_thread[thread].batch;
@@ -496,7 +599,8 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
   const int32_t* const material = p.material.data();
   const int32_t* const rev_pos = m.pairs.rev_pos.data();
   Vec3* const pair_xi = m.pair_xi.data();
-  internal::PairSide* const owner_sum = m.owner_sum.data();
+  // The sweep: range r's block scratch.
+  internal::PairSide* const owner_sum = m.owner_sum.data() + (m.fused ? r * kStepBlock : 0);
   internal::PairSide* const pair_partner = m.pair_partner.data();
   const ContactCoeffs* const coeffs = m.coeffs.data();
   b.uniform = m.uniform_material >= 0;
@@ -547,12 +651,14 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread) {
       stage, b, begin, end, [](void* context, int64_t c) { (*static_cast<Flush*>(context))(c); }, &flush);
 }
 
-void Simulation::PairForces(int64_t begin, int64_t end, int thread) {
+void Simulation::PairForces(int64_t begin, int64_t end, int thread, int r) {
   Impl& m = *impl_;
   if (m.kernel_width > 0) {
-    PairForcesBatched(begin, end, thread);
+    PairForcesBatched(begin, end, thread, r);
     return;
   }
+  internal::PairSide* const owner_sum = m.owner_sum.data() + (m.fused ? r * kStepBlock : 0);
+  const int64_t owner_begin = m.fused ? begin : 0;
   ParticleStore& p = particles_;
   const double dt = dt_;
   const ContactOptions& co = options_.contact;
@@ -617,23 +723,36 @@ void Simulation::PairForces(int64_t begin, int64_t end, int thread) {
       if (ctorque) own.roll += roll_i;
       m.pair_partner[m.pairs.rev_pos[k]] = {nt.force, tj, roll_j};
     }
-    m.owner_sum[i - (m.fused ? begin : 0)] = own;
+    owner_sum[i - owner_begin] = own;
   }
 
 }
 
-double Simulation::GatherAndWallForces(int64_t begin, int64_t end, bool kick, bool drift) {
+double Simulation::GatherAndWallForces(int64_t begin, int64_t end, bool kick, bool drift, int r, int64_t deferred) {
   Impl& m = *impl_;
   ParticleStore& p = particles_;
   const RollingModel rm = options_.contact.rolling_model;
   GatherView g;
-  g.owner_sum = m.owner_sum.data();
-  g.owner_begin = m.fused ? begin : 0;
+  if (deferred >= 0) {  // the deferred owner sums, from entry `deferred` on
+    g.owner_sum = m.deferred_sum.data() + deferred;
+    g.owner_begin = begin;
+  } else if (m.fused) {  // range r's block scratch (the ranges are block-aligned)
+    g.owner_sum = m.owner_sum.data() + r * kStepBlock;
+    g.owner_begin = begin - begin % kStepBlock;
+  } else {
+    g.owner_sum = m.owner_sum.data();
+    g.owner_begin = 0;
+  }
   g.pair_partner = m.pair_partner.data();
   g.rev_start = m.pairs.rev_start.data();
   g.far_start = m.far_start.data();
   g.near_start = m.near_start.data();
-  g.ring_size = m.ring_size;
+  if (m.fused) {
+    g.far = m.pair_partner.data() + m.ring_size;
+    g.ring = m.pair_partner.data() + m.ring_base[r];
+    g.ring_size = m.ring_len[r];
+    g.ring_q0 = m.ring_q0[r];
+  }
   g.wall_start = m.wall_start.data();
   g.x_build = m.x_build.data();
   g.x = p.x.data();
@@ -699,6 +818,8 @@ SimulationStats Simulation::stats() const {
   int64_t active = 0;  // the pairs the last pair stage found overlapping
   for (uint8_t t : m.pair_touching) active += t;
   s.active_contacts = active;
+  s.step_path = m.fused ? ThreadedStep::kSweep : ThreadedStep::kTwoPhase;
+  s.deferred = m.deferred;
   s.ring_slots = m.ring_size;
   s.far_slots = static_cast<int64_t>(m.pair_partner.size()) - m.ring_size;
   const size_t n = particles_.size();
@@ -710,6 +831,8 @@ SimulationStats Simulation::stats() const {
             np * (2 * sizeof(int32_t) + sizeof(Vec3) + 2 * sizeof(uint8_t)) +
             m.pair_partner.size() * sizeof(internal::PairSide) +
             (m.far_start.size() + m.near_start.size()) * sizeof(int32_t) +
+            m.deferred_flag.size() * sizeof(uint8_t) + m.block_deferred.size() * sizeof(int32_t) +
+            m.deferred_sum.size() * sizeof(internal::PairSide) +
             m.pair_mr.size() * sizeof(Vec3) +
             nw * (sizeof(int32_t) + sizeof(Vec3)) + m.wall_mr.size() * sizeof(Vec3) +
             (m.grid.cell_start.size() + m.grid.items.size()) * sizeof(int32_t) +

@@ -39,38 +39,56 @@ struct Simulation::Impl {
   internal::HugeVector<Vec3> pair_mr;     // EPSD rolling torque on the owner (empty unless EPSD)
   // This step's pair results, as the gather sums them. The owner's side is
   // summed by the pair loop itself (it visits an owner's pairs in pair order):
-  // owner_sum[i - owner_begin] (see `fused` below). The partner's side is written to the
+  // owner_sum (see `fused` below). The partner's side is written to the
   // partner's reverse-index slot, pair_partner[rev_pos[k]] (one scattered
   // write instead of a scattered read per pair: a store does not stall the
   // loop as a load does), so the gather reads contiguous runs. Skipping the
   // zero results of pairs apart changes no sum: a sum that starts at +0 is
   // never -0, and x + 0 = x for every other x.
-  // On one thread (`fused`) the step is one sweep, each block's pair stage
-  // followed at once by its gather (Simulation::StepFused), and owner_sum is
-  // that block's scratch (kStepBlock entries, owner_begin the block's first
-  // particle); otherwise one entry per particle (owner_begin 0). The partner
-  // slots' layout differs too (ring_size below).
+  // In the sweep (`fused`: one thread, or several where
+  // SimulationOptions::threaded_step asks for it; see Simulation::StepSweep) each block's pair stage is followed at once by its
+  // gather, and owner_sum is one block's scratch (kStepBlock entries) a range
+  // (owner_begin the block's first particle); else one entry per particle
+  // (owner_begin 0). The partner slots' layout differs too (ring_size below).
   internal::HugeVector<internal::PairSide> owner_sum;
   internal::HugeVector<internal::PairSide> pair_partner;
-  // The partner slots' layout. Several threads (two-phase step): one slot a
-  // listed pair, rev_pos and rev_start as BuildPairList made them (ring_size
-  // the pair count). One thread (fused sweep): a slot is live only from its
-  // owner's block to its partner's, so the slots of near pairs (j - i up to
-  // SimulationOptions::ring_window) share a ring of ring_size slots (the
-  // longest live span of the sweep, computed at the build: a few MB that
-  // stay in the cache, not 56 B a listed pair streamed from memory), and
-  // those of far pairs (periodic seams) follow it, one each. Partner j's far
+  // The partner slots' layout. Two-phase step: one slot a listed pair,
+  // rev_pos and rev_start as BuildPairList made them (ring_size the pair
+  // count). The sweep: range r of particles, [range_begin[r],
+  // range_begin[r+1]) (block-aligned, one a thread), is swept by one thread
+  // in block order; a slot is live only from its owner's block to its
+  // partner's, so the slots of near pairs (partner and owner in one range,
+  // j - i up to SimulationOptions::ring_window) share range r's ring:
+  // ring_len[r] slots from pair_partner + ring_base[r] (the longest live span
+  // of that range's sweep, computed at the build: a few MB that stay in the
+  // cache, not 56 B a listed pair streamed from memory); the rings total
+  // ring_size. The slots of far pairs (periodic seams, and every pair whose
+  // partner is deferred, below) follow them, one each. Partner j's far
   // slots are pair_partner[ring_size + far_start[j] .. ring_size +
-  // far_start[j+1]), then its near ones pair_partner[q mod ring_size] for q
-  // in [near_start[j], near_start[j+1]), both in pair order (far owners
-  // precede near ones): the sums of the two-phase gather, in its order.
-  // rev_pos[k] is pair k's slot in pair_partner. The gather zeroes the ring
-  // slots it reads, so a slot whose pair is apart (and skipped:
-  // pair_touching) holds zero, as one of its own would. (A ring no shorter
-  // than the near slots is their one slot each.)
+  // far_start[j+1]), then its near ones: near index q in [near_start[j],
+  // near_start[j+1]) is ring slot (q - ring_q0[r]) mod ring_len[r], both in
+  // pair order (far owners precede near ones): the sums of the two-phase
+  // gather, in its order. rev_pos[k] is pair k's slot in pair_partner. The
+  // gather zeroes the ring slots it reads, so a slot whose pair is apart (and
+  // skipped: pair_touching) holds zero, as one of its own would. (A ring no
+  // shorter than its near slots is their one slot each.)
   int64_t ring_size = 0;
   internal::HugeVector<int32_t> far_start, near_start;
-  void LayOutSlots(int64_t n, int64_t window);  // after BuildPairList: the above, pair_partner sized
+  std::vector<int64_t> range_begin, ring_base, ring_len, ring_q0;
+  // Deferred particles (several ranges): those with an owner in an earlier
+  // range. The earlier range's pair stage reads their x, v and w, so their
+  // own range's sweep leaves them alone after their pair stage: their owner
+  // sums go to deferred_sum (in particle order), and their gathers (kick,
+  // drift, walls) run after every range's sweep (GatherDeferred).
+  // deferred_flag per particle, block_deferred[b]: deferred particles in
+  // blocks < b (empty when there are none).
+  internal::HugeVector<uint8_t> deferred_flag;
+  std::vector<int32_t> block_deferred;
+  internal::HugeVector<internal::PairSide> deferred_sum;
+  int64_t deferred = 0;  // the count the sweep defers on this team (also when it steps two-phase)
+  // After BuildPairList: chooses the step (SimulationOptions::threaded_step),
+  // then the above, pair_partner and deferred_sum sized.
+  void LayOutSlots(int64_t n, int64_t window, int threads, const SimulationOptions& options);
   // 0: the pair is apart and its results and history are already zero, so a
   // pair that stays apart costs one byte read a step instead of three
   // scattered zero writes. 1: touching now, or unknown (after a build).
@@ -100,7 +118,7 @@ struct Simulation::Impl {
     internal::PairBatch batch;  // the vectorised pair kernel's scratch
   };
   std::vector<PerThread> per_thread;
-  bool fused = false;  // one thread: the one-sweep step (set in Prepare)
+  bool fused = false;  // the sweep (one thread, or the team's ranges): set by LayOutSlots
   int kernel_width = 0;  // lanes of the vectorised pair kernel; 0: the scalar path
   // The material of every particle when they all share one (one pair type:
   // the kernel broadcasts its coefficients), else -1. Set by BuildLists.

@@ -58,9 +58,9 @@ void Simulation::NewLists() {
   }
   m.pair_xi.resize(np);
   m.pair_mr.resize(epsd ? np : 0);
-  m.LayOutSlots(n, options_.ring_window);
+  m.LayOutSlots(n, options_.ring_window, threads_, options_);
   m.pair_touching.resize(np);
-  m.owner_sum.resize(m.fused ? std::min<int64_t>(n, internal::kStepBlock) : n);
+  m.owner_sum.resize(m.fused ? static_cast<int64_t>(m.range_begin.size() - 1) * internal::kStepBlock : n);
   m.wall_start.assign(n + 1, 0);
   const int64_t slots = static_cast<int64_t>(m.pair_partner.size());
   const int64_t owners = static_cast<int64_t>(m.owner_sum.size());
@@ -128,61 +128,117 @@ void Simulation::NewLists() {
   for (const Wall& w : walls_) m.wall_point_build.push_back(w.point);
 }
 
-// See Impl::ring_size. A pair is near when j - i <= window
-// (SimulationOptions::ring_window): its slot is then written (in the owner's
-// block) and read (in the partner's) at most ~window particles apart in the
-// sweep.
-void Simulation::Impl::LayOutSlots(int64_t n, int64_t window) {
+// See Impl::ring_size. A pair is near when its partner j is not deferred
+// and j - i <= window (SimulationOptions::ring_window): its slot is then
+// written (in the owner's block) and read (in the partner's) at most
+// ~window particles apart in one range's sweep.
+void Simulation::Impl::LayOutSlots(int64_t n, int64_t window, int threads, const SimulationOptions& o) {
   const int64_t np = static_cast<int64_t>(pairs.size());
-  if (!fused) {
-    ring_size = np;
-    far_start.clear();
-    near_start.clear();
-    pair_partner.resize(np);
-    return;
-  }
   const int32_t* const start = pairs.start.data();
   const int32_t* const partner = pairs.j.data();
   const int32_t* const rev_start = pairs.rev_start.data();
   int32_t* const rev_pos = pairs.rev_pos.data();
+  const int64_t blocks = (n + internal::kStepBlock - 1) / internal::kStepBlock;
+  const int ranges = std::max(1, threads);
+  // The ranges: block-aligned, balanced by listed pairs + particles.
+  range_begin.assign(ranges + 1, n);
+  range_begin[0] = 0;
+  if (ranges > 1) {
+    const double total = static_cast<double>(np + n);
+    int r = 1;
+    for (int64_t b = 0; b < blocks && r < ranges; ++b) {
+      const int64_t lo = b * internal::kStepBlock;
+      while (r < ranges && static_cast<double>(start[lo] + lo) >= total * r / ranges) range_begin[r++] = lo;
+    }
+  }
+  // The deferred particles: partners of an owner in an earlier range (j > i).
+  deferred_flag.assign(ranges > 1 ? n : 0, 0);
+  deferred = 0;
+  for (int r = 0; r + 1 < ranges; ++r) {
+    const int64_t next = range_begin[r + 1];
+    for (int64_t i = range_begin[r]; i < next; ++i) {
+      for (int32_t k = start[i]; k < start[i + 1]; ++k) {
+        if (partner[k] >= next) deferred_flag[partner[k]] = 1;
+      }
+    }
+  }
+  for (uint8_t d : deferred_flag) deferred += d;
+  const bool large = np * static_cast<int64_t>(sizeof(internal::PairSide)) >= o.sweep_min_slot_bytes;
+  fused = ranges == 1 || o.threaded_step == ThreadedStep::kSweep ||
+          (o.threaded_step == ThreadedStep::kAuto && large &&
+           static_cast<double>(deferred) <= o.sweep_max_deferred * static_cast<double>(n));
+  block_deferred.clear();
+  if (!fused) {
+    ring_size = np;
+    far_start.clear();
+    near_start.clear();
+    ring_base.clear(), ring_len.clear(), ring_q0.clear();
+    deferred_flag.clear();
+    deferred_sum.clear();
+    pair_partner.resize(np);
+    return;
+  }
+  const uint8_t* const dflag = deferred_flag.empty() ? nullptr : deferred_flag.data();
+  if (deferred > 0) {
+    block_deferred.assign(blocks + 1, 0);
+    for (int64_t b = 0; b < blocks; ++b) {
+      int32_t c = 0;
+      for (int64_t i = b * internal::kStepBlock; i < std::min(n, (b + 1) * internal::kStepBlock); ++i) c += dflag[i];
+      block_deferred[b + 1] = block_deferred[b] + c;
+    }
+  }
+  deferred_sum.resize(deferred);
+  auto far = [&](int64_t i, int32_t j) { return j - i > window || (dflag && dflag[j]); };
   // A partner's far slots first: its owners come in increasing index, and
-  // every far owner (i < j - window) precedes every near one.
+  // every far owner precedes every near one (a deferred partner has no near
+  // ones; otherwise far is i < j - window).
   far_start.assign(n + 1, 0);
   for (int64_t i = 0; i < n; ++i) {
     for (int32_t k = start[i]; k < start[i + 1]; ++k) {
-      if (partner[k] - i > window) ++far_start[partner[k] + 1];
+      if (far(i, partner[k])) ++far_start[partner[k] + 1];
     }
   }
   for (int64_t j = 0; j < n; ++j) far_start[j + 1] += far_start[j];
   near_start.resize(n + 1);
   for (int64_t j = 0; j <= n; ++j) near_start[j] = rev_start[j] - far_start[j];
   // Pair k's near index (its partner's near run, in pair order) is
-  // rev_pos[k] - far_start[j + 1]. While the sweep is at block b, the live
-  // ones run from the block's first partner slot to the largest index the
-  // blocks <= b have written: the ring must hold the longest such span.
-  int64_t span = 0, top = -1;
-  for (int64_t lo = 0; lo < n; lo += internal::kStepBlock) {
-    const int64_t hi = std::min(n, lo + internal::kStepBlock);
-    for (int64_t i = lo; i < hi; ++i) {
-      for (int32_t k = start[i]; k < start[i + 1]; ++k) {
-        const int32_t j = partner[k];
-        if (j - i <= window) top = std::max<int64_t>(top, rev_pos[k] - far_start[j + 1]);
+  // rev_pos[k] - far_start[j + 1]; a near pair's owner and partner share a
+  // range. While range r's sweep is at block b, the live ones run from the
+  // block's first partner slot to the largest index the range's blocks <= b
+  // have written: its ring must hold the longest such span.
+  ring_base.assign(ranges, 0), ring_len.assign(ranges, 0), ring_q0.assign(ranges, 0);
+  ring_size = 0;
+  for (int r = 0; r < ranges; ++r) {
+    const int64_t r0 = range_begin[r], r1 = range_begin[r + 1];
+    int64_t span = 0, top = int64_t{near_start[r0]} - 1;
+    for (int64_t lo = r0; lo < r1; lo += internal::kStepBlock) {
+      const int64_t hi = std::min(r1, lo + internal::kStepBlock);
+      for (int64_t i = lo; i < hi; ++i) {
+        for (int32_t k = start[i]; k < start[i + 1]; ++k) {
+          const int32_t j = partner[k];
+          if (!far(i, j)) top = std::max<int64_t>(top, rev_pos[k] - far_start[j + 1]);
+        }
       }
+      span = std::max<int64_t>(span, top + 1 - near_start[lo]);
     }
-    span = std::max<int64_t>(span, top + 1 - near_start[lo]);
+    // Any length no less than the span will do: the live indices then fall
+    // on distinct slots (index mod length). No longer than the range's near
+    // slots: then each has its own.
+    ring_q0[r] = near_start[r0];
+    ring_len[r] = std::min<int64_t>(span, near_start[r1] - near_start[r0]);
+    ring_base[r] = ring_size;
+    ring_size += ring_len[r];
   }
-  // Any length no less than the span will do: the live indices then fall on
-  // distinct slots (index mod length). No longer than the near slots: then
-  // each has its own.
-  ring_size = std::min<int64_t>(span, near_start[n]);
   // The kernel writes pair k's partner side to pair_partner[rev_pos[k]]:
   // its ring slot, or ring_size + its far slot.
-  for (int64_t i = 0; i < n; ++i) {
-    for (int32_t k = start[i]; k < start[i + 1]; ++k) {
-      const int32_t j = partner[k];
-      rev_pos[k] = j - i <= window
-                       ? static_cast<int32_t>((rev_pos[k] - far_start[j + 1]) % ring_size)
-                       : static_cast<int32_t>(ring_size + far_start[j] + (rev_pos[k] - rev_start[j]));
+  for (int r = 0; r < ranges; ++r) {
+    for (int64_t i = range_begin[r]; i < range_begin[r + 1]; ++i) {
+      for (int32_t k = start[i]; k < start[i + 1]; ++k) {
+        const int32_t j = partner[k];
+        rev_pos[k] = !far(i, j) ? static_cast<int32_t>(ring_base[r] + (rev_pos[k] - far_start[j + 1] - ring_q0[r]) %
+                                                                         ring_len[r])
+                                : static_cast<int32_t>(ring_size + far_start[j] + (rev_pos[k] - rev_start[j]));
+      }
     }
   }
   pair_partner.resize(ring_size + far_start[n]);

@@ -12,11 +12,13 @@
 // same on the engine's huge-page storage.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <memory>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tests/engine/engine_test_support.h"
@@ -51,9 +53,15 @@ std::unique_ptr<Simulation> BuildBed(int threads, RollingModel rolling = Rolling
                                      RestitutionMode restitution = RestitutionMode::kAttractiveTail,
                                      bool mixed = false, int64_t ring_window = SimulationOptions{}.ring_window,
                                      int64_t spheres = 2400,
-                                     int resort_every_rebuilds = SimulationOptions{}.resort_every_rebuilds) {
+                                     int resort_every_rebuilds = SimulationOptions{}.resort_every_rebuilds,
+                                     ThreadedStep path = SimulationOptions{}.threaded_step,
+                                     double max_deferred = SimulationOptions{}.sweep_max_deferred,
+                                     int64_t min_slot_bytes = SimulationOptions{}.sweep_min_slot_bytes) {
   SimulationOptions o;
   o.threads = threads;
+  o.threaded_step = path;
+  o.sweep_max_deferred = max_deferred;
+  o.sweep_min_slot_bytes = min_slot_bytes;
   o.resort_every_rebuilds = resort_every_rebuilds;
   o.ring_window = ring_window;
   o.contact.rolling_model = rolling;
@@ -91,6 +99,17 @@ std::unique_ptr<Simulation> BuildBed(int threads, RollingModel rolling = Rolling
     }
   }
   return sim;
+}
+
+// BuildBed with the step of several threads chosen (SimulationOptions::threaded_step).
+std::unique_ptr<Simulation> BuildPathBed(int threads, ThreadedStep path,
+                                         RollingModel rolling = RollingModel::kConstantTorque,
+                                         bool scalar_kernel = false,
+                                         int64_t ring_window = SimulationOptions{}.ring_window,
+                                         int64_t spheres = 2400,
+                                         int resort_every_rebuilds = SimulationOptions{}.resort_every_rebuilds) {
+  return BuildBed(threads, rolling, scalar_kernel, RestitutionMode::kAttractiveTail, false, ring_window, spheres,
+                  resort_every_rebuilds, path);
 }
 
 // The reference: one thread, uninterrupted. Built once for the suite.
@@ -175,45 +194,204 @@ TEST_F(DeterminismTest, TwoThreadsMatchOneThreadBitwise) {
   EXPECT_EQ(sim->KineticEnergy(), reference_->KineticEnergy());
 }
 
+// The sweep on several threads (SimulationOptions::threaded_step kSweep:
+// each thread sweeps its own range, the particles paired with an earlier
+// range deferred to the synchronisation point: in the cell order, z
+// slowest, a range boundary defers about one layer, 76 of the 2,400 spheres
+// on 2 threads, 152 on 3; kAuto steps this small bed two-phase), on 2 threads with the
+// default ring window and on 3 with a small one (many far slots besides the
+// deferred particles': the periodic seam's pairs among them); 2,500 steps
+// in one call (rebuilds and re-sorts inside it) end bitwise as one thread.
+// The deferred spheres of a range boundary span the bed's width: the ones
+// at the side walls have wall contacts.
+TEST_F(DeterminismTest, SweepOnSeveralThreadsMatchesOneThreadBitwise) {
+  for (const auto& [threads, window] : {std::pair<int, int64_t>{2, SimulationOptions{}.ring_window}, {3, 20}}) {
+    {
+      SCOPED_TRACE(std::to_string(threads) + " threads, ring window " + std::to_string(window));
+      std::unique_ptr<Simulation> sim =
+          BuildPathBed(threads, ThreadedStep::kSweep, RollingModel::kConstantTorque, false, window);
+      ASSERT_TRUE(sim->Prepare().ok());
+      ASSERT_EQ(sim->threads(), threads);
+      const SimulationStats at_start = sim->stats();
+      EXPECT_EQ(at_start.step_path, ThreadedStep::kSweep);
+      EXPECT_GT(at_start.deferred, 0);
+      EXPECT_LT(at_start.deferred, 2400);
+      EXPECT_GT(at_start.ring_slots, 0);
+      EXPECT_GE(at_start.far_slots, at_start.deferred);  // every deferred sphere has a pair in a far slot
+      sim->Step(kSettleSteps + kSteps);
+      ExpectBitwiseEqual(sim->particles(), reference_->particles());
+      EXPECT_EQ(sim->stats().neighbour_builds, reference_->stats().neighbour_builds);
+      EXPECT_EQ(sim->stats().active_contacts, reference_->stats().active_contacts);
+      EXPECT_EQ(sim->KineticEnergy(), reference_->KineticEnergy());
+      EXPECT_EQ(sim->stats().step_path, ThreadedStep::kSweep);
+    }
+  }
+}
+
+// kAuto's choice: this small bed's partner slots (7,000 pairs, 0.4 MB) stay
+// in the cache: two-phase; without the size bound the sweep (76 deferred,
+// 3 %), unless the bound on the deferred fraction is below that.
+TEST(DeterminismSweepTest, AutoChoosesBySlotBytesAndDeferredFraction) {
+  struct Case {
+    double max_deferred;
+    int64_t min_slot_bytes;
+    ThreadedStep expect;
+  };
+  for (const Case& c : {Case{0.05, SimulationOptions{}.sweep_min_slot_bytes, ThreadedStep::kTwoPhase},
+                        Case{0.05, 0, ThreadedStep::kSweep}, Case{0.01, 0, ThreadedStep::kTwoPhase}}) {
+    std::unique_ptr<Simulation> sim = BuildBed(2, RollingModel::kConstantTorque, false, RestitutionMode::kAttractiveTail,
+                                               false, SimulationOptions{}.ring_window, 2400,
+                                               SimulationOptions{}.resort_every_rebuilds, ThreadedStep::kAuto,
+                                               c.max_deferred, c.min_slot_bytes);
+    ASSERT_TRUE(sim->Prepare().ok());
+    SCOPED_TRACE("bounds " + std::to_string(c.max_deferred) + ", " + std::to_string(c.min_slot_bytes) + " B");
+    EXPECT_EQ(sim->stats().step_path, c.expect);
+    EXPECT_GT(sim->stats().deferred, 24);  // 1 %
+    EXPECT_LT(sim->stats().deferred, 120);  // 5 %
+  }
+  // One thread always sweeps.
+  std::unique_ptr<Simulation> one = BuildPathBed(1, ThreadedStep::kTwoPhase);
+  ASSERT_TRUE(one->Prepare().ok());
+  EXPECT_EQ(one->stats().step_path, ThreadedStep::kSweep);
+  EXPECT_EQ(one->stats().deferred, 0);
+}
+
+// The two-phase step forced (kTwoPhase) on 2 threads, and kAuto (no size
+// bound) with a bound on the deferred fraction that lies among the
+// fractions this run's builds see (54-76 spheres: re-sorts and motion change
+// them), so that the path changes between builds inside the one Step call,
+// many times: both end bitwise as one thread.
+TEST_F(DeterminismTest, PathSwitchingBetweenBuildsMatchesOneThreadBitwise) {
+  // The deferred fractions of the builds, from a run stepped in chunks.
+  std::unique_ptr<Simulation> probe = BuildPathBed(2, ThreadedStep::kTwoPhase);
+  ASSERT_TRUE(probe->Prepare().ok());
+  std::vector<int64_t> deferred;
+  int64_t builds = -1;
+  for (int s = 0; s < kSettleSteps + kSteps; s += 25) {
+    if (probe->stats().neighbour_builds != builds) {
+      builds = probe->stats().neighbour_builds;
+      deferred.push_back(probe->stats().deferred);
+    }
+    EXPECT_EQ(probe->stats().step_path, ThreadedStep::kTwoPhase);
+    probe->Step(25);
+  }
+  ExpectBitwiseEqual(probe->particles(), reference_->particles());
+  std::sort(deferred.begin(), deferred.end());
+  ASSERT_GE(deferred.size(), 10u);
+  ASSERT_LT(deferred.front(), deferred.back()) << "the fractions do not change: no switch to test";
+  const double bound = (static_cast<double>(deferred[deferred.size() / 2]) + 0.5) / 2400.0;  // about half the builds sweep
+  std::unique_ptr<Simulation> sim = BuildBed(2, RollingModel::kConstantTorque, false, RestitutionMode::kAttractiveTail,
+                                             false, SimulationOptions{}.ring_window, 2400,
+                                             SimulationOptions{}.resort_every_rebuilds, ThreadedStep::kAuto, bound, 0);
+  ASSERT_TRUE(sim->Prepare().ok());
+  sim->Step(kSettleSteps + kSteps);
+  ExpectBitwiseEqual(sim->particles(), reference_->particles());
+  EXPECT_EQ(sim->stats().neighbour_builds, reference_->stats().neighbour_builds);
+  EXPECT_EQ(sim->KineticEnergy(), reference_->KineticEnergy());
+}
+
+// Prepare's forces (AllForces) on the sweep of two threads are bitwise one
+// thread's; a state restored into it (RestoreState, lists rebuilt as they
+// were) resumes bitwise, contact histories included.
+TEST_F(DeterminismTest, SweepOnTwoThreadsRestoresBitwise) {
+  std::unique_ptr<Simulation> one = BuildBed(1), two = BuildPathBed(2, ThreadedStep::kSweep);
+  ASSERT_TRUE(one->Prepare().ok());
+  ASSERT_TRUE(two->Prepare().ok());
+  ExpectBitwiseEqual(two->particles(), one->particles());  // f and t from AllForces
+  ASSERT_TRUE(two->RestoreState(*midway_).ok());
+  EXPECT_EQ(two->stats().step_path, ThreadedStep::kSweep);
+  two->Step(kSteps / 2);
+  const SimulationState s = two->SaveState(8);
+  ExpectBitwiseEqual(s.particles, halfway_->particles);
+  ASSERT_EQ(s.contacts.size(), halfway_->contacts.size());
+  ASSERT_GT(s.contacts.size(), 200u);
+  for (size_t k = 0; k < s.contacts.size(); ++k) {
+    ASSERT_EQ(s.contacts[k].a, halfway_->contacts[k].a);
+    ASSERT_EQ(s.contacts[k].b, halfway_->contacts[k].b);
+    ASSERT_EQ(0, std::memcmp(&s.contacts[k].tangential, &halfway_->contacts[k].tangential, sizeof(Vec3)));
+  }
+  two->Step(kSteps / 2);
+  ExpectBitwiseEqual(two->particles(), reference_->particles());
+}
+
+// EPSD (the scalar pair path, per-pair rolling history) and the scalar path
+// of the constant-torque model on the sweep of two threads, against one thread.
+TEST(DeterminismSweepTest, ScalarPathsOnTwoThreadSweepMatchOneThreadBitwise) {
+  for (RollingModel model : {RollingModel::kEpsd, RollingModel::kConstantTorque}) {
+    SCOPED_TRACE("rolling model " + std::to_string(static_cast<int>(model)));
+    std::unique_ptr<Simulation> one = BuildBed(1, model),
+                                two = BuildPathBed(2, ThreadedStep::kSweep, model, /*scalar_kernel=*/true);
+    ASSERT_TRUE(one->Prepare().ok());
+    ASSERT_TRUE(two->Prepare().ok());
+    EXPECT_EQ(two->stats().pair_kernel_lanes, 0);
+    one->Step(kSettleSteps);
+    two->Step(kSettleSteps);
+    ExpectBitwiseEqual(two->particles(), one->particles());
+    const std::vector<ContactHistory> h1 = one->Contacts(), h2 = two->Contacts();
+    ASSERT_EQ(h1.size(), h2.size());
+    ASSERT_GT(h1.size(), 200u);
+    for (size_t k = 0; k < h1.size(); ++k) {
+      ASSERT_EQ(0, std::memcmp(&h1[k].tangential, &h2[k].tangential, sizeof(Vec3))) << "contact " << k;
+      ASSERT_EQ(0, std::memcmp(&h1[k].rolling, &h2[k].rolling, sizeof(Vec3))) << "contact " << k;
+    }
+  }
+}
+
 // A bed large enough for the engine's huge-page storage (engine/src/huge_pages.h):
 // 48,000 spheres (a 27 m column of the same lattice) list ~135,000 pairs, so
 // the partner slots (56 B a pair) and the other arrays of 4 MB and more live
 // in 2 MB-aligned mappings, regrown at the rebuilds, and the particle arrays'
 // pages are advised after each re-sort (every 2nd rebuild here). One thread
-// (the fused sweep) and two end bitwise equal.
+// (the fused sweep), two on the sweep (forced; this deep column defers few)
+// and two on the two-phase step (the default) end bitwise equal.
 TEST(DeterminismHugePagesTest, LargeBedTwoThreadsMatchOneThreadBitwise) {
   constexpr int64_t kSpheres = 48000;
   std::unique_ptr<Simulation> one = BuildBed(1, RollingModel::kConstantTorque, false, RestitutionMode::kAttractiveTail,
                                              false, SimulationOptions{}.ring_window, kSpheres, 2);
-  std::unique_ptr<Simulation> two = BuildBed(2, RollingModel::kConstantTorque, false, RestitutionMode::kAttractiveTail,
-                                             false, SimulationOptions{}.ring_window, kSpheres, 2);
+  std::unique_ptr<Simulation> two = BuildPathBed(2, ThreadedStep::kSweep, RollingModel::kConstantTorque, false,
+                                                 SimulationOptions{}.ring_window, kSpheres, 2);
+  std::unique_ptr<Simulation> phased = BuildBed(2, RollingModel::kConstantTorque, false, RestitutionMode::kAttractiveTail,
+                                                false, SimulationOptions{}.ring_window, kSpheres, 2);
   ASSERT_TRUE(one->Prepare().ok());
   ASSERT_TRUE(two->Prepare().ok());
+  ASSERT_TRUE(phased->Prepare().ok());
   ASSERT_EQ(two->threads(), 2);
   EXPECT_GT(one->stats().pair_entries * 56, int64_t{4} << 20);  // partner slots past the threshold
+  EXPECT_EQ(two->stats().step_path, ThreadedStep::kSweep);
+  EXPECT_GT(two->stats().deferred, 0);
+  EXPECT_LT(two->stats().deferred, kSpheres / 100);
+  EXPECT_EQ(phased->stats().step_path, ThreadedStep::kTwoPhase);
   one->Step(150);
   two->Step(150);
+  phased->Step(150);
   EXPECT_GE(one->stats().neighbour_builds, 3);  // rebuilds (4 here), so at least one re-sort
   EXPECT_EQ(two->stats().neighbour_builds, one->stats().neighbour_builds);
+  EXPECT_EQ(two->stats().step_path, ThreadedStep::kSweep);
   ExpectBitwiseEqual(two->particles(), one->particles());
+  ExpectBitwiseEqual(phased->particles(), one->particles());
   EXPECT_EQ(two->KineticEnergy(), one->KineticEnergy());
 }
 
 // The other rolling models have their own code paths (per-pair cdt and EPSD
 // torques, the literal torque in the gather; cdt on the vectorised kernel
 // where the CPU has AVX2, EPSD on the scalar one): each is thread-count
-// independent too. Shorter runs: the colliding lattice is busiest early.
+// independent too, on either path of two threads (the sweep forced; the
+// default two-phase). Shorter runs: the colliding lattice is busiest early.
 TEST(DeterminismRollingModelsTest, EveryRollingModelTwoThreadsMatchOneThreadBitwise) {
   for (RollingModel model : {RollingModel::kConstantTorqueLiteral, RollingModel::kCdt, RollingModel::kEpsd,
                              RollingModel::kNone}) {
-    std::unique_ptr<Simulation> one = BuildBed(1, model), two = BuildBed(2, model);
+    std::unique_ptr<Simulation> one = BuildBed(1, model), two = BuildPathBed(2, ThreadedStep::kSweep, model);
+    std::unique_ptr<Simulation> phased = BuildBed(2, model);
     ASSERT_TRUE(one->Prepare().ok());
     ASSERT_TRUE(two->Prepare().ok());
+    ASSERT_TRUE(phased->Prepare().ok());
     ASSERT_EQ(two->threads(), 2);
     one->Step(kSettleSteps);
     two->Step(kSettleSteps);
+    phased->Step(kSettleSteps);
     SCOPED_TRACE("rolling model " + std::to_string(static_cast<int>(model)));
     ExpectBitwiseEqual(two->particles(), one->particles());
+    ExpectBitwiseEqual(phased->particles(), one->particles());
     EXPECT_GT(one->stats().active_contacts, 200);  // 270-300 after 500 steps
   }
 }

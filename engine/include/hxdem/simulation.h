@@ -21,7 +21,9 @@
 // a Step() call; threads take blocks of particles and sleep when they wait
 // (engine/src/work_team.h), so a core taken by another program costs little.
 // On one thread the step is one sweep instead: each block's stage 3, then at
-// once its stages 4, 5 and the next step's 1 (the same sums, bitwise).
+// once its stages 4, 5 and the next step's 1 (the same sums, bitwise). On
+// several threads too if asked (each thread sweeps its own range, one
+// synchronisation point a step; see SimulationOptions::threaded_step).
 //
 // Thread safety: a Simulation is used by one thread at a time; it uses OpenMP
 // internally.
@@ -41,6 +43,28 @@
 #include "hxdem/walls.h"
 
 namespace hxdem {
+
+// How several threads step (results are bitwise the same for each):
+//   kSweep     each thread sweeps its own contiguous range of particles as
+//              one thread does (Simulation::StepSweep); the particles paired
+//              with an earlier range ("deferred") are gathered in the one
+//              synchronisation point a step
+//   kTwoPhase  all pair forces, then all gathers, two synchronisation points a
+//              step, blocks shared dynamically (a core taken by another
+//              program costs little). The default
+//   kAuto      kSweep where the two-phase step's partner slots (56 B a
+//              listed pair) would be at least sweep_min_slot_bytes (they
+//              then stream from memory between its phases; below, they stay
+//              in the cache and the dynamic blocks keep a loaded core's
+//              speed) and the deferred particles are at most
+//              sweep_max_deferred of all; else kTwoPhase. Chosen at every
+//              list build
+// The sweep is opt-in: on the 2-core development machine (bench/README.md,
+// 21 Dec 2026) it was no faster than the two-phase step at 312,000 spheres,
+// 15-18 % slower with one core taken by another program, and its static
+// ranges stall a whole step on a starved thread (a run at nice 19 beside a
+// busy program at nice 0: 57 s for what took 1.7 s).
+enum class ThreadedStep { kAuto, kSweep, kTwoPhase };
 
 struct SimulationOptions {
   Vec3 gravity = Vec3(0.0, 0.0, -9.81);  // [m/s^2]
@@ -65,6 +89,9 @@ struct SimulationOptions {
   // the same for any value (0 or less: every pair its own slot); tests set
   // it small to exercise both kinds.
   int64_t ring_window = int64_t{1} << 16;
+  ThreadedStep threaded_step = ThreadedStep::kTwoPhase;  // several threads only; one thread always sweeps
+  double sweep_max_deferred = 0.05;  // kAuto's bounds (see ThreadedStep)
+  int64_t sweep_min_slot_bytes = int64_t{16} << 20;
   ContactOptions contact;
   PeriodicBox box;
 };
@@ -101,8 +128,15 @@ struct SimulationStats {
   int64_t neighbour_builds = 0;
   int64_t pair_entries = 0;    // Verlet-list entries (pairs within cutoff + skin)
   int64_t active_contacts = 0; // pairs overlapping at the last pair stage
-  // Partner-side result slots: in the fused sweep's ring (one thread; else
-  // one a listed pair), and of its far pairs (see SimulationOptions::ring_window).
+  // The step of the last list build: kSweep (one thread always) or
+  // kTwoPhase (see ThreadedStep), and the particles the sweep on this many
+  // threads defers (paired with an earlier thread's range; 0 on one thread),
+  // whether it runs or not.
+  ThreadedStep step_path = ThreadedStep::kSweep;
+  int64_t deferred = 0;
+  // Partner-side result slots: in the sweep's rings (one a thread; two-phase:
+  // one a listed pair), and of its far pairs (see SimulationOptions::ring_window;
+  // every pair of a deferred particle).
   int64_t ring_slots = 0;
   int64_t far_slots = 0;
   size_t bytes = 0;            // engine memory held for particles and lists
@@ -165,7 +199,15 @@ class Simulation {
   // step's work; see Step in simulation.cc for how blocks and threads meet).
   // Returns the largest squared displacement since the last build.
   double IntegrateFirstHalf(int64_t begin, int64_t end);
-  void StepFused(int64_t nsteps);  // Step on one thread: one sweep a step (simulation.cc)
+  // Step's two paths (simulation.cc), each from `s` completed steps (`drifted`:
+  // step s's first half done) to nsteps or to a list rebuild, which it runs.
+  void StepSweep(int64_t nsteps, int64_t& s, bool& drifted);
+  void StepTwoPhase(int64_t nsteps, int64_t& s, bool& drifted);
+  // The sweep of range r of particles on thread `thread` (pairs, then the
+  // gathers of its particles that are not deferred), and the deferred
+  // particles' gathers; each returns the largest squared displacement.
+  double SweepRange(int r, int thread, bool kick, bool drift);
+  double GatherDeferred(bool kick, bool drift);
   void MoveWalls();
   bool RebuildDue(double max_displacement2) const;
   void Rebuild();
@@ -176,16 +218,18 @@ class Simulation {
   // After NewLists in Rebuild: the histories of the replaced lists carried
   // over by index; order[new index] = old index (empty: unchanged).
   void CarryHistory(const std::vector<int32_t>& order);
-  // The pairs owned by particles [begin, end), on thread `thread`'s scratch.
-  void PairForces(int64_t begin, int64_t end, int thread);
-  void PairForcesBatched(int64_t begin, int64_t end, int thread);  // the vectorised path
+  // The pairs owned by particles [begin, end), on thread `thread`'s kernel
+  // scratch; in the sweep their owner sums go to range r's block scratch.
+  void PairForces(int64_t begin, int64_t end, int thread, int r = 0);
+  void PairForcesBatched(int64_t begin, int64_t end, int thread, int r);  // the vectorised path
   // Sums forces and torques; with `kick`, the second half kick; with `drift`
   // also the next step's first half (IntegrateFirstHalf) for the same
   // particles, and returns its largest squared displacement (else 0). With
   // `drift` the particles' f and t are left as they were (the next gather
   // writes them; without `drift` they hold the forces just summed).
-  // REQUIRES: kick if drift.
-  double GatherAndWallForces(int64_t begin, int64_t end, bool kick, bool drift);
+  // In the sweep: range r's ring and block scratch, or (deferred >= 0) the
+  // deferred owner sums from entry `deferred` on. REQUIRES: kick if drift.
+  double GatherAndWallForces(int64_t begin, int64_t end, bool kick, bool drift, int r = 0, int64_t deferred = -1);
   void AllForces();  // PairForces + GatherAndWallForces over all particles, no kick
   void WrapPeriodic();
 
