@@ -69,7 +69,7 @@ DischargeRecorder::DischargeRecorder(const StudyConfig& c, TracerLayer layer, co
       avg_t1_(c.average_end_fraction * t_ref_physical),
       pattern_times_(PatternTimes(c, t_ref_physical)),
       field_(MakeField(c)),
-      regions_(c.regions, c.depth, c.width),
+      regions_(c.regions, c.depth, c.width, c.tubes),
       voids_(c.voidage_areas, c.depth, c.width, c.tubes),
       flux_(FluxPlanes(c)),
       window_(FluxPlanes(c)) {

@@ -147,7 +147,8 @@ std::vector<NamedArea> DefaultRegions(const StudyConfig& c, double bl, double fa
   // FAR meet or overlap, FARs that touch, far = 0) is left out, and an area
   // left with no rectangle is not made: a region with no area has no
   // velocity. A FAR about a column nearer a wall than far is cut at the wall.
-  // Each of these goes to `notes`, with why.
+  // Each of these goes to `notes`, with why, and so does the tubes' part of
+  // each rectangle (a FAR's column), which the area measured leaves out.
   auto note = [&](std::string line) {
     if (notes != nullptr) notes->push_back(std::move(line));
   };
@@ -166,6 +167,21 @@ std::vector<NamedArea> DefaultRegions(const StudyConfig& c, double bl, double fa
         note("region " + name + span.of + " cut at the " + WallPast(span.x0, span.x1, c.width) + ": x " +
              Metres(r->x0) + " to " + Metres(r->x1) + " m instead of " + Metres(span.x0) + " to " +
              Metres(span.x1) + " m");
+      }
+      // A tube's cross-section inside holds no solids: the area measured
+      // (AreaAccumulator) leaves it out, and a note says how much.
+      const double area = (r->x1 - r->x0) * (r->z1 - r->z0);
+      double inside = 0.0;
+      int holding = 0;
+      for (const TubeSpec& t : c.tubes) {
+        const double part = DiscRectArea(t.x, t.z, t.radius, *r);
+        if (part > 1e-12 * area) inside += part, ++holding;
+      }
+      if (holding > 0) {
+        note("region " + name + span.of + ": the rectangle x " + Metres(r->x0) + " to " + Metres(r->x1) +
+             " m holds " + Metres(inside) + " m^2 of " + std::to_string(holding) +
+             (holding == 1 ? " tube" : " tubes") + ", left out of the area measured (" + Metres(area - inside) +
+             " of " + Metres(area) + " m^2)");
       }
       a.rects.push_back(*r);
     }

@@ -143,7 +143,8 @@ class Results:
     # count or mean) and mean_censored_at_stop (a lower bound of the true mean).
     rt_profile: Table
     fields: Fields
-    # name, vx, vz [m/s], area [m^2], solid_fraction; and, where stored,
+    # name, vx, vz [m/s], area [m^2] (inside the walls, less the tubes'
+    # cross-sections), solid_fraction (over that area); and, where stored,
     # vx_std_error, vz_std_error [m/s], solid_fraction_std_error, samples.
     regions: Table
     voidage: Table                  # name, voidage, std_error, samples

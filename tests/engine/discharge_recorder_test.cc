@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -182,6 +184,56 @@ TEST(DischargeRecorderTest, WindowEndsWithTheDischarge) {
   EXPECT_TRUE(r.window.shortened);
   EXPECT_DOUBLE_EQ(r.window.end, 150.0);
   EXPECT_NE(r.window.note.find("the discharge ended at 150.0 s"), std::string::npos) << r.window.note;
+}
+
+// A region holding a tube measures its solid fraction over the part that
+// can hold solids, as a voidage area does: the bed of 12 rows (top above
+// z = 0.8 m throughout) keeps 8 sphere volumes per column inside
+// z in [0, 0.8] m at every sample, so "around the tube" (x 0.25-0.375 m:
+// the columns at x = 0.25 and 0.375 m, each half inside) holds one column's
+// 8 spheres, over (0.125 x 0.8 m - pi (0.03 m)^2) x depth. The tube at
+// x = 0.3125 m, z = 0.4 m lies in the gap between the two columns (their
+// spheres reach 0.27 and from 0.355 m), so it moves no sphere. A region
+// with no tube inside is bitwise the same with the tube as without, and no
+// region's velocity depends on it.
+TEST(DischargeRecorderTest, ARegionHoldingATubeMeasuresOnlyWhereSolidsCanBe) {
+  constexpr double kTubeR = 0.03;
+  FallingBed with(12), without(12);
+  for (FallingBed* b : {&with, &without}) {
+    b->c.surface_margin = 0.1;
+    b->c.regions = {{"around the tube", {{0.25, 0.375, 0.0, 0.8}}}, {"left", {{0.0, 0.2, 0.0, 0.8}}}};
+  }
+  with.c.tubes = {{0.3125, 0.4, kTubeR}};
+  const StudyResult r = Record(with, 1000.0, 15.0), o = Record(without, 1000.0, 15.0);
+  ASSERT_EQ(r.regions.size(), 2u);
+  ASSERT_EQ(o.regions.size(), 2u);
+  const double sphere = 4.0 / 3.0 * M_PI * 0.02 * 0.02 * 0.02;
+  const double rect = 0.125 * 0.8, tube = M_PI * kTubeR * kTubeR;
+  EXPECT_NEAR(r.regions[0].area, rect - tube, 1e-15);
+  EXPECT_NEAR(o.regions[0].area, rect, 1e-15);
+  // SphereRectVolume's contract: 1e-6 of a cut sphere (here 16 halves and
+  // the slivers at z = 0 and 0.8 m).
+  const double tol = 20 * 1e-6 * sphere / (0.1 * (rect - tube));
+  EXPECT_NEAR(r.regions[0].solid_fraction, 8 * sphere / (0.1 * (rect - tube)), tol);
+  EXPECT_NEAR(o.regions[0].solid_fraction, 8 * sphere / (0.1 * rect), tol);
+  // Only the divisor moves: the ratio of the two is the areas', to rounding.
+  EXPECT_NEAR(r.regions[0].solid_fraction / o.regions[0].solid_fraction, rect / (rect - tube), 1e-14);
+  // The same bits (the errors are NaN here: the window's 50 s physical
+  // hold fewer than 2 batches of d / v_b = 0.04 / 6e-4 s = 66.7 s).
+  auto bits = [](double v) {
+    uint64_t b;
+    std::memcpy(&b, &v, sizeof b);
+    return b;
+  };
+  EXPECT_EQ(bits(r.regions[0].vz), bits(o.regions[0].vz));
+  EXPECT_EQ(bits(r.regions[0].vx), bits(o.regions[0].vx));
+  EXPECT_EQ(bits(r.regions[0].vz_std_error), bits(o.regions[0].vz_std_error));
+  // No tube in "left": every number the same bits.
+  EXPECT_EQ(bits(r.regions[1].area), bits(o.regions[1].area));
+  EXPECT_EQ(bits(r.regions[1].solid_fraction), bits(o.regions[1].solid_fraction));
+  EXPECT_EQ(bits(r.regions[1].solid_fraction_std_error), bits(o.regions[1].solid_fraction_std_error));
+  EXPECT_EQ(bits(r.regions[1].vz), bits(o.regions[1].vz));
+  EXPECT_EQ(bits(r.regions[1].vx), bits(o.regions[1].vx));
 }
 
 // Runs a whole record and one saved after `save_at` observations and

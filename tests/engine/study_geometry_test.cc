@@ -475,16 +475,40 @@ TEST(DefaultRegionsTest, AFarNearAWallIsCutAtTheWall) {
 // ---------------------------------------------------------------------------
 // Notes: what the defaults leave out, and why, for the run to say.
 
-TEST(DefaultAreaNotesTest, ThePaperGeometryLeavesNothingOut) {
+// The notes other than those of a tube's part inside a region's rectangle
+// (for the tests of the other notes).
+std::vector<std::string> NotOfTubes(const std::vector<std::string>& notes) {
+  std::vector<std::string> out;
+  for (const std::string& n : notes) {
+    if (n.find(" m^2 of ") == std::string::npos) out.push_back(n);
+  }
+  return out;
+}
+
+// The paper geometry cuts nothing; each FAR holds its column's three tubes,
+// 3 pi (0.06 m)^2 = 0.0339292 m^2 of its 0.2 x 0.81 m, which the area
+// measured leaves out (DefaultRegionsTest below gives the areas).
+TEST(DefaultAreaNotesTest, ThePaperGeometryCutsNothingAndSaysTheFarsTubes) {
   std::vector<std::string> notes;
   DefaultRegions(PaperGeometry(), 0.08, 0.10, &notes);
   DefaultVoidageAreas(PaperGeometry(), &notes);
-  EXPECT_TRUE(notes.empty()) << notes.front();
+  ASSERT_EQ(notes.size(), 2u);
+  EXPECT_EQ(notes[0],
+            "region FAR about the tube column at x = 1.005 m: the rectangle x 0.905 to 1.105 m holds 0.0339292 m^2 "
+            "of 3 tubes, left out of the area measured (0.128071 of 0.162 m^2)");
+  EXPECT_EQ(notes[1],
+            "region FAR about the tube column at x = 1.995 m: the rectangle x 1.895 to 2.095 m holds 0.0339292 m^2 "
+            "of 3 tubes, left out of the area measured (0.128071 of 0.162 m^2)");
 }
 
 TEST(DefaultAreaNotesTest, ANarrowBedSaysWhichRegionsItHasNoRoomFor) {
   std::vector<std::string> notes;
   DefaultRegions(NarrowBed(), 0.08, 0.07, &notes);
+  ASSERT_EQ(notes.size(), 3u);
+  EXPECT_EQ(notes[0],
+            "region FAR about the tube column at x = 0.15 m: the rectangle x 0.08 to 0.22 m holds 0.00282743 m^2 "
+            "of 1 tube, left out of the area measured (0.0251726 of 0.028 m^2)");
+  notes = NotOfTubes(notes);
   ASSERT_EQ(notes.size(), 2u);
   EXPECT_EQ(notes[0],
             "region MFRL not made: no room between the left BL (to x = 0.08 m) and the FAR about the tube column "
@@ -499,12 +523,14 @@ TEST(DefaultAreaNotesTest, TouchingFarsAndNoFarAreSaid) {
   c.tubes = {{1.425, 0.3, 0.06}, {1.575, 0.3, 0.06}};
   std::vector<std::string> overlapping;
   DefaultRegions(c, 0.08, 0.10, &overlapping);
+  overlapping = NotOfTubes(overlapping);
   ASSERT_EQ(overlapping.size(), 1u);
   EXPECT_EQ(overlapping[0],
             "region MFRC not made: no room between the FAR about the tube column at x = 1.425 m (to x = 1.525 m) "
             "and the FAR about the tube column at x = 1.575 m (from x = 1.475 m)");
   std::vector<std::string> no_far;
   DefaultRegions(PaperGeometry(), 0.08, 0.0, &no_far);
+  no_far = NotOfTubes(no_far);  // the MFRs then reach the tube columns' centres: half of each tube inside
   ASSERT_EQ(no_far.size(), 1u);
   EXPECT_EQ(no_far[0], "region FAR not made: the FAR half-width is 0");
 }
@@ -512,6 +538,7 @@ TEST(DefaultAreaNotesTest, TouchingFarsAndNoFarAreSaid) {
 TEST(DefaultAreaNotesTest, CutsAtAWallAreSaidWithTheBounds) {
   std::vector<std::string> notes;
   DefaultRegions(TubeNearTheLeftWall(0.08), 0.08, 0.10, &notes);
+  notes = NotOfTubes(notes);
   ASSERT_EQ(notes.size(), 2u);
   EXPECT_EQ(notes[0],
             "region FAR about the tube column at x = 0.08 m cut at the left wall: x 0 to 0.18 m instead of -0.02 "

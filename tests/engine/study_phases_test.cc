@@ -29,6 +29,7 @@
 #include <utility>
 #include <vector>
 
+#include "hxdem/analysis.h"
 #include "hxdem/particles.h"
 #include "hxdem/study.h"
 
@@ -457,8 +458,13 @@ TEST_F(StudyPhasesTest, RegionsAndVoidages) {
     const RegionVelocity& v = r.regions[k];
     SCOPED_TRACE(v.name);
     EXPECT_EQ(v.name, c.regions[k].name);
+    // The part that can hold solids: the rectangles less the tubes' parts
+    // inside (the FAR holds the tube).
     double area = 0.0;
-    for (const Rect& rc : c.regions[k].rects) area += (rc.x1 - rc.x0) * (rc.z1 - rc.z0);
+    for (const Rect& rc : c.regions[k].rects) {
+      area += (rc.x1 - rc.x0) * (rc.z1 - rc.z0);
+      for (const TubeSpec& t : c.tubes) area -= DiscRectArea(t.x, t.z, t.radius, rc);
+    }
     EXPECT_NEAR(v.area, area, 1e-12);
     EXPECT_LT(v.vz, 0.0);
     EXPECT_GT(v.vz, -2.0 * kBaffleSpeed);

@@ -88,12 +88,14 @@ def test_submit_watch_results_fetch(finished, tmp_path):
 
 
 def test_results_carry_the_area_notes_as_every_other_output(finished, tmp_path):
-    # The tiny bed (0.3 m, one tube at x = 0.15 m) has no room for MFRL and MFRR: the results say so, the
-    # same sentences as the result file and the C++ CLI's `hxdem results` under "Left out of the default areas".
+    # The tiny bed (0.3 m, one tube at x = 0.15 m) has no room for MFRL and MFRR, and its FAR holds the tube
+    # (left out of the area measured): the results say so, the same sentences as the result file and the C++
+    # CLI's `hxdem results` under "Left out of the default areas".
     c, job, _ = finished
     notes = list(c.results(job.id).area_notes)
-    assert len(notes) == 2 and notes[0].startswith("region MFRL not made: no room between the left BL") \
-        and notes[1].startswith("region MFRR not made: no room between"), notes
+    assert len(notes) == 3 and notes[0].startswith("region FAR about the tube column at x = 0.15 m: the rectangle") \
+        and notes[1].startswith("region MFRL not made: no room between the left BL") \
+        and notes[2].startswith("region MFRR not made: no room between"), notes
     assert list(hxdem.load(c.fetch(job.id, str(tmp_path / "tiny.h5"))).geometry.area_notes) == notes
     cli = os.environ.get("HXDEM_CLI")
     if cli:

@@ -214,6 +214,31 @@ def test_analyse_uses_hxdems_window_and_batch_rules():
     assert math.isnan(analyse.batch_error(v, 1))
 
 
+def test_analyse_measures_areas_outside_the_tubes():
+    """analyse.py's area of a region or voidage area: inside the walls less the tubes' cross-sections, as the
+    engine's (DiscRectArea: the disc, its halves, a segment r^2 acos(s/r) - s sqrt(r^2 - s^2); a tube that
+    only touches a rectangle takes nothing)."""
+    pytest.importorskip("numpy", reason="analyse.py needs numpy (Debian: python3-numpy)")
+    sys.path.insert(0, os.path.dirname(COMPARE))
+    import analyse
+    r, big = 0.06, 10.0
+    disc = math.pi * r * r
+    assert analyse.disc_rect_area(1.2, 0.3, r, (-big, big, -big, big)) == pytest.approx(disc, rel=1e-13)
+    assert analyse.disc_rect_area(1.2, 0.3, r, (1.2, big, -big, big)) == pytest.approx(disc / 2, rel=1e-13)
+    assert analyse.disc_rect_area(1.2, 0.3, r, (1.2, big, 0.3, big)) == pytest.approx(disc / 4, rel=1e-13)
+    s = 0.03
+    segment = r * r * math.acos(s / r) - s * math.sqrt(r * r - s * s)
+    assert analyse.disc_rect_area(1.2, 0.3, r, (-big, big, 0.3 + s, big)) == pytest.approx(segment, rel=1e-12)
+    assert analyse.disc_rect_area(0.0, 0.0, 0.5, (0.5, 1.0, -0.5, 0.5)) == 0.0
+    # The paper's FAR about a column of three tubes: 0.2 x 0.81 m less 3 pi r^2 (0.128071 m^2), and a
+    # rectangle past the left wall counts from x = 0.
+    tubes = [{"x": 1.005, "z": z, "radius": r} for z in (0.135, 0.405, 0.675)]
+    far = [{"x0": 0.905, "x1": 1.105, "z0": 0.0, "z1": 0.81}]
+    assert analyse.solids_area(far, 3.0, tubes) == pytest.approx(0.2 * 0.81 - 3 * disc, rel=1e-12)
+    assert analyse.solids_area([{"x0": -0.1, "x1": 0.08, "z0": 0.0, "z1": 0.81}], 3.0, tubes) == \
+        pytest.approx(0.08 * 0.81, rel=1e-15)
+
+
 def _dump(path, frames, columns, extra=""):
     """A LAMMPS text dump: frames [(step, rows)], as LIGGGHTS writes it (make_deck.py's dump commands)."""
     with open(path, "w") as f:

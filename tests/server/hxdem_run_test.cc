@@ -131,7 +131,12 @@ TEST_F(HxdemRunTest, ResolvedConfigPrintsDerivedGeometryAndRunsNothing) {
   const auto& analysis = f.at("analysis").struct_value().fields();
   EXPECT_EQ(analysis.at("regions").list_value().values_size(), 4);
   EXPECT_GE(analysis.at("voidage_areas").list_value().values_size(), 3);
-  EXPECT_EQ(analysis.at("area_notes").list_value().values_size(), 0) << "quick.json leaves no default area out";
+  // quick.json cuts no default area; its FAR holds the column's three tubes, left out of the area measured.
+  const auto& quick_notes = analysis.at("area_notes").list_value();
+  ASSERT_EQ(quick_notes.values_size(), 1);
+  EXPECT_EQ(quick_notes.values(0).string_value(),
+            "region FAR about the tube column at x = 0.3 m: the rectangle x 0.2 to 0.4 m holds 0.0339292 m^2 of 3 "
+            "tubes, left out of the area measured (0.128071 of 0.162 m^2)");
 }
 
 // The notes of the voidage areas' cuts reach --resolved-config as the wall
@@ -234,14 +239,18 @@ TEST_F(HxdemRunTest, TwoReplicasAreTheRunsOfTheirSeedsPooled) {
     EXPECT_EQ(pooled.rt_profile(b).censored(), five.rt_profile(b).censored() + six.rt_profile(b).censored())
         << b;
   }
-  // The tiny bed has no room for MFRL and MFRR (BL and FAR meet): the run
-  // says so in its log and in summary.json, of the pooled job and one run.
+  // The tiny bed has no room for MFRL and MFRR (BL and FAR meet), and its
+  // FAR holds the tube: the run says so in its log and in summary.json, of
+  // the pooled job and one run.
   for (const v1::JobResults* r : {&pooled, &five}) {
-    ASSERT_EQ(r->area_notes_size(), 2);
-    EXPECT_EQ(r->area_notes(0).rfind("region MFRL not made: no room between the left BL (to x = 0.08 m) and "
+    ASSERT_EQ(r->area_notes_size(), 3);
+    EXPECT_EQ(r->area_notes(0), "region FAR about the tube column at x = 0.15 m: the rectangle x 0.08 to 0.22 m "
+                                "holds 0.00282743 m^2 of 1 tube, left out of the area measured (0.0251726 of "
+                                "0.028 m^2)");
+    EXPECT_EQ(r->area_notes(1).rfind("region MFRL not made: no room between the left BL (to x = 0.08 m) and "
                                      "the FAR about the tube column at x = 0.15 m (from x = 0.08 m)", 0), 0u)
-        << r->area_notes(0);
-    EXPECT_EQ(r->area_notes(1).rfind("region MFRR not made: no room between", 0), 0u) << r->area_notes(1);
+        << r->area_notes(1);
+    EXPECT_EQ(r->area_notes(2).rfind("region MFRR not made: no room between", 0), 0u) << r->area_notes(2);
     for (const auto& g : r->regions()) EXPECT_TRUE(g.name() == "BL" || g.name() == "FAR") << g.name();
   }
   std::ifstream err_in(dir_ / "five.err");

@@ -15,7 +15,10 @@ engine/src/analysis.cc), applied to the dumps:
     averaging window, each particle counts with the volume of its sphere
     inside the area's x-z rectangles (extended over the depth); velocity =
     sum(m phi v) / sum(m phi) over all samples, solid fraction = mean over
-    samples of solid volume / (area x depth); voidage = 1 - solid fraction.
+    samples of solid volume / (area x depth), the area the part of the
+    rectangles that can hold solids (inside the side walls, less every
+    tube's cross-section inside: hxdem's AreaAccumulator, DiscRectArea);
+    voidage = 1 - solid fraction.
   - errors: voidages, region velocities and solid fractions from batch
     means of the samples in time order, hxdem's rule (ErrorBatches in
     engine/src/analysis.cc): floor(window / (d / v_b)) batches, at most 10
@@ -61,6 +64,52 @@ def _chord_integral(s, rho):
     inner = s * np.sqrt(np.maximum(rho * rho - s * s, 0.0)) + rho * rho * np.arcsin(u) + 0.5 * math.pi * rho * rho
     out = np.where(s <= -rho, 0.0, np.where(s >= rho, math.pi * rho * rho, inner))
     return np.where(rho > 0, out, 0.0)
+
+
+def disc_rect_area(cx, cz, r, rect):
+    """Area of the disc of radius r centred at (cx, cz) inside the rectangle x0<=x<=x1, z0<=z<=z1: a tube's
+    cross-section inside an area. hxdem's DiscRectArea (engine/src/analysis.cc): the chord's integral
+    1/2 (u h + r^2 asin(u/r)), h = sqrt(r^2 - u^2), on pieces split where the circle crosses z0 or z1."""
+    x0, x1, z0, z1 = rect
+    a, b = max(x0 - cx, -r), min(x1 - cx, r)
+    lo, hi = z0 - cz, z1 - cz
+    if not (a < b) or not (lo < hi) or hi <= -r or lo >= r:
+        return 0.0
+
+    def h(u):
+        return math.sqrt(max(0.0, r * r - u * u))
+
+    def chord(u):
+        return 0.5 * (u * h(u) + r * r * math.asin(min(1.0, max(-1.0, u / r))))
+
+    cuts = [a, b]
+    for e in (lo, hi):
+        if abs(e) < r:
+            cuts += [s for s in (-h(e), h(e)) if a < s < b]
+    cuts.sort()
+    area = 0.0
+    for u0, u1 in zip(cuts, cuts[1:]):
+        if not u1 > u0:
+            continue
+        hm = h(0.5 * (u0 + u1))
+        if not min(hi, hm) > max(lo, -hm):
+            continue
+        part = chord(u1) - chord(u0)
+        top = hi * (u1 - u0) if hi < hm else part
+        bottom = lo * (u1 - u0) if lo > -hm else -part
+        area += top - bottom
+    return area
+
+
+def solids_area(rects, width, tubes):
+    """An area's part that can hold solids [m^2], hxdem's rule (AreaAccumulator): its rectangles inside the side
+    walls 0 <= x <= width, less every tube's cross-section inside them."""
+    s = 0.0
+    for r in rects:
+        inside = (max(r["x0"], 0.0), min(r["x1"], width), r["z0"], r["z1"])
+        s += max(0.0, inside[1] - inside[0]) * (inside[3] - inside[2])
+        s -= sum(disc_rect_area(t["x"], t["z"], t["radius"], inside) for t in tubes)
+    return s
 
 
 def sphere_rect_volume(xc, zc, r, rect):
@@ -226,7 +275,8 @@ def analyse(deck_dir, window=None):
     depth = g["depth"]
     planes = an["flux_planes_z"]
     areas = [("region", a) for a in an["regions"]] + [("voidage", a) for a in an["voidage_areas"]]
-    area_m2 = [sum((r["x1"] - r["x0"]) * (r["z1"] - r["z0"]) for r in a["rects"]) for _, a in areas]
+    # The solid fraction is over the part that can hold solids, as hxdem's: inside the walls, outside the tubes.
+    area_m2 = [solids_area(a["rects"], g["width"], g.get("tubes", [])) for _, a in areas]
     series = [([], [], [], []) for _ in areas]  # per area and kept sample: m, m vx, m vz, solid fraction
     crossed = np.zeros(len(planes))
     flux_time = 0.0

@@ -122,9 +122,9 @@ class FieldAccumulator {
 // and counting it would read as voids. REQUIRES: the rectangles of one area
 // do not overlap (they would count the same spheres twice; the case library
 // refuses such areas and the default ones are cut apart), nor do the tubes.
-// The study passes its tubes for the voidage areas; the regions are given
-// none, so a region's solid fraction is over its whole rectangle (its
-// velocity, the mass-weighted mean, does not depend on the area).
+// The study passes its tubes for the regions and the voidage areas alike
+// (a FAR holds its tube column's cross-section); the velocity, the
+// mass-weighted mean, does not depend on the area.
 class AreaAccumulator {
  public:
   AreaAccumulator(std::vector<NamedArea> areas, double depth, double width,

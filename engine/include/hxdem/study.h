@@ -210,7 +210,7 @@ struct FieldGrid {
 struct RegionVelocity {
   std::string name;
   double vx = 0, vz = 0;        // mass-weighted mean, physical [m/s]
-  double area = 0;              // rectangle area in the x-z plane [m^2]
+  double area = 0;              // x-z area inside the walls less the tubes' cross-sections [m^2]
   double solid_fraction = 0;
   double vx_std_error = 0, vz_std_error = 0;  // physical [m/s]
   double solid_fraction_std_error = 0;        // [-]
@@ -354,7 +354,9 @@ Result<StudyResult> RunStudy(const StudyConfig& config, const ProgressObserver& 
 // null) gets one sentence for each area not made and each rectangle cut or
 // dropped, saying why (e.g. "region MFRL not made: no room between the left
 // BL (to x = 0.08 m) and the FAR about the tube column at x = 0.15 m (from
-// x = 0.08 m)"), so that a run can say what its results leave out.
+// x = 0.08 m)"), and one for each rectangle holding part of a tube (left
+// out of the area measured), so that a run can say what its results leave
+// out.
 std::vector<NamedArea> DefaultRegions(const StudyConfig& c, double boundary_layer_width,
                                       double far_half_width, std::vector<std::string>* notes = nullptr);
 std::vector<NamedArea> DefaultVoidageAreas(const StudyConfig& c, std::vector<std::string>* notes = nullptr);
