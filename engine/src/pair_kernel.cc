@@ -6,7 +6,8 @@ PairBatchView PairBatch::View() {
   return {dx,       dy,       dz,        r2,           ri,
           rj,       e_star,   g_star,    damp,         friction,
           rolling,  pair,     partner,   owner,        v,
-          w,        inv_mass, pair_xi,   rev_pos,      owner_sum,
+          w,        inv_mass, pair_xi,   static_cast<long>(row_particles), static_cast<long>(row_pairs),
+          rev_pos,      owner_sum,
           pair_partner, static_cast<long>(owner_begin), ctorque, static_cast<long>(size),
           static_cast<long>(size), uniform};
 }

@@ -42,8 +42,9 @@ namespace hxdem::internal {
 // so no data pointer is reloaded after a store. The stager fills only what it
 // has in registers after the touching test (x_i - x_j, |d|^2, r_i, r_j and
 // the pair, partner and owner index); the kernel reads both particles' v, w,
-// 1/m and the pair's stored spring by index (AVX2 gathers) from the arrays
-// named below, and writes each vector's results straight to their slots (no
+// 1/m and the pair's stored spring by index from the arrays named below (a
+// 3-vector as one 4-double load and a transpose, but the arrays' last, which
+// AVX2 gathers read; 1/m by a gather), and writes each vector's results straight to their slots (no
 // output lanes). The whole batch (11 x 68 x 8 B = 6 KB) stays in the L1
 // cache between staging and computing.
 inline constexpr int kPairBatch = 64;
@@ -69,6 +70,11 @@ struct PairBatch {
   const double* w = nullptr;
   const double* inv_mass = nullptr;
   double* pair_xi = nullptr;
+  // The particle count - 1 and the listed pair count - 1: the kernel loads a
+  // particle's v or w, or a pair's spring, below these as 4 doubles (the
+  // 3-vector and the next one's first component).
+  int64_t row_particles = 0;
+  int64_t row_pairs = 0;
   // Where the kernel writes the results (simulation.cc, Impl): the owner's
   // side summed into owner_sum (one PairSide, 7 doubles, a particle: force
   // [N], torque [N m] with cdt's rolling torque, and if `ctorque` the
@@ -96,6 +102,7 @@ struct PairStageView {
   const int32_t* rev_pos;     // PairList::rev_pos
   const uint8_t* image;       // PairList::image
   int64_t pairs;              // listed pairs (the length of partner, image, touching)
+  int64_t particles;          // the length of x and radius
   double length[3];           // Periodicity::length (Shift's lengths)
   uint8_t* touching;          // the pair loop's touching flags (see simulation.cc)
   double* pair_xi;            // tangential springs, 3 doubles a listed pair
@@ -107,8 +114,8 @@ struct PairStageView {
 using PairFlush = void (*)(void* context, int64_t size);
 
 // The vector path's pair loop up to the kernel, for owners [begin, end): tests
-// every listed pair of theirs for touching, 4 listed pairs at a time (x_j and
-// r_j gathered by index), with the scalar pair loop's operations (minimum
+// every listed pair of theirs for touching, 4 listed pairs at a time (x_j
+// read as the kernel reads a 3-vector, r_j by 4 loads), with the scalar pair loop's operations (minimum
 // image by the stored image code, |d|^2 as Eigen's squaredNorm, apart when
 // |d|^2 >= (r_i + r_j)^2); a pair found apart whose flag says touching gets
 // zero spring and partner-side results and flag 0, as on the scalar path;

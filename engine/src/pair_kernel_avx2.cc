@@ -23,6 +23,42 @@ inline VL Index(const int32_t* p) {
 // base[idx[l]] in lane l.
 inline V Gather(const double* base, VL idx) { return (V)_mm256_i64gather_pd(base, (__m256i)idx, 8); }
 
+// The components of the 3-vectors base[3 a .. 3 a + 2], ... (one a lane) as
+// three vectors (x, y, z), where the array holds a double after each of
+// them: each lane's 3-vector is one 32-byte load, and a partial transpose
+// makes the components: 4 loads and 7 shuffles instead of three gathers.
+// With these (and r_j by 4 loads in the stager) the 12k bed steps in 0.72x
+// the time of the all-gather kernel on one thread of an AMD EPYC VM
+// (bench/README.md, 21 Dec 2026); the results are the same bits.
+__attribute__((always_inline)) inline void Rows3(const double* base, long a, long b, long c, long d, __m256d& x,
+                                                 __m256d& y, __m256d& z) {
+  const __m256d r0 = _mm256_loadu_pd(base + 3 * a), r1 = _mm256_loadu_pd(base + 3 * b);
+  const __m256d r2 = _mm256_loadu_pd(base + 3 * c), r3 = _mm256_loadu_pd(base + 3 * d);
+  const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);  // (x0 x1 z0 z1), (y0 y1 . .)
+  const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+  x = _mm256_permute2f128_pd(t0, t2, 0x20);
+  y = _mm256_permute2f128_pd(t1, t3, 0x20);
+  z = _mm256_permute2f128_pd(t0, t2, 0x31);
+}
+
+// The components of the 3-vectors base[3 index[l] .. 3 index[l] + 2] of the
+// 4 lanes (index3 = 3 index), as three Gathers by index3 would give them: by
+// Rows3 where every index is below `limit` (the array holds a double after
+// each of these 3-vectors), else (the array's last element) by the gathers.
+__attribute__((always_inline)) inline void Gather3(const double* base, const int32_t* index, VL index3, long limit,
+                                                   V& x, V& y, V& z) {
+  const long a = index[0], b = index[1], c = index[2], d = index[3];
+  if (__builtin_expect((a < limit) & (b < limit) & (c < limit) & (d < limit), 1)) {
+    __m256d rx, ry, rz;
+    Rows3(base, a, b, c, d, rx, ry, rz);
+    x = (V)rx, y = (V)ry, z = (V)rz;
+    return;
+  }
+  x = Gather(base, index3);
+  y = Gather(base + 1, index3);
+  z = Gather(base + 2, index3);
+}
+
 // 4 x 4 transpose: row l = (a[l], b[l], c[l], d[l]).
 inline void Transpose(__m256d a, __m256d b, __m256d c, __m256d d, __m256d row[4]) {
   const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b);
@@ -153,6 +189,7 @@ void StagePairsAvx2(const PairStageView& view, PairBatch& b, int64_t begin, int6
   const uint8_t* const touching = view.touching;
   const int64_t pairs = view.pairs;
   const int64_t block_pairs_end = start[end];
+  const long last = view.particles - 1;  // x holds a double after the 3-vector of each particle below it
   const __m256d zero = _mm256_setzero_pd();
   const __m128i iota = _mm_setr_epi32(0, 1, 2, 3);
   int64_t c = 0;
@@ -177,9 +214,21 @@ void StagePairsAvx2(const PairStageView& view, PairBatch& b, int64_t begin, int6
       const __m256i j3 = _mm256_add_epi64(_mm256_add_epi64(j1, j1), j1);
       const uint32_t keep = 0xffffffffu >> (32 - 8 * n);
       // d = x_i - x_j, then the stored periodic image (Periodicity::Shift).
-      __m256d dx = _mm256_sub_pd(xi, _mm256_mask_i64gather_pd(zero, x, j3, use64, 8));
-      __m256d dy = _mm256_sub_pd(yi, _mm256_mask_i64gather_pd(zero, x + 1, j3, use64, 8));
-      __m256d dz = _mm256_sub_pd(zi, _mm256_mask_i64gather_pd(zero, x + 2, j3, use64, 8));
+      // x_j by Rows3 unless the last particle is among the partners (the
+      // lanes not in use read particle 0's and are dropped).
+      const long ja = _mm_cvtsi128_si32(j4), jb = _mm_extract_epi32(j4, 1), jc = _mm_extract_epi32(j4, 2),
+                 jd = _mm_extract_epi32(j4, 3);
+      __m256d xj, yj, zj;
+      if (__builtin_expect((ja < last) & (jb < last) & (jc < last) & (jd < last), 1)) {
+        Rows3(x, ja, jb, jc, jd, xj, yj, zj);
+      } else {
+        xj = _mm256_mask_i64gather_pd(zero, x, j3, use64, 8);
+        yj = _mm256_mask_i64gather_pd(zero, x + 1, j3, use64, 8);
+        zj = _mm256_mask_i64gather_pd(zero, x + 2, j3, use64, 8);
+      }
+      __m256d dx = _mm256_sub_pd(xi, xj);
+      __m256d dy = _mm256_sub_pd(yi, yj);
+      __m256d dz = _mm256_sub_pd(zi, zj);
       if (const uint32_t img = LaneBytes(image, k, keep, pairs); img != 0) {
         const __m256i code = _mm256_cvtepu8_epi64(_mm_cvtsi32_si128(static_cast<int>(img)));
         __m256d* d[3] = {&dx, &dy, &dz};
@@ -197,7 +246,7 @@ void StagePairsAvx2(const PairStageView& view, PairBatch& b, int64_t begin, int6
       // |d|^2 >= (r_i + r_j)^2, so touching is its negation (NaN included).
       const __m256d r2 =
           _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
-      const __m256d rj = _mm256_mask_i64gather_pd(zero, radius, j1, use64, 8);
+      const __m256d rj = _mm256_setr_pd(radius[ja], radius[jb], radius[jc], radius[jd]);
       const __m256d rs = _mm256_add_pd(ri, rj);
       const int now = _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(r2, _mm256_mul_pd(rs, rs), _CMP_NGE_UQ), use64));
       // Not past this block's pairs: another thread may be writing the next

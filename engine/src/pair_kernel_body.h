@@ -2,7 +2,8 @@
 // pair_kernel_avx2.cc inside an anonymous namespace, after they define the lane count kW, the vector types V
 // (kW doubles) and VL (kW int64), V Sqrt(V) (IEEE square root), V Broadcast(double), bool Any(VL) (some
 // lane of a comparison's mask is set), VL Index(const int32_t*) (kW indices, widened),
-// V Gather(const double*, VL) (base[idx] in each lane) and Emit (writes one vector's results back: see
+// V Gather(const double*, VL) (base[idx] in each lane), Gather3 (the three components of 3-vectors
+// by index: the values three Gathers give) and Emit (writes one vector's results back: see
 // pair_kernel_avx2.cc).
 //
 // Each line mirrors the scalar code it replaces (the pair loop in
@@ -44,10 +45,12 @@ void Kernel(const PairBatchView& b, bool clipped, double dt) {
     const VL i = Index(b.owner + s), i3 = i + i + i;
     const VL j = Index(b.partner + s), j3 = j + j + j;
     const VL k = Index(b.pair + s), k3 = k + k + k;
-    const V wix = Gather(b.w, i3), wiy = Gather(b.w + 1, i3), wiz = Gather(b.w + 2, i3);
-    const V wjx = Gather(b.w, j3), wjy = Gather(b.w + 1, j3), wjz = Gather(b.w + 2, j3);
-    const V dvx = Gather(b.v, i3) - Gather(b.v, j3), dvy = Gather(b.v + 1, i3) - Gather(b.v + 1, j3),
-            dvz = Gather(b.v + 2, i3) - Gather(b.v + 2, j3);
+    V wix, wiy, wiz, wjx, wjy, wjz, vix, viy, viz, vjx, vjy, vjz;
+    Gather3(b.w, b.owner + s, i3, b.row_particles, wix, wiy, wiz);
+    Gather3(b.w, b.partner + s, j3, b.row_particles, wjx, wjy, wjz);
+    Gather3(b.v, b.owner + s, i3, b.row_particles, vix, viy, viz);
+    Gather3(b.v, b.partner + s, j3, b.row_particles, vjx, vjy, vjz);
+    const V dvx = vix - vjx, dvy = viy - vjy, dvz = viz - vjz;
     const V vrx = (dvx - ci * (wiy * nz - wiz * ny)) - cj * (wjy * nz - wjz * ny);
     const V vry = (dvy - ci * (wiz * nx - wix * nz)) - cj * (wjz * nx - wjx * nz);
     const V vrz = (dvz - ci * (wix * ny - wiy * nx)) - cj * (wjx * ny - wjy * nx);
@@ -65,7 +68,8 @@ void Kernel(const PairBatchView& b, bool clipped, double dt) {
     V fn = (2.0 / 3.0) * sn * delta - damp * Sqrt(sn * m_eff) * vn;
     if (clipped) fn = fn < zero ? zero : fn;
     // Rotate the stored spring into the tangent plane, keeping its length.
-    V xix = Gather(b.pair_xi, k3), xiy = Gather(b.pair_xi + 1, k3), xiz = Gather(b.pair_xi + 2, k3);
+    V xix, xiy, xiz;
+    Gather3(b.pair_xi, b.pair + s, k3, b.row_pairs, xix, xiy, xiz);
     const V xi2 = Dot(xix, xiy, xiz, xix, xiy, xiz);
     {
       const V dn = Dot(xix, xiy, xiz, nx, ny, nz);

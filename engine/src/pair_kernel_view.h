@@ -17,6 +17,9 @@ struct PairBatchView {
   // the write-back then updates.
   const double *v, *w, *inv_mass;
   double* pair_xi;
+  // Particle and pair indices below these have another double after their
+  // 3-vector in v, w and pair_xi (the kernel may load 4 doubles from there).
+  long row_particles, row_pairs;
   // The write-back's targets (see PairBatch).
   const int32_t* rev_pos;
   double *owner_sum, *pair_partner;

@@ -613,6 +613,8 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread, int r
   b.w = reinterpret_cast<const double*>(p.w.data());
   b.inv_mass = p.inv_mass.data();
   b.pair_xi = reinterpret_cast<double*>(pair_xi);
+  b.row_particles = static_cast<int64_t>(p.size()) - 1;
+  b.row_pairs = static_cast<int64_t>(m.pairs.size()) - 1;
   b.rev_pos = rev_pos;
   const int64_t owner_begin = m.fused ? begin : 0;
   b.owner_sum = reinterpret_cast<double*>(owner_sum);
@@ -643,6 +645,7 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread, int r
   stage.rev_pos = rev_pos;
   stage.image = m.pairs.image.data();
   stage.pairs = static_cast<int64_t>(m.pairs.size());
+  stage.particles = static_cast<int64_t>(p.size());
   for (int a = 0; a < 3; ++a) stage.length[a] = m.per.length[a];
   stage.touching = m.pair_touching.data();
   stage.pair_xi = reinterpret_cast<double*>(pair_xi);

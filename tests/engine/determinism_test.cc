@@ -456,6 +456,51 @@ TEST(DeterminismKernelTest, VectorisedPairKernelMatchesScalarPathWithMixedMateri
   }
 }
 
+// The vector path reads a 3-vector (v, w, x, a spring) as one 4-double load
+// unless it is its array's last: then by gathers. A chain of 6 spheres, each
+// pressed into the next and spinning, keeps the last sphere and the last
+// listed pair in contact for its first 20 steps (then the overlaps have
+// pushed the spheres apart), so both ways are taken in every kernel call;
+// bitwise the scalar path's.
+TEST(DeterminismKernelTest, VectorisedPairKernelReadsTheLastSphereAndPairAsTheScalarPath) {
+  for (RollingModel model : {RollingModel::kConstantTorque, RollingModel::kCdt}) {
+    SCOPED_TRACE("rolling model " + std::to_string(static_cast<int>(model)));
+    auto chain = [model](bool scalar) {
+      SimulationOptions o;
+      o.threads = 1;
+      o.contact.rolling_model = model;
+      o.scalar_pair_kernel = scalar;
+      o.gravity = Vec3::Zero();
+      auto sim = std::make_unique<Simulation>(MaterialTable::PaperDefaults(), o);
+      std::mt19937_64 rng(7);
+      std::uniform_real_distribution<double> u(-0.01, 0.01);
+      for (int i = 0; i < 6; ++i) {
+        // 0.5 mm overlaps, a slight zigzag so the normals differ.
+        sim->particles().Add(i, Vec3(i * (2 * kRadius - 5e-4), 0, (i % 2) * 2e-3), kRadius, test::kCokeDensity,
+                             test::kCoke);
+        sim->particles().v.back() = Vec3(u(rng), u(rng), u(rng));
+        sim->particles().w.back() = Vec3(u(rng), u(rng), u(rng)) / kRadius;
+      }
+      return sim;
+    };
+    std::unique_ptr<Simulation> scalar = chain(true), vector = chain(false);
+    ASSERT_TRUE(scalar->Prepare().ok());
+    ASSERT_TRUE(vector->Prepare().ok());
+    for (int s = 0; s < 20; ++s) {
+      scalar->Step(1);
+      vector->Step(1);
+      ASSERT_EQ(scalar->stats().active_contacts, 5) << "step " << s;  // every pair of neighbours still pressed
+      ExpectBitwiseEqual(vector->particles(), scalar->particles());
+    }
+    const std::vector<ContactHistory> hs = scalar->Contacts(), hv = vector->Contacts();
+    ASSERT_EQ(hs.size(), 5u);
+    ASSERT_EQ(hv.size(), 5u);
+    for (size_t k = 0; k < hs.size(); ++k) {
+      EXPECT_EQ(0, std::memcmp(&hs[k].tangential, &hv[k].tangential, sizeof(Vec3))) << "contact " << k;
+    }
+  }
+}
+
 TEST_F(DeterminismTest, SaveRestoreIntoFreshSimulationResumesBitwise) {
   std::unique_ptr<Simulation> sim = BuildBed(2);
   ASSERT_TRUE(sim->Prepare().ok());
