@@ -9,7 +9,7 @@ PairBatchView PairBatch::View() {
           w,        inv_mass, pair_xi,   static_cast<long>(row_particles), static_cast<long>(row_pairs),
           rev_pos,      owner_sum,
           pair_partner, static_cast<long>(owner_begin), ctorque, static_cast<long>(size),
-          static_cast<long>(size), uniform};
+          static_cast<long>(size), uniform, same_spheres, same_r_eff, same_m_eff};
 }
 
 namespace {

@@ -63,6 +63,11 @@ struct PairBatch {
   alignas(16) int32_t owner[kPairBatchCapacity];  // its owner i
   int64_t size = 0;
   bool uniform = false;                // one pair type: coefficients in lane 0 only
+  // Every particle of one radius and mass (Impl::same_spheres): each pair's
+  // effective radius and mass are these (computed as the kernel would), and
+  // 1/m is not read.
+  bool same_spheres = false;
+  double same_r_eff = 0.0, same_m_eff = 0.0;
   // Read by index by the kernel: v, w (3 doubles a particle, Vec3 arrays),
   // 1 / m per particle, and the tangential spring of every listed pair (3
   // doubles a pair, oriented for the owner [m]), which it then updates.
@@ -103,6 +108,7 @@ struct PairStageView {
   const uint8_t* image;       // PairList::image
   int64_t pairs;              // listed pairs (the length of partner, image, touching)
   int64_t particles;          // the length of x and radius
+  bool same_radius;           // every radius is radius[0]: r_j is r_i, not read
   double length[3];           // Periodicity::length (Shift's lengths)
   uint8_t* touching;          // the pair loop's touching flags (see simulation.cc)
   double* pair_xi;            // tangential springs, 3 doubles a listed pair

@@ -189,7 +189,8 @@ void StagePairsAvx2(const PairStageView& view, PairBatch& b, int64_t begin, int6
   const uint8_t* const touching = view.touching;
   const int64_t pairs = view.pairs;
   const int64_t block_pairs_end = start[end];
-  const long last = view.particles - 1;  // x holds a double after the 3-vector of each particle below it
+  const long last = view.particles - 1;
+  const bool same_radius = view.same_radius;  // x holds a double after the 3-vector of each particle below it
   const __m256d zero = _mm256_setzero_pd();
   const __m128i iota = _mm_setr_epi32(0, 1, 2, 3);
   int64_t c = 0;
@@ -246,7 +247,7 @@ void StagePairsAvx2(const PairStageView& view, PairBatch& b, int64_t begin, int6
       // |d|^2 >= (r_i + r_j)^2, so touching is its negation (NaN included).
       const __m256d r2 =
           _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
-      const __m256d rj = _mm256_setr_pd(radius[ja], radius[jb], radius[jc], radius[jd]);
+      const __m256d rj = same_radius ? ri : _mm256_setr_pd(radius[ja], radius[jb], radius[jc], radius[jd]);
       const __m256d rs = _mm256_add_pd(ri, rj);
       const int now = _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(r2, _mm256_mul_pd(rs, rs), _CMP_NGE_UQ), use64));
       // Not past this block's pairs: another thread may be writing the next

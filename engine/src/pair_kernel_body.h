@@ -54,8 +54,9 @@ void Kernel(const PairBatchView& b, bool clipped, double dt) {
     const V vrx = (dvx - ci * (wiy * nz - wiz * ny)) - cj * (wjy * nz - wjz * ny);
     const V vry = (dvy - ci * (wiz * nx - wix * nz)) - cj * (wjz * nx - wjx * nz);
     const V vrz = (dvz - ci * (wix * ny - wiy * nx)) - cj * (wjx * ny - wjy * nx);
-    const V r_eff = ri * rj / rs;
-    const V m_eff = 1.0 / (Gather(b.inv_mass, i) + Gather(b.inv_mass, j));
+    const V r_eff = b.same_spheres ? Broadcast(b.same_r_eff) : ri * rj / rs;
+    const V m_eff =
+        b.same_spheres ? Broadcast(b.same_m_eff) : 1.0 / (Gather(b.inv_mass, i) + Gather(b.inv_mass, j));
     const V e_star = Coeff(b.e_star, s, b.uniform), g_star = Coeff(b.g_star, s, b.uniform);
     const V damp = Coeff(b.damp, s, b.uniform);
 

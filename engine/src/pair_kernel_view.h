@@ -28,6 +28,8 @@ struct PairBatchView {
   long count;  // the pairs; the lanes from here to `size` are padding
   long size;  // pairs, padded to a multiple of the vector width
   bool uniform;  // one pair type: e_star ... rolling hold it in element 0 only
+  bool same_spheres;  // one radius and mass: every pair's R* and m* are these
+  double same_r_eff, same_m_eff;
 };
 
 // The vector kernel; `cdt`: RollingModel::kCdt (see PairKernel). REQUIRES:

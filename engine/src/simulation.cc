@@ -604,6 +604,9 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread, int r
   internal::PairSide* const pair_partner = m.pair_partner.data();
   const ContactCoeffs* const coeffs = m.coeffs.data();
   b.uniform = m.uniform_material >= 0;
+  b.same_spheres = m.same_spheres;
+  b.same_r_eff = m.same_r_eff;
+  b.same_m_eff = m.same_m_eff;
   if (b.uniform) {
     const ContactCoeffs& cc = coeffs[m.uniform_material * kMax + m.uniform_material];
     b.e_star[0] = cc.e_star, b.g_star[0] = cc.g_star, b.damp[0] = cc.damp;
@@ -646,6 +649,7 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread, int r
   stage.image = m.pairs.image.data();
   stage.pairs = static_cast<int64_t>(m.pairs.size());
   stage.particles = static_cast<int64_t>(p.size());
+  stage.same_radius = m.same_spheres;
   for (int a = 0; a < 3; ++a) stage.length[a] = m.per.length[a];
   stage.touching = m.pair_touching.data();
   stage.pair_xi = reinterpret_cast<double*>(pair_xi);

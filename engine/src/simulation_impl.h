@@ -123,6 +123,13 @@ struct Simulation::Impl {
   // The material of every particle when they all share one (one pair type:
   // the kernel broadcasts its coefficients), else -1. Set by BuildLists.
   int uniform_material = -1;
+  // Whether every particle has the same radius and mass (bitwise), as in the
+  // benchmark bed and the paper case: the kernel then takes a pair's
+  // effective radius and mass from `same_r_eff` and `same_m_eff`, computed
+  // once with the operations the pair loop makes per pair (the same bits),
+  // and reads no r_j or 1/m. Set by NewLists.
+  bool same_spheres = false;
+  double same_r_eff = 0.0, same_m_eff = 0.0;
 };
 
 }  // namespace hxdem

@@ -56,6 +56,15 @@ void Simulation::NewLists() {
   for (int64_t i = 1; i < n && m.uniform_material >= 0; ++i) {
     if (p.material[i] != m.uniform_material) m.uniform_material = -1;
   }
+  m.same_spheres = n > 0;
+  for (int64_t i = 1; i < n && m.same_spheres; ++i) {
+    m.same_spheres = p.radius[i] == p.radius[0] && p.inv_mass[i] == p.inv_mass[0];
+  }
+  if (m.same_spheres) {
+    const double r = p.radius[0], im = p.inv_mass[0];
+    m.same_r_eff = r * r / (r + r);    // ri * rj / rs (PairForces)
+    m.same_m_eff = 1.0 / (im + im);    // 1 / (1/m_i + 1/m_j)
+  }
   m.pair_xi.resize(np);
   m.pair_mr.resize(epsd ? np : 0);
   m.LayOutSlots(n, options_.ring_window, threads_, options_);
