@@ -13,5 +13,9 @@ if(HXDEM_NATIVE)
   target_compile_options(hxdem-bench PRIVATE -march=native)
 endif()
 
+# hxdem-cache-probe: the cache and memory speed one thread gets (bench/README.md).
+add_executable(hxdem-cache-probe cache_probe.cc)
+target_compile_options(hxdem-cache-probe PRIVATE ${HXDEM_WARNINGS})
+
 # The service's load test (bench/load/).
 add_subdirectory(load)
