@@ -44,7 +44,7 @@ namespace hxdem::internal {
 // the pair, partner and owner index); the kernel reads both particles' v, w,
 // 1/m and the pair's stored spring by index from the arrays named below (a
 // 3-vector as one 4-double load and a transpose, but the arrays' last, which
-// AVX2 gathers read; 1/m by a gather), and writes each vector's results straight to their slots (no
+// AVX2 gathers read; 1/m by a gather, unless `same_spheres`), and writes each vector's results straight to their slots (no
 // output lanes). The whole batch (11 x 68 x 8 B = 6 KB) stays in the L1
 // cache between staging and computing.
 inline constexpr int kPairBatch = 64;
@@ -121,7 +121,7 @@ using PairFlush = void (*)(void* context, int64_t size);
 
 // The vector path's pair loop up to the kernel, for owners [begin, end): tests
 // every listed pair of theirs for touching, 4 listed pairs at a time (x_j
-// read as the kernel reads a 3-vector, r_j by 4 loads), with the scalar pair loop's operations (minimum
+// read as the kernel reads a 3-vector, r_j by 4 loads or, with same_radius, r_i), with the scalar pair loop's operations (minimum
 // image by the stored image code, |d|^2 as Eigen's squaredNorm, apart when
 // |d|^2 >= (r_i + r_j)^2); a pair found apart whose flag says touching gets
 // zero spring and partner-side results and flag 0, as on the scalar path;

@@ -189,8 +189,8 @@ void StagePairsAvx2(const PairStageView& view, PairBatch& b, int64_t begin, int6
   const uint8_t* const touching = view.touching;
   const int64_t pairs = view.pairs;
   const int64_t block_pairs_end = start[end];
-  const long last = view.particles - 1;
-  const bool same_radius = view.same_radius;  // x holds a double after the 3-vector of each particle below it
+  const long last = view.particles - 1;  // x holds a double after the 3-vector of each particle below it
+  const bool same_radius = view.same_radius;
   const __m256d zero = _mm256_setzero_pd();
   const __m128i iota = _mm_setr_epi32(0, 1, 2, 3);
   int64_t c = 0;
