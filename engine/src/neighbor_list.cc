@@ -180,6 +180,19 @@ void BuildPairList(std::span<const Vec3> x, std::span<const double> radius, doub
   for (size_t k = 0; k < list.j.size(); ++k) list.rev_pos[k] = fill[list.j[k]]++;
 }
 
+void BlockFronts(const PairList& list, int64_t n, int64_t block, std::vector<int32_t>& fronts) {
+  const int64_t blocks = (n + block - 1) / block;
+  fronts.assign(blocks + 1, 0);
+  int64_t top = -1;  // the largest index touched so far
+  for (int64_t b = 0; b < blocks; ++b) {
+    fronts[b] = static_cast<int32_t>(top + 1);
+    const int64_t lo = b * block, hi = std::min(n, lo + block);
+    top = std::max(top, hi - 1);
+    for (int32_t k = list.start[lo]; k < list.start[hi]; ++k) top = std::max<int64_t>(top, list.j[k]);
+  }
+  fronts[blocks] = static_cast<int32_t>(top + 1);
+}
+
 std::vector<int32_t> CellOrder(const CellGrid& grid) {
   return grid.items;  // grouped by cell, in index order within a cell
 }

@@ -94,6 +94,21 @@ struct PairList {
 void BuildPairList(std::span<const Vec3> x, std::span<const double> radius, double skin,
                    const Periodicity& per, const CellGrid& grid, int threads, PairList& list);
 
+// The first particle index each block of `block` owners reaches first in a
+// sweep over the blocks in order: fronts[b] is one past the largest index
+// that blocks 0 .. b-1 touch (their own particles and their partners), so
+// [fronts[b], fronts[b + 1]) are the particles that block b touches before any
+// earlier block has. Size blocks + 1; fronts[0] = 0, fronts[blocks] = n when
+// n > 0. Non-decreasing.
+//
+// Why: in the particle order a block's partners lie up to a layer of cells
+// ahead of it (partners are j > i), and a particle's x, v and w were last
+// touched a whole step earlier; on a bed larger than the cache they come
+// from memory at the moment the block's pair stage first reads them. The step
+// prefetches each block's front range a few blocks ahead (Simulation::
+// PairForces); bench/README.md measures it.
+void BlockFronts(const PairList& list, int64_t n, int64_t block, std::vector<int32_t>& fronts);
+
 // Permutation that orders particles by cell (spatial locality).
 std::vector<int32_t> CellOrder(const CellGrid& grid);
 

@@ -49,6 +49,15 @@ double DeterministicSum(size_t n, int threads, F term) {
   return total;
 }
 
+// Prefetches the cache lines of rows [from, to) of `rows` into every cache
+// level (a hint: no effect on results).
+void PrefetchRows(const Vec3* rows, int64_t from, int64_t to) {
+  const uintptr_t end = reinterpret_cast<uintptr_t>(rows + to);
+  for (uintptr_t a = reinterpret_cast<uintptr_t>(rows + from) & ~uintptr_t{63}; a < end; a += 64) {
+    __builtin_prefetch(reinterpret_cast<const void*>(a), /*rw=*/0, /*locality=*/3);
+  }
+}
+
 // The arrays of the gather stage, as plain local pointers: the compiler then
 // reloads no vector's data pointer after a store to a particle array.
 struct GatherView {
@@ -660,6 +669,19 @@ void Simulation::PairForcesBatched(int64_t begin, int64_t end, int thread, int r
 
 void Simulation::PairForces(int64_t begin, int64_t end, int thread, int r) {
   Impl& m = *impl_;
+  // Ask for the particles that the pair stage kPrefetchBlocks blocks on
+  // reaches first (Impl::block_front): on a bed larger than the cache their
+  // x, v and w come from memory, and the hardware prefetcher does not see
+  // that front (it runs up to a layer of cells ahead of the owners). A hint
+  // only: the same results whether or not it lands.
+  if (const size_t ahead = static_cast<size_t>(begin / kStepBlock + internal::kPrefetchBlocks);
+      ahead + 1 < m.block_front.size()) {
+    const ParticleStore& p = particles_;
+    const int64_t from = m.block_front[ahead], to = m.block_front[ahead + 1];
+    PrefetchRows(p.x.data(), from, to);
+    PrefetchRows(p.v.data(), from, to);
+    PrefetchRows(p.w.data(), from, to);
+  }
   if (m.kernel_width > 0) {
     PairForcesBatched(begin, end, thread, r);
     return;
@@ -838,7 +860,8 @@ SimulationStats Simulation::stats() const {
             np * (2 * sizeof(int32_t) + sizeof(Vec3) + 2 * sizeof(uint8_t)) +
             m.pair_partner.size() * sizeof(internal::PairSide) +
             (m.far_start.size() + m.near_start.size()) * sizeof(int32_t) +
-            m.deferred_flag.size() * sizeof(uint8_t) + m.block_deferred.size() * sizeof(int32_t) +
+            m.deferred_flag.size() * sizeof(uint8_t) +
+            (m.block_deferred.size() + m.block_front.size()) * sizeof(int32_t) +
             m.deferred_sum.size() * sizeof(internal::PairSide) +
             m.pair_mr.size() * sizeof(Vec3) +
             nw * (sizeof(int32_t) + sizeof(Vec3)) + m.wall_mr.size() * sizeof(Vec3) +

@@ -24,6 +24,11 @@ namespace internal {
 // on one thread the fused sweep's owner sums of a block (kStepBlock x 56 B)
 // stay in the L1 cache between its pair stage and its gather.
 inline constexpr int64_t kStepBlock = 128;
+// How many blocks ahead PairForces prefetches the particles a block's pair
+// stage reaches first (Impl::block_front): 1, 2 and 4 measured the same at
+// 312,000 spheres (bench/README.md, 25 Dec 2026); 2 leaves room for a slower
+// memory.
+inline constexpr int64_t kPrefetchBlocks = 2;
 }  // namespace internal
 
 // Lists and per-contact data. Design note: contact history is stored with the
@@ -86,6 +91,10 @@ struct Simulation::Impl {
   std::vector<int32_t> block_deferred;
   internal::HugeVector<internal::PairSide> deferred_sum;
   int64_t deferred = 0;  // the count the sweep defers on this team (also when it steps two-phase)
+  // internal::BlockFronts of the pair list for blocks of kStepBlock: the
+  // particles whose x, v and w block b's pair stage reads first. PairForces
+  // prefetches block b + kPrefetchBlocks's range while at block b.
+  std::vector<int32_t> block_front;
   // After BuildPairList: chooses the step (SimulationOptions::threaded_step),
   // then the above, pair_partner and deferred_sum sized.
   void LayOutSlots(int64_t n, int64_t window, int threads, const SimulationOptions& options);

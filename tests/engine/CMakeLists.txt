@@ -16,6 +16,7 @@ set(HXDEM_ENGINE_TESTS
   engine_purity_test
   progress_estimate_test
   huge_pages_test
+  neighbor_list_test
 )
 
 foreach(name IN LISTS HXDEM_ENGINE_TESTS)
