@@ -41,22 +41,28 @@ __attribute__((always_inline)) inline void Rows3(const double* base, long a, lon
   z = _mm256_permute2f128_pd(t0, t2, 0x31);
 }
 
-// The components of the 3-vectors base[3 index[l] .. 3 index[l] + 2] of the
-// 4 lanes (index3 = 3 index), as three Gathers by index3 would give them: by
-// Rows3 where every index is below `limit` (the array holds a double after
-// each of these 3-vectors), else (the array's last element) by the gathers.
-__attribute__((always_inline)) inline void Gather3(const double* base, const int32_t* index, VL index3, long limit,
-                                                   V& x, V& y, V& z) {
-  const long a = index[0], b = index[1], c = index[2], d = index[3];
+// The components of the 3-vectors base[3 a .. 3 a + 2], ... (index3 = 3 x
+// the lanes' indices), as three gathers by index3 would give them: by Rows3
+// where every index is below `limit` (the array holds a double after each of
+// these 3-vectors), else (one of them is the array's last) by the gathers.
+__attribute__((always_inline)) inline void Rows3OrGather(const double* base, long a, long b, long c, long d,
+                                                         long limit, __m256i index3, __m256d& x, __m256d& y,
+                                                         __m256d& z) {
   if (__builtin_expect((a < limit) & (b < limit) & (c < limit) & (d < limit), 1)) {
-    __m256d rx, ry, rz;
-    Rows3(base, a, b, c, d, rx, ry, rz);
-    x = (V)rx, y = (V)ry, z = (V)rz;
+    Rows3(base, a, b, c, d, x, y, z);
     return;
   }
-  x = Gather(base, index3);
-  y = Gather(base + 1, index3);
-  z = Gather(base + 2, index3);
+  x = _mm256_i64gather_pd(base, index3, 8);
+  y = _mm256_i64gather_pd(base + 1, index3, 8);
+  z = _mm256_i64gather_pd(base + 2, index3, 8);
+}
+
+// Rows3OrGather for the kernel's lanes: index[0..3], index3 = 3 index.
+__attribute__((always_inline)) inline void Gather3(const double* base, const int32_t* index, VL index3, long limit,
+                                                   V& x, V& y, V& z) {
+  __m256d rx, ry, rz;
+  Rows3OrGather(base, index[0], index[1], index[2], index[3], limit, (__m256i)index3, rx, ry, rz);
+  x = (V)rx, y = (V)ry, z = (V)rz;
 }
 
 // 4 x 4 transpose: row l = (a[l], b[l], c[l], d[l]).
@@ -191,7 +197,6 @@ void StagePairsAvx2(const PairStageView& view, PairBatch& b, int64_t begin, int6
   const int64_t block_pairs_end = start[end];
   const long last = view.particles - 1;  // x holds a double after the 3-vector of each particle below it
   const bool same_radius = view.same_radius;
-  const __m256d zero = _mm256_setzero_pd();
   const __m128i iota = _mm_setr_epi32(0, 1, 2, 3);
   int64_t c = 0;
   for (int64_t i = begin; i < end; ++i) {
@@ -215,18 +220,11 @@ void StagePairsAvx2(const PairStageView& view, PairBatch& b, int64_t begin, int6
       const __m256i j3 = _mm256_add_epi64(_mm256_add_epi64(j1, j1), j1);
       const uint32_t keep = 0xffffffffu >> (32 - 8 * n);
       // d = x_i - x_j, then the stored periodic image (Periodicity::Shift).
-      // x_j by Rows3 unless the last particle is among the partners (the
-      // lanes not in use read particle 0's and are dropped).
+      // x_j (the lanes not in use read particle 0's and are dropped).
       const long ja = _mm_cvtsi128_si32(j4), jb = _mm_extract_epi32(j4, 1), jc = _mm_extract_epi32(j4, 2),
                  jd = _mm_extract_epi32(j4, 3);
       __m256d xj, yj, zj;
-      if (__builtin_expect((ja < last) & (jb < last) & (jc < last) & (jd < last), 1)) {
-        Rows3(x, ja, jb, jc, jd, xj, yj, zj);
-      } else {
-        xj = _mm256_mask_i64gather_pd(zero, x, j3, use64, 8);
-        yj = _mm256_mask_i64gather_pd(zero, x + 1, j3, use64, 8);
-        zj = _mm256_mask_i64gather_pd(zero, x + 2, j3, use64, 8);
-      }
+      Rows3OrGather(x, ja, jb, jc, jd, last, j3, xj, yj, zj);
       __m256d dx = _mm256_sub_pd(xi, xj);
       __m256d dy = _mm256_sub_pd(yi, yj);
       __m256d dz = _mm256_sub_pd(zi, zj);
