@@ -27,8 +27,12 @@ inline constexpr int64_t kStepBlock = 128;
 // How many blocks ahead PairForces prefetches the particles a block's pair
 // stage reaches first (Impl::block_front): 1, 2 and 4 measured the same at
 // 312,000 spheres (bench/README.md, 25 Dec 2026); 2 leaves room for a slower
-// memory.
+// memory. Only for beds of kPrefetchMinParticles or more: up to 96,000
+// spheres (~34 MB of arrays) the cost per particle-step did not rise with
+// size there, and on the 12k bed, which lives in the cache, the prefetch cost
+// 1.5-2 % (vs_liggghts.sh against the build before it).
 inline constexpr int64_t kPrefetchBlocks = 2;
+inline constexpr int64_t kPrefetchMinParticles = 65536;
 }  // namespace internal
 
 // Lists and per-contact data. Design note: contact history is stored with the
@@ -93,7 +97,8 @@ struct Simulation::Impl {
   int64_t deferred = 0;  // the count the sweep defers on this team (also when it steps two-phase)
   // internal::BlockFronts of the pair list for blocks of kStepBlock: the
   // particles whose x, v and w block b's pair stage reads first. PairForces
-  // prefetches block b + kPrefetchBlocks's range while at block b.
+  // prefetches block b + kPrefetchBlocks's range while at block b. Empty
+  // (no prefetch) below kPrefetchMinParticles.
   std::vector<int32_t> block_front;
   // After BuildPairList: chooses the step (SimulationOptions::threaded_step),
   // then the above, pair_partner and deferred_sum sized.

@@ -68,7 +68,11 @@ void Simulation::NewLists() {
   m.pair_xi.resize(np);
   m.pair_mr.resize(epsd ? np : 0);
   m.LayOutSlots(n, options_.ring_window, threads_, options_);
-  internal::BlockFronts(m.pairs, n, internal::kStepBlock, m.block_front);
+  if (n >= internal::kPrefetchMinParticles) {
+    internal::BlockFronts(m.pairs, n, internal::kStepBlock, m.block_front);
+  } else {
+    m.block_front.clear();
+  }
   m.pair_touching.resize(np);
   m.owner_sum.resize(m.fused ? static_cast<int64_t>(m.range_begin.size() - 1) * internal::kStepBlock : n);
   m.wall_start.assign(n + 1, 0);
