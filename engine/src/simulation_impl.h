@@ -29,8 +29,9 @@ inline constexpr int64_t kStepBlock = 128;
 // 312,000 spheres (bench/README.md, 25 Dec 2026); 2 leaves room for a slower
 // memory. Only for beds of kPrefetchMinParticles or more: up to 96,000
 // spheres (~34 MB of arrays) the cost per particle-step did not rise with
-// size there, and on the 12k bed, which lives in the cache, the prefetch cost
-// 1.5-2 % (vs_liggghts.sh against the build before it).
+// size there, and on beds that live in the cache the prefetch cost 1.5-2 %
+// (the 12k bed of vs_liggghts.sh) to a quarter (hxdem-bench's own 5k-20k
+// beds on 2 threads) against the build before it.
 inline constexpr int64_t kPrefetchBlocks = 2;
 inline constexpr int64_t kPrefetchMinParticles = 65536;
 }  // namespace internal
