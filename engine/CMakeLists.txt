@@ -7,6 +7,7 @@ add_library(hxdem_engine
   src/wall_contacts.cc
   src/simulation.cc
   src/simulation_lists.cc
+  src/simulation_state.cc
   src/neighbor_list.cc
   src/huge_pages.cc
   src/pair_kernel.cc
